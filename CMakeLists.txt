@@ -1,0 +1,126 @@
+cmake_minimum_required(VERSION 3.25)
+project(actiond VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(ACTIOND_WERROR "Treat warnings as errors" OFF)
+option(ACTIOND_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(ACTIOND_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(ACTIOND_TESTS "Build the tests" ON)
+option(ACTIOND_BENCH_PEERS "Build the PCL / Open3D peers into actiond-bench" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(ACTIOND_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(ACTIOND_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nanoflann REQUIRED) # its CMake file says 1.4.2 for the 1.4.3 package: ask for no version
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LIBEVENT REQUIRED IMPORTED_TARGET libevent_core libevent_extra libevent_openssl libevent_pthreads)
+pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(OPENSSL REQUIRED IMPORTED_TARGET openssl)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
+
+configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/actiond/version.hpp @ONLY)
+
+# One static library per module, so that the layering of DESIGN.md is enforced by the linker:
+# a module links only the modules below it.
+function(actiond_module name)
+  cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  set(target actiond_${name})
+  if(srcs)
+    add_library(${target} STATIC ${srcs})
+    set(scope PUBLIC)
+  else()
+    add_library(${target} INTERFACE) # a module with headers only so far
+    set(scope INTERFACE)
+  endif()
+  target_include_directories(${target} ${scope} ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated
+                             ${STB_INCLUDE_DIR})
+  target_link_libraries(${target} ${scope} ${M_DEPS})
+endfunction()
+
+actiond_module(core DEPS Eigen3::Eigen spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
+actiond_module(io DEPS actiond_core PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::OPENNI2 PkgConfig::MATIO)
+actiond_module(sim DEPS actiond_io)
+actiond_module(perception DEPS actiond_core nanoflann::nanoflann)
+actiond_module(tracking DEPS actiond_perception)
+actiond_module(flow DEPS actiond_tracking)
+actiond_module(recognition DEPS actiond_flow)
+actiond_module(service DEPS actiond_core PkgConfig::LIBEVENT PkgConfig::SQLITE3 PkgConfig::OPENSSL)
+actiond_module(app DEPS actiond_io actiond_sim actiond_recognition actiond_service tomlplusplus::tomlplusplus)
+
+# Everything, for the daemon and the tools.
+add_library(actiond_all INTERFACE)
+target_link_libraries(actiond_all INTERFACE actiond_app)
+
+add_executable(actiond src/main.cpp)
+target_link_libraries(actiond PRIVATE actiond_all)
+
+# tools/<name>.cpp becomes actiond-<name>.
+file(GLOB tool_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
+foreach(src ${tool_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(actiond-${name} ${src})
+  target_link_libraries(actiond-${name} PRIVATE actiond_all)
+endforeach()
+
+if(ACTIOND_TESTS)
+  find_package(doctest REQUIRED)
+  enable_testing()
+  add_library(actiond_test_main OBJECT tests/main.cpp)
+  target_link_libraries(actiond_test_main PUBLIC doctest::doctest)
+  # tests/<module>/*.cpp becomes test_<module>, linked against that module only.
+  foreach(module core io sim perception tracking flow recognition service app)
+    file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${module}/*.cpp)
+    if(test_srcs)
+      add_executable(test_${module} ${test_srcs})
+      target_link_libraries(test_${module} PRIVATE actiond_test_main actiond_${module} doctest::doctest)
+      target_include_directories(test_${module} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+      target_compile_definitions(test_${module} PRIVATE
+        ACTIOND_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+        ACTIOND_BINARY_DIR="${CMAKE_BINARY_DIR}"
+        ACTIOND_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+      add_test(NAME ${module} COMMAND test_${module})
+      set_tests_properties(${module} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1")
+    endif()
+  endforeach()
+  # Tests that run the built programs end to end (scripts in tests/e2e/*.sh).
+  file(GLOB e2e_scripts CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/e2e/*.sh)
+  foreach(script ${e2e_scripts})
+    get_filename_component(name ${script} NAME_WE)
+    add_test(NAME e2e_${name} COMMAND bash ${script} ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+    set_tests_properties(e2e_${name} PROPERTIES SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
+
+if(ACTIOND_FUZZ)
+  file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/*.cpp)
+  foreach(src ${fuzz_srcs})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(fuzz_${name} ${src})
+    target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address)
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address)
+    target_link_libraries(fuzz_${name} PRIVATE actiond_all)
+  endforeach()
+endif()

@@ -1,0 +1,58 @@
+#pragma once
+// The config file's schema: every option with its key, type, range, default and a one-line
+// comment, bound to a field of a params struct. Loading a TOML file writes the fields it sets and
+// rejects unknown keys, wrong types and out-of-range values with file, line and key; dumping
+// writes the whole file with comments (config/actiond.toml is exactly that dump of the defaults).
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace toml {
+inline namespace v3 {
+class node;
+}
+}  // namespace toml
+
+namespace actiond::app {
+
+class OptionTable {
+ public:
+  // Starts a section ("perception" or "perception.voxel"); following options belong to it.
+  void section(const std::string& name, const std::string& comment);
+
+  void add(const std::string& key, bool& field, const std::string& comment);
+  void add(const std::string& key, int& field, int lo, int hi, const std::string& comment);
+  void add(const std::string& key, double& field, double lo, double hi, const std::string& comment);
+  // A string; when `choices` is not empty the value must be one of them.
+  void add(const std::string& key, std::string& field, const std::string& comment,
+           std::vector<std::string> choices = {});
+  void add(const std::string& key, std::vector<std::string>& field, const std::string& comment);
+  // Anything else (e.g. an array of tables): `parse` reads the node and returns "" or an error
+  // text; `dump` returns the TOML text of the current value (may be a commented example).
+  void add_custom(const std::string& key, const std::string& comment,
+                  std::function<std::string(const toml::node&)> parse, std::function<std::string()> dump);
+
+  // Applies a TOML file; throws InputError listing every problem as "FILE:LINE: key: what".
+  void load_file(const std::string& path);
+  // Applies TOML text (`origin` names it in errors).
+  void load_string(const std::string& text, const std::string& origin);
+  // The whole file: sections in order, each option preceded by its comment.
+  std::string dump() const;
+  // "key = value" per option (for GET /config and logs).
+  std::vector<std::pair<std::string, std::string>> values() const;
+
+  struct Entry {
+    std::string section, key, comment;
+    std::function<std::string(const toml::node&)> parse;  // "" on success
+    std::function<std::string()> dump;
+    bool custom = false;
+  };
+
+ private:
+  friend struct OptionLoader;
+  std::vector<Entry> entries_;
+  std::vector<std::pair<std::string, std::string>> sections_;  // name, comment
+  std::string current_;
+};
+
+}  // namespace actiond::app

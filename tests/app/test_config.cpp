@@ -1,0 +1,65 @@
+#include "actiond/app/config.hpp"
+#include "actiond/core/error.hpp"
+#include "test_support.hpp"
+
+#include <fstream>
+#include <sstream>
+
+using namespace actiond;
+using namespace actiond::app;
+
+namespace {
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+std::string load_error(const std::string& text) {
+  Config c;
+  try {
+    make_option_table(c).load_string(text, "test.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("the shipped config file is the dump of the compiled-in defaults") {
+  CHECK(read_text(test::source_dir() / "config/actiond.toml") == default_config_text());
+}
+
+TEST_CASE("the shipped config file loads and changes nothing") {
+  Config c = load_config((test::source_dir() / "config/actiond.toml").string());
+  Config d;
+  CHECK(make_option_table(c).values() == make_option_table(d).values());
+}
+
+TEST_CASE("a file may set a subset; the rest keep their defaults") {
+  Config c;
+  make_option_table(c).load_string("input = \"tum:/x\"\n[source]\nfps = 15\n", "t");
+  CHECK(c.general.input == "tum:/x");
+  CHECK(c.source.fps == 15);
+  CHECK(c.source.width == 640);
+}
+
+TEST_CASE("unknown keys, wrong types and out-of-range values name file, line and key") {
+  CHECK(load_error("[source]\nfps = 15\nfsp = 3\n") == "invalid configuration:\n  test.toml:3: source.fsp: unknown option");
+  CHECK(load_error("[source]\nfps = \"30\"\n").find("test.toml:2: source.fps: expected an integer, got a string") != std::string::npos);
+  CHECK(load_error("[source]\nfps = 1000\n").find("test.toml:2: source.fps: 1000 is out of range [1, 120]") != std::string::npos);
+  CHECK(load_error("[sorce]\nfps = 1\n").find("test.toml:1: sorce: unknown") != std::string::npos);
+  CHECK(load_error("log_level = \"loud\"\n").find("'loud' is not one of trace") != std::string::npos);
+  CHECK(load_error("[source\n").find("test.toml:1:") != std::string::npos);
+}
+
+TEST_CASE("every problem is reported at once") {
+  std::string e = load_error("[source]\nfps = 0\nwidth = 1\n");
+  CHECK(e.find("source.fps") != std::string::npos);
+  CHECK(e.find("source.width") != std::string::npos);
+}
+
+TEST_CASE("a missing file is a clear error") {
+  CHECK_THROWS_WITH_AS(load_config("/nonexistent/actiond.toml"),
+                       doctest::Contains("/nonexistent/actiond.toml"), InputError);
+}
