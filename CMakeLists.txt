@@ -83,6 +83,10 @@ foreach(src ${tool_srcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(actiond-${name} ${src})
   target_link_libraries(actiond-${name} PRIVATE actiond_all)
+  # tools/<name>/*.cpp are parts of actiond-<name> (e.g. the bench subcommands).
+  file(GLOB parts CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/${name}/*.cpp)
+  target_sources(actiond-${name} PRIVATE ${parts})
+  target_include_directories(actiond-${name} PRIVATE ${CMAKE_SOURCE_DIR}/tools)
 endforeach()
 
 if(ACTIOND_TESTS)
@@ -91,11 +95,16 @@ if(ACTIOND_TESTS)
   add_library(actiond_test_main OBJECT tests/main.cpp)
   target_link_libraries(actiond_test_main PUBLIC doctest::doctest)
   # tests/<module>/*.cpp becomes test_<module>, linked against that module only.
-  foreach(module core io sim perception tracking flow recognition service app)
+  # tests/integration links everything: real-data and end-to-end tests across modules.
+  foreach(module core io sim perception tracking flow recognition service app integration)
     file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${module}/*.cpp)
     if(test_srcs)
       add_executable(test_${module} ${test_srcs})
-      target_link_libraries(test_${module} PRIVATE actiond_test_main actiond_${module} doctest::doctest)
+      if(module STREQUAL integration)
+        target_link_libraries(test_${module} PRIVATE actiond_test_main actiond_all doctest::doctest)
+      else()
+        target_link_libraries(test_${module} PRIVATE actiond_test_main actiond_${module} doctest::doctest)
+      endif()
       target_include_directories(test_${module} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
       target_compile_definitions(test_${module} PRIVATE
         ACTIOND_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
