@@ -1,0 +1,57 @@
+#include "actiond/app/frame_queue.hpp"
+
+#include <doctest/doctest.h>
+
+#include <thread>
+
+using namespace actiond;
+using namespace std::chrono_literals;
+
+TEST_CASE("a full queue drops the oldest frame and counts it") {
+  app::FrameQueue q(2);
+  for (uint64_t i = 0; i < 5; ++i) {
+    Frame f = q.take_free();
+    f.index = i;
+    q.push(std::move(f));
+  }
+  CHECK(q.dropped() == 3);
+  CHECK(q.pop(0ms)->index == 3);
+  CHECK(q.pop(0ms)->index == 4);
+  CHECK_FALSE(q.pop(1ms).has_value());
+}
+
+TEST_CASE("close drains what is queued, then pop ends") {
+  app::FrameQueue q(4);
+  Frame f;
+  f.index = 7;
+  q.push(std::move(f));
+  q.close();
+  CHECK_FALSE(q.closed_and_empty());
+  CHECK(q.pop(0ms)->index == 7);
+  CHECK(q.closed_and_empty());
+  CHECK_FALSE(q.pop(100ms).has_value());
+}
+
+TEST_CASE("a waiting consumer wakes on push from another thread") {
+  app::FrameQueue q(1);
+  std::thread producer([&] {
+    std::this_thread::sleep_for(20ms);
+    Frame f;
+    f.index = 42;
+    q.push(std::move(f));
+  });
+  auto got = q.pop(5000ms);
+  producer.join();
+  REQUIRE(got.has_value());
+  CHECK(got->index == 42);
+}
+
+TEST_CASE("recycled frames keep their buffers") {
+  app::FrameQueue q(2);
+  Frame f;
+  f.depth.resize(64, 48);
+  const uint16_t* data = f.depth.data.data();
+  q.recycle(std::move(f));
+  Frame g = q.take_free();
+  CHECK(g.depth.data.data() == data);
+}
