@@ -22,6 +22,14 @@ struct FlowCloud {
     for (auto* v : {&vx, &vy, &vz, &pvx, &pvy, &pvz, &norm}) v->assign(n, 0.f);
     defined.assign(n, 0);
   }
+  Eigen::Vector3f velocity(size_t i) const { return {vx[i], vy[i], vz[i]}; }
+  // The thesis's "final point": where point i is after one dt at its velocity (for drawing).
+  Eigen::Vector3f final_point(size_t i) const { return points.point(i) + dt * velocity(i); }
+  size_t defined_count() const {
+    size_t n = 0;
+    for (uint8_t d : defined) n += d;
+    return n;
+  }
 };
 
 }  // namespace actiond::flow

@@ -1,9 +1,61 @@
 #pragma once
 // Parameters of the flow module, loaded from the [flow] section of the config file
-// (bound in src/app/options_flow.cpp; defaults here are the shipped defaults).
+// (bound in src/app/options_flow.cpp; defaults here are the shipped defaults, chosen from the
+// actiond-evalflow figures in the README's flow section).
+#include <string>
 
 namespace actiond::flow {
 
-struct FlowParams {};
+// The 6-D nearest-neighbour match of thesis 5.3.1.
+struct MatchParams {
+  // "reciprocal" (thesis choice: both directions, intersected) or "one_way" (current -> previous).
+  std::string matching = "reciprocal";
+  // "rgb" or "hsv" (thesis 5.3.1). HSV is embedded as the colour cone (s v cos h, s v sin h, v), so
+  // that hue wraps around and is ignored where the colour is grey or dark (we differ on purpose
+  // from a plain (h, s, v) triple, whose hue jumps from 1 to 0 and is noise on grey pixels).
+  std::string color_space = "rgb";
+  // Metres per unit of colour distance (colour channels in [0, 1]): 0 = geometry only.
+  double color_weight = 0.1;
+  // "kdtree" (nanoflann over the 6-D points) or "voxel_hash" (a 3-D hash of cells of
+  // max_match_distance, candidates ranked by the same 6-D distance; exact within that radius).
+  std::string search = "kdtree";
+  // Correspondences whose 3-D distance is larger are dropped by the matcher (metres per frame).
+  double max_match_distance = 0.15;
+};
+
+// Correspondence rejection (thesis 5.3.2), applied in this order; each stage is counted.
+struct RejectionParams {
+  bool enabled = true;
+  bool one_to_one = false;  // keep only the closest of several current points matched to one previous point
+  double max_speed = 5.0;   // m/s: faster than a human hand is a wrong match
+  // Thesis "simple thresholding": a correspondence slower than this is noise (sensor jitter,
+  // voxel centroid jitter) and is dropped. 0 keeps every slow correspondence.
+  double min_speed = 0.1;
+  // Thesis "complex thresholding": a surviving correspondence needs at least `min_support` other
+  // surviving correspondences within `support_radius` (3-D, current cloud). 0 disables it.
+  double support_radius = 0.06;
+  int min_support = 2;
+};
+
+// Voxel occupancy change detection (thesis 5.2): only current points in voxels that were empty
+// in the previous cloud are matched. Off by default, as in the thesis (a still person gets no flow).
+struct ChangeDetectionParams {
+  bool enabled = false;
+  double voxel_size = 0.02;  // metres
+};
+
+struct FlowParams {
+  MatchParams match;
+  RejectionParams rejection;
+  ChangeDetectionParams change;
+  // "absolute" (camera/ground frame), "centroid" (minus the cloud centroid's velocity) or
+  // "median" (minus the per-axis median of the matched velocities, robust to arm motion):
+  // makes a walking person's arm motion comparable to a standing person's.
+  std::string reference = "absolute";
+  // A pair of clouds further apart than this (or not after each other) gives no flow.
+  double max_dt = 0.5;
+  // SceneFlow forgets a track not seen for this long.
+  double forget_after = 2.0;
+};
 
 }  // namespace actiond::flow

@@ -1,0 +1,30 @@
+#pragma once
+// Correspondence estimation between the previous and the current person cloud (thesis 5.3.1):
+// one-way nearest neighbour (k = 1, current -> previous) or reciprocal (both directions,
+// intersected; the thesis's choice, PCL's determineReciprocalCorrespondences).
+#include "actiond/flow/color_point_tree.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace actiond::flow {
+
+enum class MatchMode { OneWay, Reciprocal };
+// "one_way" or "reciprocal"; anything else is an InputError naming the value.
+MatchMode parse_match_mode(const std::string& name);
+
+struct Correspondence {
+  uint32_t cur = 0, prev = 0;  // indices in the current and previous cloud
+  float dist2 = 0;             // squared 6-D distance
+  float vx = 0, vy = 0, vz = 0;  // velocity, m/s (filled by the flow calculator)
+  float speed() const;
+};
+
+// Finds correspondences for the current points whose `query_mask` entry is non-zero (all points
+// when `query_mask` is null). `back` is scratch storage (reused). Output ordered by `cur`.
+void estimate_correspondences(const ColorPointTree& prev, const ColorPointTree& cur, MatchMode mode,
+                              float max_dist, const uint8_t* query_mask, std::vector<int32_t>& back,
+                              std::vector<Correspondence>& out);
+
+}  // namespace actiond::flow

@@ -1,0 +1,61 @@
+#pragma once
+// One tracked person's 3D optical flow over time (thesis chapter 5): owns the previous cloud, its
+// 6-D tree and its flow, so that each cloud's tree is built once and serves as the previous tree
+// in the next frame. compute() allocates nothing once the buffers have grown to the largest cloud.
+#include "actiond/flow/change_detector.hpp"
+#include "actiond/flow/color_point_tree.hpp"
+#include "actiond/flow/correspondence.hpp"
+#include "actiond/flow/correspondence_rejector.hpp"
+#include "actiond/flow/flow_cloud.hpp"
+#include "actiond/flow/flow_stats.hpp"
+#include "actiond/flow/params.hpp"
+
+#include <array>
+#include <vector>
+
+namespace actiond::flow {
+
+enum class FlowReference { Absolute, Centroid, Median };
+// "absolute", "centroid" or "median"; anything else is an InputError naming the value.
+FlowReference parse_flow_reference(const std::string& name);
+
+class PersonFlow {
+ public:
+  // Throws InputError on an unknown matching, colour space or reference name.
+  explicit PersonFlow(const FlowParams& params = {});
+  PersonFlow(const PersonFlow&) = delete;
+  PersonFlow& operator=(const PersonFlow&) = delete;
+
+  // The flow from the previous cloud to `cloud` (the person in the current frame, unorganised,
+  // metres), taken at time `t` seconds. The first call, or a call with t - t_prev outside
+  // (0, max_dt], gives a flow with no defined vector (stats.has_previous = false).
+  FlowStats compute(const PointCloud& cloud, double t);
+  // The annotated cloud of the last compute (valid until the next compute).
+  const FlowCloud& flow() const { return flows_[cur_]; }
+  // The last compute's correspondences that were kept (cur indices into flow().points).
+  const std::vector<Correspondence>& correspondences() const { return corr_; }
+  // The cloud the last flow came from (the previous frame's), for drawing correspondences.
+  const PointCloud& previous_cloud() const { return flows_[1 - cur_].points; }
+  double last_time() const { return t_prev_; }
+  void reset() { has_prev_ = false; }
+
+ private:
+  FlowParams params_;
+  MatchMode mode_;
+  ColorSpace space_;
+  FlowReference reference_;
+  // Double buffers: slot cur_ is the current frame, 1 - cur_ the previous one.
+  std::array<FlowCloud, 2> flows_;
+  std::array<ColorPointTree, 2> trees_;
+  std::array<VoxelHash, 2> occupancy_;
+  int cur_ = 0;
+  bool has_prev_ = false;
+  double t_prev_ = 0;
+  std::vector<Correspondence> corr_;
+  std::vector<int32_t> back_;
+  std::vector<uint8_t> changed_;
+  std::vector<float> scratch_;
+  CorrespondenceRejector rejector_;
+};
+
+}  // namespace actiond::flow

@@ -1,0 +1,53 @@
+#pragma once
+// A 3-D spatial hash of a point set: cells of a fixed size, each holding the indices of its points.
+// Serves change detection (voxel occupancy, thesis 5.2) and the radius-neighbourhood support of the
+// correspondence rejection (thesis 5.3.2), where the thesis used PCL octrees. Rebuilt per frame on
+// reused storage: no allocation once the buffers have grown to the largest cloud seen.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace actiond::flow {
+
+class VoxelHash {
+ public:
+  // Indexes the n points (x[i], y[i], z[i]); NaN points are skipped. `cell` > 0, metres.
+  void build(const float* x, const float* y, const float* z, size_t n, float cell);
+  float cell() const { return cell_; }
+  bool empty() const { return order_.empty(); }
+
+  // True when the cell holding (x, y, z) has a point.
+  bool occupied(float x, float y, float z) const;
+
+  // Calls f(index) for every point in the 3 x 3 x 3 cells around (x, y, z): every point within
+  // one cell size is visited (and some further ones: the caller checks the distance).
+  template <class F>
+  void for_each_near(float x, float y, float z, F&& f) const {
+    if (order_.empty()) return;
+    const int64_t cx = coord(x), cy = coord(y), cz = coord(z);
+    for (int64_t dx = -1; dx <= 1; ++dx)
+      for (int64_t dy = -1; dy <= 1; ++dy)
+        for (int64_t dz = -1; dz <= 1; ++dz) {
+          const Slot* s = find(key(cx + dx, cy + dy, cz + dz));
+          if (!s) continue;
+          for (uint32_t k = s->begin; k < s->end; ++k) f(order_[k]);
+        }
+  }
+
+ private:
+  struct Slot {
+    uint64_t key;
+    uint32_t begin, end;  // range in order_
+  };
+  static constexpr uint64_t kEmpty = ~uint64_t(0);
+  int64_t coord(float v) const;
+  static uint64_t key(int64_t cx, int64_t cy, int64_t cz);
+  const Slot* find(uint64_t key) const;
+
+  float cell_ = 1.f, inv_cell_ = 1.f;
+  std::vector<std::pair<uint64_t, uint32_t>> keyed_;  // (cell key, point index), sorted
+  std::vector<uint32_t> order_;                        // point indices grouped by cell
+  std::vector<Slot> table_;                            // open addressing, size a power of two
+};
+
+}  // namespace actiond::flow
