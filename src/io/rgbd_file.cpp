@@ -488,8 +488,15 @@ void RgbdReader::Impl::scan(const std::string& reason) {
   while (pos < file_size) {
     uint32_t t;
     BlockStatus st = read_block(pos, t);
-    if (st == BlockStatus::Ok && t == kTagIndex) {
-      index_reached = true;  // every frame before it is complete; the index (or trailer) itself is damaged
+    if (st == BlockStatus::Incomplete && t == 0) {
+      // Fewer than 8 bytes left: are they the start of the index block's tag?
+      uint8_t rest[4] = {};
+      const size_t n = size_t(std::min<uint64_t>(4, file_size - pos));
+      if (read_at(pos, rest, n) && std::memcmp(rest, "INDX", n) == 0) t = kTagIndex;
+    }
+    if (t == kTagIndex) {
+      // Every frame before it is complete; the index (or the trailer after it) is cut or damaged.
+      index_reached = true;
       break;
     }
     if (st != BlockStatus::Ok || t != kTagFrame || block_len < kFramePrefix) {
@@ -528,7 +535,7 @@ void RgbdReader::Impl::scan(const std::string& reason) {
     if (lost_bytes > 0 && lost_frames == 0) lost_frames = 1;
   }
   note = path + ": " + reason + "; read " + std::to_string(frames.size()) + " complete frames";
-  if (index_reached) note += ", the index after them is damaged";
+  if (index_reached) note += " (the index after them is cut off or damaged)";
   if (lost_bytes > 0)
     note += ", lost " + std::to_string(lost_frames) + (lost_frames == 1 ? " frame (" : " frames (") +
             std::to_string(lost_bytes) + " bytes: " + stop + ")";

@@ -1,6 +1,7 @@
 // .rgbd container: round trips (both codecs, annotations, NaN flow), seeking, and recovery of a
 // file whose writer never closed.
 #include "actiond/core/error.hpp"
+#include "actiond/io/crc32.hpp"
 #include "actiond/io/rgbd_file.hpp"
 #include "rgbd_test_frames.hpp"
 #include "test_support.hpp"
@@ -174,4 +175,13 @@ TEST_CASE("rgbd file whose writer died is read to its last complete frame") {
     CHECK(r.recovery_note().find("read 4 complete frames, lost 1 frame (" + std::to_string(r.lost_bytes()) +
                                  " bytes") != std::string::npos);
   }
+}
+
+TEST_CASE("rgbd CRC32 is the standard IEEE one (zlib, PNG)") {
+  CHECK(io::crc32("123456789", 9) == 0xCBF43926u);
+  CHECK(io::crc32("", 0) == 0u);
+  // Continuation over pieces gives the CRC of the whole, across the 8-byte fast path.
+  const std::string s = "The quick brown fox jumps over the lazy dog";
+  CHECK(io::crc32(s.data(), s.size()) == 0x414FA339u);
+  CHECK(io::crc32(s.data() + 11, s.size() - 11, io::crc32(s.data(), 11)) == 0x414FA339u);
 }
