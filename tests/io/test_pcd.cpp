@@ -99,15 +99,15 @@ TEST_CASE("PCD pcd-desk: organised binary_compressed Kinect frames") {
         }
         ++valid;
         zmin = std::min(zmin, cloud.z[i]), zmax = std::max(zmax, cloud.z[i]);
-        // The points lie on the rays of their pixels (Kinect nominal intrinsics).
-        double u = 525.0 * cloud.x[i] / cloud.z[i] + 319.5, v = 525.0 * cloud.y[i] / cloud.z[i] + 239.5;
+        // The points lie on the rays of their pixels (fx = fy = 525, centre (320, 240) as PCL's grabber has it).
+        double u = 525.0 * cloud.x[i] / cloud.z[i] + 320, v = 525.0 * cloud.y[i] / cloud.z[i] + 240;
         max_reproj = std::max({max_reproj, std::abs(u - col), std::abs(v - row)});
         sum_r += cloud.r[i], sum_g += cloud.g[i], sum_b += cloud.b[i];
       }
     CHECK(valid == e.valid);
     CHECK(zmin > 0.6f);  // desk scene: 0.67 .. 1.73 m
     CHECK(zmax < 1.8f);
-    CHECK(max_reproj < 1.0);
+    CHECK(max_reproj < 0.01);
     CHECK(sum_r / valid == doctest::Approx(72.5).epsilon(0.02));  // grey-brown office colours
     CHECK(sum_g / valid == doctest::Approx(72.8).epsilon(0.02));
     CHECK(sum_b / valid == doctest::Approx(67.1).epsilon(0.02));
