@@ -1,0 +1,138 @@
+// actiond-bench flow: matching + flow + rejection for one person cloud (PersonFlow::compute) at
+// several cloud sizes, on one core. The clouds are a person-sized textured surface (front half of
+// a torso cylinder, a head, an arm that swings) so that the tree depth and the match radius see
+// what they see on real people.
+#include "actiond/core/clock.hpp"
+#include "actiond/flow/person_flow.hpp"
+#include "bench/bench_registry.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+using actiond::PointCloud;
+
+// n points on a standing person (z up, metres); `phase` swings the right arm. Colour is a
+// smooth texture of position (stripes) plus noise, as on clothing.
+PointCloud person_cloud(size_t n, double phase, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  std::normal_distribution<float> noise(0.f, 0.002f);
+  PointCloud c;
+  c.reserve(n);
+  const float arm = float(0.6 * std::sin(phase));
+  for (size_t i = 0; i < n; ++i) {
+    float x, y, z;
+    const float pick = u(rng);
+    if (pick < 0.7f) {  // torso + legs: front half of an elliptic cylinder
+      const float a = float(M_PI) * u(rng);
+      x = 0.2f * std::cos(a), y = 2.f - 0.12f * std::sin(a), z = 1.45f * u(rng);
+    } else if (pick < 0.8f) {  // head
+      const float a = float(M_PI) * u(rng);
+      x = 0.09f * std::cos(a), y = 2.f - 0.1f * std::sin(a), z = 1.5f + 0.22f * u(rng);
+    } else {  // right arm, swinging about the shoulder in the x-z plane
+      const float s = 0.65f * u(rng), a = float(M_PI) * u(rng);
+      const float ox = 0.04f * std::cos(a), oy = -0.04f * std::sin(a);
+      x = 0.26f + ox + s * std::sin(arm), y = 2.f + oy, z = 1.4f - s * std::cos(arm);
+    }
+    const float stripe = 0.5f + 0.5f * std::sin(40.f * z + 10.f * x);
+    const auto ch = [&](float base) { return uint8_t(std::clamp(base * 255.f + 20.f * (u(rng) - 0.5f), 0.f, 255.f)); };
+    c.push_back(x + noise(rng), y + noise(rng), z + noise(rng), ch(0.2f + 0.6f * stripe), ch(0.3f), ch(0.8f - 0.5f * stripe));
+  }
+  return c;
+}
+
+// CPU time of this thread: on a shared machine wall time includes other processes' turns.
+int64_t thread_cpu_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+struct Figures {
+  double median_us, p99_us, cpu_median_us, cpu_p99_us, mean_kept;
+};
+
+Figures time_compute(const actiond::flow::FlowParams& params, size_t n, int frames) {
+  actiond::flow::PersonFlow pf(params);
+  std::vector<PointCloud> clouds;
+  for (int k = 0; k < 8; ++k) clouds.push_back(person_cloud(n, 0.15 * k, 100 + unsigned(k)));
+  const double dt = 1.0 / 30;
+  for (int k = 0; k < 8; ++k) pf.compute(clouds[size_t(k)], k * dt);  // warm-up
+  std::vector<double> us, cpu;
+  double kept = 0;
+  for (int f = 0; f < frames; ++f) {
+    const PointCloud& c = clouds[size_t(f % 8)];
+    if (f % 8 == 0) pf.reset();  // the arm swings back: restart instead of one jump
+    const int64_t t0 = actiond::monotonic_ns(), c0 = thread_cpu_ns();
+    const auto s = pf.compute(c, (8 + f) * dt);
+    cpu.push_back((thread_cpu_ns() - c0) * 1e-3);
+    us.push_back((actiond::monotonic_ns() - t0) * 1e-3);
+    kept += double(s.kept());
+  }
+  std::sort(us.begin(), us.end());
+  std::sort(cpu.begin(), cpu.end());
+  const size_t p99 = std::min(us.size() - 1, size_t(0.99 * double(us.size())));
+  return {us[us.size() / 2], us[p99], cpu[cpu.size() / 2], cpu[p99], kept / frames};
+}
+
+int bench_flow(const std::vector<std::string>& args) {
+  std::string json_path;
+  int frames = 400;
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--json" && i + 1 < args.size())
+      json_path = args[++i];
+    else if (args[i] == "--frames" && i + 1 < args.size())
+      frames = std::max(10, std::stoi(args[++i]));
+    else {
+      std::fprintf(stderr, "usage: actiond-bench flow [--frames N] [--json FILE]\n");
+      return 2;
+    }
+  }
+  struct Config {
+    const char* name;
+    actiond::flow::FlowParams params;
+  };
+  std::vector<Config> configs;
+  actiond::flow::FlowParams p;  // shipped defaults
+  configs.push_back({"default", p});
+  p.match.matching = "one_way";
+  configs.push_back({"one_way", p});
+  p = {};
+  p.rejection.enabled = false;
+  configs.push_back({"no_rejection", p});
+  p = {};
+  p.match.color_space = "hsv";
+  configs.push_back({"hsv", p});
+  nlohmann::json out = nlohmann::json::array();
+  std::printf("PersonFlow::compute (match + flow + rejection), one core, %d frames per row\n", frames);
+  std::printf("%-14s %7s %12s %12s %12s %12s %8s\n", "config", "points", "wall med us", "wall p99 us", "cpu med us",
+              "cpu p99 us", "kept");
+  for (const auto& cfg : configs)
+    for (size_t n : {size_t(500), size_t(2000), size_t(5000)}) {
+      const Figures f = time_compute(cfg.params, n, frames);
+      std::printf("%-14s %7zu %12.1f %12.1f %12.1f %12.1f %8.0f\n", cfg.name, n, f.median_us, f.p99_us, f.cpu_median_us,
+                  f.cpu_p99_us, f.mean_kept);
+      out.push_back({{"config", cfg.name}, {"points", n}, {"median_us", f.median_us}, {"p99_us", f.p99_us},
+                     {"cpu_median_us", f.cpu_median_us}, {"cpu_p99_us", f.cpu_p99_us}, {"mean_kept", f.mean_kept}});
+    }
+  if (!json_path.empty()) {
+    std::ofstream(json_path) << nlohmann::json{{"bench", "flow"}, {"results", out}}.dump(2) << "\n";
+    std::printf("wrote %s\n", json_path.c_str());
+  }
+  return 0;
+}
+
+actiond::bench::Register reg("flow", "3D optical flow of one person cloud (match + flow + rejection)", bench_flow);
+
+}  // namespace
