@@ -1,0 +1,53 @@
+#pragma once
+// The perception stage of one frame, wired: CloudBuilder -> VoxelFilter -> GroundPlane ->
+// Clusterer -> PeopleDetector (DESIGN.md, "The way a frame travels"). It only wires the boxes
+// and owns their buffers; each box can be used on its own.
+#include "actiond/core/camera_intrinsics.hpp"
+#include "actiond/core/frame.hpp"
+#include "actiond/perception/cloud_builder.hpp"
+#include "actiond/perception/clusterer.hpp"
+#include "actiond/perception/ground_plane.hpp"
+#include "actiond/perception/people_detector.hpp"
+#include "actiond/perception/voxel_filter.hpp"
+
+#include <span>
+#include <vector>
+
+namespace actiond::perception {
+
+class PerceptionStage {
+ public:
+  // The cloud is built at full resolution (params.cloud.stride is ignored: the person clouds
+  // need every pixel); params.cloud's region and depth limits apply.
+  PerceptionStage(const CameraIntrinsics& intrinsics, const PerceptionParams& params = {});
+
+  // Detects the people of `frame`; `track_hints` as in PeopleDetector::detect. When no floor is
+  // known (ground().found() is false) there are no detections: the caller falls back to
+  // image_up_frame() and, e.g., person masks.
+  const std::vector<Detection>& process(const Frame& frame, std::span<const Eigen::Vector2f> track_hints = {});
+
+  const PointCloud& cloud() const { return builder_.cloud(); }
+  const VoxelGrid& voxels() const { return voxel_filter_.grid(); }
+  const PointCloud& ground_voxels() const { return ground_voxels_; }
+  const Clusters& clusters() const { return clusterer_.clusters(); }
+  const GroundPlane& ground() const { return ground_; }
+  const GroundFrame& ground_frame() const { return frame_; }
+  const std::vector<Detection>& detections() const { return *last_; }  // of the last process()
+
+ private:
+  PerceptionParams params_;
+  CloudBuilder builder_;
+  VoxelFilter voxel_filter_;
+  GroundPlane ground_;
+  GroundFrame frame_;
+  PointCloud ground_voxels_;
+  Clusterer clusterer_;
+  PeopleDetector detector_;
+  std::vector<Detection> none_;
+  const std::vector<Detection>* last_ = &none_;
+};
+
+// Rigid transform of every point (NaN stays NaN); `out` keeps its capacity.
+void transform_cloud(const PointCloud& in, const Eigen::Isometry3f& t, PointCloud& out);
+
+}  // namespace actiond::perception

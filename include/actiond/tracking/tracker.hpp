@@ -1,0 +1,40 @@
+#pragma once
+// Multi-person tracker on the floor (the tracking phase of thesis 3.1): predicts every track,
+// associates this frame's detections by global nearest neighbour (Hungarian algorithm on a cost
+// of Mahalanobis distance plus colour histogram distance, with a Mahalanobis gate), updates the
+// matched tracks, starts tentative tracks from unmatched detections and retires tracks that are
+// lost too long. Ids are stable and never reused.
+#include "actiond/perception/detection.hpp"
+#include "actiond/tracking/params.hpp"
+#include "actiond/tracking/track.hpp"
+
+#include <span>
+#include <vector>
+
+namespace actiond::tracking {
+
+class Tracker {
+ public:
+  explicit Tracker(const TrackingParams& params = {});
+
+  // Once per frame, with the frame time in seconds (monotonic; an older time is treated as
+  // no time passing). Returns all tracks, including those deleted in this update.
+  const std::vector<Track>& update(const std::vector<perception::Detection>& detections, double t);
+  const std::vector<Track>& tracks() const { return tracks_; }
+  // Floor positions of the confirmed and lost tracks: the PeopleDetector's hints for seated people.
+  std::span<const Eigen::Vector2f> hints() const { return hints_; }
+  // The track matched to detection d in the last update, or -1.
+  int track_of_detection(size_t d) const { return d < det_track_.size() ? det_track_[d] : -1; }
+  void reset();
+
+ private:
+  TrackingParams params_;
+  std::vector<Track> tracks_;
+  std::vector<Eigen::Vector2f> hints_;
+  std::vector<int> det_track_;
+  uint64_t next_id_ = 1;
+  double last_t_ = 0;
+  bool started_ = false;
+};
+
+}  // namespace actiond::tracking

@@ -1,0 +1,78 @@
+#include "actiond/perception/cloud_builder.hpp"
+
+#include "actiond/core/error.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <string>
+
+namespace actiond::perception {
+
+CloudBuilder::CloudBuilder(const CameraIntrinsics& intrinsics, const CloudParams& params)
+    : intrinsics_(intrinsics), params_(params) {
+  if (!intrinsics.valid()) throw InputError("CloudBuilder: invalid camera intrinsics");
+  stride_ = std::max(1, params.stride);
+  x0_ = std::clamp(params.roi_left, 0, intrinsics.width - 1);
+  y0_ = std::clamp(params.roi_top, 0, intrinsics.height - 1);
+  const int w = params.roi_width > 0 ? std::min(params.roi_width, intrinsics.width - x0_) : intrinsics.width - x0_;
+  const int h = params.roi_height > 0 ? std::min(params.roi_height, intrinsics.height - y0_) : intrinsics.height - y0_;
+  const int cols = (w + stride_ - 1) / stride_, rows = (h + stride_ - 1) / stride_;
+  ray_x_.resize(cols);
+  ray_y_.resize(rows);
+  for (int c = 0; c < cols; ++c) ray_x_[c] = float((x0_ + c * stride_ - intrinsics.cx) / intrinsics.fx);
+  for (int r = 0; r < rows; ++r) ray_y_[r] = float((y0_ + r * stride_ - intrinsics.cy) / intrinsics.fy);
+  cloud_.resize(size_t(cols) * rows);
+  cloud_.width = cols;
+  cloud_.height = rows;
+}
+
+const PointCloud& CloudBuilder::build(const Frame& frame) {
+  const DepthImage& depth = frame.depth;
+  if (depth.width != intrinsics_.width || depth.height != intrinsics_.height ||
+      depth.data.size() != size_t(depth.width) * depth.height)
+    throw InputError("CloudBuilder: depth image is " + std::to_string(depth.width) + "x" +
+                     std::to_string(depth.height) + ", expected " + std::to_string(intrinsics_.width) + "x" +
+                     std::to_string(intrinsics_.height) + " (the camera intrinsics)");
+  const bool has_color = !frame.color.empty();
+  if (has_color && (frame.color.width != depth.width || frame.color.height != depth.height ||
+                    frame.color.data.size() != depth.data.size() * 3))
+    throw InputError("CloudBuilder: colour image size does not match the depth image");
+
+  const float unit = depth.unit_m;
+  // Raw-unit limits, so the inner loop compares integers.
+  const uint32_t raw_min = uint32_t(std::max(1.0, params_.min_depth / unit));
+  const uint32_t raw_max = uint32_t(std::min(65535.0, params_.max_depth / unit));
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const int cols = cloud_.width, rows = cloud_.height;
+  for (int r = 0; r < rows; ++r) {
+    const int v = y0_ + r * stride_;
+    const uint16_t* drow = depth.data.data() + size_t(v) * depth.width;
+    const uint8_t* crow = has_color ? frame.color.data.data() + size_t(v) * depth.width * 3 : nullptr;
+    const size_t base = size_t(r) * cols;
+    float* px = cloud_.x.data() + base;
+    float* py = cloud_.y.data() + base;
+    float* pz = cloud_.z.data() + base;
+    uint8_t* pr = cloud_.r.data() + base;
+    uint8_t* pg = cloud_.g.data() + base;
+    uint8_t* pb = cloud_.b.data() + base;
+    const float ry = ray_y_[r];
+    for (int c = 0; c < cols; ++c) {
+      const int u = x0_ + c * stride_;
+      const uint32_t raw = drow[u];
+      if (raw < raw_min || raw > raw_max) {
+        px[c] = py[c] = pz[c] = nan;
+      } else {
+        const float z = float(raw) * unit;
+        px[c] = ray_x_[c] * z, py[c] = ry * z, pz[c] = z;
+      }
+      if (crow) {
+        pr[c] = crow[u * 3], pg[c] = crow[u * 3 + 1], pb[c] = crow[u * 3 + 2];
+      } else {
+        pr[c] = pg[c] = pb[c] = 128;
+      }
+    }
+  }
+  return cloud_;
+}
+
+}  // namespace actiond::perception

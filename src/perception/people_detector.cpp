@@ -1,0 +1,252 @@
+#include "actiond/perception/people_detector.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+namespace actiond::perception {
+
+namespace {
+float floor_gap(const Eigen::AlignedBox3f& a, const Eigen::AlignedBox3f& b) {
+  const float dx = std::max({0.0f, a.min().x() - b.max().x(), b.min().x() - a.max().x()});
+  const float dy = std::max({0.0f, a.min().y() - b.max().y(), b.min().y() - a.max().y()});
+  return std::hypot(dx, dy);
+}
+constexpr float kBin = 0.1f;  // metres per height bin of the vertical coverage
+// Cells around a head that must be lower by head_drop (a person seen from any side shows at
+// least this much shoulder; the back corner of a cupboard shows fewer).
+constexpr int kMinShoulderCells = 5;
+}  // namespace
+
+PeopleDetector::PeopleDetector(const PerceptionParams& params) : params_(params), flow_filter_(params.voxel.flow_leaf) {}
+
+float PeopleDetector::min_height_at(const Eigen::Vector2f& xy, std::span<const Eigen::Vector2f> hints) const {
+  const float r2 = float(params_.detector.track_radius * params_.detector.track_radius);
+  for (const auto& h : hints)
+    if ((h - xy).squaredNorm() <= r2) return float(params_.detector.min_height_near_track);
+  return float(params_.detector.min_height);
+}
+
+void PeopleDetector::measure(const PointCloud& ground, Segment& s, std::span<const Eigen::Vector2f> hints) const {
+  const DetectorParams& dp = params_.detector;
+  s.box.setEmpty();
+  s.top = -std::numeric_limits<float>::infinity();
+  uint32_t bins = 0;
+  const float base = float(params_.cluster.min_height);
+  for (uint32_t i : s.members) {
+    const Eigen::Vector3f p = ground.point(i);
+    s.box.extend(p);
+    if (p.z() > s.top) s.top = p.z(), s.head = p.head<2>();
+    const int b = int((p.z() - base) / kBin);
+    if (b >= 0 && b < 32) bins |= 1u << b;
+  }
+  const int total = std::clamp(int(std::ceil((s.top - base) / kBin)), 1, 32);
+  s.coverage = float(std::popcount(bins & (total == 32 ? ~0u : ((1u << total) - 1)))) / float(total);
+  const Eigen::Vector3f ext = s.box.sizes();
+  const float width = std::max(ext.x(), ext.y());
+  s.person = s.members.size() >= size_t(dp.min_points) && s.top >= min_height_at(s.head, hints) &&
+             s.top <= dp.max_height && width >= dp.min_width && width <= dp.max_width &&
+             s.coverage >= dp.min_vertical_coverage;
+}
+
+// Head-based sub-clustering (Munaro et al.; PCL HeadBasedSubclustering): local maxima of the
+// height map at least head_min_distance apart are heads; every voxel goes to the nearest head.
+void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const uint32_t> cluster,
+                                    std::span<const Eigen::Vector2f> hints) {
+  const DetectorParams& dp = params_.detector;
+  const float cell = float(params_.voxel.detection_leaf);
+  float x0 = std::numeric_limits<float>::max(), y0 = x0, x1 = -x0, y1 = -x0;
+  for (uint32_t i : cluster) {
+    x0 = std::min(x0, ground.x[i]), x1 = std::max(x1, ground.x[i]);
+    y0 = std::min(y0, ground.y[i]), y1 = std::max(y1, ground.y[i]);
+  }
+  const int w = std::min(400, int((x1 - x0) / cell) + 1), h = std::min(400, int((y1 - y0) / cell) + 1);
+  const float ninf = -std::numeric_limits<float>::infinity();
+  height_map_.assign(size_t(w) * h, ninf);
+  auto cell_of = [&](float x, float y) {
+    const int cx = std::clamp(int((x - x0) / cell), 0, w - 1), cy = std::clamp(int((y - y0) / cell), 0, h - 1);
+    return cy * w + cx;
+  };
+  for (uint32_t i : cluster) {
+    float& m = height_map_[cell_of(ground.x[i], ground.y[i])];
+    m = std::max(m, ground.z[i]);
+  }
+  const int win = std::max(1, int(std::ceil(dp.head_window / cell)));
+  const int ring = 2 * win;
+  heads_.clear();
+  for (int cy = 0; cy < h; ++cy)
+    for (int cx = 0; cx < w; ++cx) {
+      const float v = height_map_[cy * w + cx];
+      if (v == ninf) continue;
+      const Eigen::Vector2f xy(x0 + (cx + 0.5f) * cell, y0 + (cy + 0.5f) * cell);
+      if (v < min_height_at(xy, hints) || v > dp.max_height + 0.3f) continue;
+      bool is_max = true;
+      int around = 0, lower = 0;
+      for (int dy = -ring; dy <= ring && is_max; ++dy)
+        for (int dx = -ring; dx <= ring; ++dx) {
+          const int nx = cx + dx, ny = cy + dy;
+          if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+          const float u = height_map_[ny * w + nx];
+          if (u == ninf) continue;
+          const int d2 = dx * dx + dy * dy;
+          if (d2 <= win * win) {
+            // Ties go to the first cell in scan order, so a flat top yields one candidate.
+            if (u > v || (u == v && (dy < 0 || (dy == 0 && dx < 0)))) {
+              is_max = false;
+              break;
+            }
+          } else if (d2 <= ring * ring) {
+            ++around;
+            lower += u <= v - dp.head_drop;
+          }
+        }
+      if (is_max && lower >= kMinShoulderCells && lower * 2 >= around) heads_.emplace_back(xy.x(), xy.y(), v);
+    }
+  std::sort(heads_.begin(), heads_.end(), [](const auto& a, const auto& b) { return a.z() > b.z(); });
+  size_t kept = 0;
+  const float dmin2 = float(dp.head_min_distance * dp.head_min_distance);
+  for (size_t k = 0; k < heads_.size(); ++k) {
+    bool far = true;
+    for (size_t j = 0; j < kept && far; ++j) far = (heads_[j].head<2>() - heads_[k].head<2>()).squaredNorm() >= dmin2;
+    if (far) heads_[kept++] = heads_[k];
+  }
+  heads_.resize(kept);
+
+  // One segment per head plus one for the voxels out of every head's reach (a fragment).
+  const size_t first = used_segments_;
+  const size_t count = heads_.size() + 1;
+  if (segments_.size() < first + count) segments_.resize(first + count);
+  for (size_t k = 0; k < count; ++k) segments_[first + k].members.clear();
+  used_segments_ += count;
+  const float reach2 = float(dp.person_radius * dp.person_radius);
+  for (uint32_t i : cluster) {
+    const Eigen::Vector2f p(ground.x[i], ground.y[i]);
+    size_t best = heads_.size();
+    float best_d2 = reach2;
+    for (size_t k = 0; k < heads_.size(); ++k) {
+      const float d2 = (heads_[k].head<2>() - p).squaredNorm();
+      if (d2 <= best_d2) best_d2 = d2, best = k;
+    }
+    segments_[first + best].members.push_back(i);
+  }
+  for (size_t k = 0; k < count; ++k) {
+    Segment& s = segments_[first + k];
+    if (!s.members.empty()) measure(ground, s, hints);
+    // Without a head there is no person, however tall and wide the rest is.
+    if (k == heads_.size() || s.members.empty()) s.person = false;
+  }
+}
+
+const std::vector<Detection>& PeopleDetector::detect(const PointCloud& cloud, const VoxelGrid& voxels,
+                                                     const PointCloud& ground, const Clusters& clusters,
+                                                     const Eigen::Isometry3f& to_ground, int source_stride,
+                                                     std::span<const Eigen::Vector2f> track_hints) {
+  const DetectorParams& dp = params_.detector;
+  used_segments_ = 0;
+  for (size_t c = 0; c < clusters.size(); ++c) split_by_heads(ground, clusters[c], track_hints);
+  candidates_ = int(used_segments_);
+
+  // One person split in two by an occluder (a pole, a chair back) has two "heads" closer than
+  // head_min_distance once the parts are seen together: merge such persons.
+  const float dmin = float(dp.head_min_distance);
+  for (size_t a = 0; a < used_segments_; ++a) {
+    Segment& sa = segments_[a];
+    if (!sa.person) continue;
+    for (size_t b = a + 1; b < used_segments_; ++b) {
+      Segment& sb = segments_[b];
+      if (!sb.person || (sa.head - sb.head).norm() >= dmin) continue;
+      sa.members.insert(sa.members.end(), sb.members.begin(), sb.members.end());
+      sb.members.clear(), sb.person = false;
+      measure(ground, sa, track_hints);
+      sa.person = true;
+    }
+  }
+  // Fragments (an arm beyond a gap, legs below an occluder, the voxels out of a head's reach)
+  // join the nearest person within merge_distance; the others are dropped.
+  for (size_t f = 0; f < used_segments_; ++f) {
+    Segment& sf = segments_[f];
+    if (sf.person || sf.members.empty()) continue;
+    size_t best = used_segments_;
+    float best_gap = float(dp.merge_distance);
+    for (size_t p = 0; p < used_segments_; ++p) {
+      if (!segments_[p].person) continue;
+      const float gap = floor_gap(sf.box, segments_[p].box);
+      if (gap <= best_gap) best_gap = gap, best = p;
+    }
+    if (best == used_segments_) continue;
+    Segment& sp = segments_[best];
+    // A fragment may not make the person implausibly wide.
+    Eigen::AlignedBox3f merged = sp.box;
+    merged.extend(sf.box);
+    if (std::max(merged.sizes().x(), merged.sizes().y()) > dp.max_width) continue;
+    sp.members.insert(sp.members.end(), sf.members.begin(), sf.members.end());
+    sf.members.clear();
+    const Eigen::Vector2f head = sp.head;
+    const float top = sp.top;
+    measure(ground, sp, track_hints);
+    sp.person = true;
+    sp.top = top, sp.head = head;  // a fragment has no head: a raised hand is not the height
+  }
+
+  size_t n = 0;
+  for (size_t s = 0; s < used_segments_; ++s) {
+    if (!segments_[s].person) continue;
+    if (detections_.size() <= n) detections_.emplace_back();
+    fill_detection(cloud, voxels, ground, segments_[s], to_ground, source_stride, detections_[n++]);
+  }
+  detections_.resize(n);  // keeps the buffers of the remaining ones
+  return detections_;
+}
+
+void PeopleDetector::fill_detection(const PointCloud& cloud, const VoxelGrid& voxels, const PointCloud& ground,
+                                    const Segment& s, const Eigen::Isometry3f& to_ground, int stride,
+                                    Detection& d) {
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  d.histogram.clear();
+  for (uint32_t i : s.members) {
+    sum += ground.point(i);
+    d.histogram.add(ground.r[i], ground.g[i], ground.b[i]);
+  }
+  d.histogram.normalise();
+  d.centroid = sum / float(s.members.size());
+  d.box = s.box;
+  d.height = s.top;
+  d.head = s.head;
+  d.confidence = s.coverage;
+  d.voxels = int(s.members.size());
+
+  // Full-resolution pixels: each source of a voxel stands for its stride x stride block; a
+  // block pixel belongs to the person when its depth is within a leaf of the source's.
+  d.pixels.clear();
+  const float tol = float(params_.voxel.detection_leaf);
+  const int width = cloud.width, height = cloud.height;
+  int c0 = width, r0 = height, c1 = -1, r1 = -1;
+  for (uint32_t v : s.members)
+    for (uint32_t src : voxels.sources(v)) {
+      const int row = int(src / uint32_t(width)), col = int(src % uint32_t(width));
+      const float zs = cloud.z[src];
+      for (int r = row; r < std::min(height, row + stride); ++r)
+        for (int c = col; c < std::min(width, col + stride); ++c) {
+          const size_t j = size_t(r) * width + c;
+          if (std::isfinite(cloud.z[j]) && std::abs(cloud.z[j] - zs) <= tol) d.pixels.push_back(uint32_t(j));
+        }
+      c0 = std::min(c0, col), r0 = std::min(r0, row);
+      c1 = std::max(c1, std::min(width - 1, col + stride - 1)), r1 = std::max(r1, std::min(height - 1, row + stride - 1));
+    }
+  d.image_box[0] = c0, d.image_box[1] = r0, d.image_box[2] = c1, d.image_box[3] = r1;
+
+  // The person's points in the ground frame, then the flow resolution grid.
+  person_points_.resize(d.pixels.size());
+  person_points_.width = int(d.pixels.size()), person_points_.height = 1;
+  const Eigen::Matrix3f R = to_ground.linear();
+  const Eigen::Vector3f t = to_ground.translation();
+  for (size_t k = 0; k < d.pixels.size(); ++k) {
+    const uint32_t j = d.pixels[k];
+    const Eigen::Vector3f p = R * Eigen::Vector3f(cloud.x[j], cloud.y[j], cloud.z[j]) + t;
+    person_points_.set(k, p.x(), p.y(), p.z(), cloud.r[j], cloud.g[j], cloud.b[j]);
+  }
+  d.cloud = flow_filter_.filter(person_points_).cloud;
+}
+
+}  // namespace actiond::perception

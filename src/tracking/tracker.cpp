@@ -1,0 +1,133 @@
+#include "actiond/tracking/tracker.hpp"
+
+#include "actiond/core/log.hpp"
+#include "actiond/tracking/hungarian.hpp"
+
+#include <algorithm>
+
+namespace actiond::tracking {
+
+const char* to_string(TrackState s) {
+  switch (s) {
+    case TrackState::Tentative: return "tentative";
+    case TrackState::Confirmed: return "confirmed";
+    case TrackState::Lost: return "lost";
+    case TrackState::Deleted: return "deleted";
+  }
+  return "?";
+}
+
+Tracker::Tracker(const TrackingParams& params) : params_(params) {}
+
+void Tracker::reset() {
+  tracks_.clear(), hints_.clear(), det_track_.clear();
+  started_ = false;
+}
+
+const std::vector<Track>& Tracker::update(const std::vector<perception::Detection>& detections, double t) {
+  const double dt = started_ ? std::max(0.0, t - last_t_) : 0.0;
+  last_t_ = started_ ? std::max(last_t_, t) : t;
+  started_ = true;
+  std::erase_if(tracks_, [](const Track& tr) { return tr.state == TrackState::Deleted; });
+  for (Track& tr : tracks_) tr.filter.predict(dt), tr.detection = -1;
+
+  // Cost of each pair: squared Mahalanobis distance on the floor plus the appearance term; pairs
+  // outside the gates are forbidden (a cost no real pair reaches, dropped after the assignment).
+  const AssociationParams& ap = params_.association;
+  const int nt = int(tracks_.size()), nd = int(detections.size());
+  constexpr double kForbidden = 1e9;
+  Eigen::MatrixXd cost(nt, nd);
+  for (int i = 0; i < nt; ++i) {
+    const Track& tr = tracks_[i];
+    for (int j = 0; j < nd; ++j) {
+      const perception::Detection& d = detections[j];
+      const Eigen::Vector2d z = d.centroid.head<2>().cast<double>();
+      const double m2 = tr.filter.mahalanobis2(z);
+      const double dist = (z - tr.filter.position()).norm();
+      const double app = perception::histogram_distance(tr.histogram, d.histogram);
+      const bool gated = m2 > ap.gate_chi2 || dist > ap.max_distance || app > ap.max_appearance;
+      cost(i, j) = gated ? kForbidden : m2 + ap.appearance_weight * app;
+    }
+  }
+  const std::vector<int> match = solve_assignment(cost);
+  det_track_.assign(nd, -1);
+
+  const auto log = log::get("tracking");
+  for (int i = 0; i < nt; ++i) {
+    Track& tr = tracks_[i];
+    const int j = match[i];
+    if (j >= 0 && cost(i, j) < kForbidden) {
+      const perception::Detection& d = detections[j];
+      tr.filter.update(d.centroid.head<2>().cast<double>(), d.height);
+      tr.detection = j;
+      det_track_[j] = i;
+      ++tr.hits, ++tr.total_hits, tr.misses = 0;
+      tr.last_seen = t;
+      if ((tr.state == TrackState::Tentative && tr.hits >= params_.confirm_hits) || tr.state == TrackState::Lost) {
+        if (tr.state == TrackState::Tentative) log->info("track {} confirmed", tr.id);
+        tr.state = TrackState::Confirmed;
+      }
+      tr.centroid = Eigen::Vector3f(float(tr.filter.position().x()), float(tr.filter.position().y()), d.centroid.z());
+      tr.box = d.box;
+      tr.height = float(tr.filter.height());
+      tr.confidence = d.confidence;
+      tr.histogram.blend(d.histogram, 0.1f);
+      tr.history.push({t, d.centroid, d.box, d.height});
+      std::swap(tr.cloud, tr.previous_cloud);
+      tr.previous_cloud_time = tr.cloud_time;
+      tr.cloud = d.cloud;
+      tr.cloud_time = t;
+    } else {
+      tr.hits = 0, ++tr.misses;
+      const Eigen::Vector2d p = tr.filter.position();
+      tr.centroid.x() = float(p.x()), tr.centroid.y() = float(p.y());
+      if (tr.state == TrackState::Tentative) {
+        if (tr.misses > params_.tentative_max_misses) tr.state = TrackState::Deleted;
+      } else if (t - tr.last_seen > params_.lost_timeout) {
+        log->info("track {} deleted (lost {:.1f} s)", tr.id, t - tr.last_seen);
+        tr.state = TrackState::Deleted;
+      } else {
+        tr.state = TrackState::Lost;
+      }
+    }
+  }
+
+  // New tentative tracks from confident unmatched detections away from every track.
+  const double sep2 = params_.min_new_separation * params_.min_new_separation;
+  for (int j = 0; j < nd; ++j) {
+    if (det_track_[j] >= 0) continue;
+    const perception::Detection& d = detections[j];
+    if (d.confidence < params_.min_confidence) continue;
+    const Eigen::Vector2d z = d.centroid.head<2>().cast<double>();
+    bool crowded = false;
+    for (const Track& tr : tracks_)
+      crowded |= tr.state != TrackState::Deleted && (tr.filter.position() - z).squaredNorm() < sep2;
+    if (crowded) continue;
+    Track tr;
+    tr.id = next_id_++;
+    tr.filter = ConstantVelocityFilter(params_.kalman);
+    tr.filter.init(z, d.height);
+    tr.state = params_.confirm_hits <= 1 ? TrackState::Confirmed : TrackState::Tentative;
+    tr.centroid = d.centroid;
+    tr.box = d.box;
+    tr.height = d.height;
+    tr.confidence = d.confidence;
+    tr.histogram = d.histogram;
+    tr.hits = tr.total_hits = 1;
+    tr.first_seen = tr.last_seen = t;
+    tr.detection = j;
+    tr.history = RingBuffer<TrackSample>(size_t(std::max(1, params_.history_length)));
+    tr.history.push({t, d.centroid, d.box, d.height});
+    tr.cloud = d.cloud;
+    tr.cloud_time = t;
+    det_track_[j] = int(tracks_.size());
+    tracks_.push_back(std::move(tr));
+  }
+
+  hints_.clear();
+  for (const Track& tr : tracks_)
+    if (tr.active()) hints_.push_back(tr.centroid.head<2>());
+  return tracks_;
+}
+
+}  // namespace actiond::tracking

@@ -1,0 +1,93 @@
+#include "actiond/core/error.hpp"
+#include "actiond/perception/cloud_builder.hpp"
+#include "actiond/perception/voxel_filter.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+using namespace actiond;
+using namespace actiond::perception;
+
+TEST_CASE("CloudBuilder unprojects depth with the intrinsics, NaN where depth is 0") {
+  CameraIntrinsics k{64, 48, 50.0, 60.0, 31.5, 23.5};
+  Frame f;
+  f.depth.resize(64, 48);
+  f.depth.unit_m = 0.001f;
+  f.color.resize(64, 48);
+  for (int r = 0; r < 48; ++r)
+    for (int c = 0; c < 64; ++c) {
+      f.depth.data[r * 64 + c] = uint16_t(1000 + r * 10 + c);
+      uint8_t* p = f.color.at(r, c);
+      p[0] = uint8_t(c), p[1] = uint8_t(r), p[2] = 7;
+    }
+  f.depth.data[5 * 64 + 9] = 0;
+  CloudBuilder b(k);
+  const PointCloud& pc = b.build(f);
+  REQUIRE(pc.width == 64);
+  REQUIRE(pc.height == 48);
+  const size_t i = pc.index(10, 20);
+  const float z = (1000 + 10 * 10 + 20) * 0.001f;
+  CHECK(pc.z[i] == doctest::Approx(z));
+  CHECK(pc.x[i] == doctest::Approx((20 - 31.5) * z / 50.0));
+  CHECK(pc.y[i] == doctest::Approx((10 - 23.5) * z / 60.0));
+  CHECK(pc.r[i] == 20);
+  CHECK(pc.g[i] == 10);
+  CHECK(std::isnan(pc.z[pc.index(5, 9)]));
+
+  CloudParams p;
+  p.stride = 2, p.roi_left = 8, p.roi_top = 4, p.roi_width = 20, p.roi_height = 10;
+  CloudBuilder sb(k, p);
+  const PointCloud& sc = sb.build(f);
+  CHECK(sc.width == 10);
+  CHECK(sc.height == 5);
+  CHECK(sb.pixel_col(sc.index(1, 3)) == 8 + 6);
+  CHECK(sb.pixel_row(sc.index(1, 3)) == 4 + 2);
+  CHECK(sc.z[sc.index(1, 3)] == doctest::Approx((1000 + 6 * 10 + 14) * 0.001f));
+
+  Frame bad = f;
+  bad.depth.resize(32, 24);
+  CHECK_THROWS_AS(b.build(bad), InputError);
+}
+
+TEST_CASE("VoxelFilter: centroid and mean colour per voxel, source ranges, O(n) over a grid") {
+  PointCloud in;
+  // Two points in voxel [0, 0.1)^3, one in [0.1, 0.2) x [0,0.1)^2, one NaN.
+  in.push_back(0.01f, 0.02f, 0.03f, 10, 20, 30);
+  in.push_back(0.05f, 0.04f, 0.07f, 30, 40, 50);
+  in.push_back(0.15f, 0.05f, 0.05f, 100, 100, 100);
+  in.push_back(NAN, NAN, NAN, 0, 0, 0);
+  in.push_back(-0.01f, 0.02f, 0.03f, 1, 1, 1);  // negative side: its own voxel
+  VoxelFilter vf(0.1);
+  const VoxelGrid& g = vf.filter(in);
+  REQUIRE(g.size() == 3);
+  // Voxels are numbered in order of first appearance.
+  CHECK(g.cloud.x[0] == doctest::Approx(0.03f));
+  CHECK(g.cloud.y[0] == doctest::Approx(0.03f));
+  CHECK(g.cloud.z[0] == doctest::Approx(0.05f));
+  CHECK(g.cloud.r[0] == 20);
+  CHECK(g.cloud.b[0] == 40);
+  REQUIRE(g.sources(0).size() == 2);
+  CHECK(g.sources(0)[0] == 0);
+  CHECK(g.sources(0)[1] == 1);
+  CHECK(g.sources(1).size() == 1);
+  CHECK(g.sources(1)[0] == 2);
+  CHECK(g.sources(2)[0] == 4);
+
+  // A dense organised 100x100 cloud on the plane z = 1 spanning 1 m: 10 x 10 voxels of 0.1 m,
+  // every source accounted once; with stride 2 a quarter of the sources.
+  PointCloud grid;
+  grid.resize(100 * 100);
+  grid.width = 100, grid.height = 100;
+  for (int r = 0; r < 100; ++r)
+    for (int c = 0; c < 100; ++c) grid.set(grid.index(r, c), c * 0.01f + 0.005f, r * 0.01f + 0.005f, 1.05f, 1, 2, 3);
+  const VoxelGrid& g2 = vf.filter(grid);
+  CHECK(g2.size() == 100);
+  CHECK(g2.indices.size() == 10000);
+  for (size_t v = 0; v < g2.size(); ++v) CHECK(g2.sources(v).size() == 100);
+  const VoxelGrid& g3 = vf.filter(grid, 2);
+  CHECK(g3.size() == 100);
+  CHECK(g3.indices.size() == 2500);
+  const uint32_t subset[] = {0, 1, 2, 9999};
+  CHECK(vf.filter(grid, subset).size() == 2);
+}
