@@ -1,6 +1,7 @@
 #include "actiond/app/daemon_main.hpp"
 
 #include "actiond/app/config.hpp"
+#include "actiond/app/daemon.hpp"
 #include "actiond/core/error.hpp"
 #include "actiond/core/log.hpp"
 #include "actiond/version.hpp"
@@ -18,6 +19,15 @@ Recognises what every person in front of an RGB-D camera is doing and publishes 
 
 options:
   --config FILE            configuration file (TOML; see config/actiond.toml)
+  --input URI              frame source (overrides `input`): openni://[SERIAL|Dummy], FILE.oni,
+                           FILE.rgbd, FILE.pcd, DIR (of PCD files), tum:DIR, seq:DIR, synth:k=v,...
+  --model FILE             action model (overrides `model`; default: the shipped thesis6 model)
+  --headless               no sockets: JSON lines on stdout (events, and frames with --print frames);
+                           ends at the end of a recording with a summary line
+  --print frames           headless: also print one `frame` line per frame
+  --fast                   do not pace a recording at its frame rate
+  --exit-at-end            not headless: exit when a recording ends (default: keep serving)
+  --masks                  take people from the recording's instance masks, not the detector
   --check-config FILE      validate FILE and exit (0 = valid)
   --print-default-config   print the default configuration file and exit
   --log-level LEVEL        trace, debug, info, warn, error, off (overrides the config)
@@ -28,7 +38,8 @@ options:
 }  // namespace
 
 int daemon_main(int argc, char** argv) {
-  std::string config_path, log_level;
+  std::string config_path, log_level, input, model;
+  RunOptions run;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&](const char* name) -> std::string {
@@ -54,6 +65,22 @@ int daemon_main(int argc, char** argv) {
         config_path = value("--config");
       } else if (a == "--log-level") {
         log_level = value("--log-level");
+      } else if (a == "--input") {
+        input = value("--input");
+      } else if (a == "--model") {
+        model = value("--model");
+      } else if (a == "--headless") {
+        run.headless = true;
+      } else if (a == "--print") {
+        std::string what = value("--print");
+        if (what != "frames") throw InputError("--print takes 'frames', not '" + what + "'");
+        run.print_frames = true;
+      } else if (a == "--fast") {
+        run.fast = true;
+      } else if (a == "--exit-at-end") {
+        run.exit_at_end = true;
+      } else if (a == "--masks") {
+        run.use_masks = true;
       } else {
         std::fprintf(stderr, "actiond: unknown option '%s' (see --help)\n", a.c_str());
         return 2;
@@ -66,11 +93,16 @@ int daemon_main(int argc, char** argv) {
   try {
     Config config = config_path.empty() ? Config{} : load_config(config_path);
     log::set_level(log_level.empty() ? config.general.log_level : log_level);
-    log::get("app")->error("the pipeline is not built yet: only --check-config, --print-default-config and --version work");
-    return 1;
+    if (!input.empty()) config.general.input = input;
+    if (!model.empty()) config.general.model = model;
+    run.config_path = config_path;
+    return run_daemon(std::move(config), run);
   } catch (const InputError& e) {
     std::fprintf(stderr, "actiond: %s\n", e.what());
     return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "actiond: fatal: %s\n", e.what());
+    return 1;
   }
 }
 

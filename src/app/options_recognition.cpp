@@ -3,7 +3,67 @@
 namespace actiond::app {
 
 void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p) {
-  (void)t, (void)p;
+  t.section("recognition", "Action recognition (thesis chapters 4, 6 and 7)");
+  t.add("enabled", p.enabled, "run the flow classifier and the global cues on every track");
+
+  auto& d = p.descriptor;
+  t.section("recognition.descriptor", "voxel-grid flow descriptor (thesis 6.1); must match the model");
+  t.add("nx", d.nx, 1, 16, "cells across the person (lateral axis)");
+  t.add("ny", d.ny, 1, 16, "cells along the facing direction");
+  t.add("nz", d.nz, 1, 16, "cells up the body");
+  t.add("features", d.features, "per cell: mean velocity (3), median velocity (3), or kinematic (15: mean velocity, min/max/mean divergence and curl)",
+        {"mean", "median", "kinematic"});
+  t.add("occupancy", d.occupancy, "add per cell the fraction of the person's points in it");
+  t.add("occupancy_weight", d.occupancy_weight, 0.0, 100.0, "weight of the occupancy values (m/s per unit fraction)");
+  t.add("facing", d.facing, "grid axes: ground axes, or turned to the person's estimated facing (view invariance)",
+        {"none", "cloud"});
+  t.add("min_points", d.min_points, 1, 100000, "fewer valid points: no descriptor for that frame");
+  t.add("min_kinematic_points", d.min_kinematic_points, 4, 1000, "points needed for a least-squares velocity gradient");
+
+  auto& w = p.window;
+  t.section("recognition.window", "sequence of frame descriptors (thesis 6.2.2); must match the model");
+  t.add("length", w.length, 1, 200, "frames per sequence");
+  t.add("train_sampling", w.train_sampling, "training: how a longer clip becomes sequences (Table 6.1, plus sliding windows)",
+        {"window", "uniform", "mixed", "sliding"});
+  t.add("mixed_span", w.mixed_span, 1, 20, "mixed sampling: centred window of this many sequence lengths, sampled uniformly");
+  t.add("sliding_stride", w.sliding_stride, 1, 100, "sliding sampling: frames between training windows");
+  t.add("normalisation", w.normalisation, "normalisation of the whole sequence vector", {"none", "l2", "zscore"});
+
+  auto& c = p.classifier;
+  t.section("recognition.classifier", "classifier fitted by actiond-train (the model file records what was used)");
+  t.add("type", c.type, "nearest neighbour, distance-weighted k-NN, or a Gaussian mixture per class", {"nn", "knn", "gmm"});
+  t.add("metric", c.metric, "nn/knn distance (Mahalanobis uses a shrunk covariance after PCA)", {"euclidean", "mahalanobis"});
+  t.add("k", c.k, 1, 100, "knn: neighbours that vote");
+  t.add("pca_variance", c.pca_variance, 0.0, 1.0, "PCA keeps this fraction of the variance (0 = no PCA)");
+  t.add("pca_max_components", c.pca_max_components, 1, 4096, "PCA: at most this many components");
+  t.add("mahalanobis_shrinkage", c.mahalanobis_shrinkage, 0.0, 1.0, "covariance shrinkage towards a scaled identity");
+  t.add("gmm_components", c.gmm_components, 1, 32, "gmm: Gaussians per class");
+  t.add("gmm_covariance", c.gmm_covariance, "gmm: covariance form", {"diagonal", "full"});
+  t.add("gmm_regularisation", c.gmm_regularisation, 0.0, 10.0, "gmm: variance floor relative to the mean variance");
+  t.add("gmm_iterations", c.gmm_iterations, 1, 1000, "gmm: EM iterations");
+  t.add("seed", c.seed, 0, 1 << 30, "gmm: seed of the k-means++ initialisation");
+
+  auto& s = p.segmenter;
+  t.section("recognition.segmenter", "continuous recognition: per-frame predictions to action events");
+  t.add("agree_frames", s.agree_frames, 1, 1000, "consecutive confident agreeing frames that start an action");
+  t.add("min_confidence", s.min_confidence, 0.0, 1.0, "predictions below this confidence count as no label");
+  t.add("release_frames", s.release_frames, 1, 1000, "frames without the current action before it ends");
+  t.add("track_timeout_s", s.track_timeout_s, 0.0, 60.0, "a track unseen this long ends its action");
+  t.add("fusion", s.fusion, "combine with the global cues: off, or let centroid speed decide locomotion classes",
+        {"off", "locomotion"});
+
+  auto& g = p.global_cues;
+  t.section("recognition.global_cues", "rules on centroid speed and box (thesis chapter 4), per second");
+  t.add("velocity_search", g.velocity_search, "backward search for the centroid velocity", {"seconds", "frames"});
+  t.add("back_seconds", g.back_seconds, 0.01, 10.0, "seconds to look back for the velocity");
+  t.add("back_frames", g.back_frames, 1, 1000, "frames to look back for the velocity");
+  t.add("standing_max_kmh", g.standing_max_kmh, 0.0, 100.0, "below: standing (thesis 0.2 km/h)");
+  t.add("walking_max_kmh", g.walking_max_kmh, 0.0, 100.0, "below: walking (thesis 6 km/h)");
+  t.add("jogging_max_kmh", g.jogging_max_kmh, 0.0, 100.0, "below: jogging, above: running (thesis 8 km/h)");
+  t.add("vertical_rate", g.vertical_rate, 0.0, 10.0, "m/s of centroid height change that is lowering or rising");
+  t.add("sit_height_fraction", g.sit_height_fraction, 0.0, 1.0, "box height below this fraction of the standing height: seated");
+  t.add("sit_aspect", g.sit_aspect, 0.0, 10.0, "or box height / max(width, depth) below this: seated");
+  t.add("hold_s", g.hold_s, 0.0, 10.0, "a new label must hold this long before it is reported (hysteresis)");
 }
 
 }  // namespace actiond::app

@@ -1,6 +1,7 @@
 #include "actiond/tracking/constant_velocity_filter.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>  // inverse() of the 2x2 innovation covariance
 
 namespace actiond::tracking {
 

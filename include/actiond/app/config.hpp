@@ -21,7 +21,7 @@ struct GeneralParams {
 
 struct Config {
   GeneralParams general;
-  io::SourceOptions source;
+  io::SourceOptions source{.paced = true};  // the daemon paces recordings unless --fast
   perception::PerceptionParams perception;
   tracking::TrackingParams tracking;
   flow::FlowParams flow;

@@ -1,0 +1,264 @@
+#include "actiond/app/daemon.hpp"
+
+#include "actiond/app/frame_queue.hpp"
+#include "actiond/app/model_locator.hpp"
+#include "actiond/app/open_input.hpp"
+#include "actiond/app/pipeline.hpp"
+#include "actiond/core/clock.hpp"
+#include "actiond/core/error.hpp"
+#include "actiond/core/log.hpp"
+#include "actiond/recognition/action_model.hpp"
+#include "actiond/service/event_json.hpp"
+#include "actiond/service/server.hpp"
+#include "actiond/service/systemd_notify.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <set>
+#include <thread>
+
+namespace actiond::app {
+namespace {
+
+std::atomic<bool> g_stop{false};
+std::atomic<bool> g_reload{false};
+
+extern "C" void on_stop_signal(int) { g_stop = true; }
+extern "C" void on_reload_signal(int) { g_reload = true; }
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  sa.sa_handler = on_reload_signal;
+  sigaction(SIGHUP, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);  // a closed stdout or socket is an error to handle, not a death
+}
+
+// One JSON line on stdout, flushed, so that a pipe reader sees events as they happen.
+void print_line(const nlohmann::json& j) {
+  std::string s = j.dump();
+  s += '\n';
+  std::fwrite(s.data(), 1, s.size(), stdout);
+  std::fflush(stdout);
+}
+
+nlohmann::json frame_line(uint64_t index, double t, const std::vector<PersonReport>& people) {
+  nlohmann::json ps = nlohmann::json::array();
+  for (auto& p : people) {
+    ps.push_back({{"track", p.track},
+                  {"position", {p.position.x(), p.position.y(), p.position.z()}},
+                  {"height", p.height},
+                  {"box", {p.box.x(), p.box.y(), p.box.z()}},
+                  {"action", p.action.empty() ? nlohmann::json(nullptr) : nlohmann::json(p.action)},
+                  {"confidence", p.confidence}});
+  }
+  return {{"type", "frame"}, {"frame", index}, {"t", t}, {"people", ps}};
+}
+
+service::TrackSnapshot snapshot(const PersonReport& p) {
+  service::TrackSnapshot s;
+  s.id = p.track;
+  s.position = p.position;
+  s.velocity = p.velocity;
+  s.box_min = p.box_min;
+  s.box_max = p.box_max;
+  s.action = p.action;
+  s.confidence = p.confidence;
+  s.since = p.since;
+  s.first_seen = p.first_seen;
+  return s;
+}
+
+// What a SIGHUP can change without a restart: the log level. Everything else is reported.
+void reload(const RunOptions& options, Config& current, service::Server* server) {
+  auto logger = log::get("app");
+  if (options.config_path.empty()) {
+    logger->warn("SIGHUP: no --config file to reload");
+    return;
+  }
+  service::sd_notify("RELOADING=1");
+  try {
+    Config fresh = load_config(options.config_path);
+    auto before = make_option_table(current).values();
+    auto after = make_option_table(fresh).values();
+    for (size_t i = 0; i < before.size(); ++i) {
+      if (before[i] == after[i]) continue;
+      if (before[i].first == "log_level") {
+        log::set_level(fresh.general.log_level);
+        logger->info("SIGHUP: log_level is now {}", fresh.general.log_level);
+      } else {
+        logger->warn("SIGHUP: {} changed ({} -> {}); it takes effect after a restart", before[i].first,
+                     before[i].second, after[i].second);
+      }
+    }
+    current.general.log_level = fresh.general.log_level;
+    if (server) server->update_config_values(make_option_table(current).values());
+  } catch (const InputError& e) {
+    logger->error("SIGHUP: {}; keeping the running configuration", e.what());
+  }
+  service::sd_notify("READY=1");
+}
+
+}  // namespace
+
+int run_daemon(Config config, const RunOptions& options) {
+  auto logger = log::get("app");
+  install_signal_handlers();
+  g_stop = false;
+
+  io::SourceOptions source_options = config.source;
+  if (options.fast) source_options.paced = false;
+  std::unique_ptr<io::FrameSource> source = open_input(config.general.input, source_options);
+  logger->info("input: {}", source->describe());
+
+  std::string model_path = locate_model(config.general.model, "actiond");
+  std::shared_ptr<const recognition::ActionModel> model;
+  if (model_path.empty()) {
+    logger->warn("no action model found (set `model` in the config): only the global cues label actions");
+  } else {
+    model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(model_path));
+    model->check_fits(config.recognition, model_path);  // a model that does not fit the config is refused
+    logger->info("model: {} ({} classes)", model_path, model->classes.size());
+  }
+
+  const double time_base = wall_seconds();
+  PipelineOptions pipeline_options;
+  pipeline_options.use_masks = options.use_masks;
+  Pipeline pipeline(config, source->intrinsics(), model, time_base, pipeline_options);
+
+  std::unique_ptr<service::Server> server;
+  if (!options.headless) {
+    server = std::make_unique<service::Server>(config.service, make_option_table(config).values());
+    server->start();
+    logger->info("serving on {} (port {})", config.service.listen, server->port());
+  }
+
+  // Capture thread: owns the source; never blocks the pipeline.
+  FrameQueue queue(4);
+  std::atomic<bool> source_ended{false}, source_failed{false};
+  std::string source_state = source->is_live() ? "connected" : "playing";
+  std::mutex state_mutex;
+  std::thread capture([&] {
+    while (!g_stop) {
+      Frame f = queue.take_free();
+      io::ReadStatus st = source->next(f);
+      if (st == io::ReadStatus::Frame) {
+        queue.push(std::move(f));
+        continue;
+      }
+      queue.recycle(std::move(f));
+      if (st == io::ReadStatus::Timeout) continue;
+      if (st == io::ReadStatus::Error && source->is_live()) {
+        std::lock_guard lock(state_mutex);
+        source_state = "disconnected";
+        continue;  // the reconnecting source reopens it with backoff
+      }
+      if (st == io::ReadStatus::Error) {
+        logger->error("input: {}", source->error());
+        source_failed = true;
+      }
+      break;  // End, or an error in a recording
+    }
+    source_ended = true;
+    queue.close();
+  });
+
+  service::sd_notify("READY=1\nSTATUS=processing " + source->describe());
+  auto watchdog = service::sd_watchdog_interval();
+  int64_t last_watchdog = monotonic_ns();
+  int64_t last_status = 0;
+  const int64_t started_ns = monotonic_ns();
+  double busy_s = 0;
+  uint64_t frames = 0, events = 0, headless_ids = 0;
+  bool finished = false;
+
+  auto emit = [&](const std::vector<service::Event>& evs) {
+    for (const auto& e : evs) {
+      service::Event copy = e;
+      copy.id = server ? server->publish(e) : ++headless_ids;  // headless: ids of this run
+      ++events;
+      print_line(service::to_json(copy));
+    }
+  };
+
+  while (!g_stop) {
+    if (g_reload.exchange(false)) reload(options, config, server.get());
+    if (watchdog && monotonic_ns() - last_watchdog > watchdog->count() * 500) {
+      service::sd_notify("WATCHDOG=1");  // the loop iterates at least every 100 ms: the heartbeat
+      last_watchdog = monotonic_ns();
+    }
+    std::optional<Frame> frame = queue.pop(std::chrono::milliseconds(100));
+    if (frame) {
+      const int64_t t0 = monotonic_ns();
+      pipeline.process(*frame);
+      busy_s += (monotonic_ns() - t0) * 1e-9;
+      ++frames;
+      if (options.print_frames) print_line(frame_line(frame->index, pipeline.stream_time(), pipeline.people()));
+      emit(pipeline.events());
+      queue.recycle(std::move(*frame));
+    } else if (queue.closed_and_empty() && !finished) {
+      pipeline.finish();  // the recording ended: close open actions and tracks
+      emit(pipeline.events());
+      finished = true;
+      std::string state = source_failed ? "failed" : "ended";
+      {
+        std::lock_guard lock(state_mutex);
+        source_state = state;
+      }
+      logger->info("input {} after {} frames", state, frames);
+      if (options.headless || options.exit_at_end) break;
+      service::sd_notify("STATUS=input " + state + "; serving stored events");
+    }
+    if (server && (frame || finished) && monotonic_ns() - last_status > 250'000'000) {
+      last_status = monotonic_ns();
+      std::vector<service::TrackSnapshot> tracks;
+      for (auto& p : pipeline.people()) tracks.push_back(snapshot(p));
+      server->update_tracks(std::move(tracks));
+      service::StatusSnapshot st;
+      {
+        std::lock_guard lock(state_mutex);
+        st.camera_state = source_state;
+      }
+      st.camera_ok = st.camera_state == "connected" || st.camera_state == "playing" || st.camera_state == "ended";
+      st.source = config.general.input;
+      st.model = model_path.empty() ? "none" : model_path;
+      st.fps = busy_s > 0 ? frames / busy_s : 0;
+      st.frames = frames;
+      st.dropped_frames = queue.dropped();
+      st.people = int(pipeline.people().size());
+      const auto& tm = pipeline.times();
+      st.stage_latency_s = {{"perception", tm.perception}, {"tracking", tm.tracking}, {"flow", tm.flow},
+                            {"recognition", tm.recognition}, {"total", tm.total}};
+      server->update_status(std::move(st));
+    }
+  }
+
+  service::sd_notify("STOPPING=1");
+  g_stop = true;
+  source->interrupt();
+  queue.close();
+  capture.join();
+  if (!finished) {
+    pipeline.finish();
+    emit(pipeline.events());
+  }
+  if (server) server->stop(std::chrono::seconds(5));
+  const double wall_s = (monotonic_ns() - started_ns) * 1e-9;
+  print_line({{"type", "summary"},
+              {"frames", frames},
+              {"people_seen", pipeline.people_seen()},
+              {"events", events},
+              {"dropped_frames", queue.dropped()},
+              {"fps", busy_s > 0 ? frames / busy_s : 0.0},
+              {"wall_seconds", wall_s},
+              {"input_failed", bool(source_failed)}});
+  return source_failed ? 1 : 0;
+}
+
+}  // namespace actiond::app

@@ -1,0 +1,287 @@
+#include "actiond/app/pipeline.hpp"
+
+#include "actiond/core/clock.hpp"
+#include "actiond/core/log.hpp"
+#include "actiond/flow/masked_cloud.hpp"
+#include "actiond/flow/scene_flow.hpp"
+#include "actiond/perception/perception_stage.hpp"
+#include "actiond/recognition/action_recognizer.hpp"
+#include "actiond/tracking/tracker.hpp"
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+namespace actiond::app {
+namespace {
+
+double seconds_since(int64_t t0) { return (monotonic_ns() - t0) * 1e-9; }
+
+// A person taken from the frame's instance ids (--masks): the truth plays the detector and the
+// tracker, so that recognition is measured on its own.
+struct MaskPerson {
+  uint32_t id = 0;
+  PointCloud cloud;  // ground frame, flow resolution
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+  Eigen::AlignedBox3f box;
+  double first_seen = 0, last_seen = 0;
+  Eigen::Vector3f velocity = Eigen::Vector3f::Zero();
+  bool reported = false;
+};
+
+}  // namespace
+
+struct Pipeline::Impl {
+  Config config;
+  CameraIntrinsics intrinsics;
+  PipelineOptions options;
+  double time_base;
+  perception::PerceptionStage perception;
+  tracking::Tracker tracker;
+  flow::SceneFlow flow;
+  recognition::ActionRecognizer recognizer;
+  flow::MaskedCloudBuilder masked;
+  PointCloud camera_cloud;
+  std::vector<uint8_t> mask;
+  std::map<uint32_t, MaskPerson> mask_people;
+
+  bool have_first = false;
+  int64_t first_ns = 0;
+  double t = 0;
+  std::vector<PersonReport> people;
+  std::vector<service::Event> events;
+  std::vector<recognition::TrackInput> inputs;
+  std::vector<recognition::ActionEvent> action_events;
+  std::set<uint64_t> confirmed;  // tracks announced with track_new and not yet lost
+  std::map<uint64_t, Eigen::Vector3f> last_position;
+  uint64_t people_seen = 0;
+  StageTimes times;
+
+  Impl(const Config& c, const CameraIntrinsics& k, std::shared_ptr<const recognition::ActionModel> model,
+       double base, PipelineOptions opts)
+      : config(c),
+        intrinsics(k),
+        options(opts),
+        time_base(base),
+        perception(k, c.perception),
+        tracker(c.tracking),
+        flow(c.flow),
+        recognizer(c.recognition, std::move(model)) {}
+
+  service::Event make_event(service::EventType type, uint64_t track, const Eigen::Vector3f& pos) const {
+    service::Event e;
+    e.type = type;
+    e.track = track;
+    e.position = pos;
+    e.start_time = time_base + t;
+    return e;
+  }
+
+  void track_born(uint64_t id, const Eigen::Vector3f& pos, double first_seen) {
+    confirmed.insert(id);
+    ++people_seen;
+    auto e = make_event(service::EventType::track_new, id, pos);
+    e.start_time = time_base + first_seen;
+    e.confidence = 1.0;
+    events.push_back(e);
+    log::get("app")->info("track {} born at ({:.2f}, {:.2f})", id, pos.x(), pos.y());
+  }
+  void track_gone(uint64_t id, double first_seen) {
+    if (!confirmed.erase(id)) return;
+    auto e = make_event(service::EventType::track_lost, id, last_position[id]);
+    e.start_time = time_base + first_seen;
+    e.end_time = time_base + t;
+    events.push_back(e);
+    last_position.erase(id);
+    log::get("app")->info("track {} lost", id);
+  }
+
+  // People from the detector and the tracker (the daemon's way).
+  void detect_and_track(const Frame& frame) {
+    int64_t t0 = monotonic_ns();
+    const auto& detections = perception.process(frame, tracker.hints());
+    times.perception = seconds_since(t0);
+    t0 = monotonic_ns();
+    const auto& tracks = tracker.update(detections, t);
+    times.tracking = seconds_since(t0);
+
+    t0 = monotonic_ns();
+    for (const auto& tr : tracks) {
+      if (tr.state == tracking::TrackState::Deleted) {
+        track_gone(tr.id, tr.first_seen);
+        continue;
+      }
+      if (tr.state != tracking::TrackState::Confirmed) continue;
+      if (!confirmed.count(tr.id)) track_born(tr.id, tr.centroid, tr.first_seen);
+      last_position[tr.id] = tr.centroid;
+      recognition::TrackInput in;
+      in.track = uint32_t(tr.id);
+      in.centroid = tr.centroid;
+      in.box = tr.box.sizes();
+      if (tr.detection >= 0 && !tr.cloud.empty()) {
+        flow.compute(uint32_t(tr.id), tr.cloud, tr.cloud_time);
+        in.flow = flow.flow(uint32_t(tr.id));
+      }
+      inputs.push_back(in);
+      PersonReport p;
+      p.track = uint32_t(tr.id);
+      p.position = tr.centroid;
+      p.velocity = Eigen::Vector3f(tr.velocity().x(), tr.velocity().y(), 0.f);
+      p.box = tr.box.sizes();
+      p.box_min = tr.box.min();
+      p.box_max = tr.box.max();
+      p.height = tr.height;
+      p.first_seen = time_base + tr.first_seen;
+      people.push_back(p);
+    }
+    flow.forget_stale(t);
+    times.flow = seconds_since(t0);
+  }
+
+  // People from the instance ids (--masks).
+  void take_from_masks(const Frame& frame) {
+    int64_t t0 = monotonic_ns();
+    perception.process(frame);  // the floor, when one is in view
+    const perception::GroundFrame ground =
+        perception.ground().found() ? perception.ground_frame() : perception::image_up_frame();
+    times.perception = seconds_since(t0);
+
+    t0 = monotonic_ns();
+    const auto& inst = frame.truth.instance;
+    std::set<uint32_t> ids;
+    for (uint16_t v : inst)
+      if (v) ids.insert(v);
+    mask.resize(inst.size());
+    for (uint32_t id : ids) {
+      for (size_t i = 0; i < inst.size(); ++i) mask[i] = inst[i] == id;
+      masked.build(frame.depth, frame.color, intrinsics, mask.data(), float(config.perception.voxel.flow_leaf),
+                   camera_cloud);
+      if (camera_cloud.size() < 30) continue;  // a sliver at the image edge is no person
+      MaskPerson& mp = mask_people[id];
+      if (mp.id == 0) mp.id = id, mp.first_seen = t;
+      perception::transform_cloud(camera_cloud, ground.camera_to_ground, mp.cloud);
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      mp.box = Eigen::AlignedBox3f();
+      for (size_t i = 0; i < mp.cloud.size(); ++i) {
+        sum += mp.cloud.point(i);
+        mp.box.extend(mp.cloud.point(i));
+      }
+      Eigen::Vector3f c = sum / float(mp.cloud.size());
+      if (t > mp.last_seen && mp.last_seen > 0) mp.velocity = (c - mp.centroid) / float(t - mp.last_seen);
+      mp.centroid = c;
+      mp.last_seen = t;
+    }
+    times.tracking = seconds_since(t0);
+
+    t0 = monotonic_ns();
+    for (auto it = mask_people.begin(); it != mask_people.end();) {
+      MaskPerson& mp = it->second;
+      if (t - mp.last_seen > config.flow.forget_after) {  // gone from view
+        track_gone(mp.id, mp.first_seen);
+        it = mask_people.erase(it);
+        continue;
+      }
+      if (mp.last_seen == t) {
+        if (!mp.reported) track_born(mp.id, mp.centroid, mp.first_seen), mp.reported = true;
+        last_position[mp.id] = mp.centroid;
+        flow.compute(mp.id, mp.cloud, t);
+        recognition::TrackInput in;
+        in.track = mp.id;
+        in.centroid = mp.centroid;
+        in.box = mp.box.sizes();
+        in.flow = flow.flow(mp.id);
+        inputs.push_back(in);
+        PersonReport p;
+        p.track = mp.id;
+        p.position = mp.centroid;
+        p.velocity = mp.velocity;
+        p.box = mp.box.sizes();
+        p.box_min = mp.box.min();
+        p.box_max = mp.box.max();
+        p.height = mp.box.max().z();
+        p.first_seen = time_base + mp.first_seen;
+        people.push_back(p);
+      }
+      ++it;
+    }
+    flow.forget_stale(t);
+    times.flow = seconds_since(t0);
+  }
+
+  void publish_actions() {
+    for (const auto& a : action_events) {
+      auto type = a.type == "action_started" ? service::EventType::action_started : service::EventType::action_ended;
+      auto pos = last_position.count(a.track) ? last_position[a.track] : Eigen::Vector3f::Zero();
+      service::Event e = make_event(type, a.track, pos);
+      e.action = a.action;
+      e.confidence = a.confidence;
+      e.start_time = time_base + a.start_t;
+      if (type == service::EventType::action_ended) e.end_time = time_base + a.t;
+      events.push_back(e);
+    }
+    action_events.clear();
+  }
+
+  void process(const Frame& frame) {
+    const int64_t start = monotonic_ns();
+    if (!have_first) have_first = true, first_ns = frame.timestamp_ns;
+    t = std::max(0.0, (frame.timestamp_ns - first_ns) * 1e-9);
+    people.clear();
+    events.clear();
+    inputs.clear();
+    if (options.use_masks) take_from_masks(frame);
+    else detect_and_track(frame);
+
+    int64_t t0 = monotonic_ns();
+    if (config.recognition.enabled) {
+      recognizer.update(t, inputs, action_events);
+      publish_actions();
+      auto status = recognizer.status();
+      for (auto& p : people) {
+        for (auto& s : status) {
+          if (s.track != p.track || s.action.empty()) continue;
+          p.action = s.action;
+          p.confidence = s.action_confidence;
+          p.since = time_base + s.action_start;
+        }
+      }
+    }
+    times.recognition = seconds_since(t0);
+    times.total = seconds_since(start);
+  }
+
+  void finish() {
+    events.clear();
+    recognizer.finish(t, action_events);
+    publish_actions();
+    std::vector<uint64_t> open(confirmed.begin(), confirmed.end());
+    for (uint64_t id : open) {
+      double first = 0;
+      for (auto& tr : tracker.tracks())
+        if (tr.id == id) first = tr.first_seen;
+      if (auto it = mask_people.find(uint32_t(id)); it != mask_people.end()) first = it->second.first_seen;
+      track_gone(id, first);
+    }
+  }
+};
+
+Pipeline::Pipeline(const Config& config, const CameraIntrinsics& intrinsics,
+                   std::shared_ptr<const recognition::ActionModel> model, double time_base, PipelineOptions options)
+    : impl_(std::make_unique<Impl>(config, intrinsics, std::move(model), time_base, options)) {}
+Pipeline::~Pipeline() = default;
+
+void Pipeline::process(const Frame& frame) { impl_->process(frame); }
+const std::vector<PersonReport>& Pipeline::people() const { return impl_->people; }
+const std::vector<service::Event>& Pipeline::events() const { return impl_->events; }
+const StageTimes& Pipeline::times() const { return impl_->times; }
+double Pipeline::stream_time() const { return impl_->t; }
+uint64_t Pipeline::people_seen() const { return impl_->people_seen; }
+bool Pipeline::ground_found() const { return impl_->perception.ground().found(); }
+void Pipeline::finish() { impl_->finish(); }
+const flow::FlowCloud* Pipeline::flow_of(uint32_t track) const {
+  for (const auto& in : impl_->inputs)
+    if (in.track == track) return in.flow;  // computed this frame, or null
+  return nullptr;
+}
+
+}  // namespace actiond::app
