@@ -3,9 +3,11 @@
 #include "actiond/core/error.hpp"
 
 // The experimental zstd parameter ZSTD_c_literalCompressionMode is a plain enum value passed to
-// the stable ZSTD_CCtx_setParameter: it forces Huffman-coded literals at the fast negative levels.
-// Filtered pixels are mostly literals (sensor noise leaves few long matches), so this keeps
-// level-1 ratios at about twice level-1 speed (measured in `actiond-bench rgbd`).
+// the stable ZSTD_CCtx_setParameter: it forces Huffman-coded literals at the fast negative levels,
+// which otherwise store literals raw. Filtered pixels are mostly literals (sensor and JPEG noise
+// leave few long matches), so the entropy coder is what matters: on the Kinect frames level -50
+// with it gives 3.9x against raw where level -50 without it gives about 2x, and level 1 4.1x at
+// 0.6x the speed (measured in `actiond-bench rgbd`). The stream stays standard zstd.
 #define ZSTD_STATIC_LINKING_ONLY
 #include <lz4.h>
 #include <zstd.h>
@@ -218,16 +220,30 @@ void RgbdSectionCodec::encode(RgbdFilter filter, const void* pixels, size_t raw_
   out.commit(kSectionHead + stored);
 }
 
-void RgbdSectionCodec::decode(const uint8_t** cursor, const uint8_t* end, RgbdFilter filter, void* pixels,
-                              size_t raw_bytes, size_t width, size_t height) {
-  const uint8_t* p = *cursor;
-  if (size_t(end - p) < kSectionHead) throw InputError("section header runs past the block");
-  const uint8_t codec = p[0], stored_filter = p[1];
+void RgbdSectionCodec::check_head(const uint8_t* p, const uint8_t* end, size_t raw_bytes) {
+  if (end < p || size_t(end - p) < kSectionHead) throw InputError("section header runs past the block");
+  const uint8_t codec = p[0];
   const uint32_t raw = get_u32(p + 4), stored = get_u32(p + 8);
   if (raw != raw_bytes)
     throw InputError("section holds " + std::to_string(raw) + " bytes, expected " + std::to_string(raw_bytes));
   if (stored > size_t(end - p) - kSectionHead)
     throw InputError("section of " + std::to_string(stored) + " bytes runs past the block");
+  if (codec > uint8_t(RgbdCodec::Zstd)) throw InputError("unknown codec " + std::to_string(codec));
+  if (codec == uint8_t(RgbdCodec::Zstd)) {
+    const unsigned long long declared = ZSTD_getFrameContentSize(p + kSectionHead, stored);
+    if (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != raw_bytes)
+      throw InputError(declared == ZSTD_CONTENTSIZE_ERROR ? std::string("zstd: not a zstd frame")
+                                                          : "zstd frame declares " + std::to_string(declared) +
+                                                                " bytes, expected " + std::to_string(raw_bytes));
+  }
+}
+
+void RgbdSectionCodec::decode(const uint8_t** cursor, const uint8_t* end, RgbdFilter filter, void* pixels,
+                              size_t raw_bytes, size_t width, size_t height) {
+  const uint8_t* p = *cursor;
+  check_head(p, end, raw_bytes);
+  const uint8_t codec = p[0], stored_filter = p[1];
+  const uint32_t raw = get_u32(p + 4), stored = get_u32(p + 8);
   if (stored_filter != uint8_t(filter) && stored_filter != uint8_t(RgbdFilter::None))
     throw InputError("unknown filter " + std::to_string(stored_filter));
   const uint8_t* body = p + kSectionHead;

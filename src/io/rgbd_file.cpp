@@ -568,12 +568,14 @@ void RgbdReader::Impl::decode_annotation(Cursor c, Annotation& a) {
     }
   }
   if (c.get<uint8_t>("instance flag")) {
+    RgbdSectionCodec::check_head(c.p, c.end, w * h * 2);  // before allocating
     a.instance.resize(w * h);
     codec.decode(&c.p, c.end, RgbdFilter::Delta16, a.instance.data(), w * h * 2, w, h);
   } else {
     a.instance.clear();
   }
   if (c.get<uint8_t>("flow flag")) {
+    RgbdSectionCodec::check_head(c.p, c.end, w * h * 12);
     a.flow.resize(w * h * 3);
     codec.decode(&c.p, c.end, RgbdFilter::Planes32, a.flow.data(), w * h * 12, w, h);
   } else {
@@ -599,6 +601,7 @@ void RgbdReader::Impl::decode_frame(size_t i, Frame& out) {
   out.depth.unit_m = header.depth_unit_m;
   if (flags & kFrameDepth) {
     if (!header.has_depth) throw InputError("depth in a file without a depth stream");
+    RgbdSectionCodec::check_head(c.p, c.end, w * h * 2);  // before allocating
     out.depth.width = int(w), out.depth.height = int(h);
     out.depth.data.resize(w * h);
     codec.decode(&c.p, c.end, RgbdFilter::Delta16, out.depth.data.data(), w * h * 2, w, h);
@@ -608,6 +611,7 @@ void RgbdReader::Impl::decode_frame(size_t i, Frame& out) {
   }
   if (flags & kFrameColor) {
     if (!header.has_color) throw InputError("colour in a file without a colour stream");
+    RgbdSectionCodec::check_head(c.p, c.end, w * h * 3);
     out.color.width = int(w), out.color.height = int(h);
     out.color.data.resize(w * h * 3);
     codec.decode(&c.p, c.end, RgbdFilter::DeltaRgb8, out.color.data.data(), w * h * 3, w, h);

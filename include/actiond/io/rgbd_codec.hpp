@@ -1,7 +1,7 @@
 #pragma once
 // How one image-like stream of a .rgbd block is stored: a reversible filter that turns the
 // pixels into small, similar bytes, then lz4 or zstd. Measured on the kinect-person-turning
-// frames (README "The .rgbd container"): the filters make depth about 10x and colour about 3x
+// frames (README "The .rgbd container"): the filters make depth about 9-10x and colour about 2.8x
 // smaller than raw with zstd, where plain zstd gives 9x and 1.5x.
 //
 // Section layout (little-endian): u8 codec, u8 filter, u16 reserved (0), u32 raw_bytes,
@@ -65,6 +65,11 @@ class RgbdSectionCodec {
   // bytes are stored uncompressed (codec None), so a section is never larger than raw + 12.
   void encode(RgbdFilter filter, const void* pixels, size_t raw_bytes, size_t width, size_t height,
               ByteBuffer& out);
+
+  // Checks the head of the section at `cursor` (raw size as expected, stored bytes inside the
+  // block, a known codec, and for zstd the frame's declared size) so that the caller allocates
+  // the pixels only for a plausible section. Throws InputError like decode().
+  static void check_head(const uint8_t* cursor, const uint8_t* end, size_t raw_bytes);
 
   // Decodes the section starting at `*cursor` (not past `end`) into `pixels`, which must hold
   // exactly `raw_bytes`; the stored filter must be `filter` or None. Advances `*cursor`.

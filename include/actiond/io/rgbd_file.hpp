@@ -30,8 +30,10 @@ struct RgbdHeader {
   double fps = 30.0;
   RgbdCodec codec = RgbdCodec::Zstd;
   // Writer setting, kept in the header for the record (the reader does not need it). Negative
-  // levels are zstd's fast levels; -10 measured best for VGA frames (README figures).
-  int zstd_level = -10;
+  // levels are zstd's fast levels (with Huffman-coded literals forced on, see rgbd_codec.cpp).
+  // -50 is the fastest level that keeps nearly level 1's size on real Kinect frames: 3.9x smaller
+  // than raw against 4.1x, at 1.6x the write speed (`actiond-bench rgbd`, README figures).
+  int zstd_level = -50;
   std::string metadata_json = "{}";  // free-form (e.g. the synthetic scene's options and seed)
   bool operator==(const RgbdHeader&) const = default;
 };
