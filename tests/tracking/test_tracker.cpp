@@ -1,0 +1,149 @@
+#include "actiond/perception/perception_stage.hpp"
+#include "actiond/tracking/tracker.hpp"
+#include "perception/depth_scene.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <map>
+
+using namespace actiond;
+using namespace actiond::perception;
+using namespace actiond::tracking;
+
+namespace {
+Detection det(float x, float y, float h, const ColorHistogram& hist) {
+  Detection d;
+  d.centroid = {x, y, h * 0.55f};
+  d.box = Eigen::AlignedBox3f(Eigen::Vector3f(x - 0.2f, y - 0.15f, 0), Eigen::Vector3f(x + 0.2f, y + 0.15f, h));
+  d.height = h;
+  d.confidence = 1;
+  d.histogram = hist;
+  d.cloud.push_back(x, y, 1.0f, 1, 2, 3);
+  return d;
+}
+ColorHistogram colour(uint8_t r, uint8_t g, uint8_t b) {
+  ColorHistogram h;
+  h.add(r, g, b, 3), h.add(40, 40, 50, 1);
+  h.normalise();
+  return h;
+}
+const Track* find(const std::vector<Track>& ts, uint64_t id) {
+  for (const Track& t : ts)
+    if (t.id == id) return &t;
+  return nullptr;
+}
+}  // namespace
+
+TEST_CASE("Tracker: states tentative -> confirmed -> lost -> deleted, stable ids, history") {
+  TrackingParams p;
+  Tracker tr(p);
+  const ColorHistogram red = colour(200, 30, 30);
+  double t = 0;
+  auto step = [&](std::vector<Detection> d) {
+    t += 1.0 / 30;
+    return tr.update(d, t);
+  };
+  CHECK(step({det(0, 3, 1.8f, red)})[0].state == TrackState::Tentative);
+  step({det(0.03f, 3, 1.8f, red)});
+  const auto& ts = step({det(0.06f, 3, 1.8f, red)});
+  REQUIRE(ts.size() == 1);
+  CHECK(ts[0].state == TrackState::Confirmed);
+  const uint64_t id = ts[0].id;
+  CHECK(ts[0].history.size() == 3);
+  CHECK(ts[0].previous_cloud.size() == 1);
+  CHECK(tr.hints().size() == 1);
+  CHECK(step({})[0].state == TrackState::Lost);
+  // Back after a short gap, same id.
+  const auto& back = step({det(0.15f, 3, 1.8f, red)});
+  REQUIRE(back.size() == 1);
+  CHECK(back[0].id == id);
+  CHECK(back[0].state == TrackState::Confirmed);
+  // Lost for longer than lost_timeout: deleted (reported once), then gone.
+  bool deleted = false;
+  for (int i = 0; i < 70 && !deleted; ++i) deleted = step({})[0].state == TrackState::Deleted;
+  CHECK(deleted);
+  CHECK(step({}).empty());
+  // A spurious single detection never becomes confirmed and is removed.
+  step({det(2, 4, 1.7f, red)});
+  step({});
+  step({});
+  CHECK(step({}).empty());
+  // New ids are never reused.
+  step({det(0, 3, 1.8f, red)});
+  CHECK(tr.tracks()[0].id > id + 1);
+}
+
+TEST_CASE("Tracker keeps ids through a crossing of two people (detections with noise)") {
+  Tracker tr;
+  const ColorHistogram red = colour(200, 30, 30), blue = colour(30, 60, 200);
+  std::mt19937 rng(11);
+  std::normal_distribution<float> n(0, 0.04f);
+  uint64_t id_a = 0, id_b = 0;
+  int switches = 0;
+  for (int i = 0; i <= 120; ++i) {
+    const double t = i / 30.0;
+    // A walks +x, B walks -x, 0.3 m apart in y at the crossing (t = 2 s).
+    const float xa = -1.4f + 0.7f * float(t), xb = 1.4f - 0.7f * float(t);
+    const auto& ts = tr.update({det(xa + n(rng), 3.0f + n(rng), 1.8f, red), det(xb + n(rng), 3.3f + n(rng), 1.7f, blue)}, t);
+    if (i == 10) {
+      REQUIRE(ts.size() == 2);
+      id_a = ts[tr.track_of_detection(0)].id, id_b = ts[tr.track_of_detection(1)].id;
+    }
+    if (i > 10) {
+      REQUIRE(tr.track_of_detection(0) >= 0);
+      REQUIRE(tr.track_of_detection(1) >= 0);
+      switches += ts[tr.track_of_detection(0)].id != id_a;
+      switches += ts[tr.track_of_detection(1)].id != id_b;
+    }
+  }
+  CHECK(switches == 0);
+  CHECK(tr.tracks().size() == 2);
+  const Track* a = find(tr.tracks(), id_a);
+  REQUIRE(a);
+  CHECK(std::abs(a->velocity().x() - 0.7f) < 0.15f);
+  CHECK(std::abs(a->velocity().y()) < 0.15f);
+}
+
+TEST_CASE("Tracker on rendered frames: ids survive a crossing and a short occlusion") {
+  // Two people rendered at QVGA (fast), walking across each other; a pillar hides B for 0.3 s.
+  CameraIntrinsics k = CameraIntrinsics{}.scaled(320, 240);
+  PerceptionParams pp;
+  pp.voxel.detection_stride = 1;
+  PerceptionStage stage(k, pp);
+  Tracker tr;
+  std::map<uint16_t, uint64_t> id_of;  // truth instance -> track id
+  int switches = 0, missed = 0;
+  for (int i = 0; i <= 75; ++i) {
+    const double t = i / 15.0;  // 15 fps, 5 s
+    const float xa = -1.2f + 0.5f * float(t), xb = 1.3f - 0.5f * float(t);
+    test::DepthScene s(k, 2.2f, 20.0f);
+    s.add_person(xa, 3.4f, 1.80f, 0.0f, {200, 30, 30}, {40, 40, 50}, 1);
+    s.add_person(xb, 3.9f, 1.70f, 0.0f, {30, 60, 200}, {40, 40, 50}, 2);
+    if (i >= 60 && i < 65) s.add_box({xb - 0.5f, 2.3f, 0}, {xb + 0.5f, 2.4f, 2.2f}, {90, 90, 90});  // occluder
+    const Frame f = s.render(uint32_t(i));
+    const auto& d = stage.process(f, tr.hints());
+    const auto& ts = tr.update(d, t);
+    for (size_t j = 0; j < d.size(); ++j) {
+      // The detection's person: the majority instance of its pixels.
+      std::map<uint16_t, int> votes;
+      for (uint32_t px : d[j].pixels) ++votes[f.truth.instance[px]];
+      uint16_t inst = 0;
+      int best = 0;
+      for (auto [k2, v] : votes)
+        if (v > best) best = v, inst = k2;
+      const int ti = tr.track_of_detection(j);
+      if (inst == 0 || ti < 0 || ts[ti].state != TrackState::Confirmed) continue;
+      auto [it, fresh] = id_of.emplace(inst, ts[ti].id);
+      if (!fresh && it->second != ts[ti].id) ++switches, it->second = ts[ti].id;
+    }
+    // Both detected except while A passes in front of B (t = 2.5 s) and behind the occluder.
+    if (i > 5 && (i < 32 || i > 43) && (i < 60 || i >= 67)) missed += d.size() != 2;
+  }
+  CHECK(id_of.size() == 2);
+  CHECK(switches == 0);
+  CHECK(missed <= 2);
+  int confirmed = 0;
+  for (const Track& t : tr.tracks()) confirmed += t.state == TrackState::Confirmed;
+  CHECK(confirmed == 2);
+}
