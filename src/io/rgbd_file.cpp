@@ -364,10 +364,13 @@ struct RgbdReader::Impl {
       why = "read failed at byte " + std::to_string(pos) + ": " + errno_text();
       return BlockStatus::Incomplete;
     }
+#ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+    // (A fuzzing build skips the check, so that mutated payloads reach the parsers behind it.)
     if (crc32(block.data(), block_len) != crc) {
       why = "CRC mismatch in the " + tag_name(tag) + " block at byte " + std::to_string(pos);
       return BlockStatus::Corrupt;
     }
+#endif
     return BlockStatus::Ok;
   }
 
