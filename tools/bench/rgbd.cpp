@@ -89,7 +89,7 @@ std::vector<Frame> load_frames(const std::string& dir, int n, std::string& conte
       }
     frames.push_back(std::move(f));
   }
-  content = "synthetic smooth depth with noise (kinect-person-turning not found)";
+  content = "synthetic smooth depth with white Kinect-like noise (used when kinect-person-turning is absent)";
   return frames;
 }
 
@@ -109,12 +109,12 @@ int bench_rgbd(const std::vector<std::string>& args) {
     else if (args[i] == "--frames" && i + 1 < args.size()) frames_n = std::max(1, std::stoi(args[++i]));
     else {
       std::fprintf(stderr,
-                   "usage: actiond-bench rgbd [--frames N (150)] [--data KINECT_DIR] [--out DIR (/tmp)] [--json FILE]\n");
+                   "usage: actiond-bench rgbd [--frames N (150)] [--data KINECT_DIR|synthetic] [--out DIR (/tmp)] [--json FILE]\n");
       return 2;
     }
   }
   std::string content;
-  std::vector<Frame> source = load_frames(find_kinect(data_dir), 30, content);
+  std::vector<Frame> source = load_frames(data_dir == "synthetic" ? "" : find_kinect(data_dir), 30, content);
   if (source.empty()) throw std::runtime_error("no frames to measure");
   const int w = source[0].depth.width, h = source[0].depth.height;
   const double raw = double(w) * h * 5;  // 2 bytes depth + 3 bytes colour per pixel
