@@ -1,7 +1,7 @@
 // actiond-evalflow: the 3D flow against the synthetic ground-truth scene flow.
 //
 //   actiond-evalflow --manifest DATASET/manifest.json [--clips N] [--frames N] [--sweep]
-//                    [--leaf M] [--matching one_way|reciprocal] [--color-space rgb|hsv]
+//                    [--sweep-weights] [--sweep-rejection] [--leaf M] [--matching one_way|reciprocal] [--color-space rgb|hsv]
 //                    [--color-weight W] [--no-rejection] [--min-speed V] [--reference R]
 //                    [--json FILE] [--markdown FILE]
 //
@@ -14,7 +14,11 @@
 //           median speed of those vectors (m/s): false motion
 // The truth is the instantaneous velocity at the current frame; the flow is a backward
 // difference over dt, so smooth acceleration adds a little to the EPE (the same for all rows).
-// --sweep runs leaf {1, 2, 3} cm x {one_way, reciprocal} x {rgb, hsv} x rejection {off, on}.
+//   EPE moving  the same on the truly moving points only
+// --sweep runs leaf {1, 2, 3} cm x {one_way, reciprocal} x {rgb, hsv} x rejection {off, on};
+// --sweep-weights colour weights {0, 0.03, 0.1, 0.3, 1}; --sweep-rejection min_speed {0.1, 0.2,
+// 0.3} x min_support {2, 4, 8}; --sweep-reference absolute / centroid / median (with --action A
+// to take only the clips of one action). Other options set the fixed part of every row.
 #include "actiond/core/error.hpp"
 #include "actiond/flow/masked_cloud.hpp"
 #include "actiond/flow/person_flow.hpp"
@@ -45,7 +49,9 @@ struct Config {
 
 struct Tally {
   std::vector<float> epe_cm;  // per kept vector with truth
+  std::vector<float> epe_moving_cm;  // the same on truly moving points
   std::vector<float> still_speed;
+  std::vector<float> kept_norm;  // |v| of the kept vectors as the config expresses them
   size_t moving = 0, moving_covered = 0, still = 0, still_defined = 0, points = 0, kept = 0, pairs = 0;
   // EPE by distance band (1-2, 2-3, 3-4, 4+ m)
   std::vector<float> epe_band[4];
@@ -59,9 +65,12 @@ float quantile(std::vector<float> v, double q) {
 }
 
 std::string config_name(float leaf, const flow::FlowParams& p) {
-  char buf[160];
+  char rej[64] = "raw";
+  if (p.rejection.enabled)
+    std::snprintf(rej, sizeof rej, "rej %.2f/%d", p.rejection.min_speed, p.rejection.min_support);
+  char buf[200];
   std::snprintf(buf, sizeof buf, "%.0fcm %s %s w%.2f %s%s", leaf * 100, p.match.matching.c_str(),
-                p.match.color_space.c_str(), p.match.color_weight, p.rejection.enabled ? "rej" : "raw",
+                p.match.color_space.c_str(), p.match.color_weight, rej,
                 p.reference == "absolute" ? "" : (" " + p.reference).c_str());
   return buf;
 }
@@ -79,7 +88,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> a(argv + 1, argv + argc);
   std::string manifest, json_path, md_path;
   int max_clips = 8, max_frames = 1000000;
-  bool sweep = false, weights = false;
+  bool sweep = false, weights = false, rejection_sweep = false, reference_sweep = false;
+  std::string action_filter;
   Config single;
   single.params = {};
   try {
@@ -93,6 +103,9 @@ int main(int argc, char** argv) {
       else if (a[i] == "--frames") max_frames = std::stoi(val());
       else if (a[i] == "--sweep") sweep = true;
       else if (a[i] == "--sweep-weights") weights = true;
+      else if (a[i] == "--sweep-rejection") rejection_sweep = true;
+      else if (a[i] == "--sweep-reference") reference_sweep = true;
+      else if (a[i] == "--action") action_filter = val();
       else if (a[i] == "--leaf") single.leaf = std::stof(val());
       else if (a[i] == "--matching") single.params.match.matching = val();
       else if (a[i] == "--color-space") single.params.match.color_space = val();
@@ -130,6 +143,19 @@ int main(int argc, char** argv) {
         c.params.match.color_weight = w;
         configs.push_back(c);
       }
+    } else if (reference_sweep) {
+      for (const char* r : {"absolute", "centroid", "median"}) {
+        Config c = single;
+        c.params.reference = r;
+        configs.push_back(c);
+      }
+    } else if (rejection_sweep) {
+      for (double v : {0.1, 0.2, 0.3})
+        for (int n : {2, 4, 8}) {
+          Config c = single;
+          c.params.rejection.min_speed = v, c.params.rejection.min_support = n;
+          configs.push_back(c);
+        }
     } else {
       configs.push_back(single);
     }
@@ -154,6 +180,7 @@ int main(int argc, char** argv) {
     int clips = 0;
     for (const auto& clip : mj["clips"]) {
       if (clips >= max_clips) break;
+      if (!action_filter.empty() && clip.value("action", std::string()) != action_filter) continue;
       const fs::path path = base / clip.value("path", std::string());
       io::RgbdReader reader(path.string());
       const CameraIntrinsics k = reader.header().intrinsics;
@@ -215,6 +242,8 @@ int main(int argc, char** argv) {
               if (fl.defined[i]) {
                 const float e = (fl.velocity(i) + ref - vt).norm() * float(st.dt) * 100.f;
                 t.epe_cm.push_back(e);
+                t.kept_norm.push_back(fl.norm[i]);
+                if (ts > 0.1f) t.epe_moving_cm.push_back(e);
                 const float z = fl.points.z[i];
                 t.epe_band[std::clamp(int(z) - 1, 0, 3)].push_back(e);
               }
@@ -227,31 +256,35 @@ int main(int argc, char** argv) {
 
     nlohmann::json out = nlohmann::json::array();
     std::string md =
-        "| config | points/person | kept | EPE median cm | EPE p90 cm | moving covered | still with vector | still "
-        "median m/s | EPE med 1-2 / 2-3 / 3-4 m |\n|---|---|---|---|---|---|---|---|---|\n";
-    std::printf("%-34s %7s %7s %8s %8s %8s %8s %8s   %s\n", "config", "pts", "kept", "EPE50", "EPE90", "cover", "still%",
-                "still50", "EPE50 by 1-2/2-3/3-4 m");
+        "| config | points/person | kept | EPE median cm | EPE p90 cm | EPE moving median / p90 cm | moving covered | "
+        "still with vector | still median m/s | EPE med 1-2 / 2-3 / 3-4 m |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    std::printf("%-36s %6s %6s %6s %6s %13s %7s %7s %7s   %s\n", "config", "pts", "kept", "EPE50", "EPE90", "EPEmov50/90",
+                "cover", "still%", "still50", "EPE50 by 1-2/2-3/3-4 m");
     for (size_t ci = 0; ci < configs.size(); ++ci) {
       const Tally& t = tally[ci];
       const double pts = t.pairs ? double(t.points) / double(t.pairs) : 0, kept = t.pairs ? double(t.kept) / double(t.pairs) : 0;
       const float e50 = quantile(t.epe_cm, 0.5), e90 = quantile(t.epe_cm, 0.9);
+      const float m50 = quantile(t.epe_moving_cm, 0.5), m90 = quantile(t.epe_moving_cm, 0.9);
       const double cover = t.moving ? double(t.moving_covered) / double(t.moving) : NAN;
       const double still = t.still ? double(t.still_defined) / double(t.still) : NAN;
-      const float s50 = quantile(t.still_speed, 0.5);
+      const float s50 = quantile(t.still_speed, 0.5), n50 = quantile(t.kept_norm, 0.5);
       const float b0 = quantile(t.epe_band[0], 0.5), b1 = quantile(t.epe_band[1], 0.5), b2 = quantile(t.epe_band[2], 0.5);
-      std::printf("%-34s %7.0f %7.0f %8.2f %8.2f %7.1f%% %7.1f%% %8.3f   %.2f / %.2f / %.2f\n", configs[ci].name.c_str(), pts,
-                  kept, e50, e90, 100 * cover, 100 * still, s50, b0, b1, b2);
+      std::printf("%-36s %6.0f %6.0f %6.2f %6.2f %6.2f/%6.2f %6.1f%% %6.1f%% %7.3f   %.2f / %.2f / %.2f\n",
+                  configs[ci].name.c_str(), pts, kept, e50, e90, m50, m90, 100 * cover, 100 * still, s50, b0, b1, b2);
       char row[400];
-      std::snprintf(row, sizeof row, "| %s | %.0f | %.0f | %.2f | %.2f | %.1f %% | %.1f %% | %.3f | %.2f / %.2f / %.2f |\n",
-                    configs[ci].name.c_str(), pts, kept, e50, e90, 100 * cover, 100 * still, s50, b0, b1, b2);
+      std::snprintf(row, sizeof row,
+                    "| %s | %.0f | %.0f | %.2f | %.2f | %.2f / %.2f | %.1f %% | %.1f %% | %.3f | %.2f / %.2f / %.2f |\n",
+                    configs[ci].name.c_str(), pts, kept, e50, e90, m50, m90, 100 * cover, 100 * still, s50, b0, b1, b2);
       md += row;
+      std::printf("%-36s median |v| of kept vectors (as expressed) %.3f m/s\n", "", n50);
       out.push_back({{"config", configs[ci].name}, {"leaf", configs[ci].leaf},
                      {"matching", configs[ci].params.match.matching}, {"color_space", configs[ci].params.match.color_space},
                      {"color_weight", configs[ci].params.match.color_weight},
                      {"rejection", configs[ci].params.rejection.enabled}, {"reference", configs[ci].params.reference},
                      {"pairs", t.pairs}, {"points_per_person", pts}, {"kept_per_person", kept},
-                     {"epe_median_cm", e50}, {"epe_p90_cm", e90}, {"moving_covered", cover},
-                     {"still_with_vector", still}, {"still_median_speed", s50},
+                     {"epe_median_cm", e50}, {"epe_p90_cm", e90},
+                     {"epe_moving_median_cm", m50}, {"epe_moving_p90_cm", m90}, {"moving_covered", cover},
+                     {"still_with_vector", still}, {"still_median_speed", s50}, {"kept_median_norm", n50},
                      {"epe_median_by_band_cm", {b0, b1, b2, quantile(t.epe_band[3], 0.5)}}});
     }
     std::printf("%d clips\n", clips);

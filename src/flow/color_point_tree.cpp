@@ -24,7 +24,7 @@ struct NearestWithin {
 ColorPointTree::ColorPointTree()
     : tree_(std::make_unique<Tree>(kDim, adaptor_,
                                    nanoflann::KDTreeSingleIndexAdaptorParams(
-                                       10, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex))) {}
+                                       16, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex))) {}
 
 ColorPointTree::~ColorPointTree() = default;
 

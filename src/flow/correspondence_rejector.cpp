@@ -43,12 +43,15 @@ void CorrespondenceRejector::reject_relative(const RejectionParams& p, const Poi
     kx_.resize(n), ky_.resize(n), kz_.resize(n), keep_.resize(n);
     for (size_t k = 0; k < n; ++k) kx_[k] = cur.x[corr[k].cur], ky_[k] = cur.y[corr[k].cur], kz_[k] = cur.z[corr[k].cur];
     const float r = float(p.support_radius), r2 = r * r;
-    support_hash_.build(kx_.data(), ky_.data(), kz_.data(), n, r);
+    // Cells of twice the radius: the ball lies in the 8 cells nearest to its centre. Counting
+    // stops at min_support.
+    support_hash_.build(kx_.data(), ky_.data(), kz_.data(), n, 2 * r);
     for (size_t k = 0; k < n; ++k) {
       int support = 0;
-      support_hash_.for_each_near(kx_[k], ky_[k], kz_[k], [&](uint32_t o) {
+      support_hash_.visit_within_half_cell(kx_[k], ky_[k], kz_[k], [&](uint32_t o) {
         const float dx = kx_[o] - kx_[k], dy = ky_[o] - ky_[k], dz = kz_[o] - kz_[k];
         support += (o != k && dx * dx + dy * dy + dz * dz <= r2);
+        return support < p.min_support;
       });
       keep_[k] = support >= p.min_support;
     }

@@ -49,6 +49,21 @@ TEST_CASE("VoxelHash visits every point within one cell and finds occupancy") {
       if (i != 7 && std::pow(x[i] - qx, 2) + std::pow(y[i] - qy, 2) + std::pow(z[i] - qz, 2) <= r * r) truth.insert(i);
     CHECK(found == truth);
   }
+  // Half-cell visits: every point within r / 2, and early exit.
+  for (int q = 0; q < 50; ++q) {
+    const float qx = u(rng), qy = u(rng), qz = u(rng), hr = r / 2;
+    std::set<uint32_t> found, truth;
+    h.visit_within_half_cell(qx, qy, qz, [&](uint32_t i) {
+      if (std::pow(x[i] - qx, 2) + std::pow(y[i] - qy, 2) + std::pow(z[i] - qz, 2) <= hr * hr) found.insert(i);
+      return true;
+    });
+    for (uint32_t i = 0; i < x.size(); ++i)
+      if (i != 7 && std::pow(x[i] - qx, 2) + std::pow(y[i] - qy, 2) + std::pow(z[i] - qz, 2) <= hr * hr) truth.insert(i);
+    CHECK(found == truth);
+  }
+  int visits = 0;
+  h.visit_near(0, 0, 0, [&](uint32_t) { return ++visits < 3; });
+  CHECK(visits == 3);
   CHECK(h.occupied(x[0], y[0], z[0]));
   CHECK_FALSE(h.occupied(5.f, 5.f, 5.f));
   CHECK_FALSE(h.occupied(-3.f, 0.f, 0.f));

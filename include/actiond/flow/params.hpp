@@ -15,7 +15,7 @@ struct MatchParams {
   // from a plain (h, s, v) triple, whose hue jumps from 1 to 0 and is noise on grey pixels).
   std::string color_space = "rgb";
   // Metres per unit of colour distance (colour channels in [0, 1]): 0 = geometry only.
-  double color_weight = 0.1;
+  double color_weight = 0.3;
   // "kdtree" (nanoflann over the 6-D points) or "voxel_hash" (a 3-D hash of cells of
   // max_match_distance, candidates ranked by the same 6-D distance; exact within that radius).
   std::string search = "kdtree";
@@ -34,7 +34,7 @@ struct RejectionParams {
   // Thesis "complex thresholding": a surviving correspondence needs at least `min_support` other
   // surviving correspondences within `support_radius` (3-D, current cloud). 0 disables it.
   double support_radius = 0.06;
-  int min_support = 2;
+  int min_support = 4;
 };
 
 // Voxel occupancy change detection (thesis 5.2): only current points in voxels that were empty

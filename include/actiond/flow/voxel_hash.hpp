@@ -3,6 +3,7 @@
 // Serves change detection (voxel occupancy, thesis 5.2) and the radius-neighbourhood support of the
 // correspondence rejection (thesis 5.3.2), where the thesis used PCL octrees. Rebuilt per frame on
 // reused storage: no allocation once the buffers have grown to the largest cloud seen.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -23,6 +24,28 @@ class VoxelHash {
   // one cell size is visited (and some further ones: the caller checks the distance).
   template <class F>
   void for_each_near(float x, float y, float z, F&& f) const {
+    visit_near(x, y, z, [&](uint32_t i) { return f(i), true; });
+  }
+  // The same, in the 2 x 2 x 2 cells nearest to (x, y, z): every point within half a cell size
+  // is visited (8 cell look-ups instead of 27). `f` returns false to stop early.
+  template <class F>
+  void visit_within_half_cell(float x, float y, float z, F&& f) const {
+    if (order_.empty()) return;
+    const float fx = x * inv_cell_, fy = y * inv_cell_, fz = z * inv_cell_;
+    const int64_t cx = int64_t(std::floor(fx)), cy = int64_t(std::floor(fy)), cz = int64_t(std::floor(fz));
+    const int64_t sx = fx - float(cx) < 0.5f ? -1 : 1, sy = fy - float(cy) < 0.5f ? -1 : 1,
+                  sz = fz - float(cz) < 0.5f ? -1 : 1;
+    for (int64_t dx : {int64_t(0), sx})
+      for (int64_t dy : {int64_t(0), sy})
+        for (int64_t dz : {int64_t(0), sz}) {
+          const Slot* s = find(key(cx + dx, cy + dy, cz + dz));
+          if (!s) continue;
+          for (uint32_t k = s->begin; k < s->end; ++k)
+            if (!f(order_[k])) return;
+        }
+  }
+  template <class F>
+  void visit_near(float x, float y, float z, F&& f) const {
     if (order_.empty()) return;
     const int64_t cx = coord(x), cy = coord(y), cz = coord(z);
     for (int64_t dx = -1; dx <= 1; ++dx)
@@ -30,7 +53,8 @@ class VoxelHash {
         for (int64_t dz = -1; dz <= 1; ++dz) {
           const Slot* s = find(key(cx + dx, cy + dy, cz + dz));
           if (!s) continue;
-          for (uint32_t k = s->begin; k < s->end; ++k) f(order_[k]);
+          for (uint32_t k = s->begin; k < s->end; ++k)
+            if (!f(order_[k])) return;
         }
   }
 
