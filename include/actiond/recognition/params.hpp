@@ -1,9 +1,80 @@
 #pragma once
 // Parameters of the recognition module, loaded from the [recognition] section of the config file
 // (bound in src/app/options_recognition.cpp; defaults here are the shipped defaults).
+// The descriptor and window sections must match the model file (ActionModel::check_fits); the
+// classifier section is what actiond-train uses; segmenter and global cues act at run time.
+#include <string>
 
 namespace actiond::recognition {
 
-struct RecognitionParams {};
+// The per-frame voxel-grid flow descriptor (thesis 6.1).
+struct DescriptorParams {
+  int nx = 3, ny = 3, nz = 4;       // cells across (lateral), along (facing) and up
+  std::string features = "mean";    // mean | median | kinematic (thesis 6.1.2, 3 or 15 values per cell)
+  bool occupancy = true;            // one more value per cell: the fraction of the cloud's points in it
+  double occupancy_weight = 0.5;    // m/s that a cell holding all points is worth beside velocities
+  std::string facing = "cloud";     // none (ground axes) | cloud (turned to the estimated facing)
+  int min_points = 20;              // fewer valid points: the frame has no descriptor
+  int min_kinematic_points = 6;     // points for a least-squares velocity gradient in a (sub)cell
+  bool operator==(const DescriptorParams&) const = default;
+};
+
+// The sequence of thesis 6.2.2: `length` frame descriptors concatenated and normalised.
+struct WindowParams {
+  int length = 10;                       // frames per sequence (thesis: 10)
+  std::string train_sampling = "sliding";  // window | uniform | mixed | sliding (Table 6.1 + ours)
+  int mixed_span = 2;                    // mixed: centred window of mixed_span x length frames, sampled uniformly
+  int sliding_stride = 2;                // sliding: frames between successive training windows
+  std::string normalisation = "zscore";  // none | l2 (whole vector) | zscore (per dimension, from training)
+  bool operator==(const WindowParams&) const = default;
+};
+
+// What actiond-train fits (recorded in the model; not checked against the config).
+struct ClassifierParams {
+  std::string type = "knn";            // nn | knn | gmm
+  std::string metric = "euclidean";    // euclidean | mahalanobis (nn and knn)
+  int k = 5;                           // knn: neighbours in the distance-weighted vote
+  double pca_variance = 0.95;          // keep components up to this fraction of variance; 0 = no PCA
+  int pca_max_components = 64;
+  double mahalanobis_shrinkage = 0.2;  // covariance -> (1-s) S + s (tr S / d) I
+  int gmm_components = 2;              // Gaussians per class
+  std::string gmm_covariance = "diagonal";  // diagonal | full
+  double gmm_regularisation = 1e-2;    // added to variances, relative to the mean variance
+  int gmm_iterations = 50;
+  int seed = 1;                        // k-means++ initialisation
+};
+
+// Continuous recognition (thesis 6.2.2, left for later there): from per-frame predictions to
+// action segments.
+struct SegmenterParams {
+  int agree_frames = 4;          // consecutive frames with the same confident label to start an action
+  double min_confidence = 0.4;   // a prediction below this counts as "no label"
+  int release_frames = 8;        // frames without the current label (confidently) before it ends
+  double track_timeout_s = 1.0;  // a track not seen for this long is ended
+  std::string fusion = "locomotion";  // off | locomotion: global cues override/veto locomotion classes
+};
+
+// The global cues of thesis chapter 4, with thresholds per second (not per frame, thesis 4.3).
+struct GlobalCuesParams {
+  std::string velocity_search = "seconds";  // seconds | frames (thesis 4.1.1 backward search)
+  double back_seconds = 0.5;
+  int back_frames = 10;
+  double standing_max_kmh = 0.2;   // thesis 4.2
+  double walking_max_kmh = 6.0;
+  double jogging_max_kmh = 8.0;
+  double vertical_rate = 0.15;     // m/s of centroid height change that counts as lowering / rising
+  double sit_height_fraction = 0.78;  // box height below this fraction of the standing height: seated
+  double sit_aspect = 2.2;         // ... or box height / max(width, depth) below this
+  double hold_s = 0.3;             // a new label must persist this long before it is reported
+};
+
+struct RecognitionParams {
+  bool enabled = true;
+  DescriptorParams descriptor;
+  WindowParams window;
+  ClassifierParams classifier;
+  SegmenterParams segmenter;
+  GlobalCuesParams global_cues;
+};
 
 }  // namespace actiond::recognition

@@ -1,0 +1,58 @@
+#pragma once
+// A trained action model: everything needed to reproduce the training descriptors (descriptor
+// and window parameters, normalisation, PCA) plus the classifier and the class names.
+//
+// File format (documented in the README): one JSON object,
+//   {"format": "actiond-action-model", "version": 1, "classes": [...],
+//    "descriptor": {DescriptorParams}, "window": {WindowParams}, "classifier_params": {...},
+//    "normaliser": {"kind", "mean", "inv_std"}, "pca": {"mean", "components", "variances"},
+//    "classifier": {"kind": "nn"|"knn"|"gmm", ...}, "trained_on": "...", "sequences": N}
+// with matrices as {"rows", "cols", "data": [row-major]}. JSON keeps it inspectable and diffable;
+// a model of 500 sequences is about 1-2 MB.
+#include "actiond/recognition/classifier.hpp"
+#include "actiond/recognition/params.hpp"
+#include "actiond/recognition/pca.hpp"
+#include "actiond/recognition/sequence_normaliser.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace actiond::recognition {
+
+class ActionModel {
+ public:
+  static constexpr int kVersion = 1;
+
+  DescriptorParams descriptor;
+  WindowParams window;
+  ClassifierParams classifier_params;
+  std::vector<std::string> classes;
+  SequenceNormaliser normaliser;
+  Pca pca;
+  std::unique_ptr<Classifier> classifier;
+  std::string trained_on;
+  int sequences = 0;
+
+  // Descriptor size x window length.
+  int sequence_size() const;
+  bool trained() const { return classifier != nullptr; }
+  int class_index(const std::string& name) const;
+
+  // Fits normaliser, PCA and classifier on raw sequences (each sequence_size() long).
+  void train(const std::vector<Eigen::VectorXf>& sequences, const std::vector<int>& labels);
+  // Classifies one raw sequence. Not thread-safe (reuses buffers).
+  void predict(const Eigen::VectorXf& sequence, Prediction& out) const;
+
+  void save(const std::string& path) const;
+  // Throws InputError naming the file and what is wrong (format, version, fields, shapes).
+  static ActionModel load(const std::string& path);
+  // Throws InputError when the config's descriptor or window section differs from the model's
+  // (each differing key with both values), since the model's samples would not be comparable.
+  void check_fits(const RecognitionParams& params, const std::string& origin) const;
+
+ private:
+  mutable Eigen::VectorXf x_, z_;
+};
+
+}  // namespace actiond::recognition

@@ -1,0 +1,96 @@
+#pragma once
+// Continuous recognition of several people at once: one independent state per track id
+// (descriptor, rolling window, global cues, segmenter). The daemon's pipeline calls update()
+// once per frame with every track's flow cloud, centroid and box.
+//
+// Per track and frame: the flow cloud's descriptor joins the rolling window (frames without a
+// descriptor, e.g. a track's first frame, are skipped); once the window is full the model
+// classifies it; the global cues see the centroid and box on every frame. Fusion ("locomotion",
+// documented in the README): the centroid speed decides locomotion, which flow alone confuses
+// with limb motion: when the global cues report walking / jogging / running and the model has a
+// class of that name (or, for jogging and running, the next slower locomotion class it has), that
+// class is the frame's label with confidence max(classifier score, 0.9); when the global cues
+// report a still person (standing, sitting) and the classifier says a locomotion class, that
+// class is vetoed and the best other class is taken. The fused per-frame label drives the
+// segmenter, which emits action_started / action_ended.
+#include "actiond/flow/flow_cloud.hpp"
+#include "actiond/recognition/action_model.hpp"
+#include "actiond/recognition/action_segmenter.hpp"
+#include "actiond/recognition/global_cues.hpp"
+#include "actiond/recognition/sequence_window.hpp"
+#include "actiond/recognition/voxel_descriptor.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace actiond::recognition {
+
+struct TrackInput {
+  uint32_t track = 0;
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  // ground frame, metres
+  Eigen::Vector3f box = Eigen::Vector3f::Zero();       // width, depth, height, metres
+  const flow::FlowCloud* flow = nullptr;               // may be null or empty
+};
+
+struct ActionEvent {
+  std::string type;  // "action_started" | "action_ended"
+  uint32_t track = 0;
+  std::string action;
+  double t = 0;        // seconds (the time passed to update)
+  double start_t = 0;  // the action's start
+  double duration = 0;  // action_ended: seconds
+  float confidence = 0;
+};
+
+struct TrackStatus {
+  uint32_t track = 0;
+  std::string action;        // current segment ("" = none)
+  float action_confidence = 0;
+  double action_start = 0;
+  std::string frame_label;   // this frame's (fused) label ("" = none yet)
+  float frame_confidence = 0;
+  std::string classifier_label;  // before fusion
+  std::string cue_label;     // global cues ("" until the velocity is known)
+  float speed_kmh = 0;
+  double last_seen = 0;
+};
+
+class ActionRecognizer {
+ public:
+  // `model` may be null: then only the global cues run (and drive the segments).
+  ActionRecognizer(const RecognitionParams& params, std::shared_ptr<const ActionModel> model);
+
+  void update(double t, const std::vector<TrackInput>& tracks, std::vector<ActionEvent>& events);
+  // Ends every track's current action (end of stream).
+  void finish(double t, std::vector<ActionEvent>& events);
+  // Current state of each live track, by track id.
+  std::vector<TrackStatus> status() const;
+  const std::vector<std::string>& labels() const { return labels_; }
+
+ private:
+  struct Track {
+    VoxelDescriptor descriptor;
+    RollingWindow window;
+    GlobalCues cues;
+    ActionSegmenter segmenter;
+    TrackStatus status;
+    Eigen::VectorXf frame, sequence;
+  };
+  void fuse(const GlobalCues& cues, Prediction& p) const;
+  void emit(uint32_t track, const std::vector<SegmentEvent>& seg, std::vector<ActionEvent>& events) const;
+  int label_index(const std::string& name) const;
+
+  RecognitionParams params_;
+  std::shared_ptr<const ActionModel> model_;
+  std::vector<std::string> labels_;  // model classes, then global-cue labels without a model
+  std::map<uint32_t, Track> tracks_;
+  Prediction prediction_;
+  std::vector<SegmentEvent> seg_events_;
+};
+
+}  // namespace actiond::recognition

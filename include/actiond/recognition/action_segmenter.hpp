@@ -1,0 +1,47 @@
+#pragma once
+// Continuous recognition for one track (thesis 6.2.2 sketches both rules and leaves them for
+// later): a per-frame prediction becomes an action segment when the same label comes with at
+// least min_confidence on agree_frames consecutive frames; the segment ends when another label
+// starts that way, when release_frames frames pass without its label (confidently), or when the
+// track ends. Each segment gives an action_started event (when it is decided, with the time of
+// the first agreeing frame as its start) and an action_ended event (with duration and the mean
+// confidence of the frames that carried its label).
+#include "actiond/recognition/params.hpp"
+
+#include <vector>
+
+namespace actiond::recognition {
+
+struct SegmentEvent {
+  bool started = true;   // false: ended
+  int label = -1;
+  double t = 0;          // when the event is emitted
+  double start_t = 0;    // the segment's start (first agreeing frame)
+  double duration = 0;   // ended: end - start (end = last frame with the label)
+  float confidence = 0;  // started: mean over the agreeing run; ended: mean over the segment
+};
+
+class ActionSegmenter {
+ public:
+  explicit ActionSegmenter(const SegmenterParams& params) : params_(params) {}
+
+  // label -1 = no prediction this frame.
+  void update(double t, int label, float confidence, std::vector<SegmentEvent>& events);
+  // Ends the current segment (track lost or stream over).
+  void finish(double t, std::vector<SegmentEvent>& events);
+  int current() const { return current_; }
+  double current_start() const { return start_t_; }
+  float current_confidence() const { return conf_n_ ? float(conf_sum_ / conf_n_) : 0.f; }
+
+ private:
+  void end(double t, std::vector<SegmentEvent>& events);
+
+  SegmenterParams params_;
+  int run_label_ = -1, run_len_ = 0;
+  double run_start_ = 0, run_conf_ = 0;
+  int current_ = -1, misses_ = 0;
+  double start_t_ = 0, last_seen_t_ = 0, conf_sum_ = 0;
+  int conf_n_ = 0;
+};
+
+}  // namespace actiond::recognition

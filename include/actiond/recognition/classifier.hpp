@@ -1,0 +1,39 @@
+#pragma once
+// One interface for every classifier of sequences (after normalisation and PCA): a label, a
+// confidence in [0, 1] and a score per class (scores sum to 1; the confidence is the winner's).
+#include "actiond/recognition/params.hpp"
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace actiond::recognition {
+
+struct Prediction {
+  int label = -1;  // index into the model's classes; -1 = none
+  float confidence = 0.f;
+  Eigen::VectorXf scores;  // one per class
+};
+
+class Classifier {
+ public:
+  virtual ~Classifier() = default;
+  virtual std::string kind() const = 0;
+  // Rows of X are samples, y their class in [0, classes).
+  virtual void fit(const Eigen::MatrixXf& X, const std::vector<int>& y, int classes) = 0;
+  // Not thread-safe: reuses internal buffers so that a prediction allocates nothing.
+  virtual void predict(const Eigen::VectorXf& x, Prediction& out) const = 0;
+  virtual int dims() const = 0;
+  virtual void to_json(nlohmann::json& j) const = 0;
+  // Throws InputError naming the field when `j` is malformed.
+  virtual void from_json(const nlohmann::json& j) = 0;
+};
+
+std::unique_ptr<Classifier> make_classifier(const ClassifierParams& params);
+// The classifier a model file's "classifier" object describes (by its "kind").
+std::unique_ptr<Classifier> classifier_from_json(const nlohmann::json& j);
+
+}  // namespace actiond::recognition

@@ -1,0 +1,230 @@
+#include "actiond/recognition/action_model.hpp"
+
+#include "actiond/core/error.hpp"
+#include "actiond/recognition/voxel_descriptor.hpp"
+#include "json_matrix.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <sstream>
+
+namespace actiond::recognition {
+
+namespace {
+
+nlohmann::json descriptor_json(const DescriptorParams& d) {
+  return {{"nx", d.nx},
+          {"ny", d.ny},
+          {"nz", d.nz},
+          {"features", d.features},
+          {"occupancy", d.occupancy},
+          {"occupancy_weight", d.occupancy_weight},
+          {"facing", d.facing},
+          {"min_points", d.min_points},
+          {"min_kinematic_points", d.min_kinematic_points}};
+}
+
+nlohmann::json window_json(const WindowParams& w) {
+  return {{"length", w.length},
+          {"train_sampling", w.train_sampling},
+          {"mixed_span", w.mixed_span},
+          {"sliding_stride", w.sliding_stride},
+          {"normalisation", w.normalisation}};
+}
+
+nlohmann::json classifier_params_json(const ClassifierParams& c) {
+  return {{"type", c.type},
+          {"metric", c.metric},
+          {"k", c.k},
+          {"pca_variance", c.pca_variance},
+          {"pca_max_components", c.pca_max_components},
+          {"mahalanobis_shrinkage", c.mahalanobis_shrinkage},
+          {"gmm_components", c.gmm_components},
+          {"gmm_covariance", c.gmm_covariance},
+          {"gmm_regularisation", c.gmm_regularisation},
+          {"gmm_iterations", c.gmm_iterations},
+          {"seed", c.seed}};
+}
+
+}  // namespace
+
+int ActionModel::sequence_size() const { return VoxelDescriptor(descriptor).size() * window.length; }
+
+int ActionModel::class_index(const std::string& name) const {
+  for (size_t i = 0; i < classes.size(); ++i)
+    if (classes[i] == name) return int(i);
+  return -1;
+}
+
+void ActionModel::train(const std::vector<Eigen::VectorXf>& seqs, const std::vector<int>& labels) {
+  const int d = sequence_size();
+  if (seqs.empty()) throw InputError("training: no sequences");
+  if (seqs.size() != labels.size()) throw InputError("training: sequences and labels differ in number");
+  Eigen::MatrixXf X(Eigen::Index(seqs.size()), d);
+  for (size_t i = 0; i < seqs.size(); ++i) {
+    if (seqs[i].size() != d)
+      throw InputError("training: sequence " + std::to_string(i) + " has " + std::to_string(seqs[i].size()) +
+                       " values, expected " + std::to_string(d));
+    X.row(Eigen::Index(i)) = seqs[i].transpose();
+  }
+  normaliser = SequenceNormaliser{};
+  normaliser.kind = window.normalisation;
+  normaliser.fit(X);
+  normaliser.apply_rows(X);
+  pca = Pca{};
+  if (classifier_params.pca_variance > 0) {
+    pca.fit(X, classifier_params.pca_variance, classifier_params.pca_max_components, uint64_t(classifier_params.seed));
+    X = pca.project_rows(X);
+  }
+  classifier = make_classifier(classifier_params);
+  classifier->fit(X, labels, int(classes.size()));
+  sequences = int(seqs.size());
+}
+
+void ActionModel::predict(const Eigen::VectorXf& sequence, Prediction& out) const {
+  x_ = sequence;
+  normaliser.apply(x_);
+  if (pca.enabled()) {
+    pca.project(x_, z_);
+    classifier->predict(z_, out);
+  } else {
+    classifier->predict(x_, out);
+  }
+}
+
+void ActionModel::save(const std::string& path) const {
+  if (!classifier) throw InputError(path + ": cannot save an untrained model");
+  nlohmann::json j;
+  j["format"] = "actiond-action-model";
+  j["version"] = kVersion;
+  j["classes"] = classes;
+  j["descriptor"] = descriptor_json(descriptor);
+  j["window"] = window_json(window);
+  j["classifier_params"] = classifier_params_json(classifier_params);
+  j["trained_on"] = trained_on;
+  j["sequences"] = sequences;
+  j["normaliser"] = {{"kind", normaliser.kind}};
+  if (normaliser.kind == "zscore") {
+    j["normaliser"]["mean"] = json_io::matrix(normaliser.mean);
+    j["normaliser"]["inv_std"] = json_io::matrix(normaliser.inv_std);
+  }
+  j["pca"] = {{"mean", json_io::matrix(pca.mean)},
+              {"components", json_io::matrix(pca.components)},
+              {"variances", json_io::matrix(pca.variances)}};
+  classifier->to_json(j["classifier"]);
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw InputError(path + ": cannot open for writing");
+  f << j.dump() << '\n';
+  if (!f) throw InputError(path + ": write failed");
+}
+
+ActionModel ActionModel::load(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError(path + ": cannot open the model file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not a JSON model file (" + e.what() + ")");
+  }
+  try {
+    using json_io::get;
+    if (!j.is_object() || j.value("format", "") != "actiond-action-model")
+      throw InputError("model file: expected \"format\": \"actiond-action-model\"");
+    int version = get<int>(j, "version", "model");
+    if (version != kVersion)
+      throw InputError("model file: version " + std::to_string(version) + ", this actiond reads version " +
+                       std::to_string(kVersion));
+    ActionModel m;
+    m.classes = get<std::vector<std::string>>(j, "classes", "model");
+    const auto& d = json_io::field(j, "descriptor", "model");
+    m.descriptor.nx = get<int>(d, "nx", "descriptor");
+    m.descriptor.ny = get<int>(d, "ny", "descriptor");
+    m.descriptor.nz = get<int>(d, "nz", "descriptor");
+    m.descriptor.features = get<std::string>(d, "features", "descriptor");
+    m.descriptor.occupancy = get<bool>(d, "occupancy", "descriptor");
+    m.descriptor.occupancy_weight = get<double>(d, "occupancy_weight", "descriptor");
+    m.descriptor.facing = get<std::string>(d, "facing", "descriptor");
+    m.descriptor.min_points = get<int>(d, "min_points", "descriptor");
+    m.descriptor.min_kinematic_points = get<int>(d, "min_kinematic_points", "descriptor");
+    if (m.descriptor.nx < 1 || m.descriptor.ny < 1 || m.descriptor.nz < 1 || m.descriptor.nx * m.descriptor.ny * m.descriptor.nz > 4096)
+      throw InputError("model file: descriptor: grid size out of range");
+    const auto& w = json_io::field(j, "window", "model");
+    m.window.length = get<int>(w, "length", "window");
+    m.window.train_sampling = get<std::string>(w, "train_sampling", "window");
+    m.window.mixed_span = get<int>(w, "mixed_span", "window");
+    m.window.sliding_stride = get<int>(w, "sliding_stride", "window");
+    m.window.normalisation = get<std::string>(w, "normalisation", "window");
+    if (m.window.length < 1 || m.window.length > 1000) throw InputError("model file: window.length out of range");
+    if (j.contains("classifier_params")) {
+      const auto& c = j["classifier_params"];
+      m.classifier_params.type = c.value("type", m.classifier_params.type);
+      m.classifier_params.metric = c.value("metric", m.classifier_params.metric);
+      m.classifier_params.k = c.value("k", m.classifier_params.k);
+      m.classifier_params.pca_variance = c.value("pca_variance", m.classifier_params.pca_variance);
+      m.classifier_params.pca_max_components = c.value("pca_max_components", m.classifier_params.pca_max_components);
+      m.classifier_params.gmm_components = c.value("gmm_components", m.classifier_params.gmm_components);
+      m.classifier_params.gmm_covariance = c.value("gmm_covariance", m.classifier_params.gmm_covariance);
+      m.classifier_params.seed = c.value("seed", m.classifier_params.seed);
+    }
+    m.trained_on = j.value("trained_on", "");
+    m.sequences = j.value("sequences", 0);
+    const int dim = m.sequence_size();
+    const auto& nj = json_io::field(j, "normaliser", "model");
+    m.normaliser.kind = get<std::string>(nj, "kind", "normaliser");
+    if (m.normaliser.kind != "none" && m.normaliser.kind != "l2" && m.normaliser.kind != "zscore")
+      throw InputError("model file: normaliser.kind: expected none, l2 or zscore");
+    if (m.normaliser.kind == "zscore") {
+      m.normaliser.mean = json_io::read_matrix<Eigen::VectorXf>(nj, "mean", "normaliser");
+      m.normaliser.inv_std = json_io::read_matrix<Eigen::VectorXf>(nj, "inv_std", "normaliser");
+      if (m.normaliser.mean.size() != dim || m.normaliser.inv_std.size() != dim)
+        throw InputError("model file: normaliser: expected " + std::to_string(dim) + " values (descriptor x window)");
+    }
+    const auto& pj = json_io::field(j, "pca", "model");
+    m.pca.mean = json_io::read_matrix<Eigen::VectorXf>(pj, "mean", "pca");
+    m.pca.components = json_io::read_matrix<Eigen::MatrixXf>(pj, "components", "pca");
+    m.pca.variances = json_io::read_matrix<Eigen::VectorXf>(pj, "variances", "pca");
+    if (m.pca.enabled()) {
+      if (m.pca.components.cols() != dim || m.pca.mean.size() != dim)
+        throw InputError("model file: pca: expected components of dimension " + std::to_string(dim));
+      m.pca.prepare();
+    }
+    m.classifier = classifier_from_json(json_io::field(j, "classifier", "model"));
+    const int cdim = m.pca.enabled() ? m.pca.dims() : dim;
+    if (m.classifier->dims() != cdim)
+      throw InputError("model file: classifier: dimension " + std::to_string(m.classifier->dims()) + ", expected " +
+                       std::to_string(cdim));
+    if (m.classes.empty()) throw InputError("model file: classes: empty");
+    return m;
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": malformed model file (" + e.what() + ")");
+  }
+}
+
+void ActionModel::check_fits(const RecognitionParams& params, const std::string& origin) const {
+  std::ostringstream diff;
+  auto cmp = [&](const std::string& key, const auto& model_value, const auto& config_value) {
+    if (!(model_value == config_value))
+      diff << "\n  recognition." << key << ": model " << model_value << ", config " << config_value;
+  };
+  const auto& d = params.descriptor;
+  cmp("descriptor.nx", descriptor.nx, d.nx);
+  cmp("descriptor.ny", descriptor.ny, d.ny);
+  cmp("descriptor.nz", descriptor.nz, d.nz);
+  cmp("descriptor.features", descriptor.features, d.features);
+  cmp("descriptor.occupancy", descriptor.occupancy, d.occupancy);
+  cmp("descriptor.occupancy_weight", descriptor.occupancy_weight, d.occupancy_weight);
+  cmp("descriptor.facing", descriptor.facing, d.facing);
+  cmp("descriptor.min_points", descriptor.min_points, d.min_points);
+  cmp("descriptor.min_kinematic_points", descriptor.min_kinematic_points, d.min_kinematic_points);
+  cmp("window.length", window.length, params.window.length);
+  cmp("window.normalisation", window.normalisation, params.window.normalisation);
+  const std::string s = diff.str();
+  if (!s.empty())
+    throw InputError(origin + ": the model does not fit the config (retrain it, or set these to the model's values):" + s);
+}
+
+}  // namespace actiond::recognition

@@ -1,0 +1,144 @@
+#include "actiond/recognition/action_recognizer.hpp"
+
+#include <algorithm>
+
+namespace actiond::recognition {
+
+namespace {
+const std::vector<std::string> kCueLabels = {"standing", "walking",  "jogging",    "running",
+                                             "crouching", "standing_up", "sitting"};
+}
+
+ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_ptr<const ActionModel> model)
+    : params_(params), model_(std::move(model)) {
+  if (model_) {
+    // The model's own descriptor and window parameters (check_fits has compared them with the
+    // config where the daemon loads the model).
+    params_.descriptor = model_->descriptor;
+    params_.window.length = model_->window.length;
+    labels_ = model_->classes;
+  } else {
+    labels_ = kCueLabels;
+  }
+}
+
+int ActionRecognizer::label_index(const std::string& name) const {
+  for (size_t i = 0; i < labels_.size(); ++i)
+    if (labels_[i] == name) return int(i);
+  return -1;
+}
+
+void ActionRecognizer::fuse(const GlobalCues& cues, Prediction& p) const {
+  if (params_.segmenter.fusion != "locomotion" || cues.label().empty() || p.label < 0) return;
+  const std::string& cue = cues.label();
+  if (GlobalCues::is_locomotion(cue)) {
+    // The class of that name, else the next slower locomotion class the model knows.
+    static const std::vector<std::string> order = {"running", "jogging", "walking"};
+    auto it = std::find(order.begin(), order.end(), cue);
+    for (; it != order.end(); ++it) {
+      int c = label_index(*it);
+      if (c >= 0) {
+        p.label = c;
+        p.confidence = std::max(p.scores(c), 0.9f);
+        return;
+      }
+    }
+  } else if ((cue == "standing" || cue == "sitting") && GlobalCues::is_locomotion(labels_[size_t(p.label)])) {
+    float total = 0, best = -1;
+    int best_c = -1;
+    for (int c = 0; c < int(labels_.size()); ++c) {
+      if (GlobalCues::is_locomotion(labels_[size_t(c)])) continue;
+      total += p.scores(c);
+      if (p.scores(c) > best) best = p.scores(c), best_c = c;
+    }
+    if (best_c >= 0) {
+      p.label = best_c;
+      p.confidence = total > 0 ? best / total : 0.f;
+    }
+  }
+}
+
+void ActionRecognizer::emit(uint32_t track, const std::vector<SegmentEvent>& seg, std::vector<ActionEvent>& events) const {
+  for (const SegmentEvent& s : seg) {
+    ActionEvent e;
+    e.type = s.started ? "action_started" : "action_ended";
+    e.track = track;
+    e.action = labels_[size_t(s.label)];
+    e.t = s.t, e.start_t = s.start_t, e.duration = s.duration, e.confidence = s.confidence;
+    events.push_back(std::move(e));
+  }
+}
+
+void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, std::vector<ActionEvent>& events) {
+  for (const TrackInput& in : inputs) {
+    auto it = tracks_.find(in.track);
+    if (it == tracks_.end()) {
+      VoxelDescriptor d(params_.descriptor);
+      const int dim = d.size();
+      it = tracks_
+               .emplace(in.track, Track{std::move(d), RollingWindow(params_.window.length, dim),
+                                        GlobalCues(params_.global_cues), ActionSegmenter(params_.segmenter), {}, {}, {}})
+               .first;
+      it->second.status.track = in.track;
+      it->second.frame.resize(dim);
+    }
+    Track& tr = it->second;
+    tr.status.last_seen = t;
+    tr.cues.update(t, in.centroid, in.box);
+    tr.status.cue_label = tr.cues.label();
+    tr.status.speed_kmh = tr.cues.speed_kmh();
+
+    int label = -1;
+    float conf = 0;
+    if (model_) {
+      if (in.flow && in.flow->size() > 0 && tr.descriptor.compute(*in.flow, tr.frame.data())) tr.window.push(tr.frame.data());
+      if (tr.window.full()) {
+        tr.window.sequence(tr.sequence);
+        model_->predict(tr.sequence, prediction_);
+        tr.status.classifier_label = prediction_.label >= 0 ? labels_[size_t(prediction_.label)] : "";
+        fuse(tr.cues, prediction_);
+        label = prediction_.label, conf = prediction_.confidence;
+      }
+    } else if (!tr.cues.label().empty()) {
+      label = label_index(tr.cues.label()), conf = 1.f;
+    }
+    tr.status.frame_label = label >= 0 ? labels_[size_t(label)] : "";
+    tr.status.frame_confidence = conf;
+
+    seg_events_.clear();
+    tr.segmenter.update(t, label, conf, seg_events_);
+    emit(in.track, seg_events_, events);
+    const int cur = tr.segmenter.current();
+    tr.status.action = cur >= 0 ? labels_[size_t(cur)] : "";
+    tr.status.action_confidence = tr.segmenter.current_confidence();
+    tr.status.action_start = tr.segmenter.current_start();
+  }
+  // Tracks unseen for track_timeout_s end their action and are forgotten.
+  for (auto it = tracks_.begin(); it != tracks_.end();) {
+    if (t - it->second.status.last_seen > params_.segmenter.track_timeout_s) {
+      seg_events_.clear();
+      it->second.segmenter.finish(t, seg_events_);
+      emit(it->first, seg_events_, events);
+      it = tracks_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+void ActionRecognizer::finish(double t, std::vector<ActionEvent>& events) {
+  for (auto& [id, tr] : tracks_) {
+    seg_events_.clear();
+    tr.segmenter.finish(t, seg_events_);
+    emit(id, seg_events_, events);
+    tr.status.action.clear();
+  }
+}
+
+std::vector<TrackStatus> ActionRecognizer::status() const {
+  std::vector<TrackStatus> out;
+  for (const auto& [id, tr] : tracks_) out.push_back(tr.status);
+  return out;
+}
+
+}  // namespace actiond::recognition

@@ -1,0 +1,33 @@
+#include "actiond/recognition/classifier.hpp"
+
+#include "actiond/core/error.hpp"
+#include "actiond/recognition/gaussian_mixture.hpp"
+#include "actiond/recognition/nearest_neighbour.hpp"
+
+#include <nlohmann/json.hpp>
+
+namespace actiond::recognition {
+
+std::unique_ptr<Classifier> make_classifier(const ClassifierParams& p) {
+  if (p.type == "nn") return std::make_unique<NearestNeighbourClassifier>(1, p.metric, p.mahalanobis_shrinkage);
+  if (p.type == "knn") return std::make_unique<NearestNeighbourClassifier>(p.k, p.metric, p.mahalanobis_shrinkage);
+  if (p.type == "gmm") return std::make_unique<GaussianMixtureClassifier>(p);
+  throw InputError("recognition.classifier.type: expected nn, knn or gmm, got \"" + p.type + "\"");
+}
+
+std::unique_ptr<Classifier> classifier_from_json(const nlohmann::json& j) {
+  if (!j.is_object() || !j.contains("kind") || !j["kind"].is_string())
+    throw InputError("model file: classifier: missing \"kind\"");
+  const std::string kind = j["kind"];
+  std::unique_ptr<Classifier> c;
+  if (kind == "nn" || kind == "knn")
+    c = std::make_unique<NearestNeighbourClassifier>();
+  else if (kind == "gmm")
+    c = std::make_unique<GaussianMixtureClassifier>();
+  else
+    throw InputError("model file: classifier.kind: expected nn, knn or gmm, got \"" + kind + "\"");
+  c->from_json(j);
+  return c;
+}
+
+}  // namespace actiond::recognition

@@ -1,0 +1,64 @@
+#include "actiond/recognition/global_cues.hpp"
+
+#include <algorithm>
+
+namespace actiond::recognition {
+
+void GlobalCues::reset() {
+  history_.clear();
+  velocity_.setZero();
+  has_velocity_ = false;
+  standing_height_ = 0;
+  label_.clear(), raw_.clear(), candidate_.clear();
+}
+
+const std::string& GlobalCues::update(double t, const Eigen::Vector3f& centroid, const Eigen::Vector3f& box) {
+  history_.push_back({t, centroid});
+  standing_height_ = std::max(standing_height_, box.z());
+
+  // Backward search (thesis 4.1.1).
+  has_velocity_ = false;
+  const bool by_frames = params_.velocity_search == "frames";
+  if (by_frames) {
+    const size_t back = size_t(std::max(1, params_.back_frames));
+    while (history_.size() > back + 1) history_.pop_front();
+    if (history_.size() == back + 1) {
+      const Observation& o = history_.front();
+      if (t > o.t) velocity_ = (centroid - o.centroid) / float(t - o.t), has_velocity_ = true;
+    }
+  } else {
+    // Keep exactly one observation at least back_seconds old (the one the search returns).
+    while (history_.size() > 2 && history_[1].t <= t - params_.back_seconds) history_.pop_front();
+    const Observation& o = history_.front();
+    if (o.t <= t - params_.back_seconds && t > o.t)
+      velocity_ = (centroid - o.centroid) / float(t - o.t), has_velocity_ = true;
+  }
+  if (!has_velocity_) return label_;
+
+  // Rules (thesis 4.2) with per-second thresholds.
+  const float vz = velocity_.z(), kmh = speed_kmh();
+  const float wide = std::max(box.x(), box.y());
+  const bool seated = box.z() < params_.sit_height_fraction * standing_height_ ||
+                      (wide > 0 && box.z() / wide < params_.sit_aspect);
+  if (vz > params_.vertical_rate)
+    raw_ = "standing_up";
+  else if (seated)
+    raw_ = "sitting";
+  else if (vz < -params_.vertical_rate)
+    raw_ = "crouching";
+  else if (kmh < params_.standing_max_kmh)
+    raw_ = "standing";
+  else if (kmh < params_.walking_max_kmh)
+    raw_ = "walking";
+  else if (kmh < params_.jogging_max_kmh)
+    raw_ = "jogging";
+  else
+    raw_ = "running";
+
+  // Hysteresis in time.
+  if (raw_ != candidate_) candidate_ = raw_, candidate_since_ = t;
+  if (candidate_ != label_ && (label_.empty() || t - candidate_since_ >= params_.hold_s - 1e-9)) label_ = candidate_;
+  return label_;
+}
+
+}  // namespace actiond::recognition

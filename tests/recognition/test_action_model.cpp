@@ -1,0 +1,117 @@
+#include "actiond/core/error.hpp"
+#include "actiond/recognition/action_model.hpp"
+#include "actiond/recognition/random.hpp"
+
+#include "test_support.hpp"
+
+#include <fstream>
+
+using namespace actiond;
+using namespace actiond::recognition;
+
+namespace {
+
+ActionModel small_model(const std::string& type, const std::string& metric = "euclidean") {
+  ActionModel m;
+  m.descriptor.nx = 2, m.descriptor.ny = 1, m.descriptor.nz = 2;  // 4 cells x 4 = 16 per frame
+  m.window.length = 3;
+  m.classifier_params.type = type;
+  m.classifier_params.metric = metric;
+  m.classifier_params.pca_variance = 0.99;
+  m.classifier_params.pca_max_components = 8;
+  m.classes = {"a", "b", "c"};
+  SplitMix64 rng(2);
+  std::vector<Eigen::VectorXf> seqs;
+  std::vector<int> labels;
+  for (int i = 0; i < 60; ++i) {
+    Eigen::VectorXf s(m.sequence_size());
+    for (int k = 0; k < s.size(); ++k) s(k) = 0.1f * float(rng.normal()) + ((k % 3) == i % 3 ? 1.f : 0.f);
+    seqs.push_back(s);
+    labels.push_back(i % 3);
+  }
+  m.train(seqs, labels);
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("a model file round-trips: the loaded model predicts exactly as the saved one") {
+  auto dir = test::scratch_dir("action_model");
+  for (auto [type, metric] : std::vector<std::pair<std::string, std::string>>{
+           {"nn", "euclidean"}, {"knn", "mahalanobis"}, {"gmm", "euclidean"}}) {
+    ActionModel m = small_model(type, metric);
+    CHECK(m.sequence_size() == 48);
+    auto path = (dir / (type + ".model")).string();
+    m.save(path);
+    ActionModel back = ActionModel::load(path);
+    CHECK(back.classes == m.classes);
+    CHECK(back.descriptor == m.descriptor);
+    CHECK(back.window == m.window);
+    CHECK(back.classifier->kind() == m.classifier->kind());
+    SplitMix64 rng(9);
+    for (int i = 0; i < 20; ++i) {
+      Eigen::VectorXf s(48);
+      for (int k = 0; k < 48; ++k) s(k) = float(rng.normal()) + ((k % 3) == i % 3 ? 1.f : 0.f);
+      Prediction a, b;
+      m.predict(s, a);
+      back.predict(s, b);
+      CHECK(a.label == b.label);
+      CHECK(a.confidence == doctest::Approx(b.confidence).epsilon(1e-4));
+      CHECK(a.label == i % 3);
+    }
+  }
+}
+
+TEST_CASE("loading a broken model file gives a clear error") {
+  auto dir = test::scratch_dir("action_model_errors");
+  auto path = (dir / "m.model").string();
+  small_model("nn").save(path);
+  std::string text;
+  {
+    std::ifstream f(path);
+    text.assign(std::istreambuf_iterator<char>(f), {});
+  }
+  auto write = [&](const std::string& t) {
+    std::ofstream f(path, std::ios::trunc);
+    f << t;
+  };
+  write(text.substr(0, text.size() / 2));
+  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("not a JSON model file"), InputError);
+  std::string v2 = text;
+  v2.replace(v2.find("\"version\":1"), 11, "\"version\":7");
+  write(v2);
+  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("version 7"), InputError);
+  std::string nox = text;
+  nox.replace(nox.find("\"nx\":2"), 6, "\"nx\":3");  // descriptor no longer matches the arrays
+  write(nox);
+  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("normaliser"), InputError);
+  CHECK_THROWS_WITH_AS(ActionModel::load((dir / "absent.model").string()), doctest::Contains("cannot open"), InputError);
+}
+
+TEST_CASE("a model that does not fit the config is refused, naming each key") {
+  ActionModel m = small_model("nn");
+  RecognitionParams p;
+  p.descriptor = m.descriptor;
+  p.window = m.window;
+  CHECK_NOTHROW(m.check_fits(p, "m.model"));
+  p.window.train_sampling = "uniform";  // training-only: not compared
+  CHECK_NOTHROW(m.check_fits(p, "m.model"));
+  p.descriptor.nx = 5;
+  p.window.length = 10;
+  CHECK_THROWS_WITH_AS(m.check_fits(p, "m.model"),
+                       doctest::Contains("recognition.descriptor.nx: model 2, config 5"), InputError);
+  CHECK_THROWS_WITH_AS(m.check_fits(p, "m.model"), doctest::Contains("recognition.window.length: model 3, config 10"),
+                       InputError);
+}
+
+TEST_CASE("the shipped default model loads and fits the default config") {
+  auto path = test::source_dir() / "models" / "thesis6.model";
+  if (!std::filesystem::exists(path)) {
+    MESSAGE("SKIP: " << path.string() << " is absent");
+    return;
+  }
+  ActionModel m = ActionModel::load(path.string());
+  CHECK(m.classes.size() == 6);
+  CHECK_NOTHROW(m.check_fits(RecognitionParams{}, path.string()));
+  CHECK(std::filesystem::file_size(path) < 5u * 1024 * 1024);
+}

@@ -1,0 +1,131 @@
+#include "actiond/recognition/action_recognizer.hpp"
+#include "actiond/recognition/sequence_window.hpp"
+
+#include "synthetic_flow.hpp"
+#include "test_support.hpp"
+
+using namespace actiond;
+using namespace actiond::recognition;
+
+namespace {
+
+const std::vector<test::Motion> kMotions = {test::Motion::still, test::Motion::wave, test::Motion::walk};
+
+// Trains on synthetic clips: 4 "actors" (yaw, position and noise vary) x 3 motions.
+std::shared_ptr<ActionModel> train_model(const RecognitionParams& params) {
+  auto m = std::make_shared<ActionModel>();
+  m->descriptor = params.descriptor;
+  m->window = params.window;
+  m->classifier_params = params.classifier;
+  m->classes = {"standing", "hand_waving", "walking"};
+  std::vector<Eigen::VectorXf> seqs;
+  std::vector<int> labels;
+  for (int actor = 0; actor < 4; ++actor)
+    for (int c = 0; c < 3; ++c) {
+      VoxelDescriptor d(params.descriptor);
+      FrameDescriptors clip;
+      for (int f = 0; f < 66; ++f) {  // 2.2 s: a whole turn of the arm
+        test::PersonPose pose;
+        pose.motion = kMotions[size_t(c)];
+        pose.yaw = 0.7f * float(actor);
+        pose.phase = float(f) / 30.f + 0.13f * float(actor);
+        pose.noise = 0.05f;
+        pose.points = 800;
+        Eigen::VectorXf v;
+        if (d.compute(test::make_person(pose, uint64_t(100 * actor + f)), v)) clip.push_back(v);
+      }
+      for (auto& s : training_sequences(clip, params.window)) seqs.push_back(s), labels.push_back(c);
+    }
+  m->train(seqs, labels);
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("two people at once: each track gets its own action, and an ended track ends its action") {
+  RecognitionParams params;
+  params.segmenter.fusion = "off";
+  auto model = train_model(params);
+  ActionRecognizer rec(params, model);
+  std::vector<ActionEvent> events;
+  const double fps = 30;
+  // Track 7 waves, track 9 stands still; new yaws and seeds (unseen "actors").
+  for (int f = 0; f < 90; ++f) {
+    double t = f / fps;
+    test::PersonPose a, b;
+    a.motion = test::Motion::wave, a.yaw = 2.0f, a.phase = float(t) + 0.4f, a.noise = 0.05f, a.points = 800;
+    b.motion = test::Motion::still, b.yaw = -1.0f, b.position = {2.f, 1.f}, b.noise = 0.05f, b.points = 800;
+    auto fa = test::make_person(a, uint64_t(5000 + f)), fb = test::make_person(b, uint64_t(9000 + f));
+    std::vector<TrackInput> in = {{7, {0, 0, 0.9f}, {0.6f, 0.3f, 1.75f}, &fa}, {9, {2, 1, 0.9f}, {0.5f, 0.3f, 1.75f}, &fb}};
+    if (f >= 40) in.pop_back();  // track 9 leaves
+    rec.update(t, in, events);
+  }
+  auto first = [&](uint32_t track, const std::string& type) -> const ActionEvent* {
+    for (const auto& e : events)
+      if (e.track == track && e.type == type) return &e;
+    return nullptr;
+  };
+  const ActionEvent* s7 = first(7, "action_started");
+  const ActionEvent* s9 = first(9, "action_started");
+  REQUIRE(s7);
+  REQUIRE(s9);
+  CHECK(s7->action == "hand_waving");
+  CHECK(s9->action == "standing");
+  // The window fills after 10 frames, then agree_frames more.
+  CHECK(s7->t <= (params.window.length + params.segmenter.agree_frames + 3) / fps);
+  const ActionEvent* e9 = first(9, "action_ended");
+  REQUIRE(e9);
+  CHECK(e9->action == "standing");
+  CHECK(e9->t > 40 / fps + params.segmenter.track_timeout_s - 0.05);
+  CHECK(e9->duration > 0.5);
+  CHECK_FALSE(first(7, "action_ended"));  // one segment, no flicker
+  auto st = rec.status();
+  REQUIRE(st.size() == 1);
+  CHECK(st[0].track == 7);
+  CHECK(st[0].action == "hand_waving");
+  rec.finish(3.0, events);
+  REQUIRE(first(7, "action_ended"));
+  CHECK(first(7, "action_ended")->duration > 2.0);
+}
+
+TEST_CASE("fusion: centroid speed decides locomotion, a still centroid vetoes it") {
+  RecognitionParams params;
+  params.segmenter.fusion = "locomotion";
+  auto model = train_model(params);
+  ActionRecognizer rec(params, model);
+  std::vector<ActionEvent> events;
+  // Flow of a person waving, but the centroid moves at 4 km/h: the cues say walking.
+  for (int f = 0; f < 45; ++f) {
+    double t = f / 30.0;
+    test::PersonPose a;
+    a.motion = test::Motion::wave, a.phase = float(t), a.points = 800;
+    auto fa = test::make_person(a, uint64_t(f));
+    rec.update(t, {{1, {float(t) * 1.1f, 0, 0.9f}, {0.5f, 0.3f, 1.75f}, &fa}}, events);
+  }
+  REQUIRE(!rec.status().empty());
+  CHECK(rec.status()[0].cue_label == "walking");
+  CHECK(rec.status()[0].frame_label == "walking");
+  // Walking flow with a centroid that stays put: walking is vetoed.
+  ActionRecognizer rec2(params, model);
+  for (int f = 0; f < 45; ++f) {
+    double t = f / 30.0;
+    test::PersonPose a;
+    a.motion = test::Motion::walk, a.phase = float(t), a.points = 800;
+    auto fa = test::make_person(a, uint64_t(f));
+    rec2.update(t, {{1, {0, 0, 0.9f}, {0.5f, 0.3f, 1.75f}, &fa}}, events);
+  }
+  CHECK(rec2.status()[0].classifier_label == "walking");
+  CHECK(rec2.status()[0].frame_label != "walking");
+}
+
+TEST_CASE("without a model the global cues drive the segments") {
+  ActionRecognizer rec(RecognitionParams{}, nullptr);
+  std::vector<ActionEvent> events;
+  for (int f = 0; f < 60; ++f) {
+    double t = f / 30.0;
+    rec.update(t, {{3, {float(t) * 1.2f, 0, 0.9f}, {0.5f, 0.3f, 1.75f}, nullptr}}, events);
+  }
+  REQUIRE(!events.empty());
+  CHECK(events[0].type == "action_started");
+  CHECK(events[0].action == "walking");
+}

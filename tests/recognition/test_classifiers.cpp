@@ -1,0 +1,133 @@
+#include "actiond/recognition/gaussian_mixture.hpp"
+#include "actiond/recognition/nearest_neighbour.hpp"
+#include "actiond/recognition/pca.hpp"
+#include "actiond/recognition/random.hpp"
+
+#include "test_support.hpp"
+
+#include <Eigen/Dense>
+
+using namespace actiond::recognition;
+
+namespace {
+
+struct Blobs {
+  Eigen::MatrixXf X;
+  std::vector<int> y;
+};
+
+// `classes` Gaussian blobs in `d` dimensions; `stretch` scales the first dimension's noise
+// (nuisance variance that misleads the Euclidean distance).
+Blobs blobs(int classes, int per_class, int d, float spread, float stretch, uint64_t seed) {
+  SplitMix64 rng(seed);
+  Blobs b;
+  b.X.resize(classes * per_class, d);
+  for (int c = 0; c < classes; ++c)
+    for (int i = 0; i < per_class; ++i) {
+      int r = c * per_class + i;
+      for (int k = 0; k < d; ++k) {
+        // The first half of the dimensions are nuisance, the classes differ in the second half.
+        const int nuisance = stretch > 1.f ? d / 2 : 1;
+        float centre = (k == nuisance + c % (d - nuisance)) ? 1.f : 0.f;
+        float sd = k < nuisance ? spread * stretch : spread;
+        b.X(r, k) = centre + sd * float(rng.normal());
+      }
+      b.y.push_back(c);
+    }
+  return b;
+}
+
+double accuracy(const Classifier& clf, const Blobs& test) {
+  Prediction p;
+  int ok = 0;
+  for (Eigen::Index i = 0; i < test.X.rows(); ++i) {
+    clf.predict(test.X.row(i).transpose(), p);
+    ok += p.label == test.y[size_t(i)];
+    CHECK(p.scores.sum() == doctest::Approx(1.0).epsilon(1e-4));
+    CHECK(p.confidence == doctest::Approx(p.scores.maxCoeff()));
+  }
+  return double(ok) / double(test.X.rows());
+}
+
+}  // namespace
+
+TEST_CASE("nearest neighbour, k-NN and a Gaussian mixture separate well separated classes") {
+  Blobs train = blobs(4, 40, 6, 0.2f, 1.f, 1), test = blobs(4, 40, 6, 0.2f, 1.f, 2);
+  NearestNeighbourClassifier nn(1, "euclidean", 0.2), knn(5, "euclidean", 0.2), mah(1, "mahalanobis", 0.2);
+  ClassifierParams gp;
+  gp.gmm_components = 2;
+  GaussianMixtureClassifier gmm(gp);
+  for (Classifier* c : std::initializer_list<Classifier*>{&nn, &knn, &mah, &gmm}) {
+    c->fit(train.X, train.y, 4);
+    CHECK(accuracy(*c, test) >= 0.95);
+  }
+  Prediction p;
+  knn.predict(test.X.row(0).transpose(), p);
+  CHECK(p.confidence > 0.6f);  // a clear case is confident
+}
+
+TEST_CASE("Mahalanobis discounts a high-variance nuisance dimension that fools Euclidean") {
+  Blobs train = blobs(3, 60, 10, 0.3f, 15.f, 3), test = blobs(3, 60, 10, 0.3f, 15.f, 4);
+  NearestNeighbourClassifier euc(1, "euclidean", 0.0), mah(1, "mahalanobis", 0.05);
+  euc.fit(train.X, train.y, 3);
+  mah.fit(train.X, train.y, 3);
+  double ae = accuracy(euc, test), am = accuracy(mah, test);
+  CHECK(am >= 0.85);
+  CHECK(am > ae + 0.2);
+}
+
+TEST_CASE("a mixture of two Gaussians per class models a two-cluster class; one Gaussian cannot") {
+  // Class 0 at +-(2, 2), class 1 at +-(2, -2): both classes have their mean at the origin and
+  // the same per-dimension variances, so one diagonal Gaussian per class cannot tell them apart.
+  SplitMix64 rng(7);
+  auto make = [&](int n) {
+    Blobs b;
+    b.X.resize(4 * n, 2);
+    for (int i = 0; i < 4 * n; ++i) {
+      int q = i % 4;
+      float cx = q % 2 ? -2.f : 2.f, cy = q < 2 ? cx : -cx;
+      b.X(i, 0) = cx + 0.3f * float(rng.normal()), b.X(i, 1) = cy + 0.3f * float(rng.normal());
+      b.y.push_back(q < 2 ? 0 : 1);
+    }
+    return b;
+  };
+  Blobs train = make(50), test = make(50);
+  for (const char* cov : {"diagonal", "full"}) {
+    ClassifierParams p2, p1;
+    p2.gmm_components = 2, p1.gmm_components = 1;
+    p2.gmm_covariance = p1.gmm_covariance = cov;
+    GaussianMixtureClassifier g2(p2), g1(p1);
+    g2.fit(train.X, train.y, 2);
+    g1.fit(train.X, train.y, 2);
+    CHECK(accuracy(g2, test) >= 0.97);
+    if (std::string(cov) == "diagonal") CHECK(accuracy(g1, test) < 0.8);
+  }
+}
+
+TEST_CASE("PCA finds a low-dimensional subspace") {
+  SplitMix64 rng(11);
+  const int n = 200, d = 50;
+  Eigen::MatrixXf basis(3, d);
+  for (int i = 0; i < basis.size(); ++i) basis.data()[i] = float(rng.normal());
+  Eigen::MatrixXf X(n, d);
+  for (int i = 0; i < n; ++i) {
+    Eigen::RowVector3f c(3.f * float(rng.normal()), 2.f * float(rng.normal()), float(rng.normal()));
+    X.row(i) = c * basis;
+    for (int k = 0; k < d; ++k) X(i, k) += 0.01f * float(rng.normal()) + 5.f;
+  }
+  Pca pca;
+  pca.fit(X, 0.999, 20);
+  CHECK(pca.dims() == 3);
+  Eigen::MatrixXf I = pca.components * pca.components.transpose();
+  CHECK((I - Eigen::MatrixXf::Identity(3, 3)).norm() < 1e-4f);
+  // Reconstruction from 3 components is near exact.
+  Eigen::VectorXf z;
+  Eigen::VectorXf x = X.row(5).transpose();
+  pca.project(x, z);
+  Eigen::VectorXf back = pca.components.transpose() * z + pca.mean;
+  CHECK((back - x).norm() < 0.05f * (x - pca.mean).norm());
+  CHECK(pca.variances(0) > pca.variances(1));
+  Pca capped;
+  capped.fit(X, 1.0, 2);
+  CHECK(capped.dims() == 2);
+}

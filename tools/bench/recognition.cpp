@@ -1,0 +1,149 @@
+// actiond-bench recognition: descriptor + rolling window + classification per track per frame,
+// with a model of N training sequences, for each classifier. Synthetic person flow clouds (a body
+// translating or still, an arm rotating about the shoulder) of about --points points.
+#include "bench/bench_registry.hpp"
+
+#include "actiond/recognition/action_model.hpp"
+#include "actiond/recognition/random.hpp"
+#include "actiond/recognition/sequence_window.hpp"
+#include "actiond/recognition/voxel_descriptor.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+using namespace actiond;
+using namespace actiond::recognition;
+
+namespace {
+
+// A person-like cloud: a 0.4 x 0.25 x 1.75 m shell facing +y, an arm whose swing depends on `phase`.
+flow::FlowCloud person(int points, int motion, float phase, SplitMix64& rng) {
+  flow::FlowCloud f;
+  f.resize(size_t(points));
+  for (int i = 0; i < points; ++i) {
+    float a = float((rng.uniform() - 0.5) * M_PI), z = float(rng.uniform()) * 1.75f;
+    float x = 0.2f * std::sin(a), y = 0.12f * std::cos(a), vx = 0, vy = 0, vz = 0;
+    if (i % 8 == 0) {  // arm
+      float l = float(rng.uniform()) * 0.6f, ang = 0.8f * std::sin(6 * phase) * (motion == 1) - 1.2f;
+      float rate = 4.8f * std::cos(6 * phase) * (motion == 1);
+      x = 0.25f + l * std::cos(ang), z = 1.45f + l * std::sin(ang), y = 0;
+      vx = -l * std::sin(ang) * rate, vz = l * std::cos(ang) * rate;
+    }
+    if (motion == 2) vy += 1.0f + 0.8f * std::sin(8 * phase) * (z < 0.85f) * (x > 0 ? 1 : -1);
+    vx += 0.03f * float(rng.normal()), vy += 0.03f * float(rng.normal()), vz += 0.03f * float(rng.normal());
+    f.points.set(size_t(i), x, y, z, 128, 128, 128);
+    f.vx[size_t(i)] = vx, f.vy[size_t(i)] = vy, f.vz[size_t(i)] = vz, f.defined[size_t(i)] = 1;
+  }
+  return f;
+}
+
+int bench_recognition(const std::vector<std::string>& args) {
+  int train_n = 500, points = 2000, frames = 600;
+  std::string json_path, features = "mean";
+  int nx = 3, ny = 3, nz = 4;
+  for (size_t i = 0; i < args.size(); ++i) {
+    auto val = [&]() { return i + 1 < args.size() ? args[++i] : std::string(); };
+    if (args[i] == "--train") train_n = std::stoi(val());
+    else if (args[i] == "--points") points = std::stoi(val());
+    else if (args[i] == "--frames") frames = std::stoi(val());
+    else if (args[i] == "--features") features = val();
+    else if (args[i] == "--grid") std::sscanf(val().c_str(), "%dx%dx%d", &nx, &ny, &nz);
+    else if (args[i] == "--json") json_path = val();
+    else {
+      std::printf("usage: actiond-bench recognition [--train N] [--points N] [--frames N] [--features mean|median|kinematic]\n"
+                  "                                 [--grid NXxNYxNZ] [--json FILE]\n");
+      return 2;
+    }
+  }
+  DescriptorParams dp;
+  dp.nx = nx, dp.ny = ny, dp.nz = nz, dp.features = features;
+  WindowParams wp;
+  SplitMix64 rng(1);
+
+  // Training sequences: 3 motions, random phases.
+  VoxelDescriptor desc(dp);
+  std::vector<Eigen::VectorXf> seqs;
+  std::vector<int> labels;
+  for (int s = 0; s < train_n; ++s) {
+    int motion = s % 3;
+    FrameDescriptors clip;
+    float phase0 = float(rng.uniform()) * 3;
+    for (int f = 0; f < wp.length; ++f) {
+      Eigen::VectorXf d;
+      desc.compute(person(600, motion, phase0 + f / 30.f, rng), d);
+      clip.push_back(d);
+    }
+    seqs.push_back(gather_sequence(clip, uniform_indices(wp.length, wp.length)));
+    labels.push_back(motion);
+  }
+  // Test clouds, made once.
+  std::vector<flow::FlowCloud> clouds;
+  for (int f = 0; f < 60; ++f) clouds.push_back(person(points, f / 20, f / 30.f, rng));
+
+  nlohmann::json report;
+  report["train_sequences"] = train_n, report["points"] = points, report["frames"] = frames;
+  report["descriptor"] = features + ":" + std::to_string(nx) + "x" + std::to_string(ny) + "x" + std::to_string(nz);
+  std::printf("recognition: %d training sequences, %d points per cloud, %s %dx%dx%d grid, %d-frame window, %d frames\n",
+              train_n, points, features.c_str(), nx, ny, nz, wp.length, frames);
+  struct Variant {
+    const char* name;
+    std::string type, metric, cov;
+  };
+  for (const Variant& v : {Variant{"nn", "nn", "euclidean", ""}, Variant{"knn", "knn", "euclidean", ""},
+                           Variant{"knn-maha", "knn", "mahalanobis", ""}, Variant{"gmm", "gmm", "", "diagonal"},
+                           Variant{"gmm-full", "gmm", "", "full"}}) {
+    ActionModel m;
+    m.descriptor = dp, m.window = wp;
+    m.classifier_params.type = v.type;
+    if (!v.metric.empty()) m.classifier_params.metric = v.metric;
+    if (!v.cov.empty()) m.classifier_params.gmm_covariance = v.cov;
+    m.classes = {"still", "wave", "walk"};
+    auto t0 = std::chrono::steady_clock::now();
+    m.train(seqs, labels);
+    double train_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+    VoxelDescriptor d(dp);
+    RollingWindow w(wp.length, d.size());
+    Eigen::VectorXf frame(d.size()), seq;
+    Prediction p;
+    double desc_s = 0, cls_s = 0;
+    int predictions = 0;
+    for (int f = 0; f < frames; ++f) {
+      auto a = std::chrono::steady_clock::now();
+      d.compute(clouds[size_t(f) % clouds.size()], frame.data());
+      w.push(frame.data());
+      auto b = std::chrono::steady_clock::now();
+      if (w.full()) {
+        w.sequence(seq);
+        m.predict(seq, p);
+        ++predictions;
+      }
+      auto c = std::chrono::steady_clock::now();
+      desc_s += std::chrono::duration<double>(b - a).count();
+      cls_s += std::chrono::duration<double>(c - b).count();
+    }
+    double desc_us = 1e6 * desc_s / frames, cls_us = 1e6 * cls_s / std::max(1, predictions);
+    std::printf("  %-9s train %7.1f ms (%d PCA dims)   descriptor %6.1f us + classification %6.1f us = %6.3f ms per track per frame\n",
+                v.name, train_ms, m.pca.dims(), desc_us, cls_us, (desc_us + cls_us) / 1000);
+    report["classifiers"][v.name] = {{"train_ms", train_ms},
+                                     {"pca_dims", m.pca.dims()},
+                                     {"descriptor_us", desc_us},
+                                     {"classification_us", cls_us},
+                                     {"per_track_frame_ms", (desc_us + cls_us) / 1000}};
+  }
+  if (!json_path.empty()) {
+    std::ofstream f(json_path);
+    f << report.dump(2) << '\n';
+  }
+  return 0;
+}
+
+actiond::bench::Register reg("recognition", "voxel descriptor + classification per track per frame", bench_recognition);
+
+}  // namespace

@@ -1,0 +1,407 @@
+// actiond-eval: measures action recognition with the real pipeline on every clip.
+//   actiond-eval --manifest M --protocol loao [--descriptors LIST] [--classifiers LIST]
+//   actiond-eval --protocol split --manifest TRAIN --test TEST   (or --model MODEL --test TEST)
+//   actiond-eval --protocol continuous --scene FILE.rgbd [--scene ...] --model MODEL
+// Prints the confusion matrix, per-class precision and recall, accuracy and mean precision
+// (thesis Tables 6.2-6.4); --json FILE writes them ("accuracy" = the first variant's), --svg FILE
+// draws the first variant's confusion matrix.
+#include "actiond/app/clip_runner.hpp"
+#include "actiond/app/config.hpp"
+#include "actiond/core/error.hpp"
+#include "actiond/core/log.hpp"
+#include "actiond/recognition/action_recognizer.hpp"
+#include "actiond/recognition/confusion_matrix.hpp"
+#include "actiond/recognition/manifest.hpp"
+#include "actiond/recognition/training.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace actiond;
+using recognition::ClassifierParams;
+using recognition::DescriptorParams;
+
+namespace {
+
+void usage() {
+  std::puts(
+      "usage: actiond-eval --protocol loao|split|continuous [options]\n"
+      "  --manifest FILE      data set (loao: all clips; split: training clips)\n"
+      "  --test FILE          split: the test data set\n"
+      "  --model FILE         split: test this model instead of training one; continuous: required\n"
+      "  --scene FILE.rgbd    continuous: a scene with per-frame truth (repeatable)\n"
+      "  --descriptors LIST   loao/split: descriptor variants FEATURES:NXxNYxNZ[:none][:noocc],\n"
+      "                       e.g. mean:3x3x4,median:3x3x4,kinematic:2x2x2 (default: the config's)\n"
+      "  --classifiers LIST   nn, nn-maha, knn, knn-maha, gmm, gmm-full; suffix -nopca (default: config's)\n"
+      "  --actions A,B,...    only these actions\n"
+      "  --config FILE / --set KEY=VALUE   configuration (see actiond-train)\n"
+      "  --masks              people from the instance masks\n"
+      "  --json FILE          write the figures as JSON\n"
+      "  --svg FILE           draw the (first variant's) confusion matrix\n"
+      "  --title TEXT         title of the picture\n"
+      "  --log-level LEVEL    (default warn)");
+}
+
+std::vector<std::string> split(const std::string& s, char sep = ',') {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string x; std::getline(ss, x, sep);)
+    if (!x.empty()) out.push_back(x);
+  return out;
+}
+
+void apply_set(app::OptionTable& table, const std::string& kv) {
+  auto eq = kv.find('='), dot = kv.rfind('.', eq);
+  if (eq == std::string::npos || dot == std::string::npos) throw InputError("--set " + kv + ": expected SECTION.KEY=VALUE");
+  std::string section = kv.substr(0, dot), key = kv.substr(dot + 1, eq - dot - 1), value = kv.substr(eq + 1);
+  bool literal = value == "true" || value == "false" || value.starts_with('"') || value.starts_with('[') ||
+                 (!value.empty() && (std::isdigit((unsigned char)value[0]) || value[0] == '-' || value[0] == '.'));
+  if (!literal) value = "\"" + value + "\"";
+  table.load_string("[" + section + "]\n" + key + " = " + value + "\n", "--set " + kv);
+}
+
+DescriptorParams parse_descriptor(const std::string& spec, DescriptorParams d) {
+  auto parts = split(spec, ':');
+  if (parts.empty()) throw InputError("--descriptors: empty variant");
+  d.features = parts[0];
+  if (d.features != "mean" && d.features != "median" && d.features != "kinematic")
+    throw InputError("--descriptors " + spec + ": features must be mean, median or kinematic");
+  for (size_t i = 1; i < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    if (p == "none" || p == "cloud") d.facing = p;
+    else if (p == "noocc") d.occupancy = false;
+    else if (p == "occ") d.occupancy = true;
+    else if (std::sscanf(p.c_str(), "%dx%dx%d", &d.nx, &d.ny, &d.nz) != 3 || d.nx < 1 || d.ny < 1 || d.nz < 1)
+      throw InputError("--descriptors " + spec + ": expected a grid NXxNYxNZ, none|cloud or noocc, got " + p);
+  }
+  return d;
+}
+
+std::string descriptor_name(const DescriptorParams& d) {
+  return d.features + ":" + std::to_string(d.nx) + "x" + std::to_string(d.ny) + "x" + std::to_string(d.nz) +
+         (d.facing == "none" ? ":none" : "") + (d.occupancy ? "" : ":noocc");
+}
+
+ClassifierParams parse_classifier(const std::string& spec, ClassifierParams c) {
+  std::string s = spec;
+  if (s.ends_with("-nopca")) c.pca_variance = 0, s = s.substr(0, s.size() - 6);
+  if (s == "nn" || s == "knn") c.type = s, c.metric = "euclidean";
+  else if (s == "nn-maha" || s == "knn-maha") c.type = s.substr(0, s.find('-')), c.metric = "mahalanobis";
+  else if (s == "gmm" || s == "gmm-diag") c.type = "gmm", c.gmm_covariance = "diagonal";
+  else if (s == "gmm-full") c.type = "gmm", c.gmm_covariance = "full";
+  else throw InputError("--classifiers: unknown classifier " + spec);
+  return c;
+}
+
+std::string classifier_name(const ClassifierParams& c) {
+  std::string n = c.type;
+  if (c.type != "gmm" && c.metric == "mahalanobis") n += "-maha";
+  if (c.type == "gmm" && c.gmm_covariance == "full") n += "-full";
+  if (c.pca_variance <= 0) n += "-nopca";
+  return n;
+}
+
+struct Clip {
+  std::string path, action, actor;
+  int label = -1;
+  std::vector<recognition::FrameDescriptors> variants;  // per descriptor variant
+};
+
+// Runs the pipeline over the clips once, computing every descriptor variant per frame.
+std::vector<Clip> extract(const std::vector<recognition::ManifestClip>& manifest, const std::vector<std::string>& classes,
+                          const std::vector<DescriptorParams>& variants, const app::Config& config,
+                          const app::ClipOptions& options) {
+  std::vector<Clip> out;
+  auto t0 = std::chrono::steady_clock::now();
+  size_t done = 0;
+  for (const auto& m : manifest) {
+    auto it = std::find(classes.begin(), classes.end(), m.action);
+    if (it == classes.end()) continue;
+    recognition::ClipFeatureCollector collector(variants);
+    app::run_clip(m.path, config, options, [&](const app::ClipFrame& f) {
+      for (const auto& p : f.people) collector.add(p.track, p.flow);
+    });
+    Clip c{m.path, m.action, m.actor, int(it - classes.begin()), collector.main_track()};
+    if (c.variants[0].empty()) std::fprintf(stderr, "actiond-eval: %s: no person with flow found\n", m.path.c_str());
+    out.push_back(std::move(c));
+    if (++done % 25 == 0)
+      std::fprintf(stderr, "  %zu clips, %.0f s\n", done,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return out;
+}
+
+struct Result {
+  std::string descriptor, classifier;
+  recognition::ConfusionMatrix confusion;
+  double seconds = 0;
+};
+
+void print_result(const Result& r, bool full) {
+  std::printf("%-28s %-14s accuracy %5.1f %%  mean precision %5.1f %%  (%d clips, %.1f s)\n", r.descriptor.c_str(),
+              r.classifier.c_str(), 100 * r.confusion.accuracy(), 100 * r.confusion.mean_precision(),
+              r.confusion.total(), r.seconds);
+  if (full) std::printf("%s\n", r.confusion.text().c_str());
+}
+
+// Greedy one-to-one matching of predicted and true segments (same track, same action, temporal
+// IoU >= 0.5).
+struct Segment {
+  uint32_t track;
+  std::string action;
+  double start, end, emitted = 0;
+};
+
+double iou(const Segment& a, const Segment& b) {
+  double inter = std::max(0.0, std::min(a.end, b.end) - std::max(a.start, b.start));
+  double uni = std::max(a.end, b.end) - std::min(a.start, b.start);
+  return uni > 0 ? inter / uni : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string protocol, manifest, test, model_path, config_path, actions, json_path, svg_path, title, level = "warn";
+  std::string descriptors, classifiers;
+  std::vector<std::string> sets, scenes;
+  app::ClipOptions options;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw InputError(a + ": expected a value");
+      return argv[++i];
+    };
+    try {
+      if (a == "--protocol") protocol = next();
+      else if (a == "--manifest") manifest = next();
+      else if (a == "--test") test = next();
+      else if (a == "--model") model_path = next();
+      else if (a == "--scene") scenes.push_back(next());
+      else if (a == "--descriptors") descriptors = next();
+      else if (a == "--classifiers") classifiers = next();
+      else if (a == "--actions") actions = next();
+      else if (a == "--config") config_path = next();
+      else if (a == "--set") sets.push_back(next());
+      else if (a == "--masks") options.use_masks = true;
+      else if (a == "--json") json_path = next();
+      else if (a == "--svg") svg_path = next();
+      else if (a == "--title") title = next();
+      else if (a == "--log-level") level = next();
+      else if (a == "-h" || a == "--help") return usage(), 0;
+      else throw InputError("unknown option " + a);
+    } catch (const InputError& e) {
+      std::fprintf(stderr, "actiond-eval: %s\n", e.what());
+      return 2;
+    }
+  }
+  try {
+    log::set_level(level);
+    app::Config config = config_path.empty() ? app::Config{} : app::load_config(config_path);
+    app::OptionTable table = app::make_option_table(config);
+    for (const auto& s : sets) apply_set(table, s);
+    const auto& rp = config.recognition;
+    nlohmann::json report;
+    report["protocol"] = protocol;
+    report["masks"] = options.use_masks;
+
+    if (protocol == "continuous") {
+      if (model_path.empty() || scenes.empty()) throw InputError("continuous: needs --model and at least one --scene");
+      auto model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(model_path));
+      model->check_fits(rp, model_path);
+      int tp = 0, n_pred = 0, n_true = 0;
+      std::vector<double> delays;
+      std::map<std::string, std::array<int, 3>> per_action;  // tp, pred, true
+      for (const auto& scene : scenes) {
+        recognition::ActionRecognizer rec(rp, model);
+        std::vector<recognition::ActionEvent> events;
+        std::map<uint32_t, std::vector<Segment>> truth;  // per person
+        double last_t = 0;
+        app::run_clip(scene, config, options, [&](const app::ClipFrame& f) {
+          std::vector<recognition::TrackInput> in;
+          for (const auto& p : f.people) in.push_back({p.track, p.centroid, p.box, p.flow});
+          rec.update(f.t, in, events);
+          last_t = f.t;
+          if (f.truth)
+            for (const auto& pt : f.truth->people) {
+              auto& segs = truth[pt.id];
+              if (pt.action.empty()) continue;
+              if (!segs.empty() && segs.back().action == pt.action && f.t - segs.back().end < 0.2)
+                segs.back().end = f.t;
+              else
+                segs.push_back({pt.id, pt.action, f.t, f.t});
+            }
+        });
+        rec.finish(last_t, events);
+        // Predicted segments from the events.
+        std::vector<Segment> pred;
+        std::map<uint32_t, size_t> open;
+        for (const auto& e : events) {
+          if (e.type == "action_started") {
+            open[e.track] = pred.size();
+            pred.push_back({e.track, e.action, e.start_t, last_t, e.t});
+          } else if (open.count(e.track)) {
+            pred[open[e.track]].end = e.start_t + e.duration;
+            open.erase(e.track);
+          }
+        }
+        std::vector<Segment> all_truth;
+        for (auto& [id, segs] : truth)
+          for (auto& s : segs) all_truth.push_back(s);
+        // Only actions the model knows can be found; the rest are reported, not scored.
+        std::vector<bool> used(pred.size(), false);
+        for (const auto& t : all_truth) {
+          if (model->class_index(t.action) < 0) continue;
+          ++n_true, per_action[t.action][2]++;
+          int best = -1;
+          double best_iou = 0.5;
+          for (size_t k = 0; k < pred.size(); ++k)
+            if (!used[k] && pred[k].track == t.track && pred[k].action == t.action && iou(pred[k], t) >= best_iou)
+              best = int(k), best_iou = iou(pred[k], t);
+          if (best >= 0) {
+            used[size_t(best)] = true, ++tp, per_action[t.action][0]++;
+            delays.push_back(pred[size_t(best)].emitted - t.start);
+          }
+        }
+        for (const auto& p : pred) ++n_pred, per_action[p.action][1]++;
+        std::printf("%s: %zu true segments, %zu predicted, %d events\n", scene.c_str(), all_truth.size(), pred.size(),
+                    int(events.size()));
+      }
+      double precision = n_pred ? double(tp) / n_pred : 0, recall = n_true ? double(tp) / n_true : 0;
+      double f1 = precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0;
+      double mean_delay = 0;
+      for (double d : delays) mean_delay += d;
+      if (!delays.empty()) mean_delay /= double(delays.size());
+      std::printf("segments: %d true, %d predicted, %d matched (IoU >= 0.5, same person and action)\n", n_true, n_pred, tp);
+      std::printf("segment precision %.3f  recall %.3f  F1 %.3f  mean delay to action_started %.2f s\n", precision,
+                  recall, f1, mean_delay);
+      for (const auto& [a, v] : per_action) std::printf("  %-14s matched %d, predicted %d, true %d\n", a.c_str(), v[0], v[1], v[2]);
+      report["segment_precision"] = precision, report["segment_recall"] = recall, report["segment_f1"] = f1;
+      report["accuracy"] = f1;
+      report["mean_delay_s"] = mean_delay;
+      report["true_segments"] = n_true, report["predicted_segments"] = n_pred, report["matched"] = tp;
+    } else if (protocol == "loao" || protocol == "split") {
+      std::vector<DescriptorParams> dvars;
+      for (const auto& s : split(descriptors)) dvars.push_back(parse_descriptor(s, rp.descriptor));
+      if (dvars.empty()) dvars.push_back(rp.descriptor);
+      std::vector<ClassifierParams> cvars;
+      for (const auto& s : split(classifiers)) cvars.push_back(parse_classifier(s, rp.classifier));
+      if (cvars.empty()) cvars.push_back(rp.classifier);
+
+      std::unique_ptr<recognition::ActionModel> given;
+      if (!model_path.empty()) {
+        given = std::make_unique<recognition::ActionModel>(recognition::ActionModel::load(model_path));
+        dvars = {given->descriptor};
+      }
+      std::vector<std::string> classes = split(actions);
+      std::vector<recognition::ManifestClip> train_m, test_m;
+      if (!manifest.empty()) train_m = recognition::read_manifest(manifest);
+      if (protocol == "split") {
+        if (test.empty()) throw InputError("split: needs --test");
+        test_m = recognition::read_manifest(test);
+        if (!given && train_m.empty()) throw InputError("split: needs --manifest (to train) or --model");
+      } else if (train_m.empty()) {
+        throw InputError("loao: needs --manifest");
+      }
+      if (given && classes.empty()) classes = given->classes;
+      if (classes.empty())
+        for (const auto* ms : {&train_m, &test_m})
+          for (const auto& c : *ms)
+            if (std::find(classes.begin(), classes.end(), c.action) == classes.end()) classes.push_back(c.action);
+
+      auto t0 = std::chrono::steady_clock::now();
+      std::vector<Clip> train_clips = extract(train_m, classes, dvars, config, options);
+      std::vector<Clip> test_clips = protocol == "split" ? extract(test_m, classes, dvars, config, options) : std::vector<Clip>{};
+      double extract_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::set<std::string> actors;
+      for (const auto& c : train_clips) actors.insert(c.actor);
+      std::printf("%s: %zu clips (%zu actors), %zu test clips, %zu classes, pipeline + descriptors %.1f s\n",
+                  protocol.c_str(), train_clips.size(), actors.size(), test_clips.size(), classes.size(), extract_s);
+
+      std::vector<Result> results;
+      for (size_t dv = 0; dv < dvars.size(); ++dv)
+        for (const auto& cp : given ? std::vector<ClassifierParams>{given->classifier_params} : cvars) {
+          Result r{descriptor_name(dvars[dv]), given ? given->classifier->kind() : classifier_name(cp),
+                   recognition::ConfusionMatrix(classes), 0};
+          auto t1 = std::chrono::steady_clock::now();
+          auto as_labelled = [&](const Clip& c) {
+            recognition::LabelledClip l{c.label, c.actor, c.variants[dv]};
+            return l;
+          };
+          std::vector<recognition::LabelledClip> lab;
+          for (const auto& c : train_clips) lab.push_back(as_labelled(c));
+          if (protocol == "loao") {
+            for (const auto& actor : actors) {
+              std::vector<const recognition::LabelledClip*> tr;
+              for (const auto& l : lab)
+                if (l.actor != actor && !l.frames.empty()) tr.push_back(&l);
+              auto m = recognition::train_model(tr, classes, dvars[dv], rp.window, cp);
+              for (const auto& l : lab)
+                if (l.actor == actor) {
+                  auto p = recognition::classify_clip(m, l.frames);
+                  r.confusion.add(l.label, p.label < 0 ? (l.label + 1) % int(classes.size()) : p.label);
+                }
+            }
+          } else {
+            recognition::ActionModel trained;
+            const recognition::ActionModel* m = given.get();
+            if (!m) {
+              std::vector<const recognition::LabelledClip*> tr;
+              for (const auto& l : lab)
+                if (!l.frames.empty()) tr.push_back(&l);
+              trained = recognition::train_model(tr, classes, dvars[dv], rp.window, cp);
+              m = &trained;
+            }
+            for (const auto& c : test_clips) {
+              int truth = m->class_index(c.action);
+              if (truth < 0) continue;
+              auto p = recognition::classify_clip(*m, c.variants[dv]);
+              r.confusion.add(truth, p.label < 0 ? (truth + 1) % int(m->classes.size()) : p.label);
+            }
+          }
+          r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+          print_result(r, results.empty());
+          results.push_back(std::move(r));
+        }
+      auto& arr = report["results"] = nlohmann::json::array();
+      for (const auto& r : results) {
+        nlohmann::json j;
+        j["descriptor"] = r.descriptor, j["classifier"] = r.classifier;
+        r.confusion.to_json(j["confusion"]);
+        j["accuracy"] = r.confusion.accuracy(), j["mean_precision"] = r.confusion.mean_precision();
+        arr.push_back(std::move(j));
+      }
+      report["accuracy"] = results.front().confusion.accuracy();
+      report["mean_precision"] = results.front().confusion.mean_precision();
+      report["actors"] = actors.size();
+      report["clips"] = train_clips.size() + test_clips.size();
+      results.front().confusion.to_json(report["confusion"]);
+      if (!svg_path.empty()) {
+        std::ofstream f(svg_path);
+        f << results.front().confusion.svg(title.empty() ? results.front().descriptor + " " + results.front().classifier
+                                                         : title);
+        if (!f) throw InputError(svg_path + ": cannot write");
+      }
+    } else {
+      usage();
+      return 2;
+    }
+    if (!json_path.empty()) {
+      std::ofstream f(json_path);
+      f << report.dump(2) << '\n';
+      if (!f) throw InputError(json_path + ": cannot write");
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "actiond-eval: %s\n", e.what());
+    return 1;
+  }
+}
