@@ -133,7 +133,7 @@ int run_daemon(Config config, const RunOptions& options) {
   Pipeline pipeline(config, source->intrinsics(), model, time_base, pipeline_options);
 
   std::unique_ptr<service::Server> server;
-  if (!options.headless) {
+  if (!options.headless && config.service.enabled) {
     server = std::make_unique<service::Server>(config.service, make_option_table(config).values());
     server->start();
     logger->info("serving on {} (port {})", config.service.listen, server->port());

@@ -6,12 +6,14 @@
 #include "actiond/io/pcd_source.hpp"
 #include "actiond/io/rgbd_source.hpp"
 #include "actiond/io/source_uri.hpp"
+#include "actiond/io/tum_source.hpp"
 
 namespace actiond::io {
 
 std::unique_ptr<FrameSource> open_source(const SourceUri& uri, const SourceOptions& options) {
   if (uri.scheme == "rgbd") return std::make_unique<RgbdSource>(uri.target, options);
   if (uri.scheme == "pcd") return std::make_unique<PcdSource>(uri.target, options);
+  if (uri.scheme == "tum") return std::make_unique<TumSource>(uri.target, options);
   if (uri.scheme == "seq") return std::make_unique<ImageSequenceSource>(uri.target, options);
   if (uri.scheme == "openni" || uri.scheme == "oni") return std::make_unique<OpenNiSource>(uri, options);
   throw InputError("source scheme '" + uri.scheme + "' is not supported by this build");
