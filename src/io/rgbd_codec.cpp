@@ -59,7 +59,8 @@ void unfilter_delta16(const uint8_t* src, size_t width, size_t height, uint16_t*
     left = uint16_t(left + unzigzag(uint16_t(lo[x] | (hi[x] << 8))));
     dst[x] = left;
   }
-  for (size_t i = width; i < n; ++i) dst[i] = uint16_t(dst[i - width] + unzigzag(uint16_t(lo[i] | (hi[i] << 8))));
+  for (size_t i = width; i < n; ++i)
+    dst[i] = uint16_t(dst[i - width] + unzigzag(uint16_t(lo[i] | (hi[i] << 8))));
 }
 
 void filter_delta_rgb8(const uint8_t* src, size_t width, size_t height, uint8_t* dst) {
@@ -178,7 +179,8 @@ void RgbdSectionCodec::encode(RgbdFilter filter, const void* pixels, size_t raw_
                               size_t height, ByteBuffer& out) {
   const uint8_t* filtered = static_cast<const uint8_t*>(pixels);
   switch (filter) {
-    case RgbdFilter::None: break;
+    case RgbdFilter::None:
+      break;
     case RgbdFilter::Delta16:
       filter_delta16(static_cast<const uint16_t*>(pixels), width, height, impl_->scratch(raw_bytes));
       filtered = impl_->filtered.data();
@@ -225,16 +227,18 @@ void RgbdSectionCodec::check_head(const uint8_t* p, const uint8_t* end, size_t r
   const uint8_t codec = p[0];
   const uint32_t raw = get_u32(p + 4), stored = get_u32(p + 8);
   if (raw != raw_bytes)
-    throw InputError("section holds " + std::to_string(raw) + " bytes, expected " + std::to_string(raw_bytes));
+    throw InputError("section holds " + std::to_string(raw) + " bytes, expected " +
+                     std::to_string(raw_bytes));
   if (stored > size_t(end - p) - kSectionHead)
     throw InputError("section of " + std::to_string(stored) + " bytes runs past the block");
   if (codec > uint8_t(RgbdCodec::Zstd)) throw InputError("unknown codec " + std::to_string(codec));
   if (codec == uint8_t(RgbdCodec::Zstd)) {
     const unsigned long long declared = ZSTD_getFrameContentSize(p + kSectionHead, stored);
     if (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != raw_bytes)
-      throw InputError(declared == ZSTD_CONTENTSIZE_ERROR ? std::string("zstd: not a zstd frame")
-                                                          : "zstd frame declares " + std::to_string(declared) +
-                                                                " bytes, expected " + std::to_string(raw_bytes));
+      throw InputError(declared == ZSTD_CONTENTSIZE_ERROR
+                           ? std::string("zstd: not a zstd frame")
+                           : "zstd frame declares " + std::to_string(declared) + " bytes, expected " +
+                                 std::to_string(raw_bytes));
   }
 }
 
@@ -250,13 +254,15 @@ void RgbdSectionCodec::decode(const uint8_t** cursor, const uint8_t* end, RgbdFi
   const bool filtered = stored_filter != uint8_t(RgbdFilter::None);
   uint8_t* dst = filtered ? impl_->scratch(raw_bytes) : static_cast<uint8_t*>(pixels);
   if (codec == uint8_t(RgbdCodec::None)) {
-    if (stored != raw) throw InputError("stored section of " + std::to_string(stored) + " bytes, expected " +
-                                        std::to_string(raw));
+    if (stored != raw)
+      throw InputError("stored section of " + std::to_string(stored) + " bytes, expected " +
+                       std::to_string(raw));
     std::memcpy(dst, body, raw);
   } else if (codec == uint8_t(RgbdCodec::Zstd)) {
     const size_t n = ZSTD_decompressDCtx(impl_->dctx, dst, raw_bytes, body, stored);
     if (ZSTD_isError(n)) throw InputError(std::string("zstd: ") + ZSTD_getErrorName(n));
-    if (n != raw_bytes) throw InputError("zstd gave " + std::to_string(n) + " bytes, expected " + std::to_string(raw));
+    if (n != raw_bytes)
+      throw InputError("zstd gave " + std::to_string(n) + " bytes, expected " + std::to_string(raw));
   } else if (codec == uint8_t(RgbdCodec::Lz4)) {
     const int n = LZ4_decompress_safe(reinterpret_cast<const char*>(body), reinterpret_cast<char*>(dst),
                                       int(stored), int(raw_bytes));
@@ -266,10 +272,17 @@ void RgbdSectionCodec::decode(const uint8_t** cursor, const uint8_t* end, RgbdFi
   }
   if (filtered) {
     switch (filter) {
-      case RgbdFilter::None: break;
-      case RgbdFilter::Delta16: unfilter_delta16(dst, width, height, static_cast<uint16_t*>(pixels)); break;
-      case RgbdFilter::DeltaRgb8: unfilter_delta_rgb8(dst, width, height, static_cast<uint8_t*>(pixels)); break;
-      case RgbdFilter::Planes32: unfilter_planes32(dst, raw_bytes / 4, pixels); break;
+      case RgbdFilter::None:
+        break;
+      case RgbdFilter::Delta16:
+        unfilter_delta16(dst, width, height, static_cast<uint16_t*>(pixels));
+        break;
+      case RgbdFilter::DeltaRgb8:
+        unfilter_delta_rgb8(dst, width, height, static_cast<uint8_t*>(pixels));
+        break;
+      case RgbdFilter::Planes32:
+        unfilter_planes32(dst, raw_bytes / 4, pixels);
+        break;
     }
   }
   *cursor = body + stored;

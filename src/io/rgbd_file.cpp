@@ -19,13 +19,13 @@ namespace {
 constexpr char kMagic[4] = {'R', 'G', 'B', 'D'};
 constexpr uint32_t kVersion = 1;
 constexpr char kTrailerMagic[8] = {'R', 'G', 'B', 'D', 'T', 'A', 'I', 'L'};
-constexpr size_t kPreamble = 8;     // magic, u32 version
-constexpr size_t kBlockHead = 8;    // u32 tag, u32 payload length
-constexpr size_t kBlockCrc = 4;     // u32 CRC32 of the payload
+constexpr size_t kPreamble = 8;   // magic, u32 version
+constexpr size_t kBlockHead = 8;  // u32 tag, u32 payload length
+constexpr size_t kBlockCrc = 4;   // u32 CRC32 of the payload
 constexpr size_t kBlockOverhead = kBlockHead + kBlockCrc;
-constexpr size_t kTrailer = 16;     // u64 offset of the index block, "RGBDTAIL"
-constexpr size_t kFramePrefix = 20; // i64 timestamp, u64 index, u8 flags, u8[3] reserved
-constexpr size_t kIndexEntry = 16;  // u64 offset of the frame block, i64 timestamp
+constexpr size_t kTrailer = 16;      // u64 offset of the index block, "RGBDTAIL"
+constexpr size_t kFramePrefix = 20;  // i64 timestamp, u64 index, u8 flags, u8[3] reserved
+constexpr size_t kIndexEntry = 16;   // u64 offset of the frame block, i64 timestamp
 
 constexpr uint32_t tag(const char (&s)[5]) {
   return uint32_t(uint8_t(s[0])) | uint32_t(uint8_t(s[1])) << 8 | uint32_t(uint8_t(s[2])) << 16 |
@@ -86,7 +86,8 @@ std::string header_problem(const RgbdHeader& h) {
     return "bad intrinsics (fx, fy must be positive, cx, cy finite)";
   if (!finite_positive(h.depth_unit_m) || h.depth_unit_m > 1.0f)
     return "bad depth unit " + std::to_string(h.depth_unit_m) + " m (expected 0 < unit <= 1)";
-  if (!finite_positive(h.fps) || h.fps > 10000) return "bad fps " + std::to_string(h.fps) + " (expected 0 < fps <= 10000)";
+  if (!finite_positive(h.fps) || h.fps > 10000)
+    return "bad fps " + std::to_string(h.fps) + " (expected 0 < fps <= 10000)";
   if (h.codec != RgbdCodec::None && h.codec != RgbdCodec::Lz4 && h.codec != RgbdCodec::Zstd)
     return "unknown codec " + std::to_string(int(h.codec));
   if (h.metadata_json.size() > RgbdLimits::kMaxMetadata)
@@ -112,7 +113,7 @@ struct RgbdWriter::Impl {
   std::FILE* file = nullptr;
   uint64_t offset = 0;  // bytes written so far
   RgbdSectionCodec codec;
-  ByteBuffer payload;   // one block's payload, reused
+  ByteBuffer payload;  // one block's payload, reused
   std::vector<IndexEntry> index;
   bool closed = false;
 
@@ -204,7 +205,8 @@ RgbdWriter::RgbdWriter(const std::string& path, const RgbdHeader& header) : impl
   m.header = header;
   try {
     if (auto problem = header_problem(header); !problem.empty()) m.fail("header: " + problem);
-    if (header.codec == RgbdCodec::Zstd && (header.zstd_level < ZSTD_minCLevel() || header.zstd_level > ZSTD_maxCLevel()))
+    if (header.codec == RgbdCodec::Zstd &&
+        (header.zstd_level < ZSTD_minCLevel() || header.zstd_level > ZSTD_maxCLevel()))
       m.fail("header: zstd level " + std::to_string(header.zstd_level) + " out of range");
     m.codec.set_codec(header.codec, header.zstd_level);
     m.file = std::fopen(path.c_str(), "wb");
@@ -263,7 +265,8 @@ void RgbdWriter::write(const Frame& frame) {
                          (annotated ? kFrameAnnotation : 0)));
   m.payload.append("\0\0\0", 3);
   if (!frame.depth.empty())
-    m.codec.encode(RgbdFilter::Delta16, frame.depth.data.data(), frame.depth.data.size() * 2, w, h, m.payload);
+    m.codec.encode(RgbdFilter::Delta16, frame.depth.data.data(), frame.depth.data.size() * 2, w, h,
+                   m.payload);
   if (!frame.color.empty())
     m.codec.encode(RgbdFilter::DeltaRgb8, frame.color.data.data(), frame.color.data.size(), w, h, m.payload);
   m.write_block(kTagFrame, m.payload);
@@ -327,7 +330,7 @@ struct RgbdReader::Impl {
   RgbdSectionCodec codec;
   std::vector<uint8_t> block;  // one block's payload, reused
   uint32_t block_len = 0;
-  std::string why;             // what went wrong in the last read_block
+  std::string why;  // what went wrong in the last read_block
 
   [[noreturn]] void fail(const std::string& what) const { throw InputError(path + ": " + what); }
 
@@ -354,8 +357,8 @@ struct RgbdReader::Impl {
     }
     // The length is checked against the file before anything is allocated.
     if (uint64_t(block_len) + kBlockOverhead > file_size - pos) {
-      why = tag_name(tag) + " block of " + std::to_string(block_len) + " bytes at byte " + std::to_string(pos) +
-            " runs past the end of the file (" + std::to_string(file_size) + " bytes)";
+      why = tag_name(tag) + " block of " + std::to_string(block_len) + " bytes at byte " +
+            std::to_string(pos) + " runs past the end of the file (" + std::to_string(file_size) + " bytes)";
       return BlockStatus::Incomplete;
     }
     if (block.size() < block_len) block.resize(block_len);
@@ -412,7 +415,8 @@ void RgbdReader::Impl::read_preamble_and_header() {
     k.cx = c.get<double>("cx"), k.cy = c.get<double>("cy");
     header.depth_unit_m = c.get<float>("depth unit");
     const uint8_t streams = c.get<uint8_t>("streams");
-    if (streams & ~(kStreamDepth | kStreamColor)) throw InputError("unknown stream flags " + std::to_string(streams));
+    if (streams & ~(kStreamDepth | kStreamColor))
+      throw InputError("unknown stream flags " + std::to_string(streams));
     header.has_depth = streams & kStreamDepth;
     header.has_color = streams & kStreamColor;
     header.codec = RgbdCodec(c.get<uint8_t>("codec"));
@@ -503,7 +507,8 @@ void RgbdReader::Impl::scan(const std::string& reason) {
       break;
     }
     if (st != BlockStatus::Ok || t != kTagFrame || block_len < kFramePrefix) {
-      stop = st == BlockStatus::Ok ? "unexpected " + tag_name(t) + " block at byte " + std::to_string(pos) : why;
+      stop =
+          st == BlockStatus::Ok ? "unexpected " + tag_name(t) + " block at byte " + std::to_string(pos) : why;
       break;
     }
     IndexEntry e{pos, 0};
@@ -531,8 +536,10 @@ void RgbdReader::Impl::scan(const std::string& reason) {
       uint32_t t, len;
       std::memcpy(&t, head, 4);
       std::memcpy(&len, head + 4, 4);
-      if (t == kTagFrame) ++lost_frames;
-      else if (t != kTagAnnotation) break;
+      if (t == kTagFrame)
+        ++lost_frames;
+      else if (t != kTagAnnotation)
+        break;
       p += kBlockOverhead + uint64_t(len);
     }
     if (lost_bytes > 0 && lost_frames == 0) lost_frames = 1;
@@ -548,7 +555,8 @@ void RgbdReader::Impl::decode_annotation(Cursor c, Annotation& a) {
   const size_t w = size_t(header.intrinsics.width), h = size_t(header.intrinsics.height);
   const uint32_t people = c.get<uint32_t>("people count");
   if (people > RgbdLimits::kMaxPeople)
-    throw InputError(std::to_string(people) + " people (limit " + std::to_string(RgbdLimits::kMaxPeople) + ")");
+    throw InputError(std::to_string(people) + " people (limit " + std::to_string(RgbdLimits::kMaxPeople) +
+                     ")");
   c.need(size_t(people) * 8, "people");  // each person takes at least 8 bytes
   a.people.resize(people);
   for (auto& p : a.people) {
@@ -562,7 +570,8 @@ void RgbdReader::Impl::decode_annotation(Cursor c, Annotation& a) {
     c.p += len;
     const uint16_t joints = c.get<uint16_t>("joint count");
     if (joints > RgbdLimits::kMaxJoints)
-      throw InputError(std::to_string(joints) + " joints (limit " + std::to_string(RgbdLimits::kMaxJoints) + ")");
+      throw InputError(std::to_string(joints) + " joints (limit " + std::to_string(RgbdLimits::kMaxJoints) +
+                       ")");
     c.need(size_t(joints) * 12, "joints");
     p.joints.resize(joints);
     for (auto& j : p.joints) {
@@ -584,14 +593,17 @@ void RgbdReader::Impl::decode_annotation(Cursor c, Annotation& a) {
   } else {
     a.flow.clear();
   }
-  if (c.left() != 0) throw InputError(std::to_string(c.left()) + " unexpected bytes at the end of the annotation");
+  if (c.left() != 0)
+    throw InputError(std::to_string(c.left()) + " unexpected bytes at the end of the annotation");
 }
 
 void RgbdReader::Impl::decode_frame(size_t i, Frame& out) {
   const uint64_t pos = frames[i].offset;
   uint32_t t;
   if (read_block(pos, t) != BlockStatus::Ok) throw InputError(why);
-  if (t != kTagFrame) throw InputError("expected a FRAM block at byte " + std::to_string(pos) + ", found '" + tag_name(t) + "'");
+  if (t != kTagFrame)
+    throw InputError("expected a FRAM block at byte " + std::to_string(pos) + ", found '" + tag_name(t) +
+                     "'");
   const size_t w = size_t(header.intrinsics.width), h = size_t(header.intrinsics.height);
   Cursor c{block.data(), block.data() + block_len};
   out.timestamp_ns = c.get<int64_t>("timestamp");
@@ -622,11 +634,14 @@ void RgbdReader::Impl::decode_frame(size_t i, Frame& out) {
     out.color.width = out.color.height = 0;
     out.color.data.clear();
   }
-  if (c.left() != 0) throw InputError(std::to_string(c.left()) + " unexpected bytes at the end of the frame block");
+  if (c.left() != 0)
+    throw InputError(std::to_string(c.left()) + " unexpected bytes at the end of the frame block");
   if (flags & kFrameAnnotation) {
     const uint64_t apos = pos + kBlockOverhead + block_len;
     if (read_block(apos, t) != BlockStatus::Ok) throw InputError("annotation: " + why);
-    if (t != kTagAnnotation) throw InputError("expected an ANNO block at byte " + std::to_string(apos) + ", found '" + tag_name(t) + "'");
+    if (t != kTagAnnotation)
+      throw InputError("expected an ANNO block at byte " + std::to_string(apos) + ", found '" + tag_name(t) +
+                       "'");
     decode_annotation(Cursor{block.data(), block.data() + block_len}, out.truth);
   } else {
     out.truth.people.clear();
@@ -672,7 +687,8 @@ size_t RgbdReader::next_index() const { return impl_->next; }
 
 int64_t RgbdReader::timestamp_ns(size_t i) const {
   if (i >= impl_->frames.size())
-    impl_->fail("frame " + std::to_string(i) + ": out of range (" + std::to_string(impl_->frames.size()) + " frames)");
+    impl_->fail("frame " + std::to_string(i) + ": out of range (" + std::to_string(impl_->frames.size()) +
+                " frames)");
   return impl_->frames[i].timestamp_ns;
 }
 

@@ -12,7 +12,8 @@ RgbdSource::RgbdSource(const std::string& path, const SourceOptions& options)
   if (reader_.frame_count() == 0) throw InputError(path + ": no complete frame in the recording");
   if (!reader_.indexed()) log::get("io")->warn("{}", reader_.recovery_note());
   log::get("io")->info("rgbd {}: {} frames {}x{} at {} fps", path, reader_.frame_count(),
-                       reader_.header().intrinsics.width, reader_.header().intrinsics.height, reader_.header().fps);
+                       reader_.header().intrinsics.width, reader_.header().intrinsics.height,
+                       reader_.header().fps);
 }
 
 std::string RgbdSource::describe() const {

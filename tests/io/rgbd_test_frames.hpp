@@ -3,8 +3,8 @@
 #include "actiond/io/rgbd_file.hpp"
 
 #include <cmath>
-#include <limits>
 #include <cstring>
+#include <limits>
 #include <random>
 
 namespace actiond::test {

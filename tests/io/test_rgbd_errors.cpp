@@ -161,8 +161,8 @@ TEST_CASE("rgbd flipped bytes: CRC errors name the file and the frame") {
     b[rec.frame_end[2] - 10] ^= 0x01;  // frame 2's ANNO payload (the block ends 4 CRC bytes later)
     save(bad, b);
     io::RgbdReader r(bad);
-    CHECK_THROWS_WITH_AS(r.read(2, f), contains(bad + ": frame 2: annotation: CRC mismatch in the ANNO block"),
-                         InputError);
+    CHECK_THROWS_WITH_AS(r.read(2, f),
+                         contains(bad + ": frame 2: annotation: CRC mismatch in the ANNO block"), InputError);
   }
   SUBCASE("in the header") {
     Bytes b = rec.bytes;
@@ -184,7 +184,7 @@ TEST_CASE("rgbd flipped bytes: CRC errors name the file and the frame") {
   }
   SUBCASE("in a frame of an unindexed file: the scan stops before it") {
     Bytes b(rec.bytes.begin(), rec.bytes.begin() + long(rec.frame_end[4]));  // no index
-    b[rec.frame_end[2] + 30] ^= 0x40;                                       // frame 3
+    b[rec.frame_end[2] + 30] ^= 0x40;                                        // frame 3
     save(bad, b);
     io::RgbdReader r(bad);
     CHECK(r.frame_count() == 3);
@@ -222,15 +222,18 @@ TEST_CASE("rgbd wrong magic, unknown version, empty and short files") {
   Bytes b = rec.bytes;
   std::memcpy(b.data(), "RIFF", 4);
   save(bad, b);
-  CHECK_THROWS_WITH_AS(io::RgbdReader{bad}, contains(bad + ": not a .rgbd file (starts with 'RIFF', expected 'RGBD')"),
+  CHECK_THROWS_WITH_AS(io::RgbdReader{bad},
+                       contains(bad + ": not a .rgbd file (starts with 'RIFF', expected 'RGBD')"),
                        InputError);
   b = rec.bytes;
   set_u32(b, 4, 2);
   save(bad, b);
   CHECK_THROWS_WITH_AS(io::RgbdReader{bad},
-                       contains(bad + ": unknown .rgbd format version 2 (this build reads version 1)"), InputError);
+                       contains(bad + ": unknown .rgbd format version 2 (this build reads version 1)"),
+                       InputError);
   save(bad, {});
-  CHECK_THROWS_WITH_AS(io::RgbdReader{bad}, contains(bad + ": empty file (not a .rgbd recording)"), InputError);
+  CHECK_THROWS_WITH_AS(io::RgbdReader{bad}, contains(bad + ": empty file (not a .rgbd recording)"),
+                       InputError);
   save(bad, {'R', 'G', 'B'});
   CHECK_THROWS_WITH_AS(io::RgbdReader{bad}, contains(bad + ": too short (3 bytes)"), InputError);
   CHECK_THROWS_WITH_AS(io::RgbdReader{(dir / "absent.rgbd").string()}, contains("absent.rgbd: cannot open"),
@@ -250,7 +253,8 @@ TEST_CASE("rgbd hostile sizes with valid CRCs are refused before allocating") {
     fix_crc(b, head);
     save(bad, b);
     CHECK_THROWS_WITH_AS(io::RgbdReader{bad},
-                         contains(bad + ": header: absurd dimensions 100000x30 (limit 4096x4096)"), InputError);
+                         contains(bad + ": header: absurd dimensions 100000x30 (limit 4096x4096)"),
+                         InputError);
     set_u32(b, payload, 0xFFFFFFFFu);
     set_u32(b, payload + 4, 0xFFFFFFFFu);
     fix_crc(b, head);
@@ -263,7 +267,8 @@ TEST_CASE("rgbd hostile sizes with valid CRCs are refused before allocating") {
     set_u32(b, meta_len_at, 0xFFFFFFF0u);
     fix_crc(b, head);
     save(bad, b);
-    CHECK_THROWS_WITH_AS(io::RgbdReader{bad}, contains(bad + ": header: metadata of 4294967280 bytes (limit 1048576)"),
+    CHECK_THROWS_WITH_AS(io::RgbdReader{bad},
+                         contains(bad + ": header: metadata of 4294967280 bytes (limit 1048576)"),
                          InputError);
   }
   SUBCASE("a block claiming 4 GB") {
@@ -285,7 +290,8 @@ TEST_CASE("rgbd hostile sizes with valid CRCs are refused before allocating") {
     save(bad, b);
     {
       io::RgbdReader r(bad);
-      CHECK_THROWS_WITH_AS(r.read(0, f), contains(bad + ": frame 0: 1000000000 people (limit 1024)"), InputError);
+      CHECK_THROWS_WITH_AS(r.read(0, f), contains(bad + ": frame 0: 1000000000 people (limit 1024)"),
+                           InputError);
     }
     b = rec.bytes;
     b[anno + 8 + 4 + 4] = 0xFF, b[anno + 8 + 4 + 5] = 0xFF;  // person 0's action length
@@ -293,7 +299,8 @@ TEST_CASE("rgbd hostile sizes with valid CRCs are refused before allocating") {
     save(bad, b);
     {
       io::RgbdReader r(bad);
-      CHECK_THROWS_WITH_AS(r.read(0, f), contains("frame 0: action label of 65535 bytes (limit 1024)"), InputError);
+      CHECK_THROWS_WITH_AS(r.read(0, f), contains("frame 0: action label of 65535 bytes (limit 1024)"),
+                           InputError);
     }
     b = rec.bytes;
     const size_t joints_at = anno + 8 + 4 + 4 + 2 + rec.frames[0].truth.people[0].action.size();
@@ -302,7 +309,8 @@ TEST_CASE("rgbd hostile sizes with valid CRCs are refused before allocating") {
     save(bad, b);
     {
       io::RgbdReader r(bad);
-      CHECK_THROWS_WITH_AS(r.read(0, f), contains("frame 0: joints runs past the end of the block"), InputError);
+      CHECK_THROWS_WITH_AS(r.read(0, f), contains("frame 0: joints runs past the end of the block"),
+                           InputError);
     }
   }
   SUBCASE("a section claiming another raw size") {

@@ -12,9 +12,9 @@
 #include <limits>
 
 using namespace actiond;
+using actiond::test::bit_identical;
 using actiond::test::make_rgbd_frame;
 using actiond::test::small_rgbd_header;
-using actiond::test::bit_identical;
 
 TEST_CASE("rgbd round trip is bit-identical with both codecs, annotations and NaN flow") {
   auto dir = test::scratch_dir("rgbd-roundtrip");
@@ -115,16 +115,19 @@ TEST_CASE("rgbd writer refuses frames that do not fit the header, leaving the fi
     w.write(good);
     Frame bad = good;
     bad.depth.resize(header.intrinsics.width + 1, header.intrinsics.height);
-    CHECK_THROWS_WITH_AS(w.write(bad), doctest::Contains("frame 1: depth is 41x30, the file is 40x30"), InputError);
+    CHECK_THROWS_WITH_AS(w.write(bad), doctest::Contains("frame 1: depth is 41x30, the file is 40x30"),
+                         InputError);
     bad = good;
     bad.depth.unit_m = 0.0002f;
     CHECK_THROWS_WITH_AS(w.write(bad), doctest::Contains("depth unit"), InputError);
     bad = good;
     bad.truth.flow.pop_back();
-    CHECK_THROWS_WITH_AS(w.write(bad), doctest::Contains("scene flow of 3599 floats, expected 3600"), InputError);
+    CHECK_THROWS_WITH_AS(w.write(bad), doctest::Contains("scene flow of 3599 floats, expected 3600"),
+                         InputError);
     bad = good;
     bad.truth.people[0].action.assign(2000, 'x');
-    CHECK_THROWS_WITH_AS(w.write(bad), doctest::Contains("action label of 2000 bytes (limit 1024)"), InputError);
+    CHECK_THROWS_WITH_AS(w.write(bad), doctest::Contains("action label of 2000 bytes (limit 1024)"),
+                         InputError);
     w.write(good);
   }
   io::RgbdReader r(path);

@@ -16,7 +16,8 @@ using actiond::test::small_rgbd_header;
 namespace {
 
 // Writes n frames 40 ms apart (25 fps); frame i's timestamp is base + i * gap_ns.
-std::vector<Frame> write_clip(const std::string& path, int n, int64_t gap_ns = 40'000'000, double fps = 25.0) {
+std::vector<Frame> write_clip(const std::string& path, int n, int64_t gap_ns = 40'000'000,
+                              double fps = 25.0) {
   auto header = small_rgbd_header(io::RgbdCodec::Lz4);
   header.fps = fps;
   std::vector<Frame> frames;

@@ -39,7 +39,8 @@ double wall_s() {
 std::string find_kinect(const std::string& given) {
   std::vector<std::string> candidates;
   if (!given.empty()) candidates.push_back(given);
-  if (const char* env = std::getenv("ACTIOND_DATA")) candidates.push_back(std::string(env) + "/kinect-person-turning");
+  if (const char* env = std::getenv("ACTIOND_DATA"))
+    candidates.push_back(std::string(env) + "/kinect-person-turning");
   for (const char* rel : {"../shared/data/kinect-person-turning", "../../shared/data/kinect-person-turning",
                           "/work/shared/data/kinect-person-turning"})
     candidates.push_back(rel);
@@ -60,7 +61,8 @@ std::vector<Frame> load_frames(const std::string& dir, int n, std::string& conte
       Image16 d = read_png16(depth_path.string());
       Image8 c = read_image8((fs::path(dir) / (std::string(name) + ".jpg")).string(), 3);
       Frame f;
-      f.depth.width = d.width, f.depth.height = d.height, f.depth.unit_m = 0.001f, f.depth.data = std::move(d.data);
+      f.depth.width = d.width, f.depth.height = d.height, f.depth.unit_m = 0.001f,
+      f.depth.data = std::move(d.data);
       f.color.width = c.width, f.color.height = c.height, f.color.data = std::move(c.data);
       frames.push_back(std::move(f));
     }
@@ -103,13 +105,18 @@ int bench_rgbd(const std::vector<std::string>& args) {
   std::string json_path, data_dir, out_dir = "/tmp";
   int frames_n = 150;
   for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--json" && i + 1 < args.size()) json_path = args[++i];
-    else if (args[i] == "--data" && i + 1 < args.size()) data_dir = args[++i];
-    else if (args[i] == "--out" && i + 1 < args.size()) out_dir = args[++i];
-    else if (args[i] == "--frames" && i + 1 < args.size()) frames_n = std::max(1, std::stoi(args[++i]));
+    if (args[i] == "--json" && i + 1 < args.size())
+      json_path = args[++i];
+    else if (args[i] == "--data" && i + 1 < args.size())
+      data_dir = args[++i];
+    else if (args[i] == "--out" && i + 1 < args.size())
+      out_dir = args[++i];
+    else if (args[i] == "--frames" && i + 1 < args.size())
+      frames_n = std::max(1, std::stoi(args[++i]));
     else {
       std::fprintf(stderr,
-                   "usage: actiond-bench rgbd [--frames N (150)] [--data KINECT_DIR|synthetic] [--out DIR (/tmp)] [--json FILE]\n");
+                   "usage: actiond-bench rgbd [--frames N (150)] [--data KINECT_DIR|synthetic] [--out DIR "
+                   "(/tmp)] [--json FILE]\n");
       return 2;
     }
   }
@@ -119,18 +126,21 @@ int bench_rgbd(const std::vector<std::string>& args) {
   const int w = source[0].depth.width, h = source[0].depth.height;
   const double raw = double(w) * h * 5;  // 2 bytes depth + 3 bytes colour per pixel
   std::printf("rgbd: %d frames %dx%d depth+colour per run, %s\n", frames_n, w, h, content.c_str());
-  std::printf("raw %.0f bytes/frame; write = filter + compress + CRC + fwrite/fflush (page cache); read = "
-              "fread + CRC + decompress + unfilter\n\n",
-              raw);
-  std::printf("%-10s %10s %7s %9s %9s %9s %9s %10s %10s\n", "codec", "bytes/fr", "x raw", "depth x", "colour x",
-              "write f/s", "read f/s", "write wall", "read wall");
+  std::printf(
+      "raw %.0f bytes/frame; write = filter + compress + CRC + fwrite/fflush (page cache); read = "
+      "fread + CRC + decompress + unfilter\n\n",
+      raw);
+  std::printf("%-10s %10s %7s %9s %9s %9s %9s %10s %10s\n", "codec", "bytes/fr", "x raw", "depth x",
+              "colour x", "write f/s", "read f/s", "write wall", "read wall");
 
-  const std::vector<Config> configs = {{"none", RgbdCodec::None, 0},  {"lz4", RgbdCodec::Lz4, 0},
-                                       {"zstd 3", RgbdCodec::Zstd, 3}, {"zstd 1", RgbdCodec::Zstd, 1},
-                                       {"zstd -5", RgbdCodec::Zstd, -5}, {"zstd -10", RgbdCodec::Zstd, -10},
-                                       {"zstd -20", RgbdCodec::Zstd, -20}, {"zstd -50", RgbdCodec::Zstd, -50},
-                                       {"zstd -100", RgbdCodec::Zstd, -100}};
-  nlohmann::json out = {{"content", content}, {"frames", frames_n}, {"width", w}, {"height", h}, {"raw_bytes", raw}};
+  const std::vector<Config> configs = {
+      {"none", RgbdCodec::None, 0},        {"lz4", RgbdCodec::Lz4, 0},
+      {"zstd 3", RgbdCodec::Zstd, 3},      {"zstd 1", RgbdCodec::Zstd, 1},
+      {"zstd -5", RgbdCodec::Zstd, -5},    {"zstd -10", RgbdCodec::Zstd, -10},
+      {"zstd -20", RgbdCodec::Zstd, -20},  {"zstd -50", RgbdCodec::Zstd, -50},
+      {"zstd -100", RgbdCodec::Zstd, -100}};
+  nlohmann::json out = {
+      {"content", content}, {"frames", frames_n}, {"width", w}, {"height", h}, {"raw_bytes", raw}};
   const auto path = (fs::path(out_dir) / "actiond-bench-rgbd.rgbd").string();
   for (const auto& cfg : configs) {
     RgbdHeader header;
@@ -173,7 +183,8 @@ int bench_rgbd(const std::vector<std::string>& args) {
       while (reader.next(f)) ++read_n;
     }
     const double read_cpu = thread_cpu_s() - c0, read_wall = wall_s() - t0;
-    if (read_n != size_t(frames_n)) throw std::runtime_error("read back " + std::to_string(read_n) + " frames");
+    if (read_n != size_t(frames_n))
+      throw std::runtime_error("read back " + std::to_string(read_n) + " frames");
     const double per_frame = double(bytes) / frames_n;
     std::printf("%-10s %10.0f %7.2f %9.2f %9.2f %9.0f %9.0f %10.0f %10.0f\n", cfg.name.c_str(), per_frame,
                 raw / per_frame, double(w) * h * 2 / depth_bytes, double(w) * h * 3 / color_bytes,
@@ -197,7 +208,8 @@ int bench_rgbd(const std::vector<std::string>& args) {
   return 0;
 }
 
-const actiond::bench::Register reg("rgbd", "write/read .rgbd VGA depth+colour: frames/s per codec, bytes vs raw",
+const actiond::bench::Register reg("rgbd",
+                                   "write/read .rgbd VGA depth+colour: frames/s per codec, bytes vs raw",
                                    bench_rgbd);
 
 }  // namespace

@@ -42,7 +42,7 @@ struct ByteBuffer {
   std::vector<uint8_t> storage;
   size_t size = 0;
   void clear() { size = 0; }
-  uint8_t* tail(size_t n);          // room for n more bytes at the end (not yet counted)
+  uint8_t* tail(size_t n);  // room for n more bytes at the end (not yet counted)
   void commit(size_t n) { size += n; }
   void append(const void* p, size_t n);
   const uint8_t* data() const { return storage.data(); }

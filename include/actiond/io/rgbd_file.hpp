@@ -40,11 +40,11 @@ struct RgbdHeader {
 
 // Sanity limits: a header or block beyond these is rejected before anything is allocated.
 struct RgbdLimits {
-  static constexpr int kMaxSide = 4096;                  // pixels, width and height
-  static constexpr uint32_t kMaxMetadata = 1u << 20;     // bytes of metadata JSON
-  static constexpr uint32_t kMaxPeople = 1024;           // per annotation
-  static constexpr uint32_t kMaxActionLength = 1024;     // bytes of an action label
-  static constexpr uint32_t kMaxJoints = 1024;           // per person
+  static constexpr int kMaxSide = 4096;               // pixels, width and height
+  static constexpr uint32_t kMaxMetadata = 1u << 20;  // bytes of metadata JSON
+  static constexpr uint32_t kMaxPeople = 1024;        // per annotation
+  static constexpr uint32_t kMaxActionLength = 1024;  // bytes of an action label
+  static constexpr uint32_t kMaxJoints = 1024;        // per person
 };
 
 class RgbdWriter {
@@ -81,7 +81,7 @@ class RgbdReader {
   const std::string& path() const;
   const RgbdHeader& header() const;
   size_t frame_count() const;  // complete frames available
-  bool indexed() const;        // false: the writer died (or the index is damaged); frames were found by scanning
+  bool indexed() const;  // false: the writer died (or the index is damaged); frames were found by scanning
   // For an unindexed file: bytes after the last complete frame and the frames they held (whole
   // or partial, counted from the block headers that are still readable); 0 when indexed.
   uint64_t lost_bytes() const;
