@@ -1,0 +1,191 @@
+// actiond-bench detect: people detection and tracking per frame, on one core.
+//   actiond-bench detect [--people 1,2,3,4,5,6] [--frames N] [--input FILE.rgbd] [--json FILE]
+// Without --input it renders its own VGA scenes (a room: floor, back wall, a table; K people
+// walking, Kinect-like noise; tests/perception/depth_scene.hpp) and times every stage:
+// cloud (depth to organised cloud), voxel (6 cm grid at stride 2), ground (plane update and
+// transform), cluster, people (head sub-clustering, merging, person clouds at 2 cm), track.
+// Figures: median and p99 of wall time per frame (and of the thread's CPU time for the total).
+#include "bench/bench_registry.hpp"
+
+#include "../tests/perception/depth_scene.hpp"
+#include "actiond/core/error.hpp"
+#include "actiond/io/rgbd_file.hpp"
+#include "actiond/perception/perception_stage.hpp"
+#include "actiond/tracking/tracker.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace actiond;
+using Clock = std::chrono::steady_clock;
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+double pct(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+// K people walking in a room for `frames` frames at 30 fps.
+std::vector<Frame> render_scene(int people, int frames, uint32_t seed) {
+  const CameraIntrinsics k;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> ux(-1.4f, 1.4f), uy(2.6f, 5.4f), ua(0, 6.2832f), uh(1.6f, 1.9f);
+  struct Walker {
+    Eigen::Vector2f p, v;
+    float h;
+    test::Rgb shirt;
+  };
+  std::vector<Walker> w;
+  while (int(w.size()) < people) {
+    Walker c{{ux(rng), uy(rng)}, {}, uh(rng), {uint8_t(rng() % 200 + 30), uint8_t(rng() % 200 + 30), uint8_t(rng() % 200 + 30)}};
+    bool ok = true;
+    for (auto& o : w) ok &= (o.p - c.p).norm() > 0.8f;
+    if (!ok) continue;
+    const float a = ua(rng);
+    c.v = 0.9f * Eigen::Vector2f(std::cos(a), std::sin(a));
+    w.push_back(c);
+  }
+  std::vector<Frame> out;
+  for (int i = 0; i < frames; ++i) {
+    test::DepthScene s(k, 2.2f, 20.0f);
+    s.add_box({-3.5f, 6.5f, 0}, {3.5f, 6.6f, 2.8f}, {200, 200, 190});     // back wall
+    s.add_box({-2.6f, 3.0f, 0}, {-1.9f, 4.0f, 0.75f}, {140, 90, 50});     // table
+    for (size_t j = 0; j < w.size(); ++j)
+      s.add_person(w[j].p.x(), w[j].p.y(), w[j].h, std::atan2(w[j].v.y(), w[j].v.x()), w[j].shirt, {40, 40, 60},
+                   uint16_t(j + 1));
+    Frame f = s.render(seed * 1000 + uint32_t(i));
+    f.timestamp_ns = int64_t(i) * 33'333'333;
+    f.index = uint64_t(i);
+    out.push_back(std::move(f));
+    for (auto& p : w) {  // walk, bounce at the area's edges
+      p.p += p.v / 30.0f;
+      if (p.p.x() < -1.5f || p.p.x() > 1.5f) p.v.x() = -p.v.x();
+      if (p.p.y() < 2.5f || p.p.y() > 5.5f) p.v.y() = -p.v.y();
+    }
+  }
+  return out;
+}
+
+struct Timings {
+  std::vector<double> cloud, voxel, ground, cluster, people, track, total, cpu;
+  std::vector<double> detections;
+};
+
+Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k) {
+  perception::PerceptionParams pp;
+  perception::CloudBuilder builder(k, pp.cloud);
+  perception::VoxelFilter voxel(pp.voxel.detection_leaf);
+  perception::GroundPlane ground(pp.ground);
+  perception::Clusterer clusterer(pp.cluster, pp.voxel.detection_leaf);
+  perception::PeopleDetector detector(pp);
+  tracking::Tracker tracker;
+  PointCloud gv;
+  Timings t;
+  auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  // Two passes: the first warms the buffers (allocation after warm-up is what matters).
+  for (int pass = 0; pass < 2; ++pass) {
+    ground.reset();
+    tracker.reset();
+    for (const Frame& f : frames) {
+      const double c0 = thread_cpu_s();
+      const auto t0 = Clock::now();
+      const PointCloud& cloud = builder.build(f);
+      const auto t1 = Clock::now();
+      const perception::VoxelGrid& grid = voxel.filter(cloud, pp.voxel.detection_stride);
+      const auto t2 = Clock::now();
+      ground.update(grid.cloud);
+      const perception::GroundFrame gf = ground.frame();
+      perception::transform_cloud(grid.cloud, gf.camera_to_ground, gv);
+      const auto t3 = Clock::now();
+      const perception::Clusters& cl = clusterer.cluster(gv);
+      const auto t4 = Clock::now();
+      const auto& dets = ground.found() ? detector.detect(cloud, grid, gv, cl, gf.camera_to_ground,
+                                                          pp.voxel.detection_stride, tracker.hints())
+                                        : detector.detections();
+      const auto t5 = Clock::now();
+      tracker.update(dets, f.seconds());
+      const auto t6 = Clock::now();
+      const double c1 = thread_cpu_s();
+      if (pass == 0) continue;
+      t.cloud.push_back(ms(t0, t1)), t.voxel.push_back(ms(t1, t2)), t.ground.push_back(ms(t2, t3));
+      t.cluster.push_back(ms(t3, t4)), t.people.push_back(ms(t4, t5)), t.track.push_back(ms(t5, t6));
+      t.total.push_back(ms(t0, t6)), t.cpu.push_back((c1 - c0) * 1e3);
+      t.detections.push_back(double(dets.size()));
+    }
+  }
+  return t;
+}
+
+nlohmann::json report(const std::string& label, const Timings& t) {
+  std::printf("%-10s total %6.2f ms median, %6.2f p99 (cpu %5.2f / %5.2f) | cloud %.2f voxel %.2f ground %.2f cluster %.2f people %.2f track %.3f | %.2f detections/frame\n",
+              label.c_str(), pct(t.total, 0.5), pct(t.total, 0.99), pct(t.cpu, 0.5), pct(t.cpu, 0.99), pct(t.cloud, 0.5),
+              pct(t.voxel, 0.5), pct(t.ground, 0.5), pct(t.cluster, 0.5), pct(t.people, 0.5), pct(t.track, 0.5),
+              pct(t.detections, 0.5));
+  auto stage = [](const std::vector<double>& v) { return nlohmann::json{{"median_ms", pct(v, 0.5)}, {"p99_ms", pct(v, 0.99)}}; };
+  return {{"label", label},          {"frames", t.total.size()}, {"total", stage(t.total)}, {"cpu", stage(t.cpu)},
+          {"cloud", stage(t.cloud)}, {"voxel", stage(t.voxel)},  {"ground", stage(t.ground)}, {"cluster", stage(t.cluster)},
+          {"people", stage(t.people)}, {"track", stage(t.track)}, {"detections_median", pct(t.detections, 0.5)}};
+}
+
+int bench_detect(const std::vector<std::string>& args) {
+  std::vector<int> people{1, 2, 3, 4, 5, 6};
+  int frames = 60;
+  std::string input, json_out;
+  for (size_t i = 0; i < args.size(); ++i) {
+    auto value = [&]() {
+      if (i + 1 >= args.size()) throw InputError(args[i] + ": missing value");
+      return args[++i];
+    };
+    if (args[i] == "--people") {
+      people.clear();
+      std::stringstream ss(value());
+      for (std::string p; std::getline(ss, p, ',');) people.push_back(std::stoi(p));
+    } else if (args[i] == "--frames") {
+      frames = std::stoi(value());
+    } else if (args[i] == "--input") {
+      input = value();
+    } else if (args[i] == "--json") {
+      json_out = value();
+    } else {
+      throw InputError("detect: unknown option '" + args[i] +
+                       "' (options: --people LIST --frames N --input FILE.rgbd --json FILE)");
+    }
+  }
+  nlohmann::json out = {{"command", "detect"}, {"runs", nlohmann::json::array()}};
+  std::printf("detection + tracking per frame, one core (Release build expected)\n");
+  if (!input.empty()) {
+    io::RgbdReader reader(input);
+    std::vector<Frame> fs(std::min<size_t>(reader.frame_count(), size_t(frames)));
+    for (size_t i = 0; i < fs.size(); ++i) reader.read(i, fs[i]);
+    out["runs"].push_back(report(input, run(fs, reader.header().intrinsics)));
+  } else {
+    for (int k : people) {
+      const auto fs = render_scene(k, frames, uint32_t(k));
+      nlohmann::json r = report(std::to_string(k) + " people", run(fs, CameraIntrinsics{}));
+      r["people"] = k;
+      out["runs"].push_back(r);
+    }
+  }
+  if (!json_out.empty()) std::ofstream(json_out) << out.dump(2) << "\n";
+  return 0;
+}
+
+actiond::bench::Register reg("detect", "people detection and tracking per VGA frame (1..6 people)", bench_detect);
+
+}  // namespace

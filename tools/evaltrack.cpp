@@ -1,0 +1,282 @@
+// actiond-evaltrack: people detection and tracking against the ground truth of a synthetic
+// recording (actiond-synth scene: per-pixel instance ids, per-person joints in Frame::truth).
+//   actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE]
+//
+// What is counted (documented in README, "People detection and tracking"):
+// - A person is "visible" in a frame when at least half of it is seen. The full silhouette is
+//   not in the file, so we use a proxy: a person's visible pixel count times its median depth
+//   squared (an area in m^2 times fx fy, invariant to distance) against the largest value this
+//   person reaches in the whole recording; visible = at least half of that largest value.
+// - A detection belongs to the person whose instance id holds the majority (>= 50 %) of its
+//   pixels; otherwise it is a false positive. Several detections of one person: one true
+//   positive, the rest false positives. Detections of persons less than half visible are not
+//   counted either way.
+// - Tracking (CLEAR MOT): the tracker's output in a frame is its confirmed tracks that have a
+//   detection in this frame, each standing for its detection's person. MOTA = 1 - (misses +
+//   false positives + id switches) / visible persons. An id switch: a person is covered by
+//   another track id than the last one that covered it.
+// - Position error: floor distance between a track's filtered position and the person's
+//   hip_center joint (joint 0), both in the estimated ground frame.
+// - Also printed: recall over the visible person-frames whose head joint projects into the image
+//   (people closer than ~2 m to a camera at 2-2.5 m have their head cut off), and by action.
+#include "actiond/app/config.hpp"
+#include "actiond/core/error.hpp"
+#include "actiond/io/rgbd_file.hpp"
+#include "actiond/perception/perception_stage.hpp"
+#include "actiond/tracking/tracker.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+using namespace actiond;
+
+namespace {
+
+const char* kUsage = "usage: actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE]\n";
+
+struct PersonView {
+  int pixels = 0;
+  float median_z = 0;
+  double area() const { return double(pixels) * median_z * median_z; }
+};
+
+// Visible pixels and median depth per instance id.
+std::map<uint16_t, PersonView> views(const Frame& f, std::vector<std::vector<float>>& scratch) {
+  std::map<uint16_t, PersonView> out;
+  if (f.truth.instance.size() != f.depth.data.size()) return out;
+  scratch.clear();
+  std::map<uint16_t, size_t> slot;
+  for (size_t i = 0; i < f.truth.instance.size(); ++i) {
+    const uint16_t id = f.truth.instance[i];
+    if (id == 0 || f.depth.data[i] == 0) continue;
+    auto [it, fresh] = slot.emplace(id, scratch.size());
+    if (fresh) scratch.emplace_back();
+    scratch[it->second].push_back(f.depth.data[i] * f.depth.unit_m);
+  }
+  for (auto [id, s] : slot) {
+    auto& z = scratch[s];
+    std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+    out[id] = {int(z.size()), z[z.size() / 2]};
+  }
+  return out;
+}
+
+uint16_t owner(const perception::Detection& d, const Frame& f) {
+  std::map<uint16_t, int> votes;
+  for (uint32_t px : d.pixels)
+    if (px < f.truth.instance.size()) ++votes[f.truth.instance[px]];
+  for (auto [id, n] : votes)
+    if (id != 0 && 2 * n >= int(d.pixels.size())) return id;
+  return 0;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * (v.size() - 1) + 0.5))];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string input, config, json_out;
+  long max_frames = -1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw InputError(a + ": missing value\n" + kUsage);
+      return argv[++i];
+    };
+    try {
+      if (a == "--input") input = value();
+      else if (a == "--config") config = value();
+      else if (a == "--json") json_out = value();
+      else if (a == "--frames") max_frames = std::stol(value());
+      else if (a == "--help") return std::printf("%s", kUsage), 0;
+      else throw InputError("unknown option '" + a + "'\n" + kUsage);
+    } catch (const InputError& e) {
+      std::fprintf(stderr, "actiond-evaltrack: %s", e.what());
+      return 2;
+    }
+  }
+  if (input.empty()) return std::fprintf(stderr, "%s", kUsage), 2;
+  try {
+    app::Config cfg = config.empty() ? app::Config{} : app::load_config(config);
+    io::RgbdReader reader(input);
+    const size_t n = max_frames >= 0 ? std::min(reader.frame_count(), size_t(max_frames)) : reader.frame_count();
+    if (n == 0) throw InputError(input + ": no frames");
+    // The truth plane from the generator's metadata, when present.
+    Eigen::Vector4f truth_plane(0, 0, 0, 0);
+    try {
+      const auto meta = nlohmann::json::parse(reader.header().metadata_json);
+      const auto& g = meta.at("camera").at("ground_plane_camera");
+      truth_plane = Eigen::Vector4f(g[0], g[1], g[2], g[3]);
+    } catch (const std::exception&) {
+    }
+
+    // Pass 1: each person's largest visible area (the "full silhouette" proxy).
+    Frame f;
+    std::vector<std::vector<float>> scratch;
+    std::map<uint16_t, double> full_area;
+    bool has_truth = false;
+    for (size_t i = 0; i < n; ++i) {
+      reader.read(i, f);
+      has_truth |= !f.truth.instance.empty();
+      for (auto [id, v] : views(f, scratch)) full_area[id] = std::max(full_area[id], v.area());
+    }
+    if (!has_truth) throw InputError(input + ": no per-pixel instance ids (ground truth) in the frames");
+
+    // Pass 2: detect, track, count.
+    perception::PerceptionStage stage(reader.header().intrinsics, cfg.perception);
+    tracking::Tracker tracker(cfg.tracking);
+    long tp = 0, fp = 0, fn = 0, visible_total = 0, ignored = 0;
+    long mot_fn = 0, mot_fp = 0, idsw = 0, mot_tp = 0;
+    long ground_frames = 0;
+    long head_visible = 0, head_found = 0;  // visible person-frames with the head in the image
+    std::map<std::string, std::pair<long, long>> by_action;  // visible person-frames, detected
+    std::vector<double> pos_err, det_err, ground_height_err, ground_angle_err;
+    std::map<uint16_t, uint64_t> last_track;
+    const double t0 = [&] { reader.read(0, f); return f.seconds(); }();
+    double t_last = t0;
+    for (size_t i = 0; i < n; ++i) {
+      reader.read(i, f);
+      const double t = f.seconds();
+      t_last = t;
+      const auto& dets = stage.process(f, tracker.hints());
+      const auto& tracks = tracker.update(dets, t);
+      if (stage.ground().found()) {
+        ++ground_frames;
+        if (truth_plane.head<3>().norm() > 0.5f) {
+          const auto& p = stage.ground().plane();
+          ground_height_err.push_back(std::abs(p.d - truth_plane[3]));
+          ground_angle_err.push_back(std::acos(std::clamp(p.normal.dot(truth_plane.head<3>().normalized()), -1.0f, 1.0f)) * 180.0 / M_PI);
+        }
+      }
+      const auto seen = views(f, scratch);
+      std::map<uint16_t, bool> visible;
+      for (auto [id, v] : seen) {
+        visible[id] = v.area() >= 0.5 * full_area[id];
+        visible_total += visible[id];
+      }
+      std::map<uint16_t, Eigen::Vector2f> truth_xy;
+      for (const auto& p : f.truth.people)
+        if (!p.joints.empty())
+          truth_xy[uint16_t(p.id)] = (stage.ground_frame().camera_to_ground * p.joints[0]).head<2>();
+
+      // Detection precision and recall.
+      std::vector<uint16_t> det_owner(dets.size());
+      std::map<uint16_t, int> found;
+      for (size_t j = 0; j < dets.size(); ++j) {
+        const uint16_t id = det_owner[j] = owner(dets[j], f);
+        if (id == 0) {
+          ++fp;
+        } else if (!visible[id]) {
+          ++ignored;
+        } else if (found[id]++ == 0) {
+          ++tp;
+          if (truth_xy.count(id)) det_err.push_back((dets[j].centroid.head<2>() - truth_xy[id]).norm());
+        } else {
+          ++fp;
+        }
+      }
+      for (auto [id, vis] : visible) fn += vis && !found.count(id);
+      for (const auto& p : f.truth.people) {
+        const uint16_t id = uint16_t(p.id);
+        if (!visible[id]) continue;
+        // Head in view: the head joint (3) projects into the image (a detector that looks for
+        // heads cannot find a person whose head is cut off by the image border).
+        if (p.joints.size() > 3 && p.joints[3].z() > 0) {
+          const Eigen::Vector2f px = reader.header().intrinsics.project(p.joints[3]);
+          if (px.x() >= 0 && px.y() >= 0 && px.x() < reader.header().intrinsics.width && px.y() < reader.header().intrinsics.height) {
+            ++head_visible;
+            head_found += found.count(id) > 0;
+          }
+        }
+        auto& r = by_action[p.action.empty() ? "(none)" : p.action];
+        ++r.first;
+        r.second += found.count(id) > 0;
+      }
+
+      // CLEAR MOT over the confirmed tracks with a detection this frame.
+      std::map<uint16_t, int> covered;
+      for (const auto& tr : tracks) {
+        if (tr.state != tracking::TrackState::Confirmed || tr.detection < 0) continue;
+        const uint16_t id = det_owner[size_t(tr.detection)];
+        if (id != 0 && !visible[id]) continue;
+        if (id == 0 || covered[id]++ > 0) {
+          ++mot_fp;
+          continue;
+        }
+        ++mot_tp;
+        auto it = last_track.find(id);
+        if (it != last_track.end() && it->second != tr.id) ++idsw;
+        last_track[id] = tr.id;
+        if (truth_xy.count(id)) pos_err.push_back((tr.centroid.head<2>() - truth_xy[id]).norm());
+      }
+      for (auto [id, vis] : visible) mot_fn += vis && !covered.count(id);
+    }
+    const double minutes = std::max(1e-9, (t_last - t0) / 60.0);
+    const double precision = tp + fp ? double(tp) / double(tp + fp) : NAN;
+    const double recall = visible_total ? double(tp) / double(visible_total) : NAN;
+    const double mota = visible_total ? 1.0 - double(mot_fn + mot_fp + idsw) / double(visible_total) : NAN;
+
+    std::printf("%s: %zu frames, %.1f s, %zu people, floor found in %ld frames\n", input.c_str(), n, (t_last - t0),
+                full_area.size(), ground_frames);
+    if (!ground_height_err.empty())
+      std::printf("ground plane: height error median %.3f m (max %.3f), normal error median %.2f deg (max %.2f)\n",
+                  percentile(ground_height_err, 0.5), percentile(ground_height_err, 1.0),
+                  percentile(ground_angle_err, 0.5), percentile(ground_angle_err, 1.0));
+    std::printf("detection: precision %.4f recall %.4f (tp %ld fp %ld fn %ld; %ld visible person-frames, %ld detections of barely visible people not counted)\n",
+                precision, recall, tp, fp, fn, visible_total, ignored);
+    std::printf("tracking: MOTA %.4f (misses %ld, false positives %ld, id switches %ld = %.2f per minute)\n", mota, mot_fn,
+                mot_fp, idsw, double(idsw) / minutes);
+    std::printf("position error (track vs hip centre, floor): median %.3f m, p90 %.3f m; detection centroid median %.3f m\n",
+                percentile(pos_err, 0.5), percentile(pos_err, 0.9), percentile(det_err, 0.5));
+    const double recall_head = head_visible ? double(head_found) / double(head_visible) : NAN;
+    std::printf("recall with the head in the image: %.4f (%ld person-frames)\n", recall_head, head_visible);
+    std::printf("recall by action:");
+    nlohmann::json actions = nlohmann::json::object();
+    for (const auto& [a, r] : by_action) {
+      std::printf(" %s %.3f (%ld)", a.c_str(), double(r.second) / double(r.first), r.first);
+      actions[a] = {{"visible", r.first}, {"detected", r.second}};
+    }
+    std::printf("\n");
+    if (!json_out.empty()) {
+      nlohmann::json j = {{"input", input},
+                          {"frames", n},
+                          {"seconds", t_last - t0},
+                          {"people", full_area.size()},
+                          {"ground_frames", ground_frames},
+                          {"ground_height_error_median_m", percentile(ground_height_err, 0.5)},
+                          {"ground_angle_error_median_deg", percentile(ground_angle_err, 0.5)},
+                          {"precision", precision},
+                          {"recall", recall},
+                          {"tp", tp},
+                          {"fp", fp},
+                          {"fn", fn},
+                          {"visible_person_frames", visible_total},
+                          {"mota", mota},
+                          {"mot_misses", mot_fn},
+                          {"mot_false_positives", mot_fp},
+                          {"id_switches", idsw},
+                          {"id_switches_per_minute", double(idsw) / minutes},
+                          {"position_error_median_m", percentile(pos_err, 0.5)},
+                          {"position_error_p90_m", percentile(pos_err, 0.9)},
+                          {"detection_error_median_m", percentile(det_err, 0.5)},
+                          {"recall_head_in_view", recall_head},
+                          {"recall_by_action", actions}};
+      std::ofstream(json_out) << j.dump(2) << "\n";
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "actiond-evaltrack: %s\n", e.what());
+    return 1;
+  }
+}
