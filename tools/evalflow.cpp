@@ -3,6 +3,7 @@
 //   actiond-evalflow --manifest DATASET/manifest.json [--clips N] [--frames N] [--sweep]
 //                    [--sweep-weights] [--sweep-rejection] [--leaf M] [--matching one_way|reciprocal] [--color-space rgb|hsv]
 //                    [--color-weight W] [--no-rejection] [--min-speed V] [--reference R]
+//                    [--prediction centroid|none]
 //                    [--json FILE] [--markdown FILE]
 //
 // Each person is taken from the clip's instance mask and unprojected in the camera frame, where
@@ -69,8 +70,9 @@ std::string config_name(float leaf, const flow::FlowParams& p) {
   if (p.rejection.enabled)
     std::snprintf(rej, sizeof rej, "rej %.2f/%d", p.rejection.min_speed, p.rejection.min_support);
   char buf[200];
-  std::snprintf(buf, sizeof buf, "%.0fcm %s %s w%.2f %s%s", leaf * 100, p.match.matching.c_str(),
+  std::snprintf(buf, sizeof buf, "%.0fcm %s %s w%.2f %s%s%s", leaf * 100, p.match.matching.c_str(),
                 p.match.color_space.c_str(), p.match.color_weight, rej,
+                p.match.motion_prediction == "none" ? " nopred" : "",
                 p.reference == "absolute" ? "" : (" " + p.reference).c_str());
   return buf;
 }
@@ -79,7 +81,8 @@ void usage() {
   std::fprintf(stderr,
                "usage: actiond-evalflow --manifest M [--clips N] [--frames N] [--sweep] [--leaf M] [--matching one_way|reciprocal]\n"
                "       [--color-space rgb|hsv] [--color-weight W] [--no-rejection] [--min-speed V] [--support R:N]\n"
-               "       [--reference absolute|centroid|median] [--json FILE] [--markdown FILE]\n");
+               "       [--reference absolute|centroid|median] [--prediction centroid|none] [--action A] [--json FILE]\n"
+               "       [--markdown FILE]\n");
 }
 
 }  // namespace
@@ -119,6 +122,7 @@ int main(int argc, char** argv) {
         single.params.rejection.support_radius = std::stod(s.substr(0, c));
         single.params.rejection.min_support = std::stoi(s.substr(c + 1));
       } else if (a[i] == "--reference") single.params.reference = val();
+      else if (a[i] == "--prediction") single.params.match.motion_prediction = val();
       else if (a[i] == "--json") json_path = val();
       else if (a[i] == "--markdown") md_path = val();
       else if (a[i] == "--help") return usage(), 0;

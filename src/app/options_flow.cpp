@@ -18,6 +18,11 @@ void bind_flow_options(OptionTable& t, flow::FlowParams& p) {
         {"rgb", "hsv"});
   t.add("color_weight", p.match.color_weight, 0.0, 10.0,
         "metres per unit of colour distance (channels in [0, 1]); 0 = geometry only");
+  t.add("motion_prediction", p.match.motion_prediction,
+        "look current points up at p minus the cloud centroid's shift (centroid) or at p (none): follows a walking body",
+        {"centroid", "none"});
+  t.add("prediction_min_speed", p.match.prediction_min_speed, 0.0, 10.0,
+        "m/s: predict only when the centroid moves faster (a slow centroid shift is points coming and going)");
   t.add("max_match_distance", p.match.max_match_distance, 0.001, 2.0,
         "metres (6-D distance): farther candidates are no correspondence");
 

@@ -2,6 +2,7 @@
 
 #include "actiond/core/error.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace actiond::flow {
@@ -16,7 +17,7 @@ float Correspondence::speed() const { return std::sqrt(vx * vx + vy * vy + vz * 
 
 void estimate_correspondences(const ColorPointTree& prev, const ColorPointTree& cur, MatchMode mode,
                               float max_dist, const uint8_t* query_mask, std::vector<int32_t>& back,
-                              std::vector<Correspondence>& out) {
+                              std::vector<Correspondence>& out, const float* shift) {
   out.clear();
   const float r2 = max_dist * max_dist;
   // Reciprocal: the backward match (previous -> current) of each previous point is computed once,
@@ -24,13 +25,20 @@ void estimate_correspondences(const ColorPointTree& prev, const ColorPointTree& 
   if (mode == MatchMode::Reciprocal) back.assign(prev.size(), -2);
   for (size_t i = 0; i < cur.size(); ++i) {
     if (query_mask && !query_mask[i]) continue;
-    const float* q = cur.feature(i);
+    float q[ColorPointTree::kDim];
+    std::copy_n(cur.feature(i), ColorPointTree::kDim, q);
     if (!std::isfinite(q[2])) continue;
+    if (shift) q[0] -= shift[0], q[1] -= shift[1], q[2] -= shift[2];
     float d2 = 0;
     const int32_t j = prev.nearest(q, r2, &d2);
     if (j < 0) continue;
     if (mode == MatchMode::Reciprocal) {
-      if (back[j] == -2) back[j] = cur.nearest(prev.feature(j), r2);
+      if (back[j] == -2) {
+        float b[ColorPointTree::kDim];
+        std::copy_n(prev.feature(j), ColorPointTree::kDim, b);
+        if (shift) b[0] += shift[0], b[1] += shift[1], b[2] += shift[2];
+        back[j] = cur.nearest(b, r2);
+      }
       if (back[j] != int32_t(i)) continue;
     }
     out.push_back(Correspondence{uint32_t(i), uint32_t(j), d2});

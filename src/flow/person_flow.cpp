@@ -18,7 +18,12 @@ PersonFlow::PersonFlow(const FlowParams& params)
     : params_(params),
       mode_(parse_match_mode(params.match.matching)),
       space_(parse_color_space(params.match.color_space)),
-      reference_(parse_flow_reference(params.reference)) {}
+      reference_(parse_flow_reference(params.reference)) {
+  if (params.match.motion_prediction != "centroid" && params.match.motion_prediction != "none")
+    throw InputError("flow.match.motion_prediction: expected \"centroid\" or \"none\", got \"" +
+                     params.match.motion_prediction + "\"");
+  predict_ = params.match.motion_prediction == "centroid";
+}
 
 namespace {
 Eigen::Vector3d centroid(const PointCloud& c) {
@@ -60,15 +65,24 @@ FlowStats PersonFlow::compute(const PointCloud& cloud, double t) {
     } else {
       stats.queried = out.points.size();
     }
+    const Eigen::Vector3d c_prev = centroid(prev_cloud), c_cur = centroid(out.points);
+    float shift[3] = {0, 0, 0};
+    if (predict_) {
+      const Eigen::Vector3d d = c_cur - c_prev;
+      // A centroid shift beyond the match radius is a segmentation jump, not motion; a slow one
+      // is as likely points coming and going as the body moving.
+      if (d.norm() < params_.match.max_match_distance && d.norm() > params_.match.prediction_min_speed * dt)
+        for (int a = 0; a < 3; ++a) shift[a] = float(d[a]);
+    }
     estimate_correspondences(trees_[prev], trees_[cur_], mode_, float(params_.match.max_match_distance), mask,
-                             back_, corr_);
+                             back_, corr_, predict_ ? shift : nullptr);
     stats.matched = corr_.size();
     compute_velocities(prev_cloud, out.points, float(dt), corr_);
     rejector_.reject_absolute(params_.rejection, corr_, stats);
 
     Eigen::Vector3d ref = Eigen::Vector3d::Zero();
     if (reference_ == FlowReference::Centroid) {
-      ref = (centroid(out.points) - centroid(prev_cloud)) / dt;
+      ref = (c_cur - c_prev) / dt;
     } else if (reference_ == FlowReference::Median && !corr_.empty()) {
       for (int axis = 0; axis < 3; ++axis) {
         scratch_.resize(corr_.size());

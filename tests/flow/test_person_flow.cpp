@@ -59,6 +59,7 @@ TEST_CASE("colour is what finds the match: geometry alone matches a shifted text
   const Eigen::Vector3f d(0.02f, 0, 0.01f);
   FlowParams p = no_rejection();
   p.match.color_weight = 0.0;
+  p.match.motion_prediction = "none";  // the whole patch moves: a centroid prediction would find it
   PersonFlow geometric(p);
   geometric.compute(a, 0.0);
   geometric.compute(moved(a, d), 0.1);
@@ -80,6 +81,7 @@ TEST_CASE("reciprocal correspondences are one-to-one and a subset of the one-way
   PointCloud cur = textured_patch(40, 40, 0.01f, 4);
   FlowParams p = no_rejection();
   p.match.color_weight = 0.0;
+  p.match.motion_prediction = "none";
   p.match.matching = "one_way";
   PersonFlow one_way(p);
   one_way.compute(prev, 0), one_way.compute(cur, 0.1);
@@ -106,6 +108,26 @@ TEST_CASE("reciprocal correspondences are one-to-one and a subset of the one-way
   FlowStats s = oto.compute(cur, 0.1);
   CHECK(s.matched == cur.size());
   CHECK(s.after_one_to_one == prev.size());
+}
+
+TEST_CASE("motion prediction follows a body sliding along itself by more than the point spacing") {
+  // One colour, a 4 cm step on a 1 cm grid: the nearest neighbour alone matches in place.
+  PointCloud a = textured_patch(30, 30, 0.01f, 20);
+  for (size_t i = 0; i < a.size(); ++i) a.r[i] = a.g[i] = a.b[i] = 120;
+  const Eigen::Vector3f d(0.04f, 0, 0);
+  for (const char* pred : {"none", "centroid"}) {
+    CAPTURE(pred);
+    FlowParams p = no_rejection();
+    p.match.motion_prediction = pred;
+    PersonFlow pf(p);
+    pf.compute(a, 0);
+    pf.compute(moved(a, d), 0.1);
+    const double ok = share_correct(pf.flow(), d / 0.1f, 0.01f);
+    if (std::string(pred) == "none")
+      CHECK(ok < 0.05);
+    else
+      CHECK(ok > 0.95);
+  }
 }
 
 TEST_CASE("rejection: still noise falls below the norm threshold, a fast patch survives, an isolated vector does not") {
@@ -266,6 +288,9 @@ TEST_CASE("unknown option values are InputErrors naming the field") {
   p = {};
   p.match.color_space = "lab";
   CHECK_THROWS_WITH_AS(SceneFlow{p}, doctest::Contains("flow.match.color_space"), InputError);
+  p = {};
+  p.match.motion_prediction = "icp";
+  CHECK_THROWS_WITH_AS(PersonFlow{p}, doctest::Contains("flow.match.motion_prediction"), InputError);
   p = {};
   p.reference = "torso";
   CHECK_THROWS_WITH_AS(PersonFlow{p}, doctest::Contains("flow.reference"), InputError);

@@ -23,8 +23,12 @@ struct Correspondence {
 
 // Finds correspondences for the current points whose `query_mask` entry is non-zero (all points
 // when `query_mask` is null). `back` is scratch storage (reused). Output ordered by `cur`.
+// `shift` (metres, may be null) is a predicted displacement from the previous to the current
+// cloud: current points are looked up at p - shift and previous points at q + shift, so that a
+// body that moved by about `shift` is matched as if it had not (the velocity is still computed
+// from the true positions).
 void estimate_correspondences(const ColorPointTree& prev, const ColorPointTree& cur, MatchMode mode,
                               float max_dist, const uint8_t* query_mask, std::vector<int32_t>& back,
-                              std::vector<Correspondence>& out);
+                              std::vector<Correspondence>& out, const float* shift = nullptr);
 
 }  // namespace actiond::flow

@@ -19,8 +19,17 @@ struct MatchParams {
   // "kdtree" (nanoflann over the 6-D points) or "voxel_hash" (a 3-D hash of cells of
   // max_match_distance, candidates ranked by the same 6-D distance; exact within that radius).
   std::string search = "kdtree";
-  // Correspondences whose 3-D distance is larger are dropped by the matcher (metres per frame).
+  // Correspondences farther apart (6-D distance, metres) are dropped by the matcher.
   double max_match_distance = 0.15;
+  // Predict the body's displacement before matching: "centroid" looks current points up at
+  // p - (centroid shift), "none" at p. A nearest neighbour cannot follow a body that slides
+  // along its own surface by more than the point spacing (a walking person at 1 m/s moves 3 cm
+  // per frame at 30 Hz); we differ from the thesis here on purpose (measured in the README).
+  std::string motion_prediction = "centroid";
+  // ... only when the centroid moves faster than this (m/s): a centroid also shifts when points
+  // appear or vanish (an arm raised, an edge lost), and a wrong shift breaks still surfaces
+  // (pcd-desk: 0.014 -> 0.08 m/s median false speed with an unconditional 1-2 cm shift).
+  double prediction_min_speed = 0.3;
 };
 
 // Correspondence rejection (thesis 5.3.2), applied in this order; each stage is counted.

@@ -44,6 +44,7 @@ class PersonFlow {
   MatchMode mode_;
   ColorSpace space_;
   FlowReference reference_;
+  bool predict_ = true;
   // Double buffers: slot cur_ is the current frame, 1 - cur_ the previous one.
   std::array<FlowCloud, 2> flows_;
   std::array<ColorPointTree, 2> trees_;
