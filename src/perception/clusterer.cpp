@@ -43,14 +43,17 @@ const Clusters& Clusterer::cluster(const PointCloud& points) {
     const uint32_t i = kept_[k];
     const float x = points.x[i], y = points.y[i], z = points.z[i];
     const int32_t cx = int32_t(std::floor(x * inv)), cy = int32_t(std::floor(y * inv)), cz = int32_t(std::floor(z * inv));
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int32_t c = cells_.find(cx + dx, cy + dy, cz + dz);
+    // Own cell (pairs with later points) and the 13 "forward" neighbour cells (all points):
+    // every pair of neighbouring points is looked at exactly once.
+    for (int dz = 0; dz <= 1; ++dz)
+      for (int dy = dz ? -1 : 0; dy <= 1; ++dy)
+        for (int dx = (dz || dy) ? -1 : 0; dx <= 1; ++dx) {
+          const bool own = dx == 0 && dy == 0 && dz == 0;
+          const int32_t c = own ? int32_t(cell_of_[k]) : cells_.find(cx + dx, cy + dy, cz + dz);
           if (c < 0) continue;
           for (uint32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
             const uint32_t m = cell_points_[s];
-            if (m <= k) continue;  // each pair once
+            if (own && m <= k) continue;
             const uint32_t j = kept_[m];
             const float ex = points.x[j] - x, ey = points.y[j] - y, ez = points.z[j] - z;
             if (ex * ex + ey * ey + ez * ez > tol2) continue;
