@@ -35,6 +35,7 @@ struct OpenNiSource::Impl {
   openni::VideoStream depth, color;
   bool has_depth = false, has_color = false;
   bool playback = false, dummy = false, registered = false;
+  bool depth_started = false, color_started = false;
   std::unique_ptr<DisconnectWatch> watch;
   CameraIntrinsics intrinsics;
   double fps = 30.0;

@@ -231,12 +231,23 @@ openni::VideoMode configure_mode(openni::VideoStream& s, const openni::SensorInf
 
 OpenNiSource::Impl::~Impl() {
   if (watch) openni::OpenNI::removeDeviceDisconnectedListener(watch.get());
+  if (dummy) {
+    // OpenNI2 2.2's Dummy driver has two races at stop, both seen as crashes in our tests:
+    // (1) its frame thread sets its own "running" flag when it starts, so a stop() that comes
+    //     before the thread first ran (a source closed right after opening, on a loaded machine)
+    //     is lost and the thread raises frames forever into freed streams: so wait until each
+    //     started stream has produced a frame, which proves its thread runs;
+    // (2) stop() does not join the thread, which sleeps 33 ms between frames and may raise one
+    //     more frame after the stream object is freed: so wait a few frame periods after stop().
+    for (auto* s : {has_depth && depth_started ? &depth : nullptr, has_color && color_started ? &color : nullptr}) {
+      if (!s) continue;
+      openni::VideoStream* one[1] = {s};
+      int idx = 0;
+      openni::OpenNI::waitForAnyStream(one, 1, &idx, 3000);
+    }
+  }
   if (has_depth) depth.stop();
   if (has_color) color.stop();
-  // OpenNI2 2.2's Dummy driver does not join its frame threads on stop: a thread sleeping 33 ms
-  // between frames wakes up after the stream object is freed and may raise a frame into it (a
-  // crash at close). Waiting a few of its frame periods after stop() lets the threads see the
-  // stop flag and exit before the streams are destroyed.
   if (dummy && (has_depth || has_color)) std::this_thread::sleep_for(std::chrono::milliseconds(120));
   depth.destroy();
   color.destroy();
@@ -346,10 +357,16 @@ OpenNiSource::OpenNiSource(const SourceUri& uri, const SourceOptions& options) :
   m.intrinsics = intrinsics_from_fov(m.has_depth ? m.depth : m.color, main_mode.getResolutionX(),
                                      main_mode.getResolutionY(), m.name);
 
-  if (m.has_depth && m.depth.start() != openni::STATUS_OK)
-    throw InputError(m.name + ": cannot start the depth stream: " + openni_extended_error_cstr());
-  if (m.has_color && m.color.start() != openni::STATUS_OK)
-    throw InputError(m.name + ": cannot start the colour stream: " + openni_extended_error_cstr());
+  if (m.has_depth) {
+    if (m.depth.start() != openni::STATUS_OK)
+      throw InputError(m.name + ": cannot start the depth stream: " + openni_extended_error_cstr());
+    m.depth_started = true;
+  }
+  if (m.has_color) {
+    if (m.color.start() != openni::STATUS_OK)
+      throw InputError(m.name + ": cannot start the colour stream: " + openni_extended_error_cstr());
+    m.color_started = true;
+  }
   m.last_frame_ns = monotonic_ns();
   log->info("{}: opened ({}{}{}{})", m.name, m.playback ? "playback" : m.dummy ? "synthetic" : "live",
             m.has_depth ? ", depth " + m.depth_mode : "", m.has_color ? ", colour " + m.color_mode : "",

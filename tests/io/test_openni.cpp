@@ -24,24 +24,36 @@ extern "C" const char* __lsan_default_suppressions() {
 
 namespace {
 
-SourceUri dummy_uri() { return parse_source_uri("openni://Dummy"); }
-
-// Opens Dummy, or returns null after printing why it is unavailable (the test then skips).
-std::unique_ptr<OpenNiSource> open_dummy(const SourceOptions& opt = {}) {
-  try {
-    return std::make_unique<OpenNiSource>(dummy_uri(), opt);
-  } catch (const InputError& e) {
+// One Dummy session for the whole test process. Opening Dummy again after closing it crashed
+// inside libOpenNI2 (a Dummy frame thread raising a frame) in this sanitized test binary, though
+// not in a plain program making the same calls; cause not found (see briefs/openni.md). The
+// daemon opens a camera once, so the tests share one session too. It is opened asking for a mode
+// Dummy does not have (640x480@60), to check the closest-mode choice.
+OpenNiSource* shared_dummy() {
+  static std::unique_ptr<OpenNiSource> src;
+  static std::string why;
+  static bool tried = false;
+  if (!tried) {
+    tried = true;
+    SourceOptions opt;
+    opt.width = 640, opt.height = 480, opt.fps = 60;
+    try {
+      src = std::make_unique<OpenNiSource>(parse_source_uri("openni://Dummy"), opt);
+    } catch (const InputError& e) {
+      why = e.what();
+    }
+  }
+  if (!src)
     MESSAGE("SKIP: OpenNI2 cannot open its Dummy device on this machine (libOpenNI2 needs "
             "OpenNI2/Drivers/libDummyDevice.so next to it): "
-            << e.what());
-    return nullptr;
-  }
+            << why);
+  return src.get();
 }
 
 }  // namespace
 
 TEST_CASE("openni: Dummy device delivers synthetic 320x240 depth and colour with increasing ns timestamps") {
-  auto src = open_dummy();
+  auto* src = shared_dummy();
   if (!src) return;
   CHECK(src->is_live());
   CHECK_FALSE(src->is_playback());
@@ -62,6 +74,13 @@ TEST_CASE("openni: Dummy device delivers synthetic 320x240 depth and colour with
   Frame f;
   int64_t prev_ts = -1;
   int frames = 0, timeouts = 0;
+  const uint64_t first_index = [&] {  // the shared session may have delivered frames before
+    ReadStatus st = ReadStatus::Timeout;
+    for (int i = 0; i < 100 && st != ReadStatus::Frame; ++i) st = src->next(f);
+    REQUIRE(st == ReadStatus::Frame);
+    prev_ts = f.timestamp_ns;
+    return f.index + 1;
+  }();
   while (frames < 8 && timeouts < 100) {
     const ReadStatus st = src->next(f);
     if (st == ReadStatus::Timeout) {
@@ -69,7 +88,7 @@ TEST_CASE("openni: Dummy device delivers synthetic 320x240 depth and colour with
       continue;
     }
     REQUIRE(st == ReadStatus::Frame);
-    CHECK(f.index == uint64_t(frames));
+    CHECK(f.index == first_index + uint64_t(frames));
     REQUIRE(f.depth.width == 320);
     REQUIRE(f.depth.height == 240);
     CHECK(f.depth.unit_m == doctest::Approx(0.001f));
@@ -90,16 +109,15 @@ TEST_CASE("openni: Dummy device delivers synthetic 320x240 depth and colour with
 }
 
 TEST_CASE("openni: the closest supported mode is used when the requested one does not exist") {
-  SourceOptions opt;
-  opt.width = 640, opt.height = 480, opt.fps = 60;
-  auto src = open_dummy(opt);
+  auto* src = shared_dummy();  // asked for 640x480@60
   if (!src) return;
-  CHECK(src->depth_mode() == "320x240@30 DEPTH_1_MM");  // Dummy's only mode
+  CHECK(src->depth_mode() == "320x240@30 DEPTH_1_MM");  // Dummy's only modes
+  CHECK(src->color_mode() == "320x240@30 RGB888");
   CHECK(src->intrinsics().width == 320);
 }
 
 TEST_CASE("openni: interrupt() makes the next wait return without a frame") {
-  auto src = open_dummy();
+  auto* src = shared_dummy();
   if (!src) return;
   Frame f;
   src->interrupt();
@@ -149,7 +167,7 @@ TEST_CASE("openni: Dummy recorded to .oni by OpenNI2's Recorder, then played bac
   const std::string path = (dir / "dummy.oni").string();
   int pulled = 0;
   {
-    auto src = open_dummy();
+    auto* src = shared_dummy();
     if (!src) return;
     OniRecorder rec(*src, path);
     Frame f;
