@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -20,7 +21,8 @@ std::string slurp(const std::string& path, const char* what) {
 }
 
 void check(const CameraIntrinsics& k, const std::string& path) {
-  if (!k.valid() || k.width > 100000 || k.height > 100000)
+  if (!k.valid() || k.width > 100000 || k.height > 100000 || !std::isfinite(k.fx) || !std::isfinite(k.fy) ||
+      !std::isfinite(k.cx) || !std::isfinite(k.cy))
     throw InputError("intrinsics file '" + path + "': expected width, height, fx, fy > 0 (got " +
                      std::to_string(k.width) + "x" + std::to_string(k.height) + ", fx " + std::to_string(k.fx) +
                      ", fy " + std::to_string(k.fy) + ")");
@@ -39,8 +41,15 @@ CameraIntrinsics read_intrinsics_json(const std::string& path) {
   CameraIntrinsics k;
   try {
     if (!j.is_object()) throw InputError("intrinsics file '" + path + "': expected a JSON object");
-    k.width = j.at("width").get<int>();
-    k.height = j.at("height").get<int>();
+    // Sizes read as numbers and range-checked before the conversion to int.
+    auto size = [&](const char* key) {
+      const double v = j.at(key).get<double>();
+      if (!(v >= 1 && v <= 100000) || v != std::floor(v))
+        throw InputError("intrinsics file '" + path + "': " + key + " must be a whole number in [1, 100000]");
+      return int(v);
+    };
+    k.width = size("width");
+    k.height = size("height");
     if (j.contains("intrinsic_matrix")) {
       auto m = j.at("intrinsic_matrix").get<std::vector<double>>();
       if (m.size() != 9)

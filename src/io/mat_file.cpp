@@ -4,6 +4,7 @@
 
 #include <stb_image.h>  // zlib inflate (the implementation is compiled in image_file.cpp)
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -43,7 +44,11 @@ float load_value(const uint8_t* p, uint32_t t) {
     case miINT32: return float(load<int32_t>(p));
     case miUINT32: return float(load<uint32_t>(p));
     case miSINGLE: return load<float>(p);
-    case miDOUBLE: return float(load<double>(p));
+    case miDOUBLE: {  // beyond float range: infinite explicitly (the cast alone is undefined)
+      const double d = load<double>(p);
+      return std::abs(d) <= double(std::numeric_limits<float>::max()) || std::isnan(d) ? float(d)
+             : d > 0 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
+    }
     case miINT64: return float(load<int64_t>(p));
     default: return float(load<uint64_t>(p));
   }

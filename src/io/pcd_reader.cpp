@@ -94,8 +94,15 @@ void unpack_color(uint32_t v, uint8_t& r, uint8_t& g, uint8_t& b) {
   r = uint8_t(v >> 16), g = uint8_t(v >> 8), b = uint8_t(v);
 }
 
+// Doubles beyond float range (F 8 fields) become infinite explicitly: the cast alone is undefined.
+float to_float(double v) {
+  return std::abs(v) <= double(std::numeric_limits<float>::max()) || std::isnan(v)
+             ? float(v)
+             : std::copysign(std::numeric_limits<float>::infinity(), float(v > 0 ? 1 : -1));
+}
+
 void store_point(PointCloud& out, size_t i, double x, double y, double z, uint32_t rgb) {
-  float fx = float(x), fy = float(y), fz = float(z);
+  float fx = to_float(x), fy = to_float(y), fz = to_float(z);
   if (!std::isfinite(fx) || !std::isfinite(fy) || !std::isfinite(fz))
     fx = fy = fz = std::numeric_limits<float>::quiet_NaN();
   uint8_t r, g, b;
@@ -385,7 +392,7 @@ void PcdReader::parse(const uint8_t* bytes, size_t size, const std::string& name
       if (parse_int(s, u) && u <= 0xffffffffull)
         rgb = uint32_t(u);
       else if (fc->type == 'F' && parse_double(s, d))
-        rgb = std::bit_cast<uint32_t>(float(d));
+        rgb = std::bit_cast<uint32_t>(to_float(d));
       else
         fail_line(name, line_no, "colour field '" + fc->name + "': '" + std::string(s) + "' is not a packed colour");
     }

@@ -40,7 +40,7 @@ std::vector<TumEntry> read_tum_list(const std::string& path) {
     ss >> stamp >> file;
     TumEntry e;
     auto r = std::from_chars(stamp.data(), stamp.data() + stamp.size(), e.t);
-    if (r.ec != std::errc() || r.ptr != stamp.data() + stamp.size() || !std::isfinite(e.t) || e.t < 0 ||
+    if (r.ec != std::errc() || r.ptr != stamp.data() + stamp.size() || !(e.t >= 0 && e.t < 9e9) ||
         file.empty() || (ss >> extra))
       throw InputError("TUM list '" + path + "': line " + std::to_string(line_no) +
                        ": expected 'timestamp filename', found '" + line + "'");

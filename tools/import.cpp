@@ -1,0 +1,134 @@
+// actiond-import: converts public data sets into our data-set layout (a folder of .rgbd clips plus
+// manifest.json, the contract actiond-train and actiond-eval read). The reading is in the io
+// library (io/msr3d.hpp); this program only loops, writes and reports.
+//   actiond-import msr3d SRC_DIR OUT_DIR [--depth-scale S]
+#include "actiond/core/error.hpp"
+#include "actiond/io/msr3d.hpp"
+#include "actiond/io/rgbd_file.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <charconv>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace actiond;
+
+namespace {
+
+int usage(int code) {
+  std::fprintf(code ? stderr : stdout,
+               "usage: actiond-import msr3d SRC_DIR OUT_DIR [--depth-scale S]\n"
+               "  Converts MSR Action3D depth sequences (SRC_DIR/aXX_sYY_eZZ_sdepth.mat) into OUT_DIR/*.rgbd\n"
+               "  plus OUT_DIR/manifest.json. S = millimetres per raw unit (default 5).\n");
+  return code;
+}
+
+int import_msr3d(const std::vector<std::string>& args) {
+  std::vector<std::string> pos;
+  io::Msr3dParams params;
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--depth-scale") {
+      if (i + 1 >= args.size()) return usage(2);
+      const std::string& s = args[++i];
+      auto r = std::from_chars(s.data(), s.data() + s.size(), params.depth_scale_mm);
+      if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !(params.depth_scale_mm > 0)) {
+        std::fprintf(stderr, "actiond-import: --depth-scale '%s': expected a number > 0 (mm per raw unit)\n",
+                     s.c_str());
+        return 2;
+      }
+    } else if (args[i] == "--help") {
+      return usage(0);
+    } else {
+      pos.push_back(args[i]);
+    }
+  }
+  if (pos.size() != 2) return usage(2);
+  const fs::path src = pos[0], out = pos[1];
+  if (!fs::is_directory(src)) {
+    std::fprintf(stderr, "actiond-import: '%s' is not a folder\n", src.c_str());
+    return 1;
+  }
+  fs::create_directories(out);
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(src))
+    if (e.is_regular_file() && e.path().extension() == ".mat") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+
+  nlohmann::json clips = nlohmann::json::array();
+  size_t frames_total = 0, clamped_total = 0;
+  std::vector<std::pair<std::string, std::string>> rejected;
+  for (const auto& file : files) {
+    try {
+      io::Msr3dClip clip = io::read_msr3d_clip(file.string(), params);
+      const std::string name = clip.name.stem + ".rgbd";
+      io::RgbdHeader h;
+      h.intrinsics = io::msr3d_intrinsics();
+      h.depth_unit_m = 0.001f;
+      h.has_depth = true;
+      h.has_color = false;  // MSR Action3D has no colour
+      h.fps = io::kMsr3dFps;
+      h.metadata_json = nlohmann::json{{"source", "MSR Action3D (Li, Zhang, Liu, CVPR workshops 2010)"},
+                                       {"file", file.filename().string()},
+                                       {"depth_scale_mm", params.depth_scale_mm},
+                                       {"person_mask", "every valid pixel is the person (pre-segmented)"}}
+                            .dump();
+      {
+        io::RgbdWriter w((out / name).string(), h);
+        for (const Frame& f : clip.frames) w.write(f);
+        w.close();
+      }
+      clips.push_back({{"path", name},
+                       {"action", clip.name.action_name()},
+                       {"actor", clip.name.actor_name()},
+                       {"rep", clip.name.rep},
+                       {"frames", clip.frames.size()}});
+      frames_total += clip.frames.size();
+      clamped_total += clip.clamped;
+    } catch (const InputError& e) {
+      rejected.emplace_back(file.filename().string(), e.what());
+      std::fprintf(stderr, "actiond-import: rejected %s: %s\n", file.filename().c_str(), e.what());
+    }
+  }
+  // The manifest is written last and renamed into place, so a reader never sees half of one.
+  nlohmann::json manifest{{"source", "MSR Action3D"},
+                          {"depth_scale_mm", params.depth_scale_mm},
+                          {"clips", clips}};
+  const fs::path tmp = out / "manifest.json.tmp";
+  {
+    std::ofstream m(tmp);
+    m << manifest.dump(1) << "\n";
+    if (!m) {
+      std::fprintf(stderr, "actiond-import: cannot write %s\n", tmp.c_str());
+      return 1;
+    }
+  }
+  fs::rename(tmp, out / "manifest.json");
+  std::printf("msr3d: %zu files, %zu clips converted, %zu frames, %zu rejected, %zu pixels clamped -> %s\n",
+              files.size(), clips.size(), frames_total, rejected.size(), clamped_total,
+              (out / "manifest.json").c_str());
+  for (const auto& [f, why] : rejected) std::printf("  rejected %s: %s\n", f.c_str(), why.c_str());
+  return clips.empty() ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage(2);
+  const std::string cmd = argv[1];
+  std::vector<std::string> args(argv + 2, argv + argc);
+  try {
+    if (cmd == "msr3d") return import_msr3d(args);
+    if (cmd == "--help" || cmd == "-h") return usage(0);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "actiond-import: %s\n", e.what());
+    return 1;
+  }
+  std::fprintf(stderr, "actiond-import: unknown data set '%s'\n", cmd.c_str());
+  return usage(2);
+}
