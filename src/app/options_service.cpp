@@ -147,6 +147,8 @@ void bind_service_options(OptionTable& t, service::ServiceParams& p) {
 
   t.section("service.store", "event store (SQLite, WAL): every event is committed before it is published");
   t.add("path", p.store_path, "database file (\"\" = $STATE_DIRECTORY/events.db, else ./actiond-events.db)");
+  t.add("sync", p.store_sync, "normal: commits survive a killed process; full: also power loss (fsync per commit)",
+        {"normal", "full"});
   t.add("retention_days", p.retention_days, 0.0, 36500.0, "delete events older than this (0 = keep forever)");
   t.add("retention_max_mb", p.retention_max_mb, 0, 1 << 20, "and delete the oldest while larger than this (0 = no limit)");
 

@@ -1,9 +1,66 @@
 #pragma once
 // Parameters of the service module, loaded from the [service] section of the config file
 // (bound in src/app/options_service.cpp; defaults here are the shipped defaults).
+#include <string>
+#include <vector>
 
 namespace actiond::service {
 
-struct ServiceParams {};
+// One alert webhook endpoint ([[service.webhooks]] in the config file).
+struct WebhookParams {
+  std::string name;    // names the endpoint's delivery queue in the store; "" = the url
+  std::string url;     // http://host[:port]/path or https://...
+  std::string secret;  // "whsec_<base64>" (Standard Webhooks); "" = unsigned deliveries
+  std::vector<std::string> events = {"action_started", "action_ended"};  // event types sent
+  std::vector<std::string> actions;  // action names sent; empty = every action
+  double min_confidence = 0.0;       // events below this confidence are not sent
+  // > 0: only events with a known duration (action_ended, track_lost) lasting at least this long.
+  double min_duration_s = 0.0;
+  bool verify_tls = true;  // verify the receiver's certificate and host name (https)
+  std::string ca_file;     // extra CA certificates (PEM) to trust, e.g. a self-signed receiver
+
+  const std::string& queue_name() const { return name.empty() ? url : name; }
+};
+
+struct ServiceParams {
+  bool enabled = true;
+  // host:port to listen on; port 0 = an ephemeral port (Server::port() tells which).
+  std::string listen = "127.0.0.1:8080";
+  // File holding the bearer token for REST and WebSocket; "" = no auth. Must not be
+  // readable or writable by others (the daemon refuses to start otherwise).
+  std::string token_file;
+  std::vector<std::string> cors_origins;  // allowed browser origins ("*" = any); empty = no CORS
+
+  // HTTP limits: hostile or broken clients get an error, never a stall or a crash.
+  int max_header_bytes = 8192;  // request line + headers
+  int max_body_bytes = 4096;    // the API takes no bodies; anything larger is refused (413)
+  int max_uri_bytes = 2048;     // longer request targets get 414
+  // Every connection must complete a request within this time of being accepted (or of its
+  // previous request): slowloris-style dribbling is cut off. Also the idle keep-alive timeout.
+  int request_timeout_s = 10;
+  int max_connections = 512;  // open HTTP connections (WebSocket clients not included)
+
+  // WebSocket stream (/api/v1/stream).
+  int ws_max_clients = 256;
+  int ws_send_buffer_bytes = 262144;  // per client; a client further behind is disconnected
+  int ws_max_message_bytes = 65536;   // largest client message (all fragments together)
+  int ws_ping_interval_s = 30;        // server ping period; no traffic for 2 periods closes
+
+  // Event store (SQLite, WAL).
+  std::string store_path;  // "" = $STATE_DIRECTORY/events.db, else ./actiond-events.db
+  // "normal": a commit survives the process being killed (kill -9, a crash), not power loss;
+  // "full": also power loss, at the cost of an fsync per commit on the loop thread.
+  std::string store_sync = "normal";
+  double retention_days = 30.0;  // events older than this are deleted (0 = keep forever)
+  int retention_max_mb = 256;    // and the oldest go while the store is larger (0 = no limit)
+
+  // Webhook delivery (every endpoint).
+  int webhook_timeout_s = 10;          // per attempt (connect + response)
+  int webhook_max_attempts = 12;       // then the delivery is a permanent failure
+  double webhook_backoff_initial_s = 1.0;
+  double webhook_backoff_max_s = 300.0;  // cap of the exponential backoff
+  int webhook_queue_max = 10000;         // per endpoint; the oldest beyond it fail permanently
+  std::vector<WebhookParams> webhooks;
+};
 
 }  // namespace actiond::service

@@ -1,0 +1,68 @@
+#pragma once
+// What the service publishes and serves: events, track snapshots and the daemon's status. Plain
+// structs filled by the app from the pipeline; the service never sees the algorithms' objects.
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace actiond::service {
+
+enum class EventType { track_new, track_lost, action_started, action_ended };
+const char* to_string(EventType t);
+// Throws InputError naming the text when it is not one of the four names.
+EventType event_type_from_string(const std::string& s);
+
+// One per-person event (the shape of Frigate's new/end events). The same object goes to the
+// store, the WebSocket stream and the webhooks.
+struct Event {
+  uint64_t id = 0;  // assigned by Server::publish(): unique and increasing across restarts
+  EventType type = EventType::action_started;
+  uint64_t track = 0;    // person (track) id
+  std::string action;    // action name ("" for track_new / track_lost)
+  double confidence = 0; // 0..1
+  double start_time = 0; // Unix seconds: when the track appeared / the action started
+  std::optional<double> end_time;  // Unix seconds: track_lost / action_ended only
+  Eigen::Vector3f position = Eigen::Vector3f::Zero();  // metres (ground frame when known)
+
+  // The moment the event happened: end_time when known, else start_time (what ?since= filters).
+  double time() const { return end_time ? *end_time : start_time; }
+  // end_time - start_time, or nullopt when the event has no end.
+  std::optional<double> duration() const {
+    return end_time ? std::optional<double>(*end_time - start_time) : std::nullopt;
+  }
+  bool operator==(const Event&) const = default;
+};
+
+// A person tracked now (GET /tracks, GET /actions).
+struct TrackSnapshot {
+  uint64_t id = 0;
+  Eigen::Vector3f position = Eigen::Vector3f::Zero();  // centroid, metres
+  Eigen::Vector3f velocity = Eigen::Vector3f::Zero();  // m/s
+  Eigen::Vector3f box_min = Eigen::Vector3f::Zero();   // axis-aligned bounding box, metres
+  Eigen::Vector3f box_max = Eigen::Vector3f::Zero();
+  std::string action;     // current action ("" = none yet)
+  double confidence = 0;  // of the current action
+  double since = 0;       // Unix seconds: when the current action started
+  double first_seen = 0;  // Unix seconds: when the track appeared
+};
+
+// What /health and /metrics report about the rest of the daemon.
+struct StatusSnapshot {
+  std::string camera_state = "starting";  // e.g. "connected", "disconnected", "playing", "ended"
+  bool camera_ok = false;                 // false makes /health answer 503
+  std::string source;                     // input URI (credentials stripped by the app)
+  std::string model;                      // model name or file
+  double fps = 0;                         // frames processed per second, recent average
+  uint64_t frames = 0;                    // frames processed since start
+  uint64_t dropped_frames = 0;            // dropped because the pipeline fell behind
+  int people = 0;                         // tracks now
+  // Per pipeline stage, seconds per frame (recent mean), e.g. {"perception", 0.004}.
+  std::vector<std::pair<std::string, double>> stage_latency_s;
+};
+
+}  // namespace actiond::service

@@ -1,0 +1,79 @@
+#pragma once
+// The event store: SQLite in WAL mode, so a committed event survives a crash of the process
+// (kill -9); with synchronous=FULL also a crash of the machine. The schema is versioned by PRAGMA
+// user_version with forward migrations. It also holds the webhook delivery queue, so that
+// deliveries survive a restart (at-least-once, with the same webhook-id).
+// One thread uses a store at a time (the service's loop thread).
+#include "actiond/service/event.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace actiond::service {
+
+struct EventQuery {
+  std::optional<double> since, until;   // on Event::time(), Unix seconds, inclusive
+  std::optional<uint64_t> track;
+  std::vector<std::string> actions;     // any of these; empty = all
+  std::vector<EventType> types;         // any of these; empty = all
+  std::optional<uint64_t> cursor;       // continue after this id (in the query's order)
+  size_t limit = 100;
+  bool newest_first = true;
+};
+
+struct WebhookDelivery {
+  std::string endpoint;   // WebhookParams::queue_name()
+  uint64_t event_id = 0;
+  int attempts = 0;       // failed attempts so far
+  double next_attempt = 0;  // Unix seconds
+};
+
+class EventStore {
+ public:
+  static constexpr int schema_version = 1;
+
+  // Opens or creates the store and migrates it; throws InputError naming the file on failure
+  // (unreadable, not a database, written by a newer actiond).
+  // `full_sync`: synchronous=FULL (survives power loss) instead of NORMAL (survives a killed
+  // process: in WAL mode a committed transaction is in the WAL before commit() returns).
+  explicit EventStore(const std::string& path, bool full_sync = false);
+  ~EventStore();
+  EventStore(const EventStore&) = delete;
+  EventStore& operator=(const EventStore&) = delete;
+
+  // The id the next event gets: above every id ever stored, even deleted ones.
+  uint64_t next_id() const;
+
+  // Commits the events (ids already set) and their webhook deliveries in one transaction.
+  void commit(const std::vector<Event>& events, const std::vector<WebhookDelivery>& deliveries);
+  std::vector<Event> query(const EventQuery& q) const;
+  std::optional<Event> get(uint64_t id) const;
+  size_t count() const;
+
+  std::vector<WebhookDelivery> pending_deliveries() const;  // oldest event first
+  void update_delivery(const WebhookDelivery& d);            // after a failed attempt
+  void remove_delivery(const std::string& endpoint, uint64_t event_id);  // delivered or given up
+  // Drops the queues of endpoints that are no longer configured; returns how many rows.
+  size_t remove_deliveries_except(const std::vector<std::string>& endpoints);
+
+  // Deletes events older than `max_age_s` before `now` (0 = no age limit), then the oldest
+  // while the database holds more than `max_bytes` (0 = no size limit). Returns the number
+  // of events deleted.
+  size_t apply_retention(double now, double max_age_s, int64_t max_bytes);
+  int64_t size_bytes() const;  // bytes in use (pages not on the free list)
+
+  const std::string& path() const { return path_; }
+
+ private:
+  void exec(const char* sql) const;
+  void migrate();
+  std::string path_;
+  sqlite3* db_ = nullptr;
+};
+
+}  // namespace actiond::service

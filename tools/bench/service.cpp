@@ -1,0 +1,412 @@
+// actiond-bench service: the service under load, on loopback only, bounded in time.
+//
+//   actiond-bench service [--clients 100] [--rps 1000] [--seconds 10] [--fps 30] [--json FILE]
+//     forks a server process that publishes what a 30 fps pipeline would (track and status
+//     updates every frame, events at --events-per-s) and measures publish() latency; this
+//     process runs --clients WebSocket clients, one client that never reads, and a REST load of
+//     --rps requests per second. Prints delivery, REST and publish figures and the server's
+//     peak memory (VmHWM).
+//   actiond-bench service serve [--seconds 20] [--events-per-s 30] [--listen 127.0.0.1:0]
+//     a server publishing synthetic events (for tests/e2e/service_ws.sh): prints "port N".
+#include "actiond/core/clock.hpp"
+#include "actiond/core/log.hpp"
+#include "actiond/service/server.hpp"
+#include "bench/bench_registry.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using namespace actiond;
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  int clients = 100, rps = 1000, fps = 30;
+  double seconds = 10, events_per_s = 30;
+  std::string json, listen = "127.0.0.1:0";
+  bool serve = false;
+};
+
+Options parse(const std::vector<std::string>& args) {
+  Options o;
+  for (size_t i = 0; i < args.size(); ++i) {
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw std::runtime_error(args[i] + " needs a value");
+      return args[++i];
+    };
+    const std::string& a = args[i];
+    if (a == "serve") o.serve = true;
+    else if (a == "--clients") o.clients = std::clamp(std::stoi(value()), 0, 1000);
+    else if (a == "--rps") o.rps = std::clamp(std::stoi(value()), 0, 20000);
+    else if (a == "--seconds") o.seconds = std::clamp(std::stod(value()), 0.5, 120.0);
+    else if (a == "--fps") o.fps = std::clamp(std::stoi(value()), 1, 240);
+    else if (a == "--events-per-s") o.events_per_s = std::clamp(std::stod(value()), 0.0, 10000.0);
+    else if (a == "--listen") o.listen = value();
+    else if (a == "--json") o.json = value();
+    else throw std::runtime_error("unknown option '" + a + "' (see the comment at the top of tools/bench/service.cpp)");
+  }
+  if (o.listen.rfind("127.0.0.1:", 0) != 0) throw std::runtime_error("--listen must be on 127.0.0.1 (loopback only)");
+  return o;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+long vm_hwm_kb() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+  return 0;
+}
+
+const char* const actions[] = {"walking", "standing", "pointing", "waving", "sitting_down", "getting_up"};
+
+// The server side: what the daemon's pipeline thread would do at `fps`, plus publish latency.
+nlohmann::json run_server(const Options& o, const std::function<void(int)>& on_port) {
+  service::ServiceParams p;
+  p.listen = o.listen;
+  auto dir = std::filesystem::temp_directory_path() / ("actiond-bench-service-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  p.store_path = (dir / "events.db").string();
+  p.max_connections = 4096;
+  p.ws_max_clients = 2048;
+  service::Server server(p);
+  server.start();
+  on_port(server.port());
+  std::vector<double> publish_us, tracks_us;
+  publish_us.reserve(size_t(o.seconds * o.events_per_s) + 16);
+  tracks_us.reserve(size_t(o.seconds * o.fps) + 16);
+  const auto start = Clock::now();
+  const auto frame = std::chrono::nanoseconds(int64_t(1e9 / o.fps));
+  double event_credit = 0;
+  uint64_t n = 0;
+  for (auto next = start; Clock::now() - start < std::chrono::duration<double>(o.seconds); next += frame, ++n) {
+    std::this_thread::sleep_until(next);
+    std::vector<service::TrackSnapshot> tracks(3);
+    for (size_t i = 0; i < tracks.size(); ++i) {
+      tracks[i].id = i + 1;
+      tracks[i].position = {float(i), 2.0f, 0.9f};
+      tracks[i].action = actions[(n / 60 + i) % 6];
+      tracks[i].confidence = 0.8;
+    }
+    service::StatusSnapshot st;
+    st.camera_state = "connected";
+    st.camera_ok = true;
+    st.fps = o.fps;
+    st.frames = n;
+    st.people = 3;
+    st.model = "bench";
+    st.stage_latency_s = {{"perception", 0.004}, {"tracking", 0.001}, {"flow", 0.01}, {"recognition", 0.002}};
+    int64_t t0 = monotonic_ns();
+    server.update_tracks(std::move(tracks));
+    server.update_status(std::move(st));
+    tracks_us.push_back((monotonic_ns() - t0) * 1e-3);
+    for (event_credit += o.events_per_s / o.fps; event_credit >= 1; event_credit -= 1) {
+      service::Event e;
+      e.type = n % 2 ? service::EventType::action_started : service::EventType::action_ended;
+      e.track = 1 + n % 3;
+      e.action = actions[n % 6];
+      e.confidence = 0.85;
+      e.start_time = wall_seconds();  // the clients measure delivery latency from it
+      if (e.type == service::EventType::action_ended) e.end_time = e.start_time;
+      e.position = {1, 2, 0.9f};
+      int64_t p0 = monotonic_ns();
+      server.publish(std::move(e));
+      publish_us.push_back((monotonic_ns() - p0) * 1e-3);
+    }
+  }
+  auto c = server.counters();
+  server.stop(std::chrono::seconds(2));
+  std::filesystem::remove_all(dir);
+  return {{"published", c.events_published},
+          {"committed", c.events_committed},
+          {"refused", c.events_refused},
+          {"publish_us_p50", percentile(publish_us, 0.5)},
+          {"publish_us_p99", percentile(publish_us, 0.99)},
+          {"publish_us_max", publish_us.empty() ? 0 : *std::max_element(publish_us.begin(), publish_us.end())},
+          {"update_us_max", tracks_us.empty() ? 0 : *std::max_element(tracks_us.begin(), tracks_us.end())},
+          {"ws_slow_disconnects", c.ws_slow_disconnects},
+          {"http_requests", c.http_requests},
+          {"http_errors", c.http_errors},
+          {"server_vm_hwm_kb", vm_hwm_kb()}};
+}
+
+int connect_to(int port, int rcvbuf = 0) {
+  int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (rcvbuf) setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+  timeval tv{5, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  int one = 1;
+  setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(uint16_t(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) throw std::runtime_error("connect failed");
+  return fd;
+}
+
+// Opens a WebSocket; returns the fd after the 101 (throws otherwise).
+int open_ws(int port, int rcvbuf = 0) {
+  int fd = connect_to(port, rcvbuf);
+  std::string req = "GET /api/v1/stream HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                    "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n";
+  if (::send(fd, req.data(), req.size(), MSG_NOSIGNAL) != ssize_t(req.size())) throw std::runtime_error("send failed");
+  std::string head;
+  char c;
+  while (head.size() < 4096 && ::recv(fd, &c, 1, 0) == 1) {
+    head += c;
+    if (head.size() >= 4 && head.compare(head.size() - 4, 4, "\r\n\r\n") == 0) break;
+  }
+  if (head.rfind("HTTP/1.1 101", 0) != 0) throw std::runtime_error("WebSocket handshake refused: " + head.substr(0, 40));
+  return fd;
+}
+
+struct WsStats {
+  std::vector<uint64_t> messages;
+  std::vector<double> latency_ms;
+};
+
+// Reads every client with poll() on one thread; parses frames and the event's start_time.
+WsStats read_clients(const std::vector<int>& fds, Clock::time_point until) {
+  WsStats s;
+  s.messages.assign(fds.size(), 0);
+  std::vector<std::string> buf(fds.size());
+  std::vector<pollfd> pfds;
+  for (int fd : fds) pfds.push_back({fd, POLLIN, 0});
+  char tmp[65536];
+  while (Clock::now() < until) {
+    if (::poll(pfds.data(), pfds.size(), 50) <= 0) continue;
+    for (size_t i = 0; i < pfds.size(); ++i) {
+      if (!(pfds[i].revents & (POLLIN | POLLHUP))) continue;
+      ssize_t n = ::recv(pfds[i].fd, tmp, sizeof tmp, MSG_DONTWAIT);
+      if (n <= 0) {
+        pfds[i].fd = -1;
+        continue;
+      }
+      buf[i].append(tmp, size_t(n));
+      for (;;) {
+        auto& b = buf[i];
+        if (b.size() < 2) break;
+        const uint8_t* p = reinterpret_cast<const uint8_t*>(b.data());
+        size_t len = p[1] & 0x7F, h = 2;
+        if (len == 126) {
+          if (b.size() < 4) break;
+          len = (size_t(p[2]) << 8) | p[3], h = 4;
+        } else if (len == 127) {
+          break;  // the bench's events are small
+        }
+        if (b.size() < h + len) break;
+        if ((p[0] & 0x0F) == 0x1) {
+          ++s.messages[i];
+          if (i % 10 == 0) {  // latency from a tenth of the clients is enough
+            auto j = nlohmann::json::parse(b.substr(h, len), nullptr, false);
+            if (j.is_object()) s.latency_ms.push_back((wall_seconds() - j["start_time"].get<double>()) * 1e3);
+          }
+        }
+        b.erase(0, h + len);
+      }
+    }
+  }
+  return s;
+}
+
+struct RestStats {
+  std::atomic<uint64_t> ok{0}, errors{0};
+  std::mutex mu;
+  std::vector<double> latency_ms;
+};
+
+// One keep-alive connection issuing `rate` requests per second until `until`.
+void rest_worker(int port, double rate, Clock::time_point until, RestStats& st, int seed) {
+  const char* targets[] = {"/api/v1/tracks", "/api/v1/health", "/api/v1/events?limit=10", "/api/v1/actions",
+                           "/api/v1/metrics"};
+  std::vector<double> lat;
+  int fd = -1;
+  std::string buf;
+  const auto period = std::chrono::duration<double>(1.0 / rate);
+  auto next = Clock::now();
+  for (int k = seed; Clock::now() < until; ++k) {
+    next += std::chrono::duration_cast<Clock::duration>(period);
+    std::this_thread::sleep_until(next);
+    try {
+      if (fd < 0) fd = connect_to(port), buf.clear();
+      std::string req = std::string("GET ") + targets[k % 5] + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+      auto t0 = Clock::now();
+      if (::send(fd, req.data(), req.size(), MSG_NOSIGNAL) != ssize_t(req.size())) throw std::runtime_error("send");
+      // Read one response (Content-Length framed).
+      size_t need = std::string::npos;
+      char tmp[16384];
+      for (;;) {
+        size_t he = buf.find("\r\n\r\n");
+        if (he != std::string::npos && need == std::string::npos) {
+          size_t cl = buf.find("Content-Length: ");
+          need = he + 4 + (cl != std::string::npos && cl < he ? std::stoul(buf.substr(cl + 16)) : 0);
+        }
+        if (need != std::string::npos && buf.size() >= need) break;
+        ssize_t n = ::recv(fd, tmp, sizeof tmp, 0);
+        if (n <= 0) throw std::runtime_error("recv");
+        buf.append(tmp, size_t(n));
+      }
+      const bool ok = buf.rfind("HTTP/1.1 200", 0) == 0;
+      buf.erase(0, need);
+      lat.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      ok ? ++st.ok : ++st.errors;
+    } catch (const std::exception&) {
+      ++st.errors;
+      if (fd >= 0) ::close(fd);
+      fd = -1;
+    }
+  }
+  if (fd >= 0) ::close(fd);
+  std::lock_guard l(st.mu);
+  st.latency_ms.insert(st.latency_ms.end(), lat.begin(), lat.end());
+}
+
+int serve(const Options& o) {
+  auto stats = run_server(o, [](int port) {
+    std::printf("port %d\n", port);
+    std::fflush(stdout);
+  });
+  std::printf("%s\n", stats.dump().c_str());
+  return 0;
+}
+
+int load(const Options& o) {
+  int to_parent[2];
+  if (::pipe(to_parent) != 0) throw std::runtime_error("pipe");
+  pid_t child = ::fork();
+  if (child < 0) throw std::runtime_error("fork");
+  if (child == 0) {
+    ::close(to_parent[0]);
+    int code = 0;
+    try {
+      auto stats = run_server(o, [&](int port) {
+        if (::write(to_parent[1], &port, sizeof port) != sizeof port) ::_exit(1);
+      });
+      std::string s = stats.dump();
+      uint32_t len = uint32_t(s.size());
+      if (::write(to_parent[1], &len, sizeof len) != sizeof len || ::write(to_parent[1], s.data(), len) != ssize_t(len))
+        code = 1;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "server: %s\n", e.what());
+      code = 1;
+    }
+    ::_exit(code);
+  }
+  ::close(to_parent[1]);
+  int port = 0;
+  if (::read(to_parent[0], &port, sizeof port) != sizeof port) throw std::runtime_error("the server did not start");
+  const auto until = Clock::now() + std::chrono::duration<double>(o.seconds + 0.5);
+
+  std::vector<int> fds;
+  for (int i = 0; i < o.clients; ++i) fds.push_back(open_ws(port));
+  int stalled = open_ws(port, 4096);  // never reads
+  WsStats ws;
+  std::thread reader([&] { ws = read_clients(fds, until); });
+  RestStats rest;
+  std::vector<std::thread> workers;
+  const int n_workers = o.rps > 0 ? std::max(1, std::min(8, o.rps / 100)) : 0;
+  for (int w = 0; w < n_workers; ++w)
+    workers.emplace_back([&, w] { rest_worker(port, double(o.rps) / n_workers, until, rest, w); });
+  for (auto& t : workers) t.join();
+  reader.join();
+  uint32_t len = 0;
+  std::string server_json;
+  if (::read(to_parent[0], &len, sizeof len) == sizeof len) {
+    server_json.resize(len);
+    size_t off = 0;
+    while (off < len) {
+      ssize_t n = ::read(to_parent[0], server_json.data() + off, len - off);
+      if (n <= 0) break;
+      off += size_t(n);
+    }
+  }
+  ::close(to_parent[0]);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  for (int fd : fds) ::close(fd);
+  ::close(stalled);
+  auto srv = nlohmann::json::parse(server_json, nullptr, false);
+  if (!srv.is_object()) throw std::runtime_error("the server process reported nothing");
+
+  const uint64_t committed = srv["committed"];
+  uint64_t complete = 0, min_msgs = UINT64_MAX;
+  for (auto m : ws.messages) complete += (m == committed), min_msgs = std::min(min_msgs, m);
+  nlohmann::json out = {
+      {"clients", o.clients},
+      {"seconds", o.seconds},
+      {"fps", o.fps},
+      {"events_per_s", o.events_per_s},
+      {"rest_target_rps", o.rps},
+      {"server", srv},
+      {"ws_clients_with_every_event", complete},
+      {"ws_min_messages", o.clients ? min_msgs : 0},
+      {"ws_delivery_ms_p50", percentile(ws.latency_ms, 0.5)},
+      {"ws_delivery_ms_p99", percentile(ws.latency_ms, 0.99)},
+      {"ws_delivery_ms_max", ws.latency_ms.empty() ? 0 : *std::max_element(ws.latency_ms.begin(), ws.latency_ms.end())},
+      {"rest_ok", rest.ok.load()},
+      {"rest_errors", rest.errors.load()},
+      {"rest_rps", double(rest.ok.load()) / o.seconds},
+      {"rest_ms_p50", percentile(rest.latency_ms, 0.5)},
+      {"rest_ms_p99", percentile(rest.latency_ms, 0.99)},
+      {"rest_ms_max", rest.latency_ms.empty() ? 0 : *std::max_element(rest.latency_ms.begin(), rest.latency_ms.end())},
+  };
+  std::printf("service load: %d WebSocket clients + 1 stalled, %d REST req/s target, %d fps, %.0f events/s, %.1f s\n",
+              o.clients, o.rps, o.fps, o.events_per_s, o.seconds);
+  std::printf("  publish():        p50 %.1f us  p99 %.1f us  max %.1f us  (%llu events, %llu refused)\n",
+              srv["publish_us_p50"].get<double>(), srv["publish_us_p99"].get<double>(),
+              srv["publish_us_max"].get<double>(), (unsigned long long)srv["published"].get<uint64_t>(),
+              (unsigned long long)srv["refused"].get<uint64_t>());
+  std::printf("  update_tracks+status: max %.1f us\n", srv["update_us_max"].get<double>());
+  std::printf("  WebSocket:        %llu/%d clients got all %llu events; delivery p50 %.2f ms p99 %.2f ms max %.2f ms\n",
+              (unsigned long long)complete, o.clients, (unsigned long long)committed, out["ws_delivery_ms_p50"].get<double>(),
+              out["ws_delivery_ms_p99"].get<double>(), out["ws_delivery_ms_max"].get<double>());
+  std::printf("  stalled client:   %llu slow disconnect(s)\n",
+              (unsigned long long)srv["ws_slow_disconnects"].get<uint64_t>());
+  std::printf("  REST:             %.0f req/s ok, %llu errors; p50 %.2f ms p99 %.2f ms max %.2f ms\n",
+              out["rest_rps"].get<double>(), (unsigned long long)rest.errors.load(), out["rest_ms_p50"].get<double>(),
+              out["rest_ms_p99"].get<double>(), out["rest_ms_max"].get<double>());
+  std::printf("  server peak RSS:  %.1f MiB (VmHWM)\n", srv["server_vm_hwm_kb"].get<double>() / 1024.0);
+  if (!o.json.empty()) std::ofstream(o.json) << out.dump(2) << "\n";
+  return 0;
+}
+
+int bench_service(const std::vector<std::string>& args) {
+  Options o = parse(args);
+  log::set_level("warn");
+  std::signal(SIGPIPE, SIG_IGN);
+  return o.serve ? serve(o) : load(o);
+}
+
+actiond::bench::Register reg("service", "REST + WebSocket + publish() under load on loopback (and a 'serve' mode)",
+                             bench_service);
+
+}  // namespace
