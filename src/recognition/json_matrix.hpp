@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 
 namespace actiond::recognition::json_io {
@@ -14,10 +16,16 @@ template <class M>
 nlohmann::json matrix(const M& m) {
   nlohmann::json j;
   j["rows"] = m.rows(), j["cols"] = m.cols();
-  std::vector<float> data;
+  // Values as the double nearest to their float rounded to 7 significant digits: JSON then
+  // prints them with at most 7 digits instead of the 17 of a widened float (halves the file).
+  std::vector<double> data;
   data.reserve(size_t(m.size()));
+  char buf[32];
   for (Eigen::Index r = 0; r < m.rows(); ++r)
-    for (Eigen::Index c = 0; c < m.cols(); ++c) data.push_back(float(m(r, c)));
+    for (Eigen::Index c = 0; c < m.cols(); ++c) {
+      std::snprintf(buf, sizeof buf, "%.7g", double(float(m(r, c))));
+      data.push_back(std::strtod(buf, nullptr));
+    }
   j["data"] = std::move(data);
   return j;
 }
