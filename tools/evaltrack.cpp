@@ -39,7 +39,8 @@ using namespace actiond;
 
 namespace {
 
-const char* kUsage = "usage: actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE]\n";
+const char* kUsage =
+    "usage: actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE]\n";
 
 struct PersonView {
   int pixels = 0;
@@ -95,12 +96,18 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     try {
-      if (a == "--input") input = value();
-      else if (a == "--config") config = value();
-      else if (a == "--json") json_out = value();
-      else if (a == "--frames") max_frames = std::stol(value());
-      else if (a == "--help") return std::printf("%s", kUsage), 0;
-      else throw InputError("unknown option '" + a + "'\n" + kUsage);
+      if (a == "--input")
+        input = value();
+      else if (a == "--config")
+        config = value();
+      else if (a == "--json")
+        json_out = value();
+      else if (a == "--frames")
+        max_frames = std::stol(value());
+      else if (a == "--help")
+        return std::printf("%s", kUsage), 0;
+      else
+        throw InputError("unknown option '" + a + "'\n" + kUsage);
     } catch (const InputError& e) {
       std::fprintf(stderr, "actiond-evaltrack: %s", e.what());
       return 2;
@@ -110,7 +117,8 @@ int main(int argc, char** argv) {
   try {
     app::Config cfg = config.empty() ? app::Config{} : app::load_config(config);
     io::RgbdReader reader(input);
-    const size_t n = max_frames >= 0 ? std::min(reader.frame_count(), size_t(max_frames)) : reader.frame_count();
+    const size_t n =
+        max_frames >= 0 ? std::min(reader.frame_count(), size_t(max_frames)) : reader.frame_count();
     if (n == 0) throw InputError(input + ": no frames");
     // The truth plane from the generator's metadata, when present.
     Eigen::Vector4f truth_plane(0, 0, 0, 0);
@@ -143,7 +151,10 @@ int main(int argc, char** argv) {
     std::map<std::string, std::pair<long, long>> by_action;  // visible person-frames, detected
     std::vector<double> pos_err, det_err, ground_height_err, ground_angle_err;
     std::map<uint16_t, uint64_t> last_track;
-    const double t0 = [&] { reader.read(0, f); return f.seconds(); }();
+    const double t0 = [&] {
+      reader.read(0, f);
+      return f.seconds();
+    }();
     double t_last = t0;
     for (size_t i = 0; i < n; ++i) {
       reader.read(i, f);
@@ -156,7 +167,9 @@ int main(int argc, char** argv) {
         if (truth_plane.head<3>().norm() > 0.5f) {
           const auto& p = stage.ground().plane();
           ground_height_err.push_back(std::abs(p.d - truth_plane[3]));
-          ground_angle_err.push_back(std::acos(std::clamp(p.normal.dot(truth_plane.head<3>().normalized()), -1.0f, 1.0f)) * 180.0 / M_PI);
+          ground_angle_err.push_back(
+              std::acos(std::clamp(p.normal.dot(truth_plane.head<3>().normalized()), -1.0f, 1.0f)) * 180.0 /
+              M_PI);
         }
       }
       const auto seen = views(f, scratch);
@@ -194,7 +207,8 @@ int main(int argc, char** argv) {
         // heads cannot find a person whose head is cut off by the image border).
         if (p.joints.size() > 3 && p.joints[3].z() > 0) {
           const Eigen::Vector2f px = reader.header().intrinsics.project(p.joints[3]);
-          if (px.x() >= 0 && px.y() >= 0 && px.x() < reader.header().intrinsics.width && px.y() < reader.header().intrinsics.height) {
+          if (px.x() >= 0 && px.y() >= 0 && px.x() < reader.header().intrinsics.width &&
+              px.y() < reader.header().intrinsics.height) {
             ++head_visible;
             head_found += found.count(id) > 0;
           }
@@ -227,18 +241,23 @@ int main(int argc, char** argv) {
     const double recall = visible_total ? double(tp) / double(visible_total) : NAN;
     const double mota = visible_total ? 1.0 - double(mot_fn + mot_fp + idsw) / double(visible_total) : NAN;
 
-    std::printf("%s: %zu frames, %.1f s, %zu people, floor found in %ld frames\n", input.c_str(), n, (t_last - t0),
-                full_area.size(), ground_frames);
+    std::printf("%s: %zu frames, %.1f s, %zu people, floor found in %ld frames\n", input.c_str(), n,
+                (t_last - t0), full_area.size(), ground_frames);
     if (!ground_height_err.empty())
-      std::printf("ground plane: height error median %.3f m (max %.3f), normal error median %.2f deg (max %.2f)\n",
-                  percentile(ground_height_err, 0.5), percentile(ground_height_err, 1.0),
-                  percentile(ground_angle_err, 0.5), percentile(ground_angle_err, 1.0));
-    std::printf("detection: precision %.4f recall %.4f (tp %ld fp %ld fn %ld; %ld visible person-frames, %ld detections of barely visible people not counted)\n",
-                precision, recall, tp, fp, fn, visible_total, ignored);
-    std::printf("tracking: MOTA %.4f (misses %ld, false positives %ld, id switches %ld = %.2f per minute)\n", mota, mot_fn,
-                mot_fp, idsw, double(idsw) / minutes);
-    std::printf("position error (track vs hip centre, floor): median %.3f m, p90 %.3f m; detection centroid median %.3f m\n",
-                percentile(pos_err, 0.5), percentile(pos_err, 0.9), percentile(det_err, 0.5));
+      std::printf(
+          "ground plane: height error median %.3f m (max %.3f), normal error median %.2f deg (max %.2f)\n",
+          percentile(ground_height_err, 0.5), percentile(ground_height_err, 1.0),
+          percentile(ground_angle_err, 0.5), percentile(ground_angle_err, 1.0));
+    std::printf(
+        "detection: precision %.4f recall %.4f (tp %ld fp %ld fn %ld; %ld visible person-frames, %ld "
+        "detections of barely visible people not counted)\n",
+        precision, recall, tp, fp, fn, visible_total, ignored);
+    std::printf("tracking: MOTA %.4f (misses %ld, false positives %ld, id switches %ld = %.2f per minute)\n",
+                mota, mot_fn, mot_fp, idsw, double(idsw) / minutes);
+    std::printf(
+        "position error (track vs hip centre, floor): median %.3f m, p90 %.3f m; detection centroid median "
+        "%.3f m\n",
+        percentile(pos_err, 0.5), percentile(pos_err, 0.9), percentile(det_err, 0.5));
     const double recall_head = head_visible ? double(head_found) / double(head_visible) : NAN;
     std::printf("recall with the head in the image: %.4f (%ld person-frames)\n", recall_head, head_visible);
     std::printf("recall by action:");

@@ -8,19 +8,23 @@ void bind_tracking_options(OptionTable& t, tracking::TrackingParams& p) {
   t.add("tentative_max_misses", p.tentative_max_misses, 0, 100, "misses that delete a tentative track");
   t.add("lost_timeout", p.lost_timeout, 0.0, 60.0, "seconds a lost track is kept and may come back");
   t.add("min_confidence", p.min_confidence, 0.0, 1.0, "detections below this start no track");
-  t.add("min_new_separation", p.min_new_separation, 0.0, 5.0, "metres; no new track this close to an existing one");
+  t.add("min_new_separation", p.min_new_separation, 0.0, 5.0,
+        "metres; no new track this close to an existing one");
   t.add("history_length", p.history_length, 1, 100000, "samples (centroid, box, time) kept per track");
   t.section("tracking.kalman", "constant-velocity Kalman filter on the floor");
   t.add("acceleration_std", p.kalman.acceleration_std, 0.01, 50.0, "m/s^2; white-noise acceleration");
   t.add("measurement_std", p.kalman.measurement_std, 0.001, 2.0, "metres; detection noise on the floor");
-  t.add("initial_velocity_std", p.kalman.initial_velocity_std, 0.0, 20.0, "m/s; velocity uncertainty of a new track");
+  t.add("initial_velocity_std", p.kalman.initial_velocity_std, 0.0, 20.0,
+        "m/s; velocity uncertainty of a new track");
   t.add("height_rate_std", p.kalman.height_rate_std, 0.0, 20.0, "m/s; how fast the height may change");
   t.add("height_measurement_std", p.kalman.height_measurement_std, 0.001, 2.0, "metres; height noise");
   t.section("tracking.association", "detection to track association (global nearest neighbour)");
   t.add("gate_chi2", p.association.gate_chi2, 0.1, 1000.0, "squared Mahalanobis gate (2 dof; 13.8 = 99.9 %)");
   t.add("max_distance", p.association.max_distance, 0.05, 20.0, "metres on the floor; hard gate");
-  t.add("appearance_weight", p.association.appearance_weight, 0.0, 1000.0, "cost per unit of colour histogram distance");
-  t.add("max_appearance", p.association.max_appearance, 0.0, 1.0, "histogram distance above which a pair is refused (1 = never)");
+  t.add("appearance_weight", p.association.appearance_weight, 0.0, 1000.0,
+        "cost per unit of colour histogram distance");
+  t.add("max_appearance", p.association.max_appearance, 0.0, 1.0,
+        "histogram distance above which a pair is refused (1 = never)");
 }
 
 }  // namespace actiond::app

@@ -14,8 +14,10 @@ CloudBuilder::CloudBuilder(const CameraIntrinsics& intrinsics, const CloudParams
   stride_ = std::max(1, params.stride);
   x0_ = std::clamp(params.roi_left, 0, intrinsics.width - 1);
   y0_ = std::clamp(params.roi_top, 0, intrinsics.height - 1);
-  const int w = params.roi_width > 0 ? std::min(params.roi_width, intrinsics.width - x0_) : intrinsics.width - x0_;
-  const int h = params.roi_height > 0 ? std::min(params.roi_height, intrinsics.height - y0_) : intrinsics.height - y0_;
+  const int w =
+      params.roi_width > 0 ? std::min(params.roi_width, intrinsics.width - x0_) : intrinsics.width - x0_;
+  const int h =
+      params.roi_height > 0 ? std::min(params.roi_height, intrinsics.height - y0_) : intrinsics.height - y0_;
   const int cols = (w + stride_ - 1) / stride_, rows = (h + stride_ - 1) / stride_;
   ray_x_.resize(cols);
   ray_y_.resize(rows);

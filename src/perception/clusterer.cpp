@@ -25,8 +25,9 @@ const Clusters& Clusterer::cluster(const PointCloud& points) {
   cell_of_.resize(n);
   for (size_t k = 0; k < n; ++k) {
     const uint32_t i = kept_[k];
-    cell_of_[k] = uint32_t(cells_.insert(int32_t(std::floor(points.x[i] * inv)), int32_t(std::floor(points.y[i] * inv)),
-                                         int32_t(std::floor(points.z[i] * inv))));
+    cell_of_[k] =
+        uint32_t(cells_.insert(int32_t(std::floor(points.x[i] * inv)), int32_t(std::floor(points.y[i] * inv)),
+                               int32_t(std::floor(points.z[i] * inv))));
   }
   const size_t nc = cells_.size();
   cell_start_.assign(nc + 1, 0);
@@ -42,7 +43,8 @@ const Clusters& Clusterer::cluster(const PointCloud& points) {
   for (size_t k = 0; k < n; ++k) {
     const uint32_t i = kept_[k];
     const float x = points.x[i], y = points.y[i], z = points.z[i];
-    const int32_t cx = int32_t(std::floor(x * inv)), cy = int32_t(std::floor(y * inv)), cz = int32_t(std::floor(z * inv));
+    const int32_t cx = int32_t(std::floor(x * inv)), cy = int32_t(std::floor(y * inv)),
+                  cz = int32_t(std::floor(z * inv));
     // Own cell (pairs with later points) and the 13 "forward" neighbour cells (all points):
     // every pair of neighbouring points is looked at exactly once.
     for (int dz = 0; dz <= 1; ++dz)

@@ -19,7 +19,8 @@ constexpr float kBin = 0.1f;  // metres per height bin of the vertical coverage
 constexpr int kMinShoulderCells = 5;
 }  // namespace
 
-PeopleDetector::PeopleDetector(const PerceptionParams& params) : params_(params), flow_filter_(params.voxel.flow_leaf) {}
+PeopleDetector::PeopleDetector(const PerceptionParams& params)
+    : params_(params), flow_filter_(params.voxel.flow_leaf) {}
 
 float PeopleDetector::min_height_at(const Eigen::Vector2f& xy, std::span<const Eigen::Vector2f> hints) const {
   const float r2 = float(params_.detector.track_radius * params_.detector.track_radius);
@@ -28,7 +29,8 @@ float PeopleDetector::min_height_at(const Eigen::Vector2f& xy, std::span<const E
   return float(params_.detector.min_height);
 }
 
-void PeopleDetector::measure(const PointCloud& ground, Segment& s, std::span<const Eigen::Vector2f> hints) const {
+void PeopleDetector::measure(const PointCloud& ground, Segment& s,
+                             std::span<const Eigen::Vector2f> hints) const {
   const DetectorParams& dp = params_.detector;
   s.box.setEmpty();
   s.top = -std::numeric_limits<float>::infinity();
@@ -65,7 +67,8 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
   const float ninf = -std::numeric_limits<float>::infinity();
   height_map_.assign(size_t(w) * h, ninf);
   auto cell_of = [&](float x, float y) {
-    const int cx = std::clamp(int((x - x0) / cell), 0, w - 1), cy = std::clamp(int((y - y0) / cell), 0, h - 1);
+    const int cx = std::clamp(int((x - x0) / cell), 0, w - 1),
+              cy = std::clamp(int((y - y0) / cell), 0, h - 1);
     return cy * w + cx;
   };
   for (uint32_t i : cluster) {
@@ -108,7 +111,8 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
   const float dmin2 = float(dp.head_min_distance * dp.head_min_distance);
   for (size_t k = 0; k < heads_.size(); ++k) {
     bool far = true;
-    for (size_t j = 0; j < kept && far; ++j) far = (heads_[j].head<2>() - heads_[k].head<2>()).squaredNorm() >= dmin2;
+    for (size_t j = 0; j < kept && far; ++j)
+      far = (heads_[j].head<2>() - heads_[k].head<2>()).squaredNorm() >= dmin2;
     if (far) heads_[kept++] = heads_[k];
   }
   heads_.resize(kept);
@@ -199,9 +203,9 @@ const std::vector<Detection>& PeopleDetector::detect(const PointCloud& cloud, co
   return detections_;
 }
 
-void PeopleDetector::fill_detection(const PointCloud& cloud, const VoxelGrid& voxels, const PointCloud& ground,
-                                    const Segment& s, const Eigen::Isometry3f& to_ground, int stride,
-                                    Detection& d) {
+void PeopleDetector::fill_detection(const PointCloud& cloud, const VoxelGrid& voxels,
+                                    const PointCloud& ground, const Segment& s,
+                                    const Eigen::Isometry3f& to_ground, int stride, Detection& d) {
   Eigen::Vector3f sum = Eigen::Vector3f::Zero();
   d.histogram.clear();
   for (uint32_t i : s.members) {
@@ -232,7 +236,8 @@ void PeopleDetector::fill_detection(const PointCloud& cloud, const VoxelGrid& vo
           if (std::isfinite(cloud.z[j]) && std::abs(cloud.z[j] - zs) <= tol) d.pixels.push_back(uint32_t(j));
         }
       c0 = std::min(c0, col), r0 = std::min(r0, row);
-      c1 = std::max(c1, std::min(width - 1, col + stride - 1)), r1 = std::max(r1, std::min(height - 1, row + stride - 1));
+      c1 = std::max(c1, std::min(width - 1, col + stride - 1)),
+      r1 = std::max(r1, std::min(height - 1, row + stride - 1));
     }
   d.image_box[0] = c0, d.image_box[1] = r0, d.image_box[2] = c1, d.image_box[3] = r1;
 

@@ -38,7 +38,8 @@ inline void VoxelFilter::add(const PointCloud& in, uint32_t i) {
 const VoxelGrid& VoxelFilter::filter(const PointCloud& in, int stride) {
   stride = std::max(1, stride);
   const bool strided = in.organised() && stride > 1;
-  const size_t n = strided ? size_t((in.width + stride - 1) / stride) * ((in.height + stride - 1) / stride) : in.size();
+  const size_t n =
+      strided ? size_t((in.width + stride - 1) / stride) * ((in.height + stride - 1) / stride) : in.size();
   cells_.reset(n / 2 + 16);
   src_.clear(), voxel_of_.clear(), count_.clear();
   sx_.clear(), sy_.clear(), sz_.clear(), sr_.clear(), sg_.clear(), sb_.clear();

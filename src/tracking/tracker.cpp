@@ -9,10 +9,14 @@ namespace actiond::tracking {
 
 const char* to_string(TrackState s) {
   switch (s) {
-    case TrackState::Tentative: return "tentative";
-    case TrackState::Confirmed: return "confirmed";
-    case TrackState::Lost: return "lost";
-    case TrackState::Deleted: return "deleted";
+    case TrackState::Tentative:
+      return "tentative";
+    case TrackState::Confirmed:
+      return "confirmed";
+    case TrackState::Lost:
+      return "lost";
+    case TrackState::Deleted:
+      return "deleted";
   }
   return "?";
 }
@@ -63,11 +67,13 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
       det_track_[j] = i;
       ++tr.hits, ++tr.total_hits, tr.misses = 0;
       tr.last_seen = t;
-      if ((tr.state == TrackState::Tentative && tr.hits >= params_.confirm_hits) || tr.state == TrackState::Lost) {
+      if ((tr.state == TrackState::Tentative && tr.hits >= params_.confirm_hits) ||
+          tr.state == TrackState::Lost) {
         if (tr.state == TrackState::Tentative) log->info("track {} confirmed", tr.id);
         tr.state = TrackState::Confirmed;
       }
-      tr.centroid = Eigen::Vector3f(float(tr.filter.position().x()), float(tr.filter.position().y()), d.centroid.z());
+      tr.centroid =
+          Eigen::Vector3f(float(tr.filter.position().x()), float(tr.filter.position().y()), d.centroid.z());
       tr.box = d.box;
       tr.height = float(tr.filter.height());
       tr.confidence = d.confidence;

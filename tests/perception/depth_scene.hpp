@@ -76,7 +76,7 @@ class DepthScene {
   // A person seated on a stool (seat 0.45 m): head top at about 1.25 m.
   void add_seated_person(float x, float y, Rgb shirt, Rgb trousers, uint16_t inst) {
     const Rgb skin{220, 180, 150};
-    add_cylinder(x, y, 0.0f, 0.45f, 0.2f, {60, 60, 60}, 0);  // stool
+    add_cylinder(x, y, 0.0f, 0.45f, 0.2f, {60, 60, 60}, 0);                        // stool
     add_box({x - 0.18f, y - 0.45f, 0.45f}, {x + 0.18f, y, 0.6f}, trousers, inst);  // thighs, forward = -y
     for (float k : {-1.0f, 1.0f}) add_cylinder(x + k * 0.1f, y - 0.42f, 0.0f, 0.45f, 0.07f, trousers, inst);
     add_cylinder(x, y, 0.6f, 1.05f, 0.18f, shirt, inst);
@@ -152,7 +152,8 @@ class DepthScene {
       const Eigen::Vector3f q = to_cam * p;
       if (q.z() < 0.05f) return;
       const Eigen::Vector2f px = k_.project(q);
-      a0 = std::min(a0, px.x()), a1 = std::max(a1, px.x()), b0 = std::min(b0, px.y()), b1 = std::max(b1, px.y());
+      a0 = std::min(a0, px.x()), a1 = std::max(a1, px.x()), b0 = std::min(b0, px.y()),
+      b1 = std::max(b1, px.y());
     }
     u0 = std::max(0, int(a0) - 1), v0 = std::max(0, int(b0) - 1);
     u1 = std::min(k_.width - 1, int(a1) + 1), v1 = std::min(k_.height - 1, int(b1) + 1);

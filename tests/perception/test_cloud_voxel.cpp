@@ -80,7 +80,8 @@ TEST_CASE("VoxelFilter: centroid and mean colour per voxel, source ranges, O(n) 
   grid.resize(100 * 100);
   grid.width = 100, grid.height = 100;
   for (int r = 0; r < 100; ++r)
-    for (int c = 0; c < 100; ++c) grid.set(grid.index(r, c), c * 0.01f + 0.005f, r * 0.01f + 0.005f, 1.05f, 1, 2, 3);
+    for (int c = 0; c < 100; ++c)
+      grid.set(grid.index(r, c), c * 0.01f + 0.005f, r * 0.01f + 0.005f, 1.05f, 1, 2, 3);
   const VoxelGrid& g2 = vf.filter(grid);
   CHECK(g2.size() == 100);
   CHECK(g2.indices.size() == 10000);

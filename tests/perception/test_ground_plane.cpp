@@ -21,8 +21,8 @@ double tilt_deg_of(const Plane& p) {  // angle of the up normal from the camera'
   return std::atan2(-p.normal.z(), -p.normal.y()) * 180.0 / M_PI;
 }
 void furnish(test::DepthScene& s) {
-  s.add_box({-1.5f, 3.0f, 0.0f}, {-0.7f, 3.6f, 0.75f}, {150, 90, 40});   // a table
-  s.add_box({0.8f, 2.5f, 0.0f}, {1.4f, 2.9f, 1.9f}, {200, 200, 210});    // a cupboard
+  s.add_box({-1.5f, 3.0f, 0.0f}, {-0.7f, 3.6f, 0.75f}, {150, 90, 40});  // a table
+  s.add_box({0.8f, 2.5f, 0.0f}, {1.4f, 2.9f, 1.9f}, {200, 200, 210});   // a cupboard
   s.add_person(0.0f, 3.0f, 1.78f, 0.0f, {200, 30, 30}, {30, 30, 80}, 1);
 }
 }  // namespace

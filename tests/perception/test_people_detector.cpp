@@ -23,7 +23,8 @@ std::vector<Detection> run(const test::DepthScene& s, const PerceptionParams& p,
                            std::vector<Eigen::Vector2f> hints = {}) {
   PerceptionStage stage(s.intrinsics(), p);
   std::vector<Detection> d = stage.process(s.render(seed), hints);
-  std::sort(d.begin(), d.end(), [](const Detection& a, const Detection& b) { return a.centroid.x() < b.centroid.x(); });
+  std::sort(d.begin(), d.end(),
+            [](const Detection& a, const Detection& b) { return a.centroid.x() < b.centroid.x(); });
   return d;
 }
 }  // namespace
@@ -34,10 +35,10 @@ TEST_CASE("Clusterer: connected components with tolerance 2 x leaf, size limits"
     for (int i = 0; i < nx; ++i)
       for (int k = 0; k < nz; ++k) pts.push_back(x0 + i * step, y0, 0.2f + k * step, 1, 1, 1);
   };
-  blob(0.0f, 0.0f, 10, 10, 0.06f);   // 100 points, x 0..0.54
-  blob(0.64f, 0.0f, 5, 10, 0.06f);   // 10 cm gap: < 12 cm tolerance, joins the first
-  blob(2.0f, 0.0f, 10, 10, 0.06f);   // far away: its own cluster
-  blob(4.0f, 0.0f, 2, 2, 0.06f);     // 4 points: below min_points
+  blob(0.0f, 0.0f, 10, 10, 0.06f);            // 100 points, x 0..0.54
+  blob(0.64f, 0.0f, 5, 10, 0.06f);            // 10 cm gap: < 12 cm tolerance, joins the first
+  blob(2.0f, 0.0f, 10, 10, 0.06f);            // far away: its own cluster
+  blob(4.0f, 0.0f, 2, 2, 0.06f);              // 4 points: below min_points
   pts.push_back(5.0f, 0.0f, 0.05f, 1, 1, 1);  // below min_height: floor
   ClusterParams cp;
   cp.min_points = 10;
@@ -102,7 +103,8 @@ TEST_CASE("PeopleDetector splits two people 0.5 m apart by their heads") {
   CHECK(big == 1);
   REQUIRE(d.size() == 2);
   std::vector<Detection> v(d.begin(), d.end());
-  std::sort(v.begin(), v.end(), [](const Detection& a, const Detection& b) { return a.centroid.x() < b.centroid.x(); });
+  std::sort(v.begin(), v.end(),
+            [](const Detection& a, const Detection& b) { return a.centroid.x() < b.centroid.x(); });
   CHECK(std::abs(v[0].head.x() + 0.25f) < 0.1f);
   CHECK(std::abs(v[1].head.x() - 0.25f) < 0.1f);
   CHECK(std::abs(v[0].height - 1.75f) < 0.05f);
@@ -164,7 +166,7 @@ TEST_CASE("A seated person is detected only near a tracked person (lower height 
 TEST_CASE("No people on a scene with furniture only; nothing without a floor") {
   test::DepthScene s(CameraIntrinsics{}, 2.0f, 15.0f);
   s.add_box({-1.6f, 2.5f, 0}, {-0.9f, 3.2f, 0.75f}, {150, 100, 50});
-  s.add_box({0.5f, 3.0f, 0}, {1.1f, 3.4f, 1.6f}, {220, 220, 220});   // a shelf, 1.6 m
+  s.add_box({0.5f, 3.0f, 0}, {1.1f, 3.4f, 1.6f}, {220, 220, 220});  // a shelf, 1.6 m
   // (A free-standing person-sized cylinder, 0.3 m wide and 1.9 m tall, IS taken for a person:
   // a depth-only detector cannot tell; PCL's adds an image classifier.)
   s.add_box({-3.0f, 6.0f, 0}, {3.0f, 6.1f, 2.0f}, {200, 200, 180});  // a 2 m partition wall

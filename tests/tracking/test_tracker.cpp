@@ -15,7 +15,8 @@ namespace {
 Detection det(float x, float y, float h, const ColorHistogram& hist) {
   Detection d;
   d.centroid = {x, y, h * 0.55f};
-  d.box = Eigen::AlignedBox3f(Eigen::Vector3f(x - 0.2f, y - 0.15f, 0), Eigen::Vector3f(x + 0.2f, y + 0.15f, h));
+  d.box =
+      Eigen::AlignedBox3f(Eigen::Vector3f(x - 0.2f, y - 0.15f, 0), Eigen::Vector3f(x + 0.2f, y + 0.15f, h));
   d.height = h;
   d.confidence = 1;
   d.histogram = hist;
@@ -85,7 +86,8 @@ TEST_CASE("Tracker keeps ids through a crossing of two people (detections with n
     const double t = i / 30.0;
     // A walks +x, B walks -x, 0.3 m apart in y at the crossing (t = 2 s).
     const float xa = -1.4f + 0.7f * float(t), xb = 1.4f - 0.7f * float(t);
-    const auto& ts = tr.update({det(xa + n(rng), 3.0f + n(rng), 1.8f, red), det(xb + n(rng), 3.3f + n(rng), 1.7f, blue)}, t);
+    const auto& ts = tr.update(
+        {det(xa + n(rng), 3.0f + n(rng), 1.8f, red), det(xb + n(rng), 3.3f + n(rng), 1.7f, blue)}, t);
     if (i == 10) {
       REQUIRE(ts.size() == 2);
       id_a = ts[tr.track_of_detection(0)].id, id_b = ts[tr.track_of_detection(1)].id;
@@ -120,7 +122,8 @@ TEST_CASE("Tracker on rendered frames: ids survive a crossing and a short occlus
     test::DepthScene s(k, 2.2f, 20.0f);
     s.add_person(xa, 3.4f, 1.80f, 0.0f, {200, 30, 30}, {40, 40, 50}, 1);
     s.add_person(xb, 3.9f, 1.70f, 0.0f, {30, 60, 200}, {40, 40, 50}, 2);
-    if (i >= 60 && i < 65) s.add_box({xb - 0.5f, 2.3f, 0}, {xb + 0.5f, 2.4f, 2.2f}, {90, 90, 90});  // occluder
+    if (i >= 60 && i < 65)
+      s.add_box({xb - 0.5f, 2.3f, 0}, {xb + 0.5f, 2.4f, 2.2f}, {90, 90, 90});  // occluder
     const Frame f = s.render(uint32_t(i));
     const auto& d = stage.process(f, tr.hints());
     const auto& ts = tr.update(d, t);

@@ -53,7 +53,10 @@ std::vector<Frame> render_scene(int people, int frames, uint32_t seed) {
   };
   std::vector<Walker> w;
   while (int(w.size()) < people) {
-    Walker c{{ux(rng), uy(rng)}, {}, uh(rng), {uint8_t(rng() % 200 + 30), uint8_t(rng() % 200 + 30), uint8_t(rng() % 200 + 30)}};
+    Walker c{{ux(rng), uy(rng)},
+             {},
+             uh(rng),
+             {uint8_t(rng() % 200 + 30), uint8_t(rng() % 200 + 30), uint8_t(rng() % 200 + 30)}};
     bool ok = true;
     for (auto& o : w) ok &= (o.p - c.p).norm() > 0.8f;
     if (!ok) continue;
@@ -64,11 +67,11 @@ std::vector<Frame> render_scene(int people, int frames, uint32_t seed) {
   std::vector<Frame> out;
   for (int i = 0; i < frames; ++i) {
     test::DepthScene s(k, 2.2f, 20.0f);
-    s.add_box({-3.5f, 6.5f, 0}, {3.5f, 6.6f, 2.8f}, {200, 200, 190});     // back wall
-    s.add_box({-2.6f, 3.0f, 0}, {-1.9f, 4.0f, 0.75f}, {140, 90, 50});     // table
+    s.add_box({-3.5f, 6.5f, 0}, {3.5f, 6.6f, 2.8f}, {200, 200, 190});  // back wall
+    s.add_box({-2.6f, 3.0f, 0}, {-1.9f, 4.0f, 0.75f}, {140, 90, 50});  // table
     for (size_t j = 0; j < w.size(); ++j)
-      s.add_person(w[j].p.x(), w[j].p.y(), w[j].h, std::atan2(w[j].v.y(), w[j].v.x()), w[j].shirt, {40, 40, 60},
-                   uint16_t(j + 1));
+      s.add_person(w[j].p.x(), w[j].p.y(), w[j].h, std::atan2(w[j].v.y(), w[j].v.x()), w[j].shirt,
+                   {40, 40, 60}, uint16_t(j + 1));
     Frame f = s.render(seed * 1000 + uint32_t(i));
     f.timestamp_ns = int64_t(i) * 33'333'333;
     f.index = uint64_t(i);
@@ -97,7 +100,9 @@ Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k) {
   tracking::Tracker tracker;
   PointCloud gv;
   Timings t;
-  auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
   // Two passes: the first warms the buffers (allocation after warm-up is what matters).
   for (int pass = 0; pass < 2; ++pass) {
     ground.reset();
@@ -133,14 +138,26 @@ Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k) {
 }
 
 nlohmann::json report(const std::string& label, const Timings& t) {
-  std::printf("%-10s total %6.2f ms median, %6.2f p99 (cpu %5.2f / %5.2f) | cloud %.2f voxel %.2f ground %.2f cluster %.2f people %.2f track %.3f | %.2f detections/frame\n",
-              label.c_str(), pct(t.total, 0.5), pct(t.total, 0.99), pct(t.cpu, 0.5), pct(t.cpu, 0.99), pct(t.cloud, 0.5),
-              pct(t.voxel, 0.5), pct(t.ground, 0.5), pct(t.cluster, 0.5), pct(t.people, 0.5), pct(t.track, 0.5),
-              pct(t.detections, 0.5));
-  auto stage = [](const std::vector<double>& v) { return nlohmann::json{{"median_ms", pct(v, 0.5)}, {"p99_ms", pct(v, 0.99)}}; };
-  return {{"label", label},          {"frames", t.total.size()}, {"total", stage(t.total)}, {"cpu", stage(t.cpu)},
-          {"cloud", stage(t.cloud)}, {"voxel", stage(t.voxel)},  {"ground", stage(t.ground)}, {"cluster", stage(t.cluster)},
-          {"people", stage(t.people)}, {"track", stage(t.track)}, {"detections_median", pct(t.detections, 0.5)}};
+  std::printf(
+      "%-10s total %6.2f ms median, %6.2f p99 (cpu %5.2f / %5.2f) | cloud %.2f voxel %.2f ground %.2f "
+      "cluster %.2f people %.2f track %.3f | %.2f detections/frame\n",
+      label.c_str(), pct(t.total, 0.5), pct(t.total, 0.99), pct(t.cpu, 0.5), pct(t.cpu, 0.99),
+      pct(t.cloud, 0.5), pct(t.voxel, 0.5), pct(t.ground, 0.5), pct(t.cluster, 0.5), pct(t.people, 0.5),
+      pct(t.track, 0.5), pct(t.detections, 0.5));
+  auto stage = [](const std::vector<double>& v) {
+    return nlohmann::json{{"median_ms", pct(v, 0.5)}, {"p99_ms", pct(v, 0.99)}};
+  };
+  return {{"label", label},
+          {"frames", t.total.size()},
+          {"total", stage(t.total)},
+          {"cpu", stage(t.cpu)},
+          {"cloud", stage(t.cloud)},
+          {"voxel", stage(t.voxel)},
+          {"ground", stage(t.ground)},
+          {"cluster", stage(t.cluster)},
+          {"people", stage(t.people)},
+          {"track", stage(t.track)},
+          {"detections_median", pct(t.detections, 0.5)}};
 }
 
 int bench_detect(const std::vector<std::string>& args) {
@@ -186,6 +203,7 @@ int bench_detect(const std::vector<std::string>& args) {
   return 0;
 }
 
-actiond::bench::Register reg("detect", "people detection and tracking per VGA frame (1..6 people)", bench_detect);
+actiond::bench::Register reg("detect", "people detection and tracking per VGA frame (1..6 people)",
+                             bench_detect);
 
 }  // namespace

@@ -22,7 +22,8 @@ class CellIndex {
   static uint64_t key(int32_t ix, int32_t iy, int32_t iz) {
     // 21 bits per axis around 2^20: +-1e6 cells (20 km at 2 cm); farther cells wrap, harmlessly.
     return (uint64_t(uint32_t(ix + (1 << 20)) & 0x1FFFFF) << 42) |
-           (uint64_t(uint32_t(iy + (1 << 20)) & 0x1FFFFF) << 21) | (uint64_t(uint32_t(iz + (1 << 20)) & 0x1FFFFF));
+           (uint64_t(uint32_t(iy + (1 << 20)) & 0x1FFFFF) << 21) |
+           (uint64_t(uint32_t(iz + (1 << 20)) & 0x1FFFFF));
   }
   size_t slot(uint64_t k) const { return size_t((k * 0x9E3779B97F4A7C15ull) >> shift_); }
 

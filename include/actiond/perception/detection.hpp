@@ -13,9 +13,9 @@ namespace actiond::perception {
 
 struct Detection {
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  // ground frame, metres (mean of the voxels)
-  Eigen::AlignedBox3f box;   // ground frame, axis-aligned
-  float height = 0;          // top of the head above the floor (metres)
-  Eigen::Vector2f head = Eigen::Vector2f::Zero();  // floor position of the head (highest point)
+  Eigen::AlignedBox3f box;                             // ground frame, axis-aligned
+  float height = 0;                                    // top of the head above the floor (metres)
+  Eigen::Vector2f head = Eigen::Vector2f::Zero();      // floor position of the head (highest point)
   float confidence = 0;      // 0..1: the fraction of the height covered by points (DetectorParams)
   int voxels = 0;            // detection voxels
   ColorHistogram histogram;  // appearance (normalised)

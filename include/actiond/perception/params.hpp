@@ -34,21 +34,22 @@ struct GroundParams {
   double camera_tilt_deg = 0.0;
   double max_angle_deg = 45.0;  // plane normal at most this far from the expected up
   double min_camera_height = 0.3, max_camera_height = 4.0;  // plausible camera heights, metres
-  double inlier_distance = 0.04;  // metres from the plane
+  double inlier_distance = 0.04;                            // metres from the plane
   int ransac_iterations = 120;
-  int min_inliers = 150;          // voxels; fewer = no floor in view
-  double min_inlier_fraction = 0.15;  // of the voxels offered (an oblique plane cutting a strip of floor has less)
-  int reestimate_interval = 30;   // frames between full RANSAC searches once a plane is known
-  double max_step_deg = 5.0;      // a per-frame refinement that turns the plane more is refused
+  int min_inliers = 150;  // voxels; fewer = no floor in view
+  double min_inlier_fraction =
+      0.15;                      // of the voxels offered (an oblique plane cutting a strip of floor has less)
+  int reestimate_interval = 30;  // frames between full RANSAC searches once a plane is known
+  double max_step_deg = 5.0;     // a per-frame refinement that turns the plane more is refused
   double max_step_height = 0.10;  // ... or moves it more (metres)
 };
 
 // Euclidean clustering of the voxels above the floor (Clusterer).
 struct ClusterParams {
-  double min_height = 0.1;       // metres above the floor; lower voxels are floor
+  double min_height = 0.1;        // metres above the floor; lower voxels are floor
   double tolerance_leaves = 2.0;  // neighbour distance in detection leaves (2 x 6 cm)
-  int min_points = 20;           // voxels
-  int max_points = 6000;         // voxels
+  int min_points = 20;            // voxels
+  int max_points = 6000;          // voxels
 };
 
 // People among the clusters (PeopleDetector).
@@ -59,12 +60,12 @@ struct DetectorParams {
   double min_height_near_track = 1.0;
   double track_radius = 0.6;
   double min_width = 0.1, max_width = 1.6;  // metres, extent on the floor (arms may be stretched)
-  double head_min_distance = 0.3;  // metres between two heads (local height maxima)
-  double head_window = 0.15;      // a head is the highest point within this floor radius
+  double head_min_distance = 0.3;           // metres between two heads (local height maxima)
+  double head_window = 0.15;                // a head is the highest point within this floor radius
   // ... and half of the cells around it (up to 2 x head_window) are at least this much
   // lower (shoulders): the flat top of a wall or a cupboard has no heads.
   double head_drop = 0.12;
-  double person_radius = 0.9;     // voxels farther than this from every head are not the person's
+  double person_radius = 0.9;  // voxels farther than this from every head are not the person's
   // A person covers at least this fraction of the 10 cm height bins from the floor to the head
   // (an arm or a table top does not).
   double min_vertical_coverage = 0.4;

@@ -9,8 +9,8 @@
 // so a tracked person who sits down (head 1.0-1.3 m) stays detected, while a new low object
 // (a chair, a table) does not become a person.
 #include "actiond/core/point_cloud.hpp"
-#include "actiond/perception/detection.hpp"
 #include "actiond/perception/clusterer.hpp"
+#include "actiond/perception/detection.hpp"
 #include "actiond/perception/params.hpp"
 #include "actiond/perception/voxel_filter.hpp"
 

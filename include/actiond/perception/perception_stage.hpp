@@ -24,7 +24,8 @@ class PerceptionStage {
   // Detects the people of `frame`; `track_hints` as in PeopleDetector::detect. When no floor is
   // known (ground().found() is false) there are no detections: the caller falls back to
   // image_up_frame() and, e.g., person masks.
-  const std::vector<Detection>& process(const Frame& frame, std::span<const Eigen::Vector2f> track_hints = {});
+  const std::vector<Detection>& process(const Frame& frame,
+                                        std::span<const Eigen::Vector2f> track_hints = {});
 
   const PointCloud& cloud() const { return builder_.cloud(); }
   const VoxelGrid& voxels() const { return voxel_filter_.grid(); }

@@ -11,8 +11,10 @@ class RingBuffer {
   explicit RingBuffer(size_t capacity = 1) : data_(capacity ? capacity : 1) {}
   void push(const T& v) {
     data_[(start_ + size_) % data_.size()] = v;
-    if (size_ < data_.size()) ++size_;
-    else start_ = (start_ + 1) % data_.size();
+    if (size_ < data_.size())
+      ++size_;
+    else
+      start_ = (start_ + 1) % data_.size();
   }
   size_t size() const { return size_; }
   size_t capacity() const { return data_.size(); }

@@ -20,10 +20,10 @@ enum class TrackState : uint8_t { Tentative, Confirmed, Lost, Deleted };
 const char* to_string(TrackState s);
 
 struct TrackSample {
-  double t = 0;                                      // seconds (the time given to update)
+  double t = 0;                                        // seconds (the time given to update)
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  // ground frame, measured
-  Eigen::AlignedBox3f box;                           // ground frame
-  float height = 0;                                  // top of the head, metres
+  Eigen::AlignedBox3f box;                             // ground frame
+  float height = 0;                                    // top of the head, metres
 };
 
 struct Track {
@@ -31,15 +31,15 @@ struct Track {
   TrackState state = TrackState::Tentative;
   ConstantVelocityFilter filter;
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  // filtered x, y; z = last measured centroid height
-  Eigen::AlignedBox3f box;                           // last measured box
-  float height = 0;                                  // filtered head height
-  float confidence = 0;                              // last detection's
-  perception::ColorHistogram histogram;              // running appearance
-  int hits = 0;          // detections in a row
+  Eigen::AlignedBox3f box;                             // last measured box
+  float height = 0;                                    // filtered head height
+  float confidence = 0;                                // last detection's
+  perception::ColorHistogram histogram;                // running appearance
+  int hits = 0;                                        // detections in a row
   int total_hits = 0;
-  int misses = 0;        // frames in a row without a detection
+  int misses = 0;  // frames in a row without a detection
   double first_seen = 0, last_seen = 0;
-  int detection = -1;    // index of this frame's detection, -1 when missed
+  int detection = -1;  // index of this frame's detection, -1 when missed
   RingBuffer<TrackSample> history;
   // The person's points (ground frame, flow resolution) at cloud_time and at the detection
   // before (previous_cloud_time); empty until there are two.
