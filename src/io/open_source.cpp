@@ -12,9 +12,9 @@ namespace actiond::io {
 
 std::unique_ptr<FrameSource> open_source(const SourceUri& uri, const SourceOptions& options) {
   if (uri.scheme == "rgbd") return std::make_unique<RgbdSource>(uri.target, options);
-  if (uri.scheme == "pcd") return std::make_unique<PcdSource>(uri.target, options);
-  if (uri.scheme == "tum") return std::make_unique<TumSource>(uri.target, options);
-  if (uri.scheme == "seq") return std::make_unique<ImageSequenceSource>(uri.target, options);
+  if (uri.scheme == "pcd") return std::make_unique<PcdSource>(uri.target, options, PcdSourceParams::from_uri(uri.options));
+  if (uri.scheme == "tum") return std::make_unique<TumSource>(uri.target, options, TumParams::from_uri(uri.options));
+  if (uri.scheme == "seq") return std::make_unique<ImageSequenceSource>(uri.target, options, ImageSequenceParams::from_uri(uri.options));
   if (uri.scheme == "openni" || uri.scheme == "oni") return std::make_unique<OpenNiSource>(uri, options);
   throw InputError("source scheme '" + uri.scheme + "' is not supported by this build");
 }
