@@ -1,0 +1,110 @@
+// actiond-synth: synthetic RGB-D recordings with exact ground truth (see include/actiond/sim/).
+//   actiond-synth dataset --actions thesis6|globalcues|ias15|all --actors N --reps R --seed S --out DIR
+//                         [--size 640x480|320x240] [--preview]
+//   actiond-synth scene --people K --seconds T --seed S --out FILE.rgbd [--actions SET] [--size WxH] [--preview]
+// Common: --ideal (a perfect sensor: no noise, shadows or dropouts).
+#include "actiond/core/error.hpp"
+#include "actiond/sim/recording.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+namespace {
+
+const char* kUsage =
+    "usage:\n"
+    "  actiond-synth dataset --actions thesis6|globalcues|ias15|all|LABEL,... --actors N --reps R --seed S\n"
+    "                        --out DIR [--size 640x480|320x240] [--preview] [--ideal]\n"
+    "  actiond-synth scene --people K --seconds T --seed S --out FILE.rgbd [--actions SET]\n"
+    "                      [--size 640x480|320x240] [--preview] [--ideal]\n";
+
+struct Args {
+  std::vector<std::string> v;
+  size_t i = 0;
+  std::string value(const std::string& flag) {
+    if (i + 1 >= v.size()) throw actiond::InputError(flag + ": a value is expected");
+    return v[++i];
+  }
+};
+
+long to_long(const std::string& flag, const std::string& s) {
+  char* end = nullptr;
+  const long x = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end) throw actiond::InputError(flag + ": '" + s + "' is not an integer");
+  return x;
+}
+double to_double(const std::string& flag, const std::string& s) {
+  char* end = nullptr;
+  const double x = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end) throw actiond::InputError(flag + ": '" + s + "' is not a number");
+  return x;
+}
+void set_size(const std::string& s, int& w, int& h) {
+  const auto k = actiond::sim::intrinsics_for_size(s);
+  w = k.width, h = k.height;
+}
+
+int run(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string cmd = argv[1];
+  Args a{std::vector<std::string>(argv + 2, argv + argc)};
+  const auto t0 = std::chrono::steady_clock::now();
+  actiond::sim::WriteSummary sum;
+  if (cmd == "dataset") {
+    actiond::sim::DatasetOptions o;
+    for (; a.i < a.v.size(); ++a.i) {
+      const std::string f = a.v[a.i];
+      if (f == "--actions") o.actions = a.value(f);
+      else if (f == "--actors") o.actors = int(to_long(f, a.value(f)));
+      else if (f == "--reps") o.reps = int(to_long(f, a.value(f)));
+      else if (f == "--seed") o.seed = uint64_t(to_long(f, a.value(f)));
+      else if (f == "--out") o.out = a.value(f);
+      else if (f == "--size") set_size(a.value(f), o.width, o.height);
+      else if (f == "--preview") o.preview = true;
+      else if (f == "--ideal") o.sensor = actiond::sim::SensorParams::ideal();
+      else throw actiond::InputError("dataset: unknown option '" + f + "'\n" + kUsage);
+    }
+    sum = actiond::sim::write_dataset(o);
+    std::printf("%s: %zu clips, %zu frames (%zu dropped by the sensor model)", o.out.c_str(), sum.clips, sum.frames,
+                sum.dropped);
+  } else if (cmd == "scene") {
+    actiond::sim::SceneOptions o;
+    for (; a.i < a.v.size(); ++a.i) {
+      const std::string f = a.v[a.i];
+      if (f == "--people") o.people = int(to_long(f, a.value(f)));
+      else if (f == "--seconds") o.seconds = to_double(f, a.value(f));
+      else if (f == "--seed") o.seed = uint64_t(to_long(f, a.value(f)));
+      else if (f == "--out") o.out = a.value(f);
+      else if (f == "--actions") o.actions = a.value(f);
+      else if (f == "--size") set_size(a.value(f), o.width, o.height);
+      else if (f == "--preview") o.preview = true;
+      else if (f == "--ideal") o.sensor = actiond::sim::SensorParams::ideal();
+      else throw actiond::InputError("scene: unknown option '" + f + "'\n" + kUsage);
+    }
+    sum = actiond::sim::write_scene(o);
+    std::printf("%s: %zu frames (%zu dropped by the sensor model)", o.out.c_str(), sum.frames, sum.dropped);
+  } else {
+    std::fprintf(stderr, "actiond-synth: unknown command '%s'\n%s", cmd.c_str(), kUsage);
+    return 2;
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf(" in %.1f s\n", s);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "actiond-synth: %s\n", e.what());
+    return 1;
+  }
+}
