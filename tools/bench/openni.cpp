@@ -1,0 +1,115 @@
+// actiond-bench openni: frames/s of OpenNI2 capture from the Dummy device (live path without
+// hardware; the driver paces itself at ~30 fps, so the CPU cost per frame is the figure that
+// says how much a core can take) and of .oni playback as fast as possible (manual-trigger mode).
+//   actiond-bench openni [--seconds S] [--oni FILE] [--json FILE]
+// Without --oni a Dummy recording is made and tried; OpenNI2 2.2 plays no frames of it (no
+// cropping property), which is reported instead of a figure.
+#include "actiond/io/oni_recorder.hpp"
+#include "actiond/io/openni_source.hpp"
+#include "bench/bench_registry.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <time.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace actiond;
+using namespace actiond::io;
+
+double clock_s(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+struct Run {
+  long frames = 0;
+  double wall_s = 0, thread_cpu_s = 0, process_cpu_s = 0;
+  std::string error;
+};
+
+// Reads frames for `seconds` (or to the end of a file) and times it.
+Run capture(FrameSource& src, double seconds) {
+  Run r;
+  Frame f;
+  const double w0 = clock_s(CLOCK_MONOTONIC), t0 = clock_s(CLOCK_THREAD_CPUTIME_ID),
+               p0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
+  while (clock_s(CLOCK_MONOTONIC) - w0 < seconds) {
+    const ReadStatus st = src.next(f);
+    if (st == ReadStatus::Frame) ++r.frames;
+    if (st == ReadStatus::End) break;
+    if (st == ReadStatus::Error) {
+      r.error = src.error();
+      break;
+    }
+  }
+  r.wall_s = clock_s(CLOCK_MONOTONIC) - w0;
+  r.thread_cpu_s = clock_s(CLOCK_THREAD_CPUTIME_ID) - t0;
+  r.process_cpu_s = clock_s(CLOCK_PROCESS_CPUTIME_ID) - p0;
+  return r;
+}
+
+nlohmann::json report(const char* what, const Run& r) {
+  nlohmann::json j = {{"frames", r.frames}, {"wall_s", r.wall_s}};
+  if (r.frames > 0) {
+    j["fps_wall"] = r.frames / r.wall_s;
+    j["ms_thread_cpu_per_frame"] = 1e3 * r.thread_cpu_s / r.frames;
+    j["ms_process_cpu_per_frame"] = 1e3 * r.process_cpu_s / r.frames;
+    j["fps_one_core_process_cpu"] = r.process_cpu_s > 0 ? r.frames / r.process_cpu_s : 0.0;
+    std::printf("%-22s %6ld frames in %5.2f s: %6.1f frames/s wall; CPU per frame %.3f ms (reader thread), "
+                "%.3f ms (process incl. OpenNI threads) = %.0f frames/s on one core\n",
+                what, r.frames, r.wall_s, r.frames / r.wall_s, 1e3 * r.thread_cpu_s / r.frames,
+                1e3 * r.process_cpu_s / r.frames, r.process_cpu_s > 0 ? r.frames / r.process_cpu_s : 0.0);
+  } else {
+    std::printf("%-22s no frames: %s\n", what, r.error.c_str());
+  }
+  if (!r.error.empty()) j["error"] = r.error;
+  return j;
+}
+
+int bench_openni(const std::vector<std::string>& args) {
+  double seconds = 3.0;
+  std::string oni, json_path;
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--seconds" && i + 1 < args.size()) seconds = std::stod(args[++i]);
+    else if (args[i] == "--oni" && i + 1 < args.size()) oni = args[++i];
+    else if (args[i] == "--json" && i + 1 < args.size()) json_path = args[++i];
+    else {
+      std::fprintf(stderr, "usage: actiond-bench openni [--seconds S] [--oni FILE] [--json FILE]\n");
+      return 2;
+    }
+  }
+  nlohmann::json out;
+  const std::string made = (std::filesystem::temp_directory_path() / "actiond-bench-dummy.oni").string();
+  {
+    OpenNiSource dummy(parse_source_uri("openni://Dummy"), {});
+    out["dummy"] = report("Dummy capture", capture(dummy, seconds));
+    out["dummy"]["mode"] = dummy.depth_mode() + " + " + dummy.color_mode();
+    if (oni.empty()) {
+      OniRecorder rec(dummy, made);
+      out["dummy_recording"] = report("Dummy capture+record", capture(dummy, std::min(seconds, 2.0)));
+      rec.close();
+    }
+  }
+  const std::string file = oni.empty() ? made : oni;
+  SourceOptions opt;
+  opt.paced = false;
+  OpenNiSource play(parse_source_uri(file), opt);
+  out["oni_playback"] = report(".oni playback", capture(play, 60.0));
+  out["oni_playback"]["file"] = file;
+  out["oni_playback"]["frames_in_file"] = play.frame_count();
+  if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
+  return 0;
+}
+
+actiond::bench::Register reg("openni", "OpenNI2 capture (Dummy device) and .oni playback frames/s", bench_openni);
+
+}  // namespace
