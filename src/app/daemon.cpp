@@ -140,7 +140,7 @@ int run_daemon(Config config, const RunOptions& options) {
   }
 
   // Capture thread: owns the source; never blocks the pipeline.
-  FrameQueue queue(4);
+  FrameQueue queue(4, /*wait_when_full=*/!source->is_live());
   std::atomic<bool> source_ended{false}, source_failed{false};
   std::string source_state = source->is_live() ? "connected" : "playing";
   std::mutex state_mutex;

@@ -55,3 +55,30 @@ TEST_CASE("recycled frames keep their buffers") {
   Frame g = q.take_free();
   CHECK(g.depth.data.data() == data);
 }
+
+TEST_CASE("a recording's queue waits for room instead of dropping") {
+  app::FrameQueue q(2, true);
+  std::thread producer([&] {
+    for (uint64_t i = 0; i < 50; ++i) {
+      Frame f = q.take_free();
+      f.index = i;
+      q.push(std::move(f));
+    }
+    q.close();
+  });
+  uint64_t expected = 0;
+  while (auto f = q.pop(5000ms)) CHECK(f->index == expected++);
+  producer.join();
+  CHECK(expected == 50);
+  CHECK(q.dropped() == 0);
+}
+
+TEST_CASE("close releases a producer waiting for room") {
+  app::FrameQueue q(1, true);
+  q.push(Frame{});
+  std::thread producer([&] { q.push(Frame{}); });  // waits: the queue is full
+  std::this_thread::sleep_for(20ms);
+  q.close();
+  producer.join();
+  CHECK(q.dropped() == 0);
+}

@@ -1,7 +1,9 @@
 #pragma once
 // The small bounded queue between the capture thread and the pipeline thread (DESIGN.md:
 // Threads). When the pipeline falls behind, the oldest frame is dropped and counted, never
-// silently. Frames are recycled through a free list so that steady state allocates nothing.
+// silently. A recording is never dropped from: it waits for room instead (back-pressure), so
+// --fast processes every frame. Frames are recycled through a free list so that steady state
+// allocates nothing.
 #include "actiond/core/frame.hpp"
 
 #include <chrono>
@@ -15,7 +17,9 @@ namespace actiond::app {
 
 class FrameQueue {
  public:
-  explicit FrameQueue(size_t capacity) : capacity_(capacity ? capacity : 1) {}
+  // `wait_when_full`: push() waits for room (recordings) instead of dropping (live cameras).
+  explicit FrameQueue(size_t capacity, bool wait_when_full = false)
+      : capacity_(capacity ? capacity : 1), wait_when_full_(wait_when_full) {}
 
   // A frame to fill (recycled when possible); give it back with push() or recycle().
   Frame take_free() {
@@ -30,10 +34,13 @@ class FrameQueue {
     if (free_.size() < capacity_ + 2) free_.push_back(std::move(f));
   }
 
-  // Never blocks the producer: a full queue drops its oldest frame.
+  // Live: never blocks the producer, a full queue drops its oldest frame. Recording: waits for
+  // room (or close()).
   void push(Frame&& f) {
     {
-      std::lock_guard lock(mutex_);
+      std::unique_lock lock(mutex_);
+      if (wait_when_full_) room_.wait(lock, [&] { return queue_.size() < capacity_ || closed_; });
+      if (closed_) return;
       if (queue_.size() >= capacity_) {
         free_.push_back(std::move(queue_.front()));
         queue_.pop_front();
@@ -51,6 +58,7 @@ class FrameQueue {
     if (queue_.empty()) return std::nullopt;
     Frame f = std::move(queue_.front());
     queue_.pop_front();
+    room_.notify_one();
     return f;
   }
 
@@ -61,6 +69,7 @@ class FrameQueue {
       closed_ = true;
     }
     cv_.notify_all();
+    room_.notify_all();
   }
   bool closed_and_empty() const {
     std::lock_guard lock(mutex_);
@@ -73,8 +82,9 @@ class FrameQueue {
 
  private:
   size_t capacity_;
+  bool wait_when_full_;
   mutable std::mutex mutex_;
-  std::condition_variable cv_;
+  std::condition_variable cv_, room_;
   std::deque<Frame> queue_, free_;
   uint64_t dropped_ = 0;
   bool closed_ = false;
