@@ -19,7 +19,7 @@ const char* kUsage =
     "  actiond-synth dataset --actions thesis6|globalcues|ias15|all|LABEL,... --actors N --reps R --seed S\n"
     "                        --out DIR [--size 640x480|320x240] [--preview] [--ideal]\n"
     "  actiond-synth scene --people K --seconds T --seed S --out FILE.rgbd [--actions SET]\n"
-    "                      [--size 640x480|320x240] [--preview] [--ideal]\n";
+    "                      [--size 640x480|320x240] [--preview] [--ideal] [--no-flow-truth]\n";
 
 struct Args {
   std::vector<std::string> v;
@@ -85,6 +85,7 @@ int run(int argc, char** argv) {
       else if (f == "--size") set_size(a.value(f), o.width, o.height);
       else if (f == "--preview") o.preview = true;
       else if (f == "--ideal") o.sensor = actiond::sim::SensorParams::ideal();
+      else if (f == "--no-flow-truth") o.flow_truth = false;
       else throw actiond::InputError("scene: unknown option '" + f + "'\n" + kUsage);
     }
     sum = actiond::sim::write_scene(o);

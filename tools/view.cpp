@@ -31,6 +31,8 @@
 #include <functional>
 #include <map>
 #include <memory>
+// GCC 12 at -O1 reports a false maybe-uninitialized inside std::regex's std::function.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <regex>
 #include <sstream>
 #include <string>

@@ -204,6 +204,7 @@ WriteSummary write_scene(const SceneOptions& o) {
       }
       open[p.id] = {label, frame.index};
     }
+    if (!o.flow_truth) frame.truth.flow.clear();
     writer.write(frame);
     if (o.preview && pick.want(frame.index)) sheet.add(frame);
   }

@@ -324,7 +324,7 @@ int load(const Options& o) {
   ::close(to_parent[1]);
   int port = 0;
   if (::read(to_parent[0], &port, sizeof port) != sizeof port) throw std::runtime_error("the server did not start");
-  const auto until = Clock::now() + std::chrono::duration<double>(o.seconds + 0.5);
+  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds + 0.5));
 
   std::vector<int> fds;
   for (int i = 0; i < o.clients; ++i) fds.push_back(open_ws(port));

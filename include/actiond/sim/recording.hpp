@@ -35,6 +35,8 @@ struct SceneOptions {
   bool preview = false;
   double fps = 30.0;
   SensorParams sensor;
+  // Per-pixel scene-flow truth (12 bytes a pixel, most of the file); off for demo recordings.
+  bool flow_truth = true;
 };
 
 struct WriteSummary {
