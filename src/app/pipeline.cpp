@@ -252,6 +252,7 @@ struct Pipeline::Impl {
 
   void finish() {
     events.clear();
+    people.clear();  // nobody is tracked once the input has ended
     recognizer.finish(t, action_events);
     publish_actions();
     std::vector<uint64_t> open(confirmed.begin(), confirmed.end());
