@@ -96,6 +96,22 @@ struct Pipeline::Impl {
     log::get("app")->info("track {} lost", id);
   }
 
+  // One person of this frame, whichever way it was found: the recogniser's input and the report.
+  void add_person(uint32_t id, const Eigen::Vector3f& centroid, const Eigen::Vector3f& velocity,
+                  const Eigen::AlignedBox3f& box, float height, double first_seen, const flow::FlowCloud* f) {
+    inputs.push_back({id, centroid, box.sizes(), f});
+    PersonReport p;
+    p.track = id;
+    p.position = centroid;
+    p.velocity = velocity;
+    p.box = box.sizes();
+    p.box_min = box.min();
+    p.box_max = box.max();
+    p.height = height;
+    p.first_seen = time_base + first_seen;
+    people.push_back(p);
+  }
+
   // People from the detector and the tracker (the daemon's way).
   void detect_and_track(const Frame& frame) {
     int64_t t0 = monotonic_ns();
@@ -114,25 +130,13 @@ struct Pipeline::Impl {
       if (tr.state != tracking::TrackState::Confirmed) continue;
       if (!confirmed.count(tr.id)) track_born(tr.id, tr.centroid, tr.first_seen);
       last_position[tr.id] = tr.centroid;
-      recognition::TrackInput in;
-      in.track = uint32_t(tr.id);
-      in.centroid = tr.centroid;
-      in.box = tr.box.sizes();
+      const flow::FlowCloud* f = nullptr;
       if (tr.detection >= 0 && !tr.cloud.empty()) {
         flow.compute(uint32_t(tr.id), tr.cloud, tr.cloud_time);
-        in.flow = flow.flow(uint32_t(tr.id));
+        f = flow.flow(uint32_t(tr.id));
       }
-      inputs.push_back(in);
-      PersonReport p;
-      p.track = uint32_t(tr.id);
-      p.position = tr.centroid;
-      p.velocity = Eigen::Vector3f(tr.velocity().x(), tr.velocity().y(), 0.f);
-      p.box = tr.box.sizes();
-      p.box_min = tr.box.min();
-      p.box_max = tr.box.max();
-      p.height = tr.height;
-      p.first_seen = time_base + tr.first_seen;
-      people.push_back(p);
+      add_person(uint32_t(tr.id), tr.centroid, Eigen::Vector3f(tr.velocity().x(), tr.velocity().y(), 0.f), tr.box,
+                 tr.height, tr.first_seen, f);
     }
     flow.forget_stale(t);
     times.flow = seconds_since(t0);
@@ -185,22 +189,7 @@ struct Pipeline::Impl {
         if (!mp.reported) track_born(mp.id, mp.centroid, mp.first_seen), mp.reported = true;
         last_position[mp.id] = mp.centroid;
         flow.compute(mp.id, mp.cloud, t);
-        recognition::TrackInput in;
-        in.track = mp.id;
-        in.centroid = mp.centroid;
-        in.box = mp.box.sizes();
-        in.flow = flow.flow(mp.id);
-        inputs.push_back(in);
-        PersonReport p;
-        p.track = mp.id;
-        p.position = mp.centroid;
-        p.velocity = mp.velocity;
-        p.box = mp.box.sizes();
-        p.box_min = mp.box.min();
-        p.box_max = mp.box.max();
-        p.height = mp.box.max().z();
-        p.first_seen = time_base + mp.first_seen;
-        people.push_back(p);
+        add_person(mp.id, mp.centroid, mp.velocity, mp.box, mp.box.max().z(), mp.first_seen, flow.flow(mp.id));
       }
       ++it;
     }
