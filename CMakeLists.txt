@@ -121,6 +121,19 @@ if(ACTIOND_TESTS)
     add_test(NAME e2e_${name} COMMAND bash ${script} ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
     set_tests_properties(e2e_${name} PROPERTIES SKIP_RETURN_CODE 77)
   endforeach()
+
+  # Test-only OpenNI2 driver: a virtual RGB-D camera that reports the stream properties OpenNI2's
+  # Recorder and .oni player need (tests/io/oni_virtual_driver/virtual_camera.cpp says why). Never
+  # installed; named as OpenNI2 looks for drivers (OpenNI2/Drivers/lib*.so.0), built next to the
+  # tests, and tests/io/test_openni.cpp and tests/e2e/openni_record.sh copy it into a scratch layout.
+  add_library(actiond_oni_virtual_camera MODULE tests/io/oni_virtual_driver/virtual_camera.cpp)
+  target_include_directories(actiond_oni_virtual_camera PRIVATE ${OPENNI2_INCLUDE_DIRS})
+  target_link_libraries(actiond_oni_virtual_camera PRIVATE Threads::Threads)
+  set_target_properties(actiond_oni_virtual_camera PROPERTIES PREFIX "lib" OUTPUT_NAME "actiond-virtual-camera"
+                        SUFFIX ".so.0" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/oni-virtual-camera)
+  add_dependencies(test_io actiond_oni_virtual_camera)
+  target_compile_definitions(test_io PRIVATE
+    ACTIOND_ONI_VIRTUAL_CAMERA="$<TARGET_FILE:actiond_oni_virtual_camera>")
 endif()
 
 if(ACTIOND_FUZZ)
