@@ -28,6 +28,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <fstream>
 #include <mutex>
 #include <cctype>
@@ -174,7 +175,7 @@ struct Server::Impl {
 
   // Shared with the producer threads (under mu).
   mutable std::mutex mu;
-  std::vector<Event> inbox;
+  std::deque<Event> inbox;
   std::vector<TrackSnapshot> tracks;
   double tracks_time = 0;
   StatusSnapshot status;
@@ -221,7 +222,8 @@ struct Server::Impl {
 
   void teardown();
   void loop();
-  void process_inbox();
+  size_t round_events() const;
+  void process_inbox(bool all = false);
   void broadcast(const Event& e);
   void begin_shutdown();
   void on_tick_();
@@ -277,7 +279,14 @@ void Server::start() {
     s.retention_deleted += s.store->apply_retention(wall_seconds(), s.p.retention_days * 86400.0,
                                                      int64_t(s.p.retention_max_mb) * 1024 * 1024);
     s.store_events = s.store->count();
-    s.base = event_base_new();
+    // One callback at a time between polls: the wake-up event is re-activated by the pipeline
+    // while it runs, and libevent runs events activated meanwhile in the same pass, so without
+    // this a steady publisher starves every socket (nothing is written, every WebSocket client
+    // looks slow). Here sockets get their turn after each callback.
+    event_config* cfg = event_config_new();
+    event_config_set_max_dispatch_interval(cfg, nullptr, 1, 0);
+    s.base = event_base_new_with_config(cfg);
+    event_config_free(cfg);
     if (!s.base) throw InputError("service: cannot create the event loop");
     s.http = evhttp_new(s.base);
     evhttp_set_max_headers_size(s.http, s.p.max_header_bytes);
@@ -300,12 +309,13 @@ void Server::start() {
     s.webhooks->load_pending();
     s.wake = event_new(s.base, -1, 0, [](evutil_socket_t, short, void* a) {
       auto* impl = static_cast<Impl*>(a);
-      impl->process_inbox();
       bool stop;
       {
         std::lock_guard lock(impl->mu);
         stop = impl->stop_requested;
       }
+      // Stopping: every event published so far reaches the clients before their close frame.
+      impl->process_inbox(/*all=*/stop);
       if (stop && !impl->shutting_down) impl->begin_shutdown();
     }, &s);
     s.tick = event_new(s.base, -1, EV_PERSIST, [](evutil_socket_t, short, void* a) {
@@ -338,7 +348,7 @@ void Server::Impl::loop() {
   event_base_dispatch(base);
   // Commit anything published after the loop was asked to stop, then close everything here,
   // on the thread that owns it.
-  process_inbox();
+  process_inbox(/*all=*/true);
   teardown();
 }
 
@@ -414,33 +424,55 @@ ServiceCounters Server::counters() const {
   return c;
 }
 
-void Server::Impl::process_inbox() {
-  std::vector<Event> batch;
-  {
-    std::lock_guard lock(mu);
-    batch.swap(inbox);
+// Events per round of process_inbox(): one round's frames take at most ~1/4 of a client's send
+// buffer (an event frame is ~200 bytes), so a client that keeps up is never judged slow because
+// a burst was queued faster than the loop could write it.
+size_t Server::Impl::round_events() const {
+  return std::clamp<size_t>(size_t(std::max(0, p.ws_send_buffer_bytes)) / 1024, 16, 1024);
+}
+
+// Commits up to round_events() events in one transaction, then publishes them; re-arms the
+// wake-up when more are waiting, so that sockets are served between rounds. `all`: rounds until
+// the inbox is empty (stopping).
+void Server::Impl::process_inbox(bool all) {
+  if (!store) return;
+  bool more = true;
+  while (more) {
+    std::vector<Event> batch;
+    if (!uncommitted.empty()) {
+      batch.swap(uncommitted);  // a failed commit is retried alone: the inbox stays bounded
+    } else {
+      std::lock_guard lock(mu);
+      const size_t n = std::min(inbox.size(), round_events());
+      batch.assign(std::make_move_iterator(inbox.begin()), std::make_move_iterator(inbox.begin() + ptrdiff_t(n)));
+      inbox.erase(inbox.begin(), inbox.begin() + ptrdiff_t(n));
+    }
+    if (batch.empty()) return;
+    const double now = wall_seconds();
+    std::vector<WebhookDelivery> deliveries = webhooks->select(batch, now);
+    try {
+      store->commit(batch, deliveries);  // committed before anyone hears of them
+    } catch (const std::exception& e) {
+      log::get("service")->error("event store: commit of {} events failed, retrying in 1 s: {}", batch.size(), e.what());
+      uncommitted = std::move(batch);
+      return;
+    }
+    committed += batch.size();
+    store_events += batch.size();
+    for (const Event& e : batch) {
+      ++events_by_type[size_t(e.type)];
+      broadcast(e);
+    }
+    webhooks->enqueue(deliveries, now);
+    {
+      std::lock_guard lock(mu);
+      more = !inbox.empty();
+    }
+    if (more && !all) {
+      event_active(wake, 0, 0);
+      return;
+    }
   }
-  if (!uncommitted.empty()) {
-    batch.insert(batch.begin(), std::make_move_iterator(uncommitted.begin()), std::make_move_iterator(uncommitted.end()));
-    uncommitted.clear();
-  }
-  if (batch.empty() || !store) return;
-  const double now = wall_seconds();
-  std::vector<WebhookDelivery> deliveries = webhooks->select(batch, now);
-  try {
-    store->commit(batch, deliveries);  // committed before anyone hears of them
-  } catch (const std::exception& e) {
-    log::get("service")->error("event store: commit of {} events failed, retrying in 1 s: {}", batch.size(), e.what());
-    uncommitted = std::move(batch);
-    return;
-  }
-  committed += batch.size();
-  store_events += batch.size();
-  for (const Event& e : batch) {
-    ++events_by_type[size_t(e.type)];
-    broadcast(e);
-  }
-  webhooks->enqueue(deliveries, now);
 }
 
 void Server::Impl::broadcast(const Event& e) {

@@ -56,12 +56,10 @@ size_t WebSocketSession::pending_bytes() const { return evbuffer_get_length(buff
 
 bool WebSocketSession::send(const std::string& frame) {
   if (closing_) return true;
-  if (pending_bytes() + frame.size() > send_limit_) {
-    // A burst (one loop wake-up can carry many events) may fill the buffer before the loop
-    // got to write it: hand the kernel what it takes now, then judge.
-    evbuffer_write(bufferevent_get_output(bev_), bufferevent_getfd(bev_));
-    if (pending_bytes() + frame.size() > send_limit_) return false;
-  }
+  // Only the loop writes the buffer out (a socket bufferevent keeps the front of its output
+  // frozen, so it cannot be flushed from here); the server keeps each round of events small
+  // enough that a client which reads stays far below the limit.
+  if (pending_bytes() + frame.size() > send_limit_) return false;
   bufferevent_write(bev_, frame.data(), frame.size());
   return true;
 }

@@ -135,9 +135,9 @@ TEST_CASE("stream: ping/pong, fragments, close, and protocol errors") {
   CHECK(eventually([&] { return server.counters().ws_clients == 0; }));
 }
 
-// KNOWN FAILING (skipped until fixed): the three reading clients are disconnected as slow
-// together with the stalled one (each 64 kB behind) and receive nothing; cause not found yet.
-TEST_CASE("stream: a client that never reads is disconnected, the others keep receiving" * doctest::skip()) {
+// A steady publisher once starved the loop's sockets (libevent ran the re-activated wake-up in
+// the same pass, so nothing was written and every client looked slow): this is the regression.
+TEST_CASE("stream: a client that never reads is disconnected, the others keep receiving") {
   auto p = test::loopback_params("ws_slow");
   p.ws_send_buffer_bytes = 65536;
   Server server(p);
