@@ -244,10 +244,13 @@ void WebhookDispatcher::start_attempt(Endpoint& ep, double now) {
   while (!ep.queue.empty()) {
     WebhookDelivery& d = ep.queue.front();
     auto ev = store_.get(d.event_id);
-    if (!ev) {  // deleted by retention meanwhile: nothing left to deliver
+    if (!ev) {  // deleted by retention meanwhile: nothing left to deliver, a permanent failure
+      log::get("service")->warn("webhook '{}': event {} was deleted by retention before it could be delivered",
+                                d.endpoint, d.event_id);
       store_.remove_delivery(d.endpoint, d.event_id);
       ep.queue.pop_front();
       --counters_.queued;
+      ++counters_.failures;
       continue;
     }
     const std::string body = webhook_body(*ev);

@@ -155,10 +155,9 @@ TEST_CASE("webhooks: a receiver that hangs does not delay the stream") {
   CHECK(rx.wait_for(21, 5000));
 }
 
-// PARTLY FAILING (skipped until fixed): the kill -9 half passes (every event a client saw is in
-// the store, every committed event is queued), but after the restart not every queued delivery
-// reached the receiver within 15 s; cause not found yet.
-TEST_CASE("kill -9: every event a client saw is in the store, and undelivered webhooks are retried" * doctest::skip()) {
+// The events carry the current time: the restart applies retention (30 days by default), which
+// once deleted the test's 2023-dated events, and with them every delivery still to be retried.
+TEST_CASE("kill -9: every event a client saw is in the store, and undelivered webhooks are retried") {
   const int hook_port = free_port();  // nobody listens while the first process runs
   auto p = test::loopback_params("wh_kill9");
   p.webhooks = {hook(hook_port, "durable")};
@@ -175,7 +174,7 @@ TEST_CASE("kill -9: every event a client saw is in the store, and undelivered we
       int port = server.port();
       if (::write(pipefd[1], &port, sizeof port) != sizeof port) ::_exit(1);
       for (int i = 0; i < 400; ++i) {
-        server.publish(test::sample_event(EventType::action_started, uint64_t(i), "walking"));
+        server.publish(test::sample_event(EventType::action_started, uint64_t(i), "walking", 0.9, wall_seconds()));
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
       std::this_thread::sleep_for(std::chrono::seconds(30));  // killed long before
