@@ -2,8 +2,12 @@
 //   actiond-synth dataset --actions thesis6|globalcues|ias15|all --actors N --reps R --seed S --out DIR
 //                         [--size 640x480|320x240] [--preview]
 //   actiond-synth scene --people K --seconds T --seed S --out FILE.rgbd [--actions SET] [--size WxH] [--preview]
+//   actiond-synth preview --input URI --out FILE.png [--columns N] [--width PX]
+//     the same contact sheet for any source, real or synthetic, so the two can be set side by side
 // Common: --ideal (a perfect sensor: no noise, shadows or dropouts).
 #include "actiond/core/error.hpp"
+#include "actiond/io/source_uri.hpp"
+#include "actiond/sim/contact_sheet.hpp"
 #include "actiond/sim/recording.hpp"
 
 #include <chrono>
@@ -19,7 +23,8 @@ const char* kUsage =
     "  actiond-synth dataset --actions thesis6|globalcues|ias15|all|LABEL,... --actors N --reps R --seed S\n"
     "                        --out DIR [--size 640x480|320x240] [--preview] [--ideal]\n"
     "  actiond-synth scene --people K --seconds T --seed S --out FILE.rgbd [--actions SET]\n"
-    "                      [--size 640x480|320x240] [--preview] [--ideal] [--no-flow-truth]\n";
+    "                      [--size 640x480|320x240] [--preview] [--ideal] [--no-flow-truth]\n"
+    "  actiond-synth preview --input URI --out FILE.png [--columns N] [--width PX]\n";
 
 struct Args {
   std::vector<std::string> v;
@@ -47,6 +52,43 @@ void set_size(const std::string& s, int& w, int& h) {
   w = k.width, h = k.height;
 }
 
+// A contact sheet (rows: depth, colour, instance ids or person masks, true flow speed) of N frames
+// spread evenly over any source; rows the source has no data for stay black.
+int preview(Args& a) {
+  std::string input, out;
+  int columns = 8, width = 160;
+  for (; a.i < a.v.size(); ++a.i) {
+    const std::string f = a.v[a.i];
+    if (f == "--input") input = a.value(f);
+    else if (f == "--out") out = a.value(f);
+    else if (f == "--columns") columns = int(to_long(f, a.value(f)));
+    else if (f == "--width") width = int(to_long(f, a.value(f)));
+    else throw actiond::InputError("preview: unknown option '" + f + "'\n" + kUsage);
+  }
+  if (input.empty() || out.empty()) throw actiond::InputError(std::string("preview: --input and --out are required\n") + kUsage);
+  if (columns < 1 || columns > 64 || width < 16 || width > 1280)
+    throw actiond::InputError("preview: --columns 1..64 and --width 16..1280 expected");
+  auto source = actiond::io::open_source(actiond::io::parse_source_uri(input), {});
+  const long n = source->frame_count();
+  if (n <= 0) throw actiond::InputError("preview: " + input + ": the number of frames is not known (a live source?)");
+  const auto k = source->intrinsics();
+  actiond::sim::ContactSheet sheet(columns, width, std::max(1, width * k.height / std::max(1, k.width)));
+  actiond::Frame frame;
+  for (long i = 0, next = 0; sheet.filled() < columns; ++i) {
+    const auto st = source->next(frame);
+    if (st == actiond::io::ReadStatus::End) break;
+    if (st != actiond::io::ReadStatus::Frame) throw actiond::InputError("preview: " + source->error());
+    // Column c shows frame round(c (n - 1) / (columns - 1)).
+    if (i == next) {
+      sheet.add(frame);
+      next = columns > 1 ? (long(sheet.filled()) * (n - 1) + (columns - 1) / 2) / (columns - 1) : n;
+    }
+  }
+  sheet.write(out);
+  std::printf("%s: %d frames of %s\n", out.c_str(), sheet.filled(), source->describe().c_str());
+  return 0;
+}
+
 int run(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
@@ -54,6 +96,7 @@ int run(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   Args a{std::vector<std::string>(argv + 2, argv + argc)};
+  if (cmd == "preview") return preview(a);
   const auto t0 = std::chrono::steady_clock::now();
   actiond::sim::WriteSummary sum;
   if (cmd == "dataset") {
