@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,17 @@ struct OpenNiSource::Impl {
   bool depth_pending = false, color_pending = false;
   int last_depth_index = 0, last_color_index = 0;
   long dropped_unpaired = 0;
+
+  // Playback: frames read but not yet paired, in file order. The player hands out records in the
+  // order they were written, which may be two depth frames before the colour partner of the
+  // first; pairs are made by recorded frame number (`key`: number, plus the pass when looping).
+  struct Queued {
+    int64_t key = 0, ts_ns = 0;
+    DepthImage depth;
+    ColorImage color;
+  };
+  std::deque<Queued> depth_queue, color_queue;
+  int depth_pass = 0, color_pass = 0;
   uint64_t delivered = 0;
   int64_t last_frame_ns = 0;
   bool ended = false, failed = false;

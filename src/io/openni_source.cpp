@@ -150,6 +150,10 @@ std::string read_serial(openni::Device& d) {
   return std::string(buf, strnlen(buf, sizeof(buf)));
 }
 
+// .oni files opened earlier in this process stay in OpenNI2's device list (its file driver
+// announces each one); they are not cameras.
+bool is_file_device(const openni::DeviceInfo& d) { return std::strcmp(d.getName(), "oni File") == 0; }
+
 // Opens `target` as an OpenNI URI, or finds the connected device whose serial is `target`.
 void open_device(openni::Device& device, const std::string& name, const std::string& target) {
   if (target.empty()) {
@@ -168,6 +172,7 @@ void open_device(openni::Device& device, const std::string& name, const std::str
   openni::OpenNI::enumerateDevices(&list);
   std::string seen;
   for (int i = 0; i < list.getSize(); ++i) {
+    if (is_file_device(list[i])) continue;
     const std::string uri = list[i].getUri();
     if (uri == target) {
       if (device.open(uri.c_str()) != openni::STATUS_OK)
@@ -189,6 +194,9 @@ void open_device(openni::Device& device, const std::string& name, const std::str
     seen += (seen.empty() ? "" : ", ") + uri + " (" + list[i].getName() + ", serial " +
             (serial.empty() ? "unreadable" : serial) + ")";
   }
+  // Not listed: OpenNI2 still asks every driver whether it knows the URI (a device that answers
+  // only when asked, as Dummy does, or one that was unplugged and is back).
+  if (device.open(target.c_str()) == openni::STATUS_OK) return;
   throw InputError(name + ": no OpenNI2 device has the serial or URI '" + target + "' (" +
                    (seen.empty() ? std::string("no OpenNI2 devices are connected") : "connected: " + seen) +
                    "; openni://Dummy is OpenNI2's synthetic device)");
@@ -375,57 +383,146 @@ OpenNiSource::OpenNiSource(const SourceUri& uri, const SourceOptions& options) :
 
 OpenNiSource::~OpenNiSource() = default;
 
-ReadStatus OpenNiSource::next(Frame& out) {
-  Impl& m = *impl_;
-  if (m.failed) return ReadStatus::Error;
-  if (m.ended) return ReadStatus::End;
+namespace {
 
-  auto emit = [&](bool with_depth, bool with_color) {
-    out.timestamp_ns = with_depth ? m.depth_ts_ns : m.color_ts_ns;
-    out.index = m.delivered++;
-    if (with_depth) out.depth = m.depth_buf; else out.depth = DepthImage{};
-    if (!with_color) {
-      out.color = ColorImage{};
-    } else if (with_depth && (m.color_buf.width != m.depth_buf.width || m.color_buf.height != m.depth_buf.height)) {
-      resample_color(m.color_buf, m.depth_buf.width, m.depth_buf.height, out.color);
-    } else {
-      out.color = m.color_buf;
-    }
-    out.truth = Annotation{};
-    m.depth_pending = m.color_pending = false;
-    m.last_frame_ns = monotonic_ns();
-    return ReadStatus::Frame;
-  };
-  // A file ends when every recorded frame was read, or when nothing more comes (the counts of a
-  // recording whose writer died are unknown, and repeat is off so the player stops at its end).
-  auto all_read = [&] {
-    if (m.options.loop) return false;
-    bool d = !m.has_depth || (m.depth_frames_in_file >= 0 && m.last_depth_index >= m.depth_frames_in_file);
-    bool c = !m.has_color || (m.color_frames_in_file >= 0 && m.last_color_index >= m.color_frames_in_file);
-    return d && c;
-  };
-  auto finish = [&] {
-    m.ended = true;
-    if (m.delivered == 0 && !m.depth_pending && !m.color_pending && !m.missing_cropping.empty()) {
-      m.failed = true;
-      error_ = m.name + ": OpenNI2 played no frame: the recording has no cropping property for its " +
-               m.missing_cropping +
-               " stream, and OpenNI2 2.2's player drops every frame of such a stream (typical of recordings "
-               "made from OpenNI2's Dummy device, which does not report cropping)";
-      return ReadStatus::Error;
-    }
-    if (m.depth_pending || m.color_pending) return emit(m.depth_pending, m.color_pending);
-    return ReadStatus::End;
-  };
+using Impl = OpenNiSource::Impl;
 
+ReadStatus deliver(Impl& m, Frame& out, const DepthImage* depth, const ColorImage* color, int64_t ts_ns) {
+  out.timestamp_ns = ts_ns;
+  out.index = m.delivered++;
+  if (depth) out.depth = *depth; else out.depth = DepthImage{};
+  if (!color) {
+    out.color = ColorImage{};
+  } else if (depth && (color->width != depth->width || color->height != depth->height)) {
+    resample_color(*color, depth->width, depth->height, out.color);
+  } else {
+    out.color = *color;
+  }
+  out.truth = Annotation{};
+  m.last_frame_ns = monotonic_ns();
+  return ReadStatus::Frame;
+}
+
+// One period of waiting for the next frame of any stream; false on a timeout.
+bool wait_any(Impl& m, int slice_ms, openni::Status& st, openni::VideoStream*& which) {
   openni::VideoStream* streams[2];
   int n = 0;
   if (m.has_depth) streams[n++] = &m.depth;
   if (m.has_color) streams[n++] = &m.color;
+  int idx = -1;
+  st = openni::OpenNI::waitForAnyStream(streams, n, &idx, slice_ms);
+  which = st == openni::STATUS_OK ? streams[idx] : nullptr;
+  return st == openni::STATUS_OK;
+}
+
+// Playback. Frames are paired by recorded frame number, nothing is dropped while the consumer is
+// slow (manual-trigger mode reads one record per wait), and the file ends when every recorded
+// frame was read (or nothing more comes, for a file whose writer died and left no counts).
+// OpenNI2's Recorder numbers each stream's frames from 1 at its own first recorded frame, and
+// rebases its timestamps the same way; so the pairs are depth and colour frame k, as recorded.
+ReadStatus next_playback(Impl& m, Frame& out, std::string& error) {
+  const bool both = m.has_depth && m.has_color;
+  auto pair_from_queues = [&]() -> bool {
+    auto& dq = m.depth_queue;
+    auto& cq = m.color_queue;
+    if (!both) return !dq.empty() || !cq.empty();
+    while (!dq.empty() && !cq.empty()) {
+      if (dq.front().key == cq.front().key) return true;
+      // A frame whose partner is not in the file (a paced player overwrote it): drop the older.
+      (dq.front().key < cq.front().key ? dq : cq).pop_front();
+      ++m.dropped_unpaired;
+    }
+    return false;
+  };
+  auto emit_queued = [&] {
+    Impl::Queued* d = m.has_depth ? &m.depth_queue.front() : nullptr;
+    Impl::Queued* c = m.has_color ? &m.color_queue.front() : nullptr;
+    deliver(m, out, d ? &d->depth : nullptr, c ? &c->color : nullptr, d ? d->ts_ns : c->ts_ns);
+    if (d) m.depth_queue.pop_front();
+    if (c) m.color_queue.pop_front();
+    return ReadStatus::Frame;
+  };
+  auto all_read = [&] {
+    if (m.options.loop) return false;
+    const bool d = !m.has_depth || (m.depth_frames_in_file >= 0 && m.last_depth_index >= m.depth_frames_in_file);
+    const bool c = !m.has_color || (m.color_frames_in_file >= 0 && m.last_color_index >= m.color_frames_in_file);
+    return d && c;
+  };
+  auto finish = [&] {
+    if (pair_from_queues()) return emit_queued();
+    m.ended = true;
+    // Frames of the longer stream past the shorter one's end have no partner.
+    m.dropped_unpaired += long(m.depth_queue.size() + m.color_queue.size());
+    m.depth_queue.clear(), m.color_queue.clear();
+    if (m.delivered == 0 && !m.missing_cropping.empty()) {
+      m.failed = true;
+      error = m.name + ": OpenNI2 played no frame: the recording has no cropping property for its " +
+              m.missing_cropping +
+              " stream, and OpenNI2 2.2's player drops every frame of such a stream (typical of recordings made "
+              "from OpenNI2's Dummy device, which does not report cropping)";
+      return ReadStatus::Error;
+    }
+    return ReadStatus::End;
+  };
+
   const double period_s = 1.0 / std::max(1.0, m.fps);
   const int slice_ms = std::max(5, int(period_s * 1000.0));
   const int64_t budget_end = monotonic_ns() + int64_t(1.5 * period_s * 1e9);
+  openni::VideoFrameRef frame;
+  while (true) {
+    if (m.interrupted.exchange(false)) return ReadStatus::Timeout;
+    if (pair_from_queues()) return emit_queued();
+    if (all_read()) return finish();
+    openni::Status st;
+    openni::VideoStream* s = nullptr;
+    if (!wait_any(m, slice_ms, st, s)) {
+      if (st != openni::STATUS_TIME_OUT) {
+        m.failed = true;
+        error = m.name + ": waiting for frames failed: " + openni_extended_error_cstr();
+        return ReadStatus::Error;
+      }
+      const int64_t now = monotonic_ns();
+      if (!m.options.loop && (now - m.last_frame_ns) * 1e-9 > std::max(2.0, 4 * period_s)) return finish();
+      if (now >= budget_end) return ReadStatus::Timeout;
+      continue;
+    }
+    if (s->readFrame(&frame) != openni::STATUS_OK || !frame.isValid()) continue;
+    const bool is_depth = s == &m.depth && m.has_depth;
+    const int fi = frame.getFrameIndex();
+    int& last = is_depth ? m.last_depth_index : m.last_color_index;
+    int& pass = is_depth ? m.depth_pass : m.color_pass;
+    if (fi <= last) {  // the number went back: the file started again
+      if (!m.options.loop) return finish();  // repeat is off; guard anyway
+      ++pass;
+    }
+    last = fi;
+    Impl::Queued q;
+    q.key = int64_t(pass) * (int64_t(1) << 32) + fi;
+    q.ts_ns = int64_t(frame.getTimestamp()) * 1000;  // OpenNI timestamps are microseconds
+    if (is_depth) {
+      convert_depth(frame, q.depth);
+    } else if (!convert_color(frame, q.color)) {
+      continue;
+    }
+    (is_depth ? m.depth_queue : m.color_queue).push_back(std::move(q));
+    m.last_frame_ns = monotonic_ns();
+  }
+}
 
+}  // namespace
+
+ReadStatus OpenNiSource::next(Frame& out) {
+  Impl& m = *impl_;
+  if (m.failed) return ReadStatus::Error;
+  if (m.ended) return ReadStatus::End;
+  if (m.playback) return next_playback(m, out, error_);
+
+  // Live: the latest depth and colour frame, paired when both have arrived (frame sync, where the
+  // device has it, makes them the same exposure); a frame replaced before its partner came is
+  // dropped, since a live consumer wants the newest.
+  const double period_s = 1.0 / std::max(1.0, m.fps);
+  const int slice_ms = std::max(5, int(period_s * 1000.0));
+  const int64_t budget_end = monotonic_ns() + int64_t(1.5 * period_s * 1e9);
   openni::VideoFrameRef frame;
   while (true) {
     if (m.interrupted.exchange(false)) return ReadStatus::Timeout;
@@ -435,20 +532,18 @@ ReadStatus OpenNiSource::next(Frame& out) {
       log::get("io")->warn("{}", error_);
       return ReadStatus::Error;
     }
-    if (m.playback && all_read()) return finish();
-    int idx = -1;
-    const openni::Status st = openni::OpenNI::waitForAnyStream(streams, n, &idx, slice_ms);
+    openni::Status st;
+    openni::VideoStream* s = nullptr;
+    const bool got = wait_any(m, slice_ms, st, s);
     const int64_t now = monotonic_ns();
-    if (st != openni::STATUS_OK) {
+    if (!got) {
       if (st != openni::STATUS_TIME_OUT) {
         m.failed = true;
         error_ = m.name + ": waiting for frames failed: " + openni_extended_error_cstr();
         return ReadStatus::Error;
       }
       const double silent_s = (now - m.last_frame_ns) * 1e-9;
-      if (m.playback) {
-        if (!m.options.loop && silent_s > std::max(2.0, 4 * period_s)) return finish();
-      } else if (silent_s > m.options.stall_timeout_s) {
+      if (silent_s > m.options.stall_timeout_s) {
         m.failed = true;
         char buf[64];
         std::snprintf(buf, sizeof buf, "%.1f", silent_s);
@@ -459,17 +554,8 @@ ReadStatus OpenNiSource::next(Frame& out) {
       if (now >= budget_end) return ReadStatus::Timeout;
       continue;
     }
-    openni::VideoStream* s = streams[idx];
     if (s->readFrame(&frame) != openni::STATUS_OK || !frame.isValid()) continue;
-    const bool is_depth = s == &m.depth && m.has_depth;
-    const int fi = frame.getFrameIndex();
-    if (m.playback && !m.options.loop) {
-      // Repeat is off, but guard anyway: an index going back means the file started again.
-      int& last = is_depth ? m.last_depth_index : m.last_color_index;
-      if (fi <= last) return finish();
-      last = fi;
-    }
-    if (is_depth) {
+    if (s == &m.depth && m.has_depth) {
       if (m.depth_pending) ++m.dropped_unpaired;
       convert_depth(frame, m.depth_buf);
       m.depth_ts_ns = int64_t(frame.getTimestamp()) * 1000;  // OpenNI timestamps are microseconds
@@ -481,8 +567,11 @@ ReadStatus OpenNiSource::next(Frame& out) {
       m.color_pending = true;
     }
     m.last_frame_ns = now;
-    const bool complete = (!m.has_depth || m.depth_pending) && (!m.has_color || m.color_pending);
-    if (complete) return emit(m.has_depth, m.has_color);
+    if ((!m.has_depth || m.depth_pending) && (!m.has_color || m.color_pending)) {
+      m.depth_pending = m.color_pending = false;
+      return deliver(m, out, m.has_depth ? &m.depth_buf : nullptr, m.has_color ? &m.color_buf : nullptr,
+                     m.has_depth ? m.depth_ts_ns : m.color_ts_ns);
+    }
     if (now >= budget_end + int64_t(period_s * 1e9)) return ReadStatus::Timeout;  // partner is late
   }
 }
@@ -491,8 +580,13 @@ CameraIntrinsics OpenNiSource::intrinsics() const { return impl_->intrinsics; }
 double OpenNiSource::nominal_fps() const { return impl_->fps; }
 bool OpenNiSource::is_live() const { return !impl_->playback; }
 long OpenNiSource::frame_count() const {
-  if (!impl_->playback) return -1;
-  return impl_->has_depth ? impl_->depth_frames_in_file : impl_->color_frames_in_file;
+  const Impl& m = *impl_;
+  if (!m.playback) return -1;
+  if (m.has_depth && m.has_color) {  // pairs: the shorter stream's count
+    if (m.depth_frames_in_file < 0 || m.color_frames_in_file < 0) return -1;
+    return std::min(m.depth_frames_in_file, m.color_frames_in_file);
+  }
+  return m.has_depth ? m.depth_frames_in_file : m.color_frames_in_file;
 }
 void OpenNiSource::interrupt() { impl_->interrupted = true; }
 bool OpenNiSource::is_playback() const { return impl_->playback; }
@@ -520,7 +614,8 @@ std::string list_openni_devices() {
   openni::OpenNI::enumerateDevices(&list);
   std::string out;
   for (int i = 0; i < list.getSize(); ++i)
-    out += std::string(list[i].getUri()) + "  " + list[i].getName() + "  " + list[i].getVendor() + "\n";
+    if (!is_file_device(list[i]))
+      out += std::string(list[i].getUri()) + "  " + list[i].getName() + "  " + list[i].getVendor() + "\n";
   return out;
 }
 

@@ -32,7 +32,7 @@ class OpenNiSource : public FrameSource {
   double nominal_fps() const override;
   bool is_live() const override;
   std::string describe() const override;
-  long frame_count() const override;  // playback: depth frames in the file (-1 when unknown)
+  long frame_count() const override;  // playback: frames it delivers (depth/colour pairs; -1 unknown)
   void interrupt() override;
 
   bool is_playback() const;

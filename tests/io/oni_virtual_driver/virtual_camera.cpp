@@ -16,7 +16,8 @@
 // DummyDevice.cpp as the model of the driver API's use.
 //
 // ACTIOND_VIRTUAL_CAMERA_UNPLUG_AFTER=N makes the device report itself unplugged (OpenNI2's
-// disconnect event) after its depth stream produced N frames, and stop sending.
+// disconnect event) after its depth stream produced N frames, stop sending, and report itself
+// plugged in again 0.3 s later.
 
 // OniDriverAPI.h's ONI_EXPORT_DRIVER uses XnLib's allocation macros, which are not installed.
 #define XN_NEW(type, ...) new type(__VA_ARGS__)
@@ -272,23 +273,21 @@ class VirtualDriver : public oni::driver::DriverBase {
   oni::driver::DeviceBase* deviceOpen(const char* uri, const char* /*mode*/) override {
     std::lock_guard lock(mutex_);
     if (std::strcmp(uri, vc::kUri) != 0) return nullptr;
-    if (!device_) device_ = new VirtualDevice([this] {
-      unplugged_ = true;
-      deviceDisconnected(&info_);
-    });
+    if (!device_) device_ = new VirtualDevice([this] { unplug(); });
     return device_;
   }
   void deviceClose(oni::driver::DeviceBase* d) override {
     std::lock_guard lock(mutex_);
     if (d == device_) delete device_, device_ = nullptr;
   }
-  // Opening it by URI after an unplug "plugs it in again", so reconnecting can be tested.
   OniStatus tryDevice(const char* uri) override {
-    if (std::strcmp(uri, vc::kUri) != 0) return ONI_STATUS_ERROR;
-    if (unplugged_.exchange(false)) deviceConnected(&info_);
-    return ONI_STATUS_OK;
+    return std::strcmp(uri, vc::kUri) == 0 ? ONI_STATUS_OK : ONI_STATUS_ERROR;
+  }
+  ~VirtualDriver() override {
+    if (replug_.joinable()) replug_.join();
   }
   void shutdown() override {
+    if (replug_.joinable()) replug_.join();
     std::lock_guard lock(mutex_);
     delete device_, device_ = nullptr;
   }
@@ -302,7 +301,18 @@ class VirtualDriver : public oni::driver::DriverBase {
   OniDeviceInfo info_;
   std::mutex mutex_;
   VirtualDevice* device_ = nullptr;
-  std::atomic<bool> unplugged_{false};
+  std::thread replug_;
+
+  // Reported unplugged (from a frame thread), then plugged in again 0.3 s later, as a USB camera
+  // would be: OpenNI2 2.2 brings a lost device back only on the driver's "connected" event.
+  void unplug() {
+    deviceDisconnected(&info_);
+    if (replug_.joinable()) replug_.join();  // the previous replug, long finished
+    replug_ = std::thread([this] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      deviceConnected(&info_);
+    });
+  }
 };
 
 }  // namespace
