@@ -45,6 +45,8 @@ void bind_perception_options(OptionTable& t, perception::PerceptionParams& p) {
 
   t.section("perception.cluster", "Euclidean clustering above the floor");
   t.add("min_height", p.cluster.min_height, 0.0, 2.0, "metres above the floor; lower voxels are floor");
+  t.add("max_height", p.cluster.max_height, 0.5, 100.0,
+        "metres above the floor; higher voxels (ceiling, wall tops) are not clustered");
   t.add("tolerance_leaves", p.cluster.tolerance_leaves, 1.0, 10.0, "neighbour distance in detection leaves");
   t.add("min_points", p.cluster.min_points, 1, 1000000, "voxels; smaller clusters are dropped");
   t.add("max_points", p.cluster.max_points, 1, 10000000, "voxels; larger clusters are dropped");

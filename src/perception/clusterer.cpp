@@ -1,8 +1,15 @@
 #include "actiond/perception/clusterer.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace actiond::perception {
+
+namespace {
+// Largest dense grid (cells) we index; a wider cloud gets coarser cells (still correct, since a
+// cell at least as large as the tolerance keeps every neighbour in the 27 cells around).
+constexpr size_t kMaxCells = size_t(1) << 21;
+}  // namespace
 
 Clusterer::Clusterer(const ClusterParams& params, double leaf)
     : params_(params), tolerance_(float(params.tolerance_leaves * leaf)) {}
@@ -12,78 +19,143 @@ uint32_t Clusterer::root(uint32_t i) {
   return i;
 }
 
+void Clusterer::unite(uint32_t a, uint32_t b) {
+  a = root(a), b = root(b);
+  if (a != b) parent_[a < b ? b : a] = a < b ? a : b;  // the root is the component's first point
+}
+
+// Does some point of cell a lie within the tolerance of some point of cell b? Unites what it
+// finds. When both cells are already one component each (`whole`), the first close pair settles
+// it; otherwise every pair is looked at.
+void Clusterer::join_cells(uint32_t a, uint32_t b, bool whole) {
+  const float tol2 = tolerance_ * tolerance_;
+  for (uint32_t s = cell_start_[a]; s < cell_start_[a + 1]; ++s)
+    for (uint32_t q = cell_start_[b]; q < cell_start_[b + 1]; ++q) {
+      const float ex = px_[q] - px_[s], ey = py_[q] - py_[s], ez = pz_[q] - pz_[s];
+      if (ex * ex + ey * ey + ez * ez > tol2) continue;
+      unite(s, q);
+      if (whole) return;
+    }
+}
+
 const Clusters& Clusterer::cluster(const PointCloud& points) {
-  // Points above the floor, bucketed into cells of the tolerance's size: every neighbour of a
-  // point is then in its own cell or one of the 26 around it.
+  // Points above the floor (and below max_height: ceilings and wall tops hold nobody).
   kept_.clear();
-  const float zmin = float(params_.min_height);
-  for (uint32_t i = 0; i < points.size(); ++i)
-    if (points.z[i] > zmin && std::isfinite(points.x[i])) kept_.push_back(i);
+  const float zmin = float(params_.min_height), zmax = float(params_.max_height);
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (uint32_t i = 0; i < points.size(); ++i) {
+    const float z = points.z[i];
+    if (!(z > zmin && z <= zmax) || !std::isfinite(points.x[i]) || !std::isfinite(points.y[i])) continue;
+    kept_.push_back(i);
+    lo[0] = std::min(lo[0], points.x[i]), hi[0] = std::max(hi[0], points.x[i]);
+    lo[1] = std::min(lo[1], points.y[i]), hi[1] = std::max(hi[1], points.y[i]);
+    lo[2] = std::min(lo[2], z), hi[2] = std::max(hi[2], z);
+  }
   const size_t n = kept_.size();
-  const float inv = 1.0f / tolerance_;
-  cells_.reset(n);
+  clusters_.offsets.assign(1, 0);
+  clusters_.members.clear();
+  if (n == 0) return clusters_;
+
+  // A dense grid of tolerance-sized cells over the points' bounding box, with a border of empty
+  // cells so that the neighbours of a cell need no bounds checks. grid_ maps a cell to its rank
+  // among the occupied cells (or -1); it is all -1 between calls (only used cells are reset).
+  float cell = tolerance_;
+  size_t dim[3];
+  for (;;) {
+    for (int a = 0; a < 3; ++a) dim[a] = size_t((hi[a] - lo[a]) / cell) + 3;
+    if (dim[0] * dim[1] * dim[2] <= kMaxCells) break;
+    cell *= 1.5f;
+  }
+  const size_t cells = dim[0] * dim[1] * dim[2];
+  if (grid_.size() < cells) grid_.assign(cells, -1);
+  const float inv = 1.0f / cell;
+  const size_t sx = 1, sy = dim[0], sz = dim[0] * dim[1];
   cell_of_.resize(n);
+  occupied_.clear();
   for (size_t k = 0; k < n; ++k) {
     const uint32_t i = kept_[k];
-    cell_of_[k] =
-        uint32_t(cells_.insert(int32_t(std::floor(points.x[i] * inv)), int32_t(std::floor(points.y[i] * inv)),
-                               int32_t(std::floor(points.z[i] * inv))));
+    const size_t g = (size_t((points.x[i] - lo[0]) * inv) + 1) * sx + (size_t((points.y[i] - lo[1]) * inv) + 1) * sy +
+                     (size_t((points.z[i] - lo[2]) * inv) + 1) * sz;
+    if (grid_[g] < 0) grid_[g] = int32_t(occupied_.size()), occupied_.push_back(uint32_t(g));
+    cell_of_[k] = uint32_t(grid_[g]);
   }
-  const size_t nc = cells_.size();
+  // Counting sort by cell; the points are copied in that order so a cell's points are contiguous
+  // (from here on a point is its sorted position s, kept_[order_[s]] is its index in `points`).
+  const size_t nc = occupied_.size();
   cell_start_.assign(nc + 1, 0);
   for (size_t k = 0; k < n; ++k) ++cell_start_[cell_of_[k] + 1];
   for (size_t c = 0; c < nc; ++c) cell_start_[c + 1] += cell_start_[c];
-  cell_points_.resize(n);
   count_.assign(cell_start_.begin(), cell_start_.end() - 1);  // write cursors
-  for (size_t k = 0; k < n; ++k) cell_points_[count_[cell_of_[k]]++] = uint32_t(k);
-
-  parent_.resize(n);
-  for (size_t k = 0; k < n; ++k) parent_[k] = uint32_t(k);
-  const float tol2 = tolerance_ * tolerance_;
+  order_.resize(n), px_.resize(n), py_.resize(n), pz_.resize(n);
   for (size_t k = 0; k < n; ++k) {
-    const uint32_t i = kept_[k];
-    const float x = points.x[i], y = points.y[i], z = points.z[i];
-    const int32_t cx = int32_t(std::floor(x * inv)), cy = int32_t(std::floor(y * inv)),
-                  cz = int32_t(std::floor(z * inv));
-    // Own cell (pairs with later points) and the 13 "forward" neighbour cells (all points):
-    // every pair of neighbouring points is looked at exactly once.
-    for (int dz = 0; dz <= 1; ++dz)
-      for (int dy = dz ? -1 : 0; dy <= 1; ++dy)
-        for (int dx = (dz || dy) ? -1 : 0; dx <= 1; ++dx) {
-          const bool own = dx == 0 && dy == 0 && dz == 0;
-          const int32_t c = own ? int32_t(cell_of_[k]) : cells_.find(cx + dx, cy + dy, cz + dz);
-          if (c < 0) continue;
-          for (uint32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
-            const uint32_t m = cell_points_[s];
-            if (own && m <= k) continue;
-            const uint32_t j = kept_[m];
-            const float ex = points.x[j] - x, ey = points.y[j] - y, ez = points.z[j] - z;
-            if (ex * ex + ey * ey + ez * ez > tol2) continue;
-            const uint32_t a = root(uint32_t(k)), b = root(m);
-            if (a != b) parent_[a < b ? b : a] = a < b ? a : b;
-          }
-        }
+    const uint32_t s = count_[cell_of_[k]]++, i = kept_[k];
+    order_[s] = uint32_t(k), px_[s] = points.x[i], py_[s] = points.y[i], pz_[s] = points.z[i];
   }
 
-  // Components with their sizes; keep those within the limits, in order of first point.
+  // Union-find over the sorted points: pairs within a cell first, then each cell with its 13
+  // "forward" neighbours (every neighbouring pair of cells once).
+  parent_.resize(n);
+  for (size_t s = 0; s < n; ++s) parent_[s] = uint32_t(s);
+  const float tol2 = tolerance_ * tolerance_;
+  whole_.resize(nc);
+  for (size_t c = 0; c < nc; ++c) {
+    const uint32_t b = cell_start_[c], e = cell_start_[c + 1];
+    for (uint32_t s = b; s < e; ++s)
+      for (uint32_t q = s + 1; q < e; ++q) {
+        const float ex = px_[q] - px_[s], ey = py_[q] - py_[s], ez = pz_[q] - pz_[s];
+        if (ex * ex + ey * ey + ez * ez <= tol2) unite(s, q);
+      }
+    bool whole = true;
+    for (uint32_t s = b + 1; s < e && whole; ++s) whole = root(s) == root(b);
+    whole_[c] = whole;
+  }
+  ptrdiff_t forward[13];
+  int f = 0;
+  for (int dz = 0; dz <= 1; ++dz)
+    for (int dy = dz ? -1 : 0; dy <= 1; ++dy)
+      for (int dx = (dz || dy) ? -1 : 0; dx <= 1; ++dx)
+        if (dx || dy || dz) forward[f++] = dx * ptrdiff_t(sx) + dy * ptrdiff_t(sy) + dz * ptrdiff_t(sz);
+  for (size_t c = 0; c < nc; ++c) {
+    const uint32_t first = cell_start_[c];
+    for (ptrdiff_t off : forward) {
+      const int32_t o = grid_[size_t(ptrdiff_t(occupied_[c]) + off)];
+      if (o < 0) continue;
+      const bool whole = whole_[c] && whole_[size_t(o)];
+      // Two cells that are each one component and already the same one: nothing to learn.
+      if (whole && root(first) == root(cell_start_[size_t(o)])) continue;
+      join_cells(uint32_t(c), uint32_t(o), whole);
+    }
+  }
+  for (uint32_t g : occupied_) grid_[g] = -1;
+
+  // Components with their sizes; keep those within the limits, ordered by their first point in
+  // `points`, members in the order of `points` (as a scan over the points would give them).
+  label_.resize(n);  // by original rank k: the sorted position of point kept_[k]
+  for (size_t s = 0; s < n; ++s) label_[order_[s]] = uint32_t(s);
+  // Relabel the roots by the first original rank in the component.
+  first_.assign(n, UINT32_MAX);
   count_.assign(n, 0);
-  for (size_t k = 0; k < n; ++k) ++count_[root(uint32_t(k))];
-  label_.assign(n, UINT32_MAX);
-  clusters_.offsets.assign(1, 0);
+  for (size_t k = 0; k < n; ++k) {
+    const uint32_t r = root(label_[k]);
+    if (first_[r] == UINT32_MAX) first_[r] = uint32_t(k);
+    ++count_[r];
+  }
+  const uint32_t none = UINT32_MAX;
+  comp_.assign(n, none);  // by first original rank: the output cluster index
   uint32_t next = 0;
   for (size_t k = 0; k < n; ++k) {
-    const uint32_t r = root(uint32_t(k));
-    if (r == k && count_[r] >= uint32_t(params_.min_points) && count_[r] <= uint32_t(params_.max_points)) {
-      label_[r] = next++;
+    const uint32_t r = root(label_[k]);
+    if (first_[r] != k) continue;
+    if (count_[r] >= uint32_t(params_.min_points) && count_[r] <= uint32_t(params_.max_points)) {
+      comp_[k] = next++;
       clusters_.offsets.push_back(clusters_.offsets.back() + count_[r]);
     }
   }
   clusters_.members.resize(clusters_.offsets.back());
-  std::vector<uint32_t>& cursor = cell_start_;  // reuse as write cursors
-  cursor.assign(clusters_.offsets.begin(), clusters_.offsets.end());
+  cursor_.assign(clusters_.offsets.begin(), clusters_.offsets.end());
   for (size_t k = 0; k < n; ++k) {
-    const uint32_t l = label_[root(uint32_t(k))];
-    if (l != UINT32_MAX) clusters_.members[cursor[l]++] = kept_[k];
+    const uint32_t l = comp_[first_[root(label_[k])]];
+    if (l != none) clusters_.members[cursor_[l]++] = kept_[k];
   }
   return clusters_;
 }

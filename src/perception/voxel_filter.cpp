@@ -11,76 +11,105 @@ VoxelFilter::VoxelFilter(double leaf) : leaf_(leaf), inv_leaf_(float(1.0 / leaf)
   grid_.leaf = leaf;
 }
 
-inline void VoxelFilter::add(const PointCloud& in, uint32_t i) {
+void VoxelFilter::start(size_t n) {
+  cells_.reset(n / 4 + 16);
+  sums_.clear();
+  src_.resize(n), voxel_of_.resize(n);
+  used_ = 0;
+}
+
+inline int32_t VoxelFilter::new_or_found(const Key& k) {
+  const int32_t id = cells_.insert(k.ix, k.iy, k.iz);
+  if (size_t(id) == sums_.size()) sums_.emplace_back();
+  return id;
+}
+
+inline void VoxelFilter::accumulate(const PointCloud& in, uint32_t i, int32_t id) {
+  src_[used_] = i, voxel_of_[used_++] = uint32_t(id);
+  Sum& s = sums_[size_t(id)];
+  s.x += in.x[i], s.y += in.y[i], s.z += in.z[i];
+  s.r += in.r[i], s.g += in.g[i], s.b += in.b[i];
+  ++s.count;
+}
+
+// The voxel of point i, or false when the point is invalid.
+inline bool VoxelFilter::key_of(const PointCloud& in, uint32_t i, Key& k) const {
   const float x = in.x[i], y = in.y[i], z = in.z[i];
-  if (!std::isfinite(z) || !std::isfinite(x) || !std::isfinite(y)) return;
-  const int32_t ix = int32_t(std::floor(x * inv_leaf_)), iy = int32_t(std::floor(y * inv_leaf_)),
-                iz = int32_t(std::floor(z * inv_leaf_));
-  int32_t id;
-  if (last_id_ >= 0 && ix == last_ix_ && iy == last_iy_ && iz == last_iz_) {
-    id = last_id_;  // neighbouring pixels mostly fall into the same voxel: skip the hash
-  } else {
-    id = cells_.insert(ix, iy, iz);
-    last_ix_ = ix, last_iy_ = iy, last_iz_ = iz, last_id_ = id;
-    if (size_t(id) == count_.size()) {
-      count_.push_back(0);
-      sx_.push_back(0), sy_.push_back(0), sz_.push_back(0);
-      sr_.push_back(0), sg_.push_back(0), sb_.push_back(0);
-    }
-  }
-  src_.push_back(i);
-  voxel_of_.push_back(uint32_t(id));
-  ++count_[id];
-  sx_[id] += x, sy_[id] += y, sz_[id] += z;
-  sr_[id] += in.r[i], sg_[id] += in.g[i], sb_[id] += in.b[i];
+  if (!std::isfinite(z) || !std::isfinite(x) || !std::isfinite(y)) return false;
+  k = {int32_t(std::floor(x * inv_leaf_)), int32_t(std::floor(y * inv_leaf_)), int32_t(std::floor(z * inv_leaf_)),
+       -1};
+  return true;
 }
 
 const VoxelGrid& VoxelFilter::filter(const PointCloud& in, int stride) {
   stride = std::max(1, stride);
-  const bool strided = in.organised() && stride > 1;
-  const size_t n =
-      strided ? size_t((in.width + stride - 1) / stride) * ((in.height + stride - 1) / stride) : in.size();
-  cells_.reset(n / 2 + 16);
-  src_.clear(), voxel_of_.clear(), count_.clear();
-  sx_.clear(), sy_.clear(), sz_.clear(), sr_.clear(), sg_.clear(), sb_.clear();
-  last_id_ = -1;
-  if (strided) {
-    for (int r = 0; r < in.height; r += stride)
-      for (int c = 0; c < in.width; c += stride) add(in, uint32_t(in.index(r, c)));
-  } else {
-    for (uint32_t i = 0; i < in.size(); ++i) add(in, i);
+  if (!in.organised()) {
+    start(in.size());
+    Key last{0, 0, 0, -1}, k;
+    for (uint32_t i = 0; i < in.size(); ++i)
+      if (key_of(in, i, k)) add(in, i, k, last);
+    finish();
+    return grid_;
   }
-  finish(in);
+  // Image order: a pixel's voxel is most often its left or its upper neighbour's (a 6 cm voxel
+  // spans several pixels up to ~8 m), so both are tried before the hash.
+  const int cols = (in.width + stride - 1) / stride, rows = (in.height + stride - 1) / stride;
+  start(size_t(cols) * size_t(rows));
+  above_.assign(size_t(cols), Key{0, 0, 0, -1});
+  Key k;
+  for (int r = 0; r < in.height; r += stride) {
+    Key left{0, 0, 0, -1};
+    for (int c = 0, col = 0; c < in.width; c += stride, ++col) {
+      const uint32_t i = uint32_t(in.index(r, c));
+      Key& up = above_[size_t(col)];
+      if (!key_of(in, i, k)) {
+        left.id = up.id = -1;
+        continue;
+      }
+      k.id = left.id >= 0 && left.same_cell(k) ? left.id
+             : up.id >= 0 && up.same_cell(k)   ? up.id
+                                               : new_or_found(k);
+      left = up = k;
+      accumulate(in, i, k.id);
+    }
+  }
+  finish();
   return grid_;
+}
+
+inline void VoxelFilter::add(const PointCloud& in, uint32_t i, Key k, Key& last) {
+  // Neighbouring points mostly fall into the same voxel: skip the hash.
+  k.id = last.id >= 0 && last.same_cell(k) ? last.id : new_or_found(k);
+  last = k;
+  accumulate(in, i, k.id);
 }
 
 const VoxelGrid& VoxelFilter::filter(const PointCloud& in, std::span<const uint32_t> subset) {
-  cells_.reset(subset.size() / 2 + 16);
-  src_.clear(), voxel_of_.clear(), count_.clear();
-  sx_.clear(), sy_.clear(), sz_.clear(), sr_.clear(), sg_.clear(), sb_.clear();
-  last_id_ = -1;
-  for (uint32_t i : subset) add(in, i);
-  finish(in);
+  start(subset.size());
+  Key last{0, 0, 0, -1}, k;
+  for (uint32_t i : subset)
+    if (key_of(in, i, k)) add(in, i, k, last);
+  finish();
   return grid_;
 }
 
-void VoxelFilter::finish(const PointCloud&) {
-  const size_t nv = count_.size();
+void VoxelFilter::finish() {
+  const size_t nv = sums_.size();
   grid_.cloud.resize(nv);
   grid_.cloud.width = int(nv), grid_.cloud.height = 1;
   grid_.offsets.resize(nv + 1);
   grid_.offsets[0] = 0;
   for (size_t v = 0; v < nv; ++v) {
-    const uint32_t c = count_[v];
-    const float inv = 1.0f / float(c);
-    grid_.cloud.set(v, sx_[v] * inv, sy_[v] * inv, sz_[v] * inv, uint8_t(sr_[v] / c), uint8_t(sg_[v] / c),
-                    uint8_t(sb_[v] / c));
-    grid_.offsets[v + 1] = grid_.offsets[v] + c;
+    const Sum& s = sums_[v];
+    const float inv = 1.0f / float(s.count);
+    grid_.cloud.set(v, s.x * inv, s.y * inv, s.z * inv, uint8_t(s.r / s.count), uint8_t(s.g / s.count),
+                    uint8_t(s.b / s.count));
+    grid_.offsets[v + 1] = grid_.offsets[v] + s.count;
   }
-  // Counting sort of the sources by voxel (count_ becomes the write cursor).
-  grid_.indices.resize(src_.size());
-  for (size_t v = 0; v < nv; ++v) count_[v] = grid_.offsets[v];
-  for (size_t k = 0; k < src_.size(); ++k) grid_.indices[count_[voxel_of_[k]]++] = src_[k];
+  // Counting sort of the sources by voxel (the counts become the write cursors).
+  grid_.indices.resize(used_);
+  for (size_t v = 0; v < nv; ++v) sums_[v].count = grid_.offsets[v];
+  for (size_t k = 0; k < used_; ++k) grid_.indices[sums_[voxel_of_[k]].count++] = src_[k];
 }
 
 }  // namespace actiond::perception

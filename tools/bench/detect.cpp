@@ -1,10 +1,12 @@
 // actiond-bench detect: people detection and tracking per frame, on one core.
-//   actiond-bench detect [--people 1,2,3,4,5,6] [--frames N] [--input FILE.rgbd] [--json FILE]
+//   actiond-bench detect [--people 1,2,3,4,5,6] [--frames N] [--stride S] [--input FILE.rgbd] [--json FILE]
+// (--stride: the detection grid's pixel stride instead of the default perception.voxel.detection_stride)
 // Without --input it renders its own VGA scenes (a room: floor, back wall, a table; K people
 // walking, Kinect-like noise; tests/perception/depth_scene.hpp) and times every stage:
 // cloud (depth to organised cloud), voxel (6 cm grid at stride 2), ground (plane update and
 // transform), cluster, people (head sub-clustering, merging, person clouds at 2 cm), track.
-// Figures: median and p99 of wall time per frame (and of the thread's CPU time for the total).
+// Figures: median and p99 of the thread's CPU time per frame and per stage (what the code costs,
+// also on a loaded machine), and of the wall time for the total.
 #include "bench/bench_registry.hpp"
 
 #include "../tests/perception/depth_scene.hpp"
@@ -87,11 +89,12 @@ std::vector<Frame> render_scene(int people, int frames, uint32_t seed) {
 
 struct Timings {
   std::vector<double> cloud, voxel, ground, cluster, people, track, total, cpu;
-  std::vector<double> detections;
+  std::vector<double> detections, voxels, clustered;
 };
 
-Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k) {
+Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k, int stride) {
   perception::PerceptionParams pp;
+  if (stride > 0) pp.voxel.detection_stride = stride;
   perception::CloudBuilder builder(k, pp.cloud);
   perception::VoxelFilter voxel(pp.voxel.detection_leaf);
   perception::GroundPlane ground(pp.ground);
@@ -109,29 +112,31 @@ Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k) {
     tracker.reset();
     for (const Frame& f : frames) {
       const double c0 = thread_cpu_s();
-      const auto t0 = Clock::now();
+      const auto w0 = Clock::now();
       const PointCloud& cloud = builder.build(f);
-      const auto t1 = Clock::now();
+      const double c1 = thread_cpu_s();
       const perception::VoxelGrid& grid = voxel.filter(cloud, pp.voxel.detection_stride);
-      const auto t2 = Clock::now();
+      const double c2 = thread_cpu_s();
       ground.update(grid.cloud);
       const perception::GroundFrame gf = ground.frame();
       perception::transform_cloud(grid.cloud, gf.camera_to_ground, gv);
-      const auto t3 = Clock::now();
+      const double c3 = thread_cpu_s();
       const perception::Clusters& cl = clusterer.cluster(gv);
-      const auto t4 = Clock::now();
+      const double c4 = thread_cpu_s();
       const auto& dets = ground.found() ? detector.detect(cloud, grid, gv, cl, gf.camera_to_ground,
                                                           pp.voxel.detection_stride, tracker.hints())
                                         : detector.detections();
-      const auto t5 = Clock::now();
+      const double c5 = thread_cpu_s();
       tracker.update(dets, f.seconds());
-      const auto t6 = Clock::now();
-      const double c1 = thread_cpu_s();
+      const double c6 = thread_cpu_s();
+      const auto w1 = Clock::now();
       if (pass == 0) continue;
-      t.cloud.push_back(ms(t0, t1)), t.voxel.push_back(ms(t1, t2)), t.ground.push_back(ms(t2, t3));
-      t.cluster.push_back(ms(t3, t4)), t.people.push_back(ms(t4, t5)), t.track.push_back(ms(t5, t6));
-      t.total.push_back(ms(t0, t6)), t.cpu.push_back((c1 - c0) * 1e3);
+      t.cloud.push_back((c1 - c0) * 1e3), t.voxel.push_back((c2 - c1) * 1e3), t.ground.push_back((c3 - c2) * 1e3);
+      t.cluster.push_back((c4 - c3) * 1e3), t.people.push_back((c5 - c4) * 1e3), t.track.push_back((c6 - c5) * 1e3);
+      t.total.push_back(ms(w0, w1)), t.cpu.push_back((c6 - c0) * 1e3);
       t.detections.push_back(double(dets.size()));
+      t.voxels.push_back(double(grid.size()));
+      t.clustered.push_back(double(cl.members.size()));
     }
   }
   return t;
@@ -139,11 +144,11 @@ Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k) {
 
 nlohmann::json report(const std::string& label, const Timings& t) {
   std::printf(
-      "%-10s total %6.2f ms median, %6.2f p99 (cpu %5.2f / %5.2f) | cloud %.2f voxel %.2f ground %.2f "
-      "cluster %.2f people %.2f track %.3f | %.2f detections/frame\n",
+      "%-10s wall %6.2f ms median, %6.2f p99, cpu %5.2f / %5.2f | cpu per stage: cloud %.2f voxel %.2f ground %.2f "
+      "cluster %.2f people %.2f track %.3f | %.2f detections/frame, %.0f voxels (%.0f in clusters)\n",
       label.c_str(), pct(t.total, 0.5), pct(t.total, 0.99), pct(t.cpu, 0.5), pct(t.cpu, 0.99),
       pct(t.cloud, 0.5), pct(t.voxel, 0.5), pct(t.ground, 0.5), pct(t.cluster, 0.5), pct(t.people, 0.5),
-      pct(t.track, 0.5), pct(t.detections, 0.5));
+      pct(t.track, 0.5), pct(t.detections, 0.5), pct(t.voxels, 0.5), pct(t.clustered, 0.5));
   auto stage = [](const std::vector<double>& v) {
     return nlohmann::json{{"median_ms", pct(v, 0.5)}, {"p99_ms", pct(v, 0.99)}};
   };
@@ -157,12 +162,14 @@ nlohmann::json report(const std::string& label, const Timings& t) {
           {"cluster", stage(t.cluster)},
           {"people", stage(t.people)},
           {"track", stage(t.track)},
-          {"detections_median", pct(t.detections, 0.5)}};
+          {"detections_median", pct(t.detections, 0.5)},
+          {"voxels_median", pct(t.voxels, 0.5)},
+          {"clustered_voxels_median", pct(t.clustered, 0.5)}};
 }
 
 int bench_detect(const std::vector<std::string>& args) {
   std::vector<int> people{1, 2, 3, 4, 5, 6};
-  int frames = 60;
+  int frames = 60, stride = 0;
   std::string input, json_out;
   for (size_t i = 0; i < args.size(); ++i) {
     auto value = [&]() {
@@ -175,13 +182,15 @@ int bench_detect(const std::vector<std::string>& args) {
       for (std::string p; std::getline(ss, p, ',');) people.push_back(std::stoi(p));
     } else if (args[i] == "--frames") {
       frames = std::stoi(value());
+    } else if (args[i] == "--stride") {
+      stride = std::stoi(value());
     } else if (args[i] == "--input") {
       input = value();
     } else if (args[i] == "--json") {
       json_out = value();
     } else {
       throw InputError("detect: unknown option '" + args[i] +
-                       "' (options: --people LIST --frames N --input FILE.rgbd --json FILE)");
+                       "' (options: --people LIST --frames N --stride S --input FILE.rgbd --json FILE)");
     }
   }
   nlohmann::json out = {{"command", "detect"}, {"runs", nlohmann::json::array()}};
@@ -190,11 +199,11 @@ int bench_detect(const std::vector<std::string>& args) {
     io::RgbdReader reader(input);
     std::vector<Frame> fs(std::min<size_t>(reader.frame_count(), size_t(frames)));
     for (size_t i = 0; i < fs.size(); ++i) reader.read(i, fs[i]);
-    out["runs"].push_back(report(input, run(fs, reader.header().intrinsics)));
+    out["runs"].push_back(report(input, run(fs, reader.header().intrinsics, stride)));
   } else {
     for (int k : people) {
       const auto fs = render_scene(k, frames, uint32_t(k));
-      nlohmann::json r = report(std::to_string(k) + " people", run(fs, CameraIntrinsics{}));
+      nlohmann::json r = report(std::to_string(k) + " people", run(fs, CameraIntrinsics{}, stride));
       r["people"] = k;
       out["runs"].push_back(r);
     }

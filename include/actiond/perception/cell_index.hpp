@@ -1,7 +1,8 @@
 #pragma once
 // An open-addressing hash from integer grid cells (ix, iy, iz) to dense ids 0..n-1, reused from
 // frame to frame without clearing (a generation stamp marks the live entries). The hash grid
-// under VoxelFilter and Clusterer: O(1) per point, no allocation after warm-up.
+// under VoxelFilter: O(1) per point, no allocation after warm-up. Key, id and stamp share one
+// 16-byte slot, so a probe touches one cache line.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -27,11 +28,16 @@ class CellIndex {
   }
   size_t slot(uint64_t k) const { return size_t((k * 0x9E3779B97F4A7C15ull) >> shift_); }
 
-  std::vector<uint64_t> keys_;
-  std::vector<int32_t> ids_;
-  std::vector<uint32_t> stamps_;
+  struct Slot {
+    uint64_t key = 0;
+    int32_t id = -1;
+    uint32_t stamp = 0;  // live when equal to stamp_
+  };
+  void grow();
+
+  std::vector<Slot> slots_;
   uint32_t stamp_ = 0;
-  size_t count_ = 0, capacity_ = 0, mask_ = 0;
+  size_t count_ = 0, mask_ = 0;
   int shift_ = 64;
 };
 

@@ -1,9 +1,10 @@
 #pragma once
 // Euclidean clustering of the voxels above the floor: connected components of the graph "closer
-// than tolerance", found with a hash grid of tolerance-sized cells and union-find (PCL's
-// EuclideanClusterExtraction, which the thesis' detector uses, does the same with a k-d tree).
+// than tolerance", found with a dense grid of tolerance-sized cells over the points' bounding box
+// and union-find (PCL's EuclideanClusterExtraction, which the thesis' detector uses, does the
+// same with a k-d tree). A cell whose points are already one component is joined to a neighbour
+// cell by the first close pair, so a wall costs about one distance test per neighbouring cell.
 #include "actiond/core/point_cloud.hpp"
-#include "actiond/perception/cell_index.hpp"
 #include "actiond/perception/params.hpp"
 
 #include <cstdint>
@@ -28,17 +29,22 @@ class Clusterer {
   Clusterer(const ClusterParams& params, double leaf);
 
   // `points` in the ground frame (z = height above the floor); points at or below
-  // params.min_height are skipped. Clusters outside [min_points, max_points] are dropped.
+  // params.min_height or above params.max_height are skipped. Clusters outside [min_points, max_points] are dropped.
   const Clusters& cluster(const PointCloud& points);
   const Clusters& clusters() const { return clusters_; }
 
  private:
   uint32_t root(uint32_t i);
+  void unite(uint32_t a, uint32_t b);
+  void join_cells(uint32_t a, uint32_t b, bool whole);
 
   ClusterParams params_;
   float tolerance_;
-  CellIndex cells_;
-  std::vector<uint32_t> kept_, cell_of_, cell_start_, cell_points_, parent_, count_, label_;
+  std::vector<int32_t> grid_;  // dense cell -> rank among occupied_, -1 when empty
+  std::vector<uint32_t> occupied_, kept_, cell_of_, cell_start_, count_, order_, parent_, label_, first_,
+      comp_, cursor_;
+  std::vector<float> px_, py_, pz_;  // kept points sorted by cell
+  std::vector<char> whole_;          // the cell's points are one component
   Clusters clusters_;
 };
 

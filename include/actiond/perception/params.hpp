@@ -47,6 +47,7 @@ struct GroundParams {
 // Euclidean clustering of the voxels above the floor (Clusterer).
 struct ClusterParams {
   double min_height = 0.1;        // metres above the floor; lower voxels are floor
+  double max_height = 3.0;        // metres; higher voxels (ceiling, wall tops) are nobody's
   double tolerance_leaves = 2.0;  // neighbour distance in detection leaves (2 x 6 cm)
   int min_points = 20;            // voxels
   int max_points = 6000;          // voxels

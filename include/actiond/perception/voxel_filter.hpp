@@ -36,16 +36,28 @@ class VoxelFilter {
   double leaf() const { return leaf_; }
 
  private:
-  void add(const PointCloud& in, uint32_t i);
-  void finish(const PointCloud& in);
+  struct Key {
+    int32_t ix, iy, iz, id;
+    bool same_cell(const Key& o) const { return ix == o.ix && iy == o.iy && iz == o.iz; }
+  };
+  struct Sum {  // one voxel's running sums: one cache line per point added
+    float x = 0, y = 0, z = 0;
+    uint32_t r = 0, g = 0, b = 0, count = 0;
+  };
+  void start(size_t n);
+  bool key_of(const PointCloud& in, uint32_t i, Key& k) const;
+  int32_t new_or_found(const Key& k);
+  void accumulate(const PointCloud& in, uint32_t i, int32_t id);
+  void add(const PointCloud& in, uint32_t i, Key k, Key& last);
+  void finish();
 
   double leaf_;
   float inv_leaf_;
   CellIndex cells_;
-  std::vector<uint32_t> src_, voxel_of_, count_;
-  std::vector<float> sx_, sy_, sz_;
-  std::vector<uint32_t> sr_, sg_, sb_;
-  int32_t last_ix_ = 0, last_iy_ = 0, last_iz_ = 0, last_id_ = -1;  // scan-order locality
+  std::vector<Sum> sums_;
+  std::vector<uint32_t> src_, voxel_of_;  // per point added: its index and its voxel
+  size_t used_ = 0;
+  std::vector<Key> above_;  // organised input: the voxel of each column in the row above
   VoxelGrid grid_;
 };
 
