@@ -8,6 +8,16 @@
 //     peak memory (VmHWM).
 //   actiond-bench service serve [--seconds 20] [--events-per-s 30] [--listen 127.0.0.1:0]
 //     a server publishing synthetic events (for tests/e2e/service_ws.sh): prints "port N".
+//   actiond-bench service daemon [--clients 100] [--rps 1000] [--recording FILE.rgbd]
+//                                [--send-buffer BYTES] [--max-seconds 120] [--json FILE]
+//     the real daemon: runs `actiond` from this program's folder on a recording paced at its
+//     frame rate (default: a 3-person, 30 s synthetic scene, seed 7, made once with actiond-synth
+//     in the temp folder) under the same load: --clients WebSocket clients, one that never
+//     reads, --rps REST requests/s. Reports the daemon's frames, dropped frames and fps (from
+//     /api/v1/metrics and its summary line), how late each frame was done against the
+//     recording's clock (a live camera drops frames once the pipeline is 4 frames behind), REST
+//     latency, WebSocket completeness per client and the daemon's peak memory (VmHWM).
+//     `--clients 0 --rps 0` is the baseline without load.
 #include "actiond/core/clock.hpp"
 #include "actiond/core/log.hpp"
 #include "actiond/service/server.hpp"
@@ -47,7 +57,10 @@ struct Options {
   int clients = 100, rps = 1000, fps = 30;
   double seconds = 10, events_per_s = 30;
   std::string json, listen = "127.0.0.1:0";
-  bool serve = false;
+  bool serve = false, daemon = false;
+  std::string recording;
+  int send_buffer = 0;  // daemon: [service.websocket] send_buffer_bytes (0 = the default)
+  double max_seconds = 120;
 };
 
 Options parse(const std::vector<std::string>& args) {
@@ -59,6 +72,10 @@ Options parse(const std::vector<std::string>& args) {
     };
     const std::string& a = args[i];
     if (a == "serve") o.serve = true;
+    else if (a == "daemon") o.daemon = true;
+    else if (a == "--recording") o.recording = value();
+    else if (a == "--send-buffer") o.send_buffer = std::clamp(std::stoi(value()), 4096, 64 << 20);
+    else if (a == "--max-seconds") o.max_seconds = std::clamp(std::stod(value()), 5.0, 600.0);
     else if (a == "--clients") o.clients = std::clamp(std::stoi(value()), 0, 1000);
     else if (a == "--rps") o.rps = std::clamp(std::stoi(value()), 0, 20000);
     else if (a == "--seconds") o.seconds = std::clamp(std::stod(value()), 0.5, 120.0);
@@ -192,17 +209,21 @@ int open_ws(int port, int rcvbuf = 0) {
 struct WsStats {
   std::vector<uint64_t> messages;
   std::vector<double> latency_ms;
+  std::vector<std::vector<uint64_t>> ids;  // with `keep_ids`: the event ids each client got
 };
 
-// Reads every client with poll() on one thread; parses frames and the event's start_time.
-WsStats read_clients(const std::vector<int>& fds, Clock::time_point until) {
+// Reads every client with poll() on one thread; parses frames and the event's start_time
+// (and, with `keep_ids`, every event's id). Runs until `until` or until `stop` is set.
+WsStats read_clients(const std::vector<int>& fds, Clock::time_point until, const std::atomic<bool>* stop = nullptr,
+                     bool keep_ids = false) {
   WsStats s;
   s.messages.assign(fds.size(), 0);
+  s.ids.resize(fds.size());
   std::vector<std::string> buf(fds.size());
   std::vector<pollfd> pfds;
   for (int fd : fds) pfds.push_back({fd, POLLIN, 0});
   char tmp[65536];
-  while (Clock::now() < until) {
+  while (Clock::now() < until && !(stop && *stop)) {
     if (::poll(pfds.data(), pfds.size(), 50) <= 0) continue;
     for (size_t i = 0; i < pfds.size(); ++i) {
       if (!(pfds[i].revents & (POLLIN | POLLHUP))) continue;
@@ -226,7 +247,10 @@ WsStats read_clients(const std::vector<int>& fds, Clock::time_point until) {
         if (b.size() < h + len) break;
         if ((p[0] & 0x0F) == 0x1) {
           ++s.messages[i];
-          if (i % 10 == 0) {  // latency from a tenth of the clients is enough
+          if (keep_ids) {
+            auto j = nlohmann::json::parse(b.substr(h, len), nullptr, false);
+            if (j.is_object() && j.contains("id")) s.ids[i].push_back(j["id"].get<uint64_t>());
+          } else if (i % 10 == 0) {  // latency from a tenth of the clients is enough
             auto j = nlohmann::json::parse(b.substr(h, len), nullptr, false);
             if (j.is_object()) s.latency_ms.push_back((wall_seconds() - j["start_time"].get<double>()) * 1e3);
           }
@@ -245,7 +269,8 @@ struct RestStats {
 };
 
 // One keep-alive connection issuing `rate` requests per second until `until`.
-void rest_worker(int port, double rate, Clock::time_point until, RestStats& st, int seed) {
+void rest_worker(int port, double rate, Clock::time_point until, RestStats& st, int seed,
+                 const std::atomic<bool>* stop = nullptr) {
   const char* targets[] = {"/api/v1/tracks", "/api/v1/health", "/api/v1/events?limit=10", "/api/v1/actions",
                            "/api/v1/metrics"};
   std::vector<double> lat;
@@ -253,7 +278,7 @@ void rest_worker(int port, double rate, Clock::time_point until, RestStats& st, 
   std::string buf;
   const auto period = std::chrono::duration<double>(1.0 / rate);
   auto next = Clock::now();
-  for (int k = seed; Clock::now() < until; ++k) {
+  for (int k = seed; Clock::now() < until && !(stop && *stop); ++k) {
     next += std::chrono::duration_cast<Clock::duration>(period);
     std::this_thread::sleep_until(next);
     try {
@@ -399,14 +424,309 @@ int load(const Options& o) {
   return 0;
 }
 
+
+// ---- daemon mode: the real actiond on a paced recording ----
+
+// A GET on a fresh connection (Connection: close); status 0 when the daemon did not answer.
+std::pair<int, std::string> get(int port, const std::string& target) {
+  try {
+    int fd = connect_to(port);
+    std::string req = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+    std::string raw;
+    if (::send(fd, req.data(), req.size(), MSG_NOSIGNAL) == ssize_t(req.size())) {
+      char tmp[65536];
+      for (ssize_t n; (n = ::recv(fd, tmp, sizeof tmp, 0)) > 0;) raw.append(tmp, size_t(n));
+    }
+    ::close(fd);
+    const size_t he = raw.find("\r\n\r\n");
+    if (raw.size() < 12 || he == std::string::npos) return {0, ""};
+    return {std::atoi(raw.c_str() + 9), raw.substr(he + 4)};
+  } catch (const std::exception&) {
+    return {0, ""};
+  }
+}
+
+// The value of an unlabelled (or exactly labelled) sample in a Prometheus text page; -1 if absent.
+double metric_value(const std::string& page, const std::string& name) {
+  size_t pos = 0;
+  while ((pos = page.find(name + " ", pos)) != std::string::npos) {
+    if (pos == 0 || page[pos - 1] == '\n') return std::atof(page.c_str() + pos + name.size() + 1);
+    pos += name.size();
+  }
+  return -1;
+}
+
+std::filesystem::path self_dir() {
+  return std::filesystem::read_symlink("/proc/self/exe").parent_path();
+}
+
+// Runs a program to completion; throws with its name when it fails.
+void run_program(const std::vector<std::string>& argv) {
+  pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("fork");
+  if (pid == 0) {
+    std::vector<char*> a;
+    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    ::execv(a[0], a.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error(argv[0] + " failed");
+}
+
+// The default recording: made once, then reused (the synthetic world is deterministic).
+std::string default_recording() {
+  auto dir = std::filesystem::temp_directory_path() / "actiond-bench-scene-p3-30s-seed7";
+  auto file = dir / "scene.rgbd";
+  if (std::filesystem::exists(file)) return file.string();
+  std::filesystem::create_directories(dir);
+  auto tmp = dir / "scene.partial.rgbd";
+  std::printf("making the recording %s (once) ...\n", file.c_str());
+  std::fflush(stdout);
+  run_program({(self_dir() / "actiond-synth").string(), "scene", "--people", "3", "--seconds", "30", "--seed", "7",
+               "--no-flow-truth", "--out", tmp.string()});
+  std::filesystem::rename(tmp, file);
+  return file.string();
+}
+
+long vm_hwm_kb_of(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+  return 0;
+}
+
+// What the daemon prints, read as it comes: frame lines (timed on arrival), events, the summary.
+struct DaemonOutput {
+  std::mutex mu;
+  std::vector<std::pair<double, double>> frames;  // (stream time t, arrival on the monotonic clock)
+  uint64_t events = 0;
+  nlohmann::json summary;
+  std::string log_tail;  // stderr, the last few kB (shown when something fails)
+  int port = 0;
+};
+
+void read_stdout(int fd, DaemonOutput& out) {
+  std::string buf;
+  char tmp[65536];
+  for (ssize_t n; (n = ::read(fd, tmp, sizeof tmp)) > 0;) {
+    const double now = monotonic_ns() * 1e-9;
+    buf.append(tmp, size_t(n));
+    for (size_t eol; (eol = buf.find('\n')) != std::string::npos; buf.erase(0, eol + 1)) {
+      auto j = nlohmann::json::parse(buf.substr(0, eol), nullptr, false);
+      if (!j.is_object()) continue;
+      std::lock_guard l(out.mu);
+      const std::string type = j.value("type", "");
+      if (type == "frame") out.frames.emplace_back(j["t"].get<double>(), now);
+      else if (type == "summary") out.summary = j;
+      else ++out.events;
+    }
+  }
+  ::close(fd);
+}
+
+void read_stderr(int fd, DaemonOutput& out) {
+  std::string buf;
+  char tmp[8192];
+  for (ssize_t n; (n = ::read(fd, tmp, sizeof tmp)) > 0;) {
+    buf.append(tmp, size_t(n));
+    std::lock_guard l(out.mu);
+    if (!out.port) {
+      size_t at = buf.find("serving on ");
+      size_t p = at == std::string::npos ? at : buf.find("(port ", at);
+      if (p != std::string::npos) out.port = std::atoi(buf.c_str() + p + 6);
+    }
+    out.log_tail = buf.substr(buf.size() > 4096 ? buf.size() - 4096 : 0);
+    if (buf.size() > 65536) buf.erase(0, buf.size() - 8192);
+  }
+  ::close(fd);
+}
+
+int daemon_load(const Options& o) {
+  const std::string actiond = (self_dir() / "actiond").string();
+  if (!std::filesystem::exists(actiond)) throw std::runtime_error(actiond + " not built (cmake --build ... --target actiond)");
+  const std::string recording = o.recording.empty() ? default_recording() : o.recording;
+  auto dir = std::filesystem::temp_directory_path() / ("actiond-bench-daemon-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream cfg(dir / "actiond.toml");
+    cfg << "[service]\nlisten = \"127.0.0.1:0\"\n\n[service.store]\npath = \"" << (dir / "events.db").string() << "\"\n";
+    if (o.send_buffer) cfg << "\n[service.websocket]\nsend_buffer_bytes = " << o.send_buffer << "\n";
+  }
+  int out_pipe[2], err_pipe[2];
+  if (::pipe(out_pipe) != 0 || ::pipe(err_pipe) != 0) throw std::runtime_error("pipe");
+  const std::vector<std::string> argv = {actiond, "--config", (dir / "actiond.toml").string(), "--input", recording,
+                                         "--print", "frames"};
+  pid_t child = ::fork();
+  if (child < 0) throw std::runtime_error("fork");
+  if (child == 0) {
+    ::dup2(out_pipe[1], 1);
+    ::dup2(err_pipe[1], 2);
+    for (int fd : {out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1]}) ::close(fd);
+    std::vector<char*> a;
+    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    ::execv(a[0], a.data());
+    ::_exit(127);
+  }
+  ::close(out_pipe[1]);
+  ::close(err_pipe[1]);
+  DaemonOutput dout;
+  std::thread out_reader([&] { read_stdout(out_pipe[0], dout); });
+  std::thread err_reader([&] { read_stderr(err_pipe[0], dout); });
+  auto fail = [&](const std::string& why) {
+    ::kill(child, SIGKILL);
+    ::waitpid(child, nullptr, 0);
+    out_reader.join();
+    err_reader.join();
+    std::filesystem::remove_all(dir);
+    throw std::runtime_error(why + "; the daemon's log ends with:\n" + dout.log_tail);
+  };
+  int port = 0;
+  for (int i = 0; i < 600 && !port; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::lock_guard l(dout.mu);
+    port = dout.port;
+  }
+  if (!port) fail("the daemon did not start serving within 30 s");
+
+  // The load: clients first (the recording is already playing), then the REST workers.
+  std::vector<int> fds;
+  for (int i = 0; i < o.clients; ++i) fds.push_back(open_ws(port));
+  const int stalled = open_ws(port, 4096);  // never reads
+  auto newest = nlohmann::json::parse(get(port, "/api/v1/events?limit=1").second, nullptr, false);
+  const uint64_t id0 = newest.is_object() && !newest["events"].empty() ? newest["events"][0]["id"].get<uint64_t>() : 0;
+  std::atomic<bool> stop{false};
+  const auto never = Clock::now() + std::chrono::hours(1);
+  WsStats ws;
+  std::thread reader([&] { ws = read_clients(fds, never, &stop, /*keep_ids=*/true); });
+  RestStats rest;
+  std::vector<std::thread> workers;
+  const int n_workers = o.rps > 0 ? std::max(1, std::min(8, o.rps / 100)) : 0;
+  for (int w = 0; w < n_workers; ++w)
+    workers.emplace_back([&, w] { rest_worker(port, double(o.rps) / n_workers, never, rest, w, &stop); });
+  const auto load_start = Clock::now();
+
+  // Until the recording has ended (the daemon keeps serving it).
+  std::string camera;
+  while (Clock::now() - load_start < std::chrono::duration<double>(o.max_seconds)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    auto h = nlohmann::json::parse(get(port, "/api/v1/health").second, nullptr, false);
+    camera = h.is_object() ? h.value("camera", "") : "";
+    if (camera == "ended" || camera == "failed") break;
+  }
+  const double load_s = std::chrono::duration<double>(Clock::now() - load_start).count();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the last events reach the clients
+  stop = true;
+  for (auto& t : workers) t.join();
+  reader.join();
+  const std::string metrics = get(port, "/api/v1/metrics").second;
+  // Every event after the clients connected, from the store (oldest first, paged).
+  std::vector<uint64_t> expected;
+  for (uint64_t cursor = id0;;) {
+    auto page = nlohmann::json::parse(
+        get(port, "/api/v1/events?order=asc&limit=1000&cursor=" + std::to_string(cursor)).second, nullptr, false);
+    if (!page.is_object()) break;
+    for (auto& e : page["events"]) expected.push_back(e["id"].get<uint64_t>());
+    if (page["next_cursor"].is_null()) break;
+    cursor = page["next_cursor"].get<uint64_t>();
+  }
+  const long hwm_kb = vm_hwm_kb_of(child);
+  ::kill(child, SIGTERM);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  out_reader.join();
+  err_reader.join();
+  for (int fd : fds) ::close(fd);
+  ::close(stalled);
+  std::filesystem::remove_all(dir);
+  if (camera != "ended") throw std::runtime_error("the recording did not end within --max-seconds (camera: " + camera + ")");
+
+  // Lateness of each frame against the recording's clock, the first frame's arrival as origin.
+  std::vector<double> late_ms;
+  for (auto& [t, arrival] : dout.frames) late_ms.push_back((arrival - dout.frames.front().second - t) * 1e3);
+  double period_s = 1.0 / 30;
+  if (dout.frames.size() > 1) period_s = (dout.frames.back().first - dout.frames.front().first) / double(dout.frames.size() - 1);
+  size_t would_drop = 0;  // a live camera's queue holds 4 frames: later than that, frames are lost
+  for (double l : late_ms) would_drop += l > 4 * period_s * 1e3;
+  const double play_s = dout.frames.size() > 1 ? dout.frames.back().second - dout.frames.front().second : 0;
+  size_t complete = 0;
+  double min_share = 1;
+  for (auto& got : ws.ids) {
+    std::vector<uint64_t> after;
+    for (uint64_t id : got)
+      if (id > id0) after.push_back(id);
+    const bool same = after == expected;
+    complete += same;
+    size_t hit = 0;
+    for (uint64_t id : expected) hit += std::binary_search(after.begin(), after.end(), id);
+    min_share = std::min(min_share, expected.empty() ? 1.0 : double(hit) / double(expected.size()));
+  }
+  const nlohmann::json sm = dout.summary.is_object() ? dout.summary : nlohmann::json::object();
+  nlohmann::json out = {
+      {"recording", recording},
+      {"clients", o.clients},
+      {"rest_target_rps", o.rps},
+      {"frames", sm.value("frames", uint64_t(0))},
+      {"dropped_frames", sm.value("dropped_frames", uint64_t(0))},
+      {"dropped_frames_metric", metric_value(metrics, "actiond_dropped_frames_total")},
+      {"pipeline_fps", sm.value("fps", 0.0)},
+      {"stage_total_ms", metric_value(metrics, "actiond_stage_latency_seconds{stage=\"total\"}") * 1e3},
+      {"play_seconds", play_s},
+      {"recording_seconds", dout.frames.empty() ? 0.0 : dout.frames.back().first},
+      {"frame_late_ms_p50", percentile(late_ms, 0.5)},
+      {"frame_late_ms_p99", percentile(late_ms, 0.99)},
+      {"frame_late_ms_max", late_ms.empty() ? 0 : *std::max_element(late_ms.begin(), late_ms.end())},
+      {"frames_late_beyond_queue", would_drop},
+      {"events_during_load", expected.size()},
+      {"events_total", dout.events},
+      {"ws_clients_with_every_event", complete},
+      {"ws_min_share", min_share},
+      {"ws_slow_disconnects", metric_value(metrics, "actiond_websocket_slow_disconnects_total")},
+      {"rest_ok", rest.ok.load()},
+      {"rest_errors", rest.errors.load()},
+      {"rest_rps", double(rest.ok.load()) / load_s},
+      {"rest_ms_p50", percentile(rest.latency_ms, 0.5)},
+      {"rest_ms_p99", percentile(rest.latency_ms, 0.99)},
+      {"rest_ms_max", rest.latency_ms.empty() ? 0 : *std::max_element(rest.latency_ms.begin(), rest.latency_ms.end())},
+      {"daemon_vm_hwm_kb", hwm_kb},
+      {"daemon_exit", WIFEXITED(status) ? WEXITSTATUS(status) : -1},
+  };
+  std::printf("daemon under load: %s, %d WebSocket clients + 1 stalled, %d REST req/s target\n", recording.c_str(),
+              o.clients, o.rps);
+  std::printf("  frames:           %llu processed, %llu dropped (metric %.0f); pipeline %.1f fps, %.1f ms/frame\n",
+              (unsigned long long)out["frames"].get<uint64_t>(), (unsigned long long)out["dropped_frames"].get<uint64_t>(),
+              out["dropped_frames_metric"].get<double>(), out["pipeline_fps"].get<double>(),
+              out["stage_total_ms"].get<double>());
+  std::printf("  pacing:           %.1f s of recording played in %.1f s; frame done late p50 %.1f ms p99 %.1f ms max %.1f ms;"
+              " %zu frames later than the 4-frame queue\n",
+              out["recording_seconds"].get<double>(), play_s, out["frame_late_ms_p50"].get<double>(),
+              out["frame_late_ms_p99"].get<double>(), out["frame_late_ms_max"].get<double>(), would_drop);
+  std::printf("  WebSocket:        %zu/%d clients got all %zu events published while connected (lowest share %.3f); "
+              "%.0f slow disconnect(s)\n",
+              complete, o.clients, expected.size(), min_share, out["ws_slow_disconnects"].get<double>());
+  std::printf("  REST:             %.0f req/s ok, %llu errors; p50 %.2f ms p99 %.2f ms max %.2f ms\n",
+              out["rest_rps"].get<double>(), (unsigned long long)rest.errors.load(), out["rest_ms_p50"].get<double>(),
+              out["rest_ms_p99"].get<double>(), out["rest_ms_max"].get<double>());
+  std::printf("  daemon peak RSS:  %.1f MiB (VmHWM); exit status %d\n", double(hwm_kb) / 1024.0,
+              out["daemon_exit"].get<int>());
+  if (!o.json.empty()) std::ofstream(o.json) << out.dump(2) << "\n";
+  return 0;
+}
+
 int bench_service(const std::vector<std::string>& args) {
   Options o = parse(args);
   log::set_level("warn");
   std::signal(SIGPIPE, SIG_IGN);
+  if (o.daemon) return daemon_load(o);
   return o.serve ? serve(o) : load(o);
 }
 
-actiond::bench::Register reg("service", "REST + WebSocket + publish() under load on loopback (and a 'serve' mode)",
+actiond::bench::Register reg("service", "REST + WebSocket under load on loopback: a synthetic publisher, the real "
+                             "daemon on a recording ('daemon'), or a 'serve' mode",
                              bench_service);
 
 }  // namespace
