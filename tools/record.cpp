@@ -91,6 +91,9 @@ int main(int argc, char** argv) {
       if (!openni) throw InputError(out + ": .oni output needs an OpenNI2 source (openni:// or FILE.oni), not " + input);
       // OpenNI2's Recorder is attached to one device's streams, so no reconnecting here.
       auto ni = std::make_unique<io::OpenNiSource>(uri, opt);
+      if (uri.scheme == "openni" && uri.target == "Dummy")
+        log->warn("{}: OpenNI2 2.2 plays no frame of a recording of its Dummy device (Dummy reports no cropping "
+                  "property, which the player needs); the file is still written", out);
       oni = std::make_unique<io::OniRecorder>(*ni, out);
       source = std::move(ni);
     } else if (uri.scheme == "openni") {

@@ -4,8 +4,11 @@
 #include "actiond/core/log.hpp"
 
 #include <OpenNI.h>
+#include <dlfcn.h>
+#include <link.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <mutex>
 #include <string>
 
@@ -14,24 +17,35 @@ namespace {
 std::mutex g_mutex;
 int g_users = 0;
 bool g_initialised = false;
-bool g_exiting = false;  // the process is exiting: the last runtime to go shuts OpenNI2 down
 thread_local std::string t_error;
 
-// Caller holds g_mutex.
-void shutdown_locked() {
-  if (!g_initialised) return;
-  openni::OpenNI::shutdown();
-  g_initialised = false;
+// Registered with atexit() right after the first initialisation, so it runs before the static
+// destructors of the drivers OpenNI2 loaded then (exit runs them in reverse order): shutdown()
+// calls into the drivers, which must still be whole. A source still open at this point (one
+// held by a static object) keeps OpenNI2 up: shutting down later, from its destructor, crashed
+// in the PS1080 driver's already destroyed statics (ASan: double free). Nothing is logged: the
+// loggers may already be gone.
+// shutdown() also dlclose()s the drivers. The process is exiting, so unloading buys nothing, and
+// it costs twice: code of a driver thread that was never joined (Dummy's) would vanish under it,
+// and LeakSanitizer could no longer name the drivers in which OpenNI2's own leaks sit (so our
+// suppressions, by library, would not apply). So every loaded driver is pinned first.
+void pin_drivers() {
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void*) {
+        if (info->dlpi_name && std::strstr(info->dlpi_name, "/OpenNI2/Drivers/"))
+          dlopen(info->dlpi_name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);  // a reference never closed
+        return 0;
+      },
+      nullptr);
 }
 
-// Registered with atexit() at the first initialisation. A source still open here (one held by a
-// static object, destroyed after atexit handlers registered before it) shuts OpenNI2 down from
-// its own destructor instead, so OpenNI2 goes down exactly once, after its last user. Nothing is
-// logged: the loggers may already be gone.
 void shutdown_at_exit() {
   std::lock_guard lock(g_mutex);
-  g_exiting = true;
-  if (g_users == 0) shutdown_locked();
+  if (g_initialised && g_users == 0) {
+    pin_drivers();
+    openni::OpenNI::shutdown();
+    g_initialised = false;
+  }
 }
 }  // namespace
 
@@ -74,7 +88,7 @@ OpenNiRuntime::OpenNiRuntime() {
 // still closed by their owners, so a camera is released as soon as its source is destroyed.
 OpenNiRuntime::~OpenNiRuntime() {
   std::lock_guard lock(g_mutex);
-  if (--g_users == 0 && g_exiting) shutdown_locked();
+  --g_users;
 }
 
 int OpenNiRuntime::users() {

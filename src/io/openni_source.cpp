@@ -482,7 +482,10 @@ ReadStatus next_playback(Impl& m, Frame& out, std::string& error) {
         return ReadStatus::Error;
       }
       const int64_t now = monotonic_ns();
-      if (!m.options.loop && (now - m.last_frame_ns) * 1e-9 > std::max(2.0, 4 * period_s)) return finish();
+      // Nothing more comes: the end of a file without counts, or a file that plays nothing even
+      // when looped.
+      if ((!m.options.loop || m.delivered == 0) && (now - m.last_frame_ns) * 1e-9 > std::max(2.0, 4 * period_s))
+        return finish();
       if (now >= budget_end) return ReadStatus::Timeout;
       continue;
     }

@@ -27,10 +27,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -203,10 +203,13 @@ TEST_CASE("openni: the virtual camera, recorded with OpenNI2's Recorder and play
   CHECK(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == 0);
   // Not vacuous: every child case ran and passed.
-  std::smatch m;
-  REQUIRE(std::regex_search(text, m, std::regex(R"(test cases:\s*(\d+)\s*\|\s*(\d+) passed)")));
-  CHECK(std::stoi(m[1]) == 5);
-  CHECK(std::stoi(m[2]) == 5);
+  // (No std::regex: GCC 12 warns inside it under -O1 -Werror.)
+  const size_t at = text.rfind("test cases:");
+  REQUIRE(at != std::string::npos);
+  int ran = -1, passed = -1;
+  REQUIRE(std::sscanf(text.c_str() + at, "test cases: %d | %d passed", &ran, &passed) == 2);
+  CHECK(ran == 5);
+  CHECK(passed == 5);
 }
 
 // ---- The child's cases: run only inside the child process set up above. ----

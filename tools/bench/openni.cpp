@@ -1,9 +1,12 @@
-// actiond-bench openni: frames/s of OpenNI2 capture from the Dummy device (live path without
-// hardware; the driver paces itself at ~30 fps, so the CPU cost per frame is the figure that
-// says how much a core can take) and of .oni playback as fast as possible (manual-trigger mode).
-//   actiond-bench openni [--seconds S] [--oni FILE] [--json FILE]
-// Without --oni a Dummy recording is made and tried; OpenNI2 2.2 plays no frames of it (no
-// cropping property), which is reported instead of a figure.
+// actiond-bench openni: frames/s of OpenNI2 capture (the Dummy device by default, or any OpenNI2
+// camera; drivers pace themselves at ~30 fps, so the CPU cost per frame is the figure that says
+// how much a core can take) and of .oni playback as fast as possible (manual-trigger mode, looped
+// for --seconds so that a short file still gives a steady figure).
+//   actiond-bench openni [--seconds S] [--camera URI] [--width W --height H] [--oni FILE] [--json FILE]
+// Without --oni the camera is recorded for up to 2 s with OpenNI2's Recorder and that file is
+// played. OpenNI2 2.2 plays no frame of a Dummy recording (no cropping property), which is reported
+// instead of a figure; record the test-only virtual camera instead (README, OpenNI2 section):
+//   LD_LIBRARY_PATH=<layout> actiond-bench openni --camera openni://actiond-virtual-camera
 #include "actiond/io/oni_recorder.hpp"
 #include "actiond/io/openni_source.hpp"
 #include "bench/bench_registry.hpp"
@@ -77,39 +80,47 @@ nlohmann::json report(const char* what, const Run& r) {
 
 int bench_openni(const std::vector<std::string>& args) {
   double seconds = 3.0;
-  std::string oni, json_path;
+  std::string oni, json_path, camera = "openni://Dummy";
+  SourceOptions live;
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--seconds" && i + 1 < args.size()) seconds = std::stod(args[++i]);
+    else if (args[i] == "--camera" && i + 1 < args.size()) camera = args[++i];
+    else if (args[i] == "--width" && i + 1 < args.size()) live.width = std::stoi(args[++i]);
+    else if (args[i] == "--height" && i + 1 < args.size()) live.height = std::stoi(args[++i]);
     else if (args[i] == "--oni" && i + 1 < args.size()) oni = args[++i];
     else if (args[i] == "--json" && i + 1 < args.size()) json_path = args[++i];
     else {
-      std::fprintf(stderr, "usage: actiond-bench openni [--seconds S] [--oni FILE] [--json FILE]\n");
+      std::fprintf(stderr, "usage: actiond-bench openni [--seconds S] [--camera URI] [--width W --height H] "
+                           "[--oni FILE] [--json FILE]\n");
       return 2;
     }
   }
   nlohmann::json out;
-  const std::string made = (std::filesystem::temp_directory_path() / "actiond-bench-dummy.oni").string();
+  const std::string made = (std::filesystem::temp_directory_path() / "actiond-bench-openni.oni").string();
   {
-    OpenNiSource dummy(parse_source_uri("openni://Dummy"), {});
-    out["dummy"] = report("Dummy capture", capture(dummy, seconds));
-    out["dummy"]["mode"] = dummy.depth_mode() + " + " + dummy.color_mode();
+    OpenNiSource cam(parse_source_uri(camera), live);
+    out["capture"] = report("capture", capture(cam, seconds));
+    out["capture"]["camera"] = camera;
+    out["capture"]["mode"] = cam.depth_mode() + " + " + cam.color_mode();
     if (oni.empty()) {
-      OniRecorder rec(dummy, made);
-      out["dummy_recording"] = report("Dummy capture+record", capture(dummy, std::min(seconds, 2.0)));
+      OniRecorder rec(cam, made);
+      out["capture_recording"] = report("capture+record", capture(cam, std::min(seconds, 2.0)));
       rec.close();
     }
   }
   const std::string file = oni.empty() ? made : oni;
   SourceOptions opt;
   opt.paced = false;
+  opt.loop = true;
   OpenNiSource play(parse_source_uri(file), opt);
-  out["oni_playback"] = report(".oni playback", capture(play, 60.0));
+  out["oni_playback"] = report(".oni playback (fast)", capture(play, seconds));
   out["oni_playback"]["file"] = file;
   out["oni_playback"]["frames_in_file"] = play.frame_count();
+  out["oni_playback"]["mode"] = play.depth_mode() + " + " + play.color_mode();
   if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
   return 0;
 }
 
-actiond::bench::Register reg("openni", "OpenNI2 capture (Dummy device) and .oni playback frames/s", bench_openni);
+actiond::bench::Register reg("openni", "OpenNI2 capture (Dummy or any camera) and .oni playback frames/s", bench_openni);
 
 }  // namespace
