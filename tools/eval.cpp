@@ -41,7 +41,7 @@ void usage() {
       "  --scene FILE.rgbd    continuous: a scene with per-frame truth (repeatable)\n"
       "  --descriptors LIST   loao/split: descriptor variants FEATURES:NXxNYxNZ[:none][:noocc],\n"
       "                       e.g. mean:3x3x4,median:3x3x4,kinematic:2x2x2 (default: the config's)\n"
-      "  --classifiers LIST   nn, nn-maha, knn, knn-maha, gmm, gmm-full; suffix -nopca (default: config's)\n"
+      "  --classifiers LIST   nn, nn-maha, knn, knn-maha, gmm, gmm-full, lda; suffix -nopca (default: config's)\n"
       "  --actions A,B,...    only these actions\n"
       "  --config FILE / --set KEY=VALUE   configuration (see actiond-train)\n"
       "  --masks              people from the instance masks\n"
@@ -98,6 +98,7 @@ ClassifierParams parse_classifier(const std::string& spec, ClassifierParams c) {
   else if (s == "nn-maha" || s == "knn-maha") c.type = s.substr(0, s.find('-')), c.metric = "mahalanobis";
   else if (s == "gmm" || s == "gmm-diag") c.type = "gmm", c.gmm_covariance = "diagonal";
   else if (s == "gmm-full") c.type = "gmm", c.gmm_covariance = "full";
+  else if (s == "lda") c.type = "lda";
   else throw InputError("--classifiers: unknown classifier " + spec);
   return c;
 }

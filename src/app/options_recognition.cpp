@@ -31,12 +31,12 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
 
   auto& c = p.classifier;
   t.section("recognition.classifier", "classifier fitted by actiond-train (the model file records what was used)");
-  t.add("type", c.type, "nearest neighbour, distance-weighted k-NN, or a Gaussian mixture per class", {"nn", "knn", "gmm"});
+  t.add("type", c.type, "nearest neighbour, distance-weighted k-NN, a Gaussian mixture per class, or linear discriminants", {"nn", "knn", "gmm", "lda"});
   t.add("metric", c.metric, "nn/knn distance (Mahalanobis uses a shrunk covariance after PCA)", {"euclidean", "mahalanobis"});
   t.add("k", c.k, 1, 100, "knn: neighbours that vote");
   t.add("pca_variance", c.pca_variance, 0.0, 1.0, "PCA keeps this fraction of the variance (0 = no PCA)");
   t.add("pca_max_components", c.pca_max_components, 1, 4096, "PCA: at most this many components");
-  t.add("mahalanobis_shrinkage", c.mahalanobis_shrinkage, 0.0, 1.0, "covariance shrinkage towards a scaled identity");
+  t.add("mahalanobis_shrinkage", c.mahalanobis_shrinkage, 0.0, 1.0, "covariance shrinkage towards a scaled identity (mahalanobis metric and lda)");
   t.add("gmm_components", c.gmm_components, 1, 32, "gmm: Gaussians per class");
   t.add("gmm_covariance", c.gmm_covariance, "gmm: covariance form", {"diagonal", "full"});
   t.add("gmm_regularisation", c.gmm_regularisation, 0.0, 10.0, "gmm: variance floor relative to the mean variance");

@@ -2,6 +2,7 @@
 
 #include "actiond/core/error.hpp"
 #include "actiond/recognition/gaussian_mixture.hpp"
+#include "actiond/recognition/linear_discriminant.hpp"
 #include "actiond/recognition/nearest_neighbour.hpp"
 
 #include <nlohmann/json.hpp>
@@ -12,7 +13,8 @@ std::unique_ptr<Classifier> make_classifier(const ClassifierParams& p) {
   if (p.type == "nn") return std::make_unique<NearestNeighbourClassifier>(1, p.metric, p.mahalanobis_shrinkage);
   if (p.type == "knn") return std::make_unique<NearestNeighbourClassifier>(p.k, p.metric, p.mahalanobis_shrinkage);
   if (p.type == "gmm") return std::make_unique<GaussianMixtureClassifier>(p);
-  throw InputError("recognition.classifier.type: expected nn, knn or gmm, got \"" + p.type + "\"");
+  if (p.type == "lda") return std::make_unique<LinearDiscriminantClassifier>(p.mahalanobis_shrinkage);
+  throw InputError("recognition.classifier.type: expected nn, knn, gmm or lda, got \"" + p.type + "\"");
 }
 
 std::unique_ptr<Classifier> classifier_from_json(const nlohmann::json& j) {
@@ -24,8 +26,10 @@ std::unique_ptr<Classifier> classifier_from_json(const nlohmann::json& j) {
     c = std::make_unique<NearestNeighbourClassifier>();
   else if (kind == "gmm")
     c = std::make_unique<GaussianMixtureClassifier>();
+  else if (kind == "lda")
+    c = std::make_unique<LinearDiscriminantClassifier>();
   else
-    throw InputError("model file: classifier.kind: expected nn, knn or gmm, got \"" + kind + "\"");
+    throw InputError("model file: classifier.kind: expected nn, knn, gmm or lda, got \"" + kind + "\"");
   c->from_json(j);
   return c;
 }

@@ -1,11 +1,14 @@
 #include "actiond/recognition/gaussian_mixture.hpp"
+#include "actiond/recognition/linear_discriminant.hpp"
 #include "actiond/recognition/nearest_neighbour.hpp"
 #include "actiond/recognition/pca.hpp"
 #include "actiond/recognition/random.hpp"
 
+#include "actiond/core/error.hpp"
 #include "test_support.hpp"
 
 #include <Eigen/Dense>
+#include <nlohmann/json.hpp>
 
 using namespace actiond::recognition;
 
@@ -57,7 +60,8 @@ TEST_CASE("nearest neighbour, k-NN and a Gaussian mixture separate well separate
   ClassifierParams gp;
   gp.gmm_components = 2;
   GaussianMixtureClassifier gmm(gp);
-  for (Classifier* c : std::initializer_list<Classifier*>{&nn, &knn, &mah, &gmm}) {
+  LinearDiscriminantClassifier lda(0.2);
+  for (Classifier* c : std::initializer_list<Classifier*>{&nn, &knn, &mah, &gmm, &lda}) {
     c->fit(train.X, train.y, 4);
     CHECK(accuracy(*c, test) >= 0.95);
   }
@@ -74,6 +78,28 @@ TEST_CASE("Mahalanobis discounts a high-variance nuisance dimension that fools E
   double ae = accuracy(euc, test), am = accuracy(mah, test);
   CHECK(am >= 0.85);
   CHECK(am > ae + 0.2);
+}
+
+TEST_CASE("linear discriminants: a shared covariance discounts the nuisance dimensions too; the model round-trips") {
+  Blobs train = blobs(3, 60, 10, 0.3f, 15.f, 3), test = blobs(3, 60, 10, 0.3f, 15.f, 4);
+  LinearDiscriminantClassifier lda(0.05);
+  lda.fit(train.X, train.y, 3);
+  CHECK(accuracy(lda, test) >= 0.85);
+  CHECK(lda.dims() == 10);
+  nlohmann::json j;
+  lda.to_json(j);
+  auto back = classifier_from_json(j);
+  CHECK(back->kind() == "lda");
+  Prediction a, b;
+  for (Eigen::Index i = 0; i < 10; ++i) {
+    lda.predict(test.X.row(i).transpose(), a);
+    back->predict(test.X.row(i).transpose(), b);
+    CHECK(a.label == b.label);
+    CHECK(a.confidence == doctest::Approx(b.confidence).epsilon(1e-3));
+  }
+  j["bias"]["data"].push_back(0.0);
+  j["bias"]["rows"] = 4;
+  CHECK_THROWS_WITH_AS(classifier_from_json(j), doctest::Contains("classifier.bias"), actiond::InputError);
 }
 
 TEST_CASE("a mixture of two Gaussians per class models a two-cluster class; one Gaussian cannot") {

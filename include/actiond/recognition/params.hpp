@@ -31,12 +31,12 @@ struct WindowParams {
 
 // What actiond-train fits (recorded in the model; not checked against the config).
 struct ClassifierParams {
-  std::string type = "knn";            // nn | knn | gmm
+  std::string type = "knn";            // nn | knn | gmm | lda
   std::string metric = "euclidean";    // euclidean | mahalanobis (nn and knn)
   int k = 5;                           // knn: neighbours in the distance-weighted vote
   double pca_variance = 0.95;          // keep components up to this fraction of variance; 0 = no PCA
   int pca_max_components = 64;
-  double mahalanobis_shrinkage = 0.2;  // covariance -> (1-s) S + s (tr S / d) I
+  double mahalanobis_shrinkage = 0.2;  // covariance -> (1-s) S + s (tr S / d) I (mahalanobis and lda)
   int gmm_components = 2;              // Gaussians per class
   std::string gmm_covariance = "diagonal";  // diagonal | full
   double gmm_regularisation = 1e-2;    // added to variances, relative to the mean variance
