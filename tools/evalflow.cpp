@@ -3,7 +3,7 @@
 //   actiond-evalflow --manifest DATASET/manifest.json [--clips N] [--frames N] [--sweep]
 //                    [--sweep-weights] [--sweep-rejection] [--leaf M] [--matching one_way|reciprocal] [--color-space rgb|hsv]
 //                    [--color-weight W] [--no-rejection] [--min-speed V] [--reference R]
-//                    [--prediction centroid|none]
+//                    [--prediction centroid|none] [--search grid|kdtree] [--grid-cell M] [--sweep-search]
 //                    [--json FILE] [--markdown FILE]
 //
 // Each person is taken from the clip's instance mask and unprojected in the camera frame, where
@@ -19,13 +19,18 @@
 // --sweep runs leaf {1, 2, 3} cm x {one_way, reciprocal} x {rgb, hsv} x rejection {off, on};
 // --sweep-weights colour weights {0, 0.03, 0.1, 0.3, 1}; --sweep-rejection min_speed {0.1, 0.2,
 // 0.3} x min_support {2, 4, 8}; --sweep-reference absolute / centroid / median (with --action A
-// to take only the clips of one action). Other options set the fixed part of every row.
+// to take only the clips of one action); --sweep-search kdtree and grid cells {3, 4, 6, 8} cm (the
+// searches are exact: the figures agree up to ties, the time differs). Other options set the
+// fixed part of every row. Each row also gives the thread CPU time of PersonFlow::compute per
+// person and frame (median, us): on a loaded machine a guide, actiond-bench flow is the figure.
 #include "actiond/core/error.hpp"
 #include "actiond/flow/masked_cloud.hpp"
 #include "actiond/flow/person_flow.hpp"
 #include "actiond/io/rgbd_file.hpp"
 
 #include <nlohmann/json.hpp>
+
+#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -53,6 +58,7 @@ struct Tally {
   std::vector<float> epe_moving_cm;  // the same on truly moving points
   std::vector<float> still_speed;
   std::vector<float> kept_norm;  // |v| of the kept vectors as the config expresses them
+  std::vector<float> compute_us;  // thread CPU time of each compute() with a previous cloud
   size_t moving = 0, moving_covered = 0, still = 0, still_defined = 0, points = 0, kept = 0, pairs = 0;
   // EPE by distance band (1-2, 2-3, 3-4, 4+ m)
   std::vector<float> epe_band[4];
@@ -65,15 +71,25 @@ float quantile(std::vector<float> v, double q) {
   return v[k];
 }
 
+int64_t thread_cpu_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
 std::string config_name(float leaf, const flow::FlowParams& p) {
   char rej[64] = "raw";
   if (p.rejection.enabled)
     std::snprintf(rej, sizeof rej, "rej %.2f/%d", p.rejection.min_speed, p.rejection.min_support);
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "%.0fcm %s %s w%.2f %s%s%s", leaf * 100, p.match.matching.c_str(),
+  char search[64] = " kdtree";
+  if (p.match.search == "grid") std::snprintf(search, sizeof search, " grid%.0f", p.match.grid_cell * 100);
+  const flow::MatchParams defaults;
+  if (p.match.search == defaults.search && p.match.grid_cell == defaults.grid_cell) search[0] = 0;
+  char buf[240];
+  std::snprintf(buf, sizeof buf, "%.0fcm %s %s w%.2f %s%s%s%s", leaf * 100, p.match.matching.c_str(),
                 p.match.color_space.c_str(), p.match.color_weight, rej,
                 p.match.motion_prediction == "none" ? " nopred" : "",
-                p.reference == "absolute" ? "" : (" " + p.reference).c_str());
+                p.reference == "absolute" ? "" : (" " + p.reference).c_str(), search);
   return buf;
 }
 
@@ -82,7 +98,7 @@ void usage() {
                "usage: actiond-evalflow --manifest M [--clips N] [--frames N] [--sweep] [--leaf M] [--matching one_way|reciprocal]\n"
                "       [--color-space rgb|hsv] [--color-weight W] [--no-rejection] [--min-speed V] [--support R:N]\n"
                "       [--reference absolute|centroid|median] [--prediction centroid|none] [--action A] [--json FILE]\n"
-               "       [--markdown FILE]\n");
+               "       [--search grid|kdtree] [--grid-cell M] [--sweep-search] [--markdown FILE]\n");
 }
 
 }  // namespace
@@ -91,7 +107,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> a(argv + 1, argv + argc);
   std::string manifest, json_path, md_path;
   int max_clips = 8, max_frames = 1000000;
-  bool sweep = false, weights = false, rejection_sweep = false, reference_sweep = false;
+  bool sweep = false, weights = false, rejection_sweep = false, reference_sweep = false, search_sweep = false;
   std::string action_filter;
   Config single;
   single.params = {};
@@ -108,6 +124,9 @@ int main(int argc, char** argv) {
       else if (a[i] == "--sweep-weights") weights = true;
       else if (a[i] == "--sweep-rejection") rejection_sweep = true;
       else if (a[i] == "--sweep-reference") reference_sweep = true;
+      else if (a[i] == "--sweep-search") search_sweep = true;
+      else if (a[i] == "--search") single.params.match.search = val();
+      else if (a[i] == "--grid-cell") single.params.match.grid_cell = std::stod(val());
       else if (a[i] == "--action") action_filter = val();
       else if (a[i] == "--leaf") single.leaf = std::stof(val());
       else if (a[i] == "--matching") single.params.match.matching = val();
@@ -151,6 +170,14 @@ int main(int argc, char** argv) {
       for (const char* r : {"absolute", "centroid", "median"}) {
         Config c = single;
         c.params.reference = r;
+        configs.push_back(c);
+      }
+    } else if (search_sweep) {
+      Config c = single;
+      c.params.match.search = "kdtree";
+      configs.push_back(c);
+      for (double cell : {0.03, 0.04, 0.06, 0.08}) {
+        c.params.match.search = "grid", c.params.match.grid_cell = cell;
         configs.push_back(c);
       }
     } else if (rejection_sweep) {
@@ -225,9 +252,12 @@ int main(int argc, char** argv) {
             }
             auto& pf = flows[{ci, person.id}];
             if (!pf) pf = std::make_unique<flow::PersonFlow>(cfg.params);
+            const int64_t c0 = thread_cpu_ns();
             const flow::FlowStats st = pf->compute(cloud, frame.seconds());
+            const int64_t c1 = thread_cpu_ns();
             if (!st.has_previous) continue;
             Tally& t = tally[ci];
+            t.compute_us.push_back(float(c1 - c0) * 1e-3f);
             ++t.pairs;
             t.points += st.points;
             t.kept += st.kept();
@@ -280,7 +310,9 @@ int main(int argc, char** argv) {
                     "| %s | %.0f | %.0f | %.2f | %.2f | %.2f / %.2f | %.1f %% | %.1f %% | %.3f | %.2f / %.2f / %.2f |\n",
                     configs[ci].name.c_str(), pts, kept, e50, e90, m50, m90, 100 * cover, 100 * still, s50, b0, b1, b2);
       md += row;
-      std::printf("%-36s median |v| of kept vectors (as expressed) %.3f m/s\n", "", n50);
+      const float us50 = quantile(t.compute_us, 0.5);
+      std::printf("%-36s median |v| of kept vectors (as expressed) %.3f m/s; compute %.0f us/person (CPU median)\n", "",
+                  n50, us50);
       out.push_back({{"config", configs[ci].name}, {"leaf", configs[ci].leaf},
                      {"matching", configs[ci].params.match.matching}, {"color_space", configs[ci].params.match.color_space},
                      {"color_weight", configs[ci].params.match.color_weight},
@@ -289,6 +321,8 @@ int main(int argc, char** argv) {
                      {"epe_median_cm", e50}, {"epe_p90_cm", e90},
                      {"epe_moving_median_cm", m50}, {"epe_moving_p90_cm", m90}, {"moving_covered", cover},
                      {"still_with_vector", still}, {"still_median_speed", s50}, {"kept_median_norm", n50},
+                     {"search", configs[ci].params.match.search}, {"grid_cell", configs[ci].params.match.grid_cell},
+                     {"compute_cpu_median_us", us50},
                      {"epe_median_by_band_cm", {b0, b1, b2, quantile(t.epe_band[3], 0.5)}}});
     }
     std::printf("%d clips\n", clips);

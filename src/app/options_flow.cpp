@@ -25,6 +25,11 @@ void bind_flow_options(OptionTable& t, flow::FlowParams& p) {
         "m/s: predict only when the centroid moves faster (a slow centroid shift is points coming and going)");
   t.add("max_match_distance", p.match.max_match_distance, 0.001, 2.0,
         "metres (6-D distance): farther candidates are no correspondence");
+  t.add("search", p.match.search,
+        "nearest-neighbour search, both exact: grid (3-D cells searched in rings, faster) or kdtree (nanoflann, 6-D)",
+        {"grid", "kdtree"});
+  t.add("grid_cell", p.match.grid_cell, 0.005, 1.0,
+        "metres: the grid search's cell (speed only, not the result; best at 2-3x the point spacing)");
 
   t.section("flow.rejection", "correspondence rejection (thesis 5.3.2), stages in this order");
   t.add("enabled", p.rejection.enabled, "apply the rejection stages below");

@@ -23,6 +23,12 @@ PersonFlow::PersonFlow(const FlowParams& params)
     throw InputError("flow.match.motion_prediction: expected \"centroid\" or \"none\", got \"" +
                      params.match.motion_prediction + "\"");
   predict_ = params.match.motion_prediction == "centroid";
+  if (params.match.search != "grid" && params.match.search != "kdtree")
+    throw InputError("flow.match.search: expected \"grid\" or \"kdtree\", got \"" + params.match.search + "\"");
+  grid_ = params.match.search == "grid";
+  if (!(params.match.grid_cell > 0))
+    throw InputError("flow.match.grid_cell: expected a positive cell size in metres");
+  for (auto& g : grids_) g.set_cell(float(params.match.grid_cell));
 }
 
 namespace {
@@ -47,7 +53,11 @@ FlowStats PersonFlow::compute(const PointCloud& cloud, double t) {
   out.points.width = int(cloud.size()), out.points.height = 1;
   stats.points = cloud.size();
 
-  trees_[cur_].build(out.points, space_, float(params_.match.color_weight));
+  // Only the selected index is built; the other stays empty.
+  if (grid_)
+    grids_[cur_].build(out.points, space_, float(params_.match.color_weight));
+  else
+    trees_[cur_].build(out.points, space_, float(params_.match.color_weight));
   if (params_.change.enabled)
     occupancy_[cur_].build(out.points.x.data(), out.points.y.data(), out.points.z.data(), out.points.size(),
                            float(params_.change.voxel_size));
@@ -74,8 +84,11 @@ FlowStats PersonFlow::compute(const PointCloud& cloud, double t) {
       if (d.norm() < params_.match.max_match_distance && d.norm() > params_.match.prediction_min_speed * dt)
         for (int a = 0; a < 3; ++a) shift[a] = float(d[a]);
     }
-    estimate_correspondences(trees_[prev], trees_[cur_], mode_, float(params_.match.max_match_distance), mask,
-                             back_, corr_, predict_ ? shift : nullptr);
+    const float max_dist = float(params_.match.max_match_distance);
+    if (grid_)
+      estimate_correspondences(grids_[prev], grids_[cur_], mode_, max_dist, mask, match_scratch_, corr_, predict_ ? shift : nullptr);
+    else
+      estimate_correspondences(trees_[prev], trees_[cur_], mode_, max_dist, mask, match_scratch_, corr_, predict_ ? shift : nullptr);
     stats.matched = corr_.size();
     compute_velocities(prev_cloud, out.points, float(dt), corr_);
     rejector_.reject_absolute(params_.rejection, corr_, stats);

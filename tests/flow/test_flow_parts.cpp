@@ -1,4 +1,6 @@
 #include "actiond/flow/color_feature.hpp"
+#include "actiond/flow/color_point_grid.hpp"
+#include "actiond/flow/color_point_tree.hpp"
 #include "actiond/flow/masked_cloud.hpp"
 #include "actiond/flow/person_flow.hpp"
 #include "actiond/flow/rigid_motion_fit.hpp"
@@ -67,6 +69,56 @@ TEST_CASE("VoxelHash visits every point within one cell and finds occupancy") {
   CHECK(h.occupied(x[0], y[0], z[0]));
   CHECK_FALSE(h.occupied(5.f, 5.f, 5.f));
   CHECK_FALSE(h.occupied(-3.f, 0.f, 0.f));
+}
+
+TEST_CASE("ColorPointGrid finds exactly the k-d tree's nearest neighbour, for any cell size") {
+  // A noisy curved surface (as a person cloud) with random colours, some NaN points and one stray
+  // point far away (which makes the grid grow its cells to stay within kMaxCells).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  std::normal_distribution<float> noise(0.f, 0.003f);
+  PointCloud cloud;
+  for (int i = 0; i < 3000; ++i) {
+    const float a = 3.1416f * u(rng), z = 1.7f * u(rng);
+    cloud.push_back(0.2f * std::cos(a) + noise(rng), 2.f - 0.12f * std::sin(a) + noise(rng), z,
+                    uint8_t(255 * u(rng)), uint8_t(255 * u(rng)), uint8_t(255 * u(rng)));
+  }
+  cloud.x[10] = std::nanf(""), cloud.z[20] = std::nanf("");
+  cloud.push_back(500.f, -300.f, 40.f, 1, 2, 3);
+  ColorPointTree tree;
+  tree.build(cloud, ColorSpace::Rgb, 0.3f);
+  for (const float cell : {0.005f, 0.02f, 0.06f, 0.5f}) {
+    CAPTURE(cell);
+    ColorPointGrid grid(cell);
+    grid.build(cloud, ColorSpace::Rgb, 0.3f);
+    CHECK(grid.size() == cloud.size());
+    CHECK(grid.order().size() == cloud.size() - 2);
+    CHECK(std::isnan(grid.feature(10)[0]));
+    CHECK(grid.feature(7)[4] == doctest::Approx(tree.feature(7)[4]));
+    int found = 0;
+    for (int k = 0; k < 400; ++k) {
+      // Queries on, near and off the surface (some outside the grid's box), with random colours.
+      float q[6] = {0.6f * u(rng) - 0.3f, 1.8f + 0.3f * u(rng), 2.f * u(rng) - 0.15f, 0.3f * u(rng), 0.3f * u(rng),
+                    0.3f * u(rng)};
+      const float r2 = k % 2 ? 0.15f * 0.15f : 0.04f * 0.04f;
+      float dg = -1, dt = -1;
+      const int32_t ig = grid.nearest(q, r2, &dg), it = tree.nearest(q, r2, &dt);
+      CHECK(ig == it);
+      if (ig >= 0 && ig == it) {
+        CHECK(dg == doctest::Approx(dt));
+        ++found;
+      }
+    }
+    CHECK(found > 100);
+    const float far[6] = {500.f, -300.f, 40.1f, 0, 0, 0};
+    CHECK(grid.nearest(far, 1.f) == int32_t(cloud.size() - 1));
+    const float nan_query[6] = {std::nanf(""), 2, 1, 0, 0, 0};
+    CHECK(grid.nearest(nan_query, 1.f) == -1);
+  }
+  ColorPointGrid empty;
+  empty.build(PointCloud{}, ColorSpace::Rgb, 0.3f);
+  const float q[6] = {0, 0, 0, 0, 0, 0};
+  CHECK(empty.nearest(q, 1.f) == -1);
 }
 
 TEST_CASE("HSV cone: hue wraps at red, grey has no hue, RGB is the plain unit cube") {

@@ -268,6 +268,30 @@ TEST_CASE("a gap in time restarts the flow") {
   CHECK(pf.flow().defined_count() == 0);
 }
 
+TEST_CASE("the grid and the k-d tree search give the same flow") {
+  PointCloud a = jittered(textured_patch(40, 40, 0.015f, 30), 0.003f, 31);
+  PointCloud b = jittered(moved(a, {0.02f, 0, 0.01f}), 0.003f, 32);
+  a.z[3] = std::nanf("");
+  for (const char* matching : {"reciprocal", "one_way"}) {
+    CAPTURE(matching);
+    FlowParams p;
+    p.match.matching = matching;
+    p.match.search = "grid";
+    PersonFlow grid(p);
+    p.match.search = "kdtree";
+    PersonFlow tree(p);
+    grid.compute(a, 0), tree.compute(a, 0);
+    const FlowStats sg = grid.compute(b, 0.1), st = tree.compute(b, 0.1);
+    CHECK(sg.matched == st.matched);
+    CHECK(sg.kept() == st.kept());
+    REQUIRE(grid.correspondences().size() == tree.correspondences().size());
+    for (size_t k = 0; k < grid.correspondences().size(); ++k) {
+      CHECK(grid.correspondences()[k].cur == tree.correspondences()[k].cur);
+      CHECK(grid.correspondences()[k].prev == tree.correspondences()[k].prev);
+    }
+  }
+}
+
 TEST_CASE("empty and NaN-holding clouds give no vectors and no crash") {
   PersonFlow pf;
   PointCloud empty;
@@ -291,6 +315,12 @@ TEST_CASE("unknown option values are InputErrors naming the field") {
   p = {};
   p.match.motion_prediction = "icp";
   CHECK_THROWS_WITH_AS(PersonFlow{p}, doctest::Contains("flow.match.motion_prediction"), InputError);
+  p = {};
+  p.match.search = "octree";
+  CHECK_THROWS_WITH_AS(PersonFlow{p}, doctest::Contains("flow.match.search"), InputError);
+  p = {};
+  p.match.grid_cell = 0;
+  CHECK_THROWS_WITH_AS(PersonFlow{p}, doctest::Contains("flow.match.grid_cell"), InputError);
   p = {};
   p.reference = "torso";
   CHECK_THROWS_WITH_AS(PersonFlow{p}, doctest::Contains("flow.reference"), InputError);

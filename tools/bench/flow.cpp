@@ -1,5 +1,5 @@
 // actiond-bench flow: matching + flow + rejection for one person cloud (PersonFlow::compute) at
-// several cloud sizes, on one core. The clouds are a person-sized textured surface (front half of
+// several cloud sizes, on one core, with the allocations made inside compute() per frame. The clouds are a person-sized textured surface (front half of
 // a torso cylinder, a head, an arm that swings) so that the tree depth and the match radius see
 // what they see on real people.
 #include "actiond/core/clock.hpp"
@@ -156,6 +156,15 @@ int bench_flow(const std::vector<std::string>& args) {
   p = {};
   p.match.color_space = "hsv";
   configs.push_back({"hsv", p});
+  p = {};
+  p.match.search = "kdtree";
+  configs.push_back({"kdtree", p});
+  // The grid's cell: only speed depends on it (the default is grid_6cm).
+  for (const auto& [name, cell] : {std::pair{"grid_3cm", 0.03}, std::pair{"grid_4cm", 0.04}, std::pair{"grid_8cm", 0.08}}) {
+    p = {};
+    p.match.grid_cell = cell;
+    configs.push_back({name, p});
+  }
   nlohmann::json out = nlohmann::json::array();
   std::printf("PersonFlow::compute (match + flow + rejection), one core, %d frames per row\n", frames);
   std::printf("allocs/frame: operator new%s calls inside compute(), after 8 warm-up frames\n",

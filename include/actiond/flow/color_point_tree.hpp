@@ -29,6 +29,8 @@ class ColorPointTree {
   void build(const PointCloud& cloud, ColorSpace space, float color_weight);
 
   size_t size() const { return n_; }
+  // The cloud indices of the valid points, in cloud order.
+  const std::vector<uint32_t>& order() const { return indexed_; }
   // The 6-D point of cloud point i.
   const float* feature(size_t i) const { return &features_[i * kDim]; }
   // The nearest indexed point to the 6-D query within sqrt(max_dist2) (6-D metric), or -1.

@@ -2,6 +2,7 @@
 // Correspondence estimation between the previous and the current person cloud (thesis 5.3.1):
 // one-way nearest neighbour (k = 1, current -> previous) or reciprocal (both directions,
 // intersected; the thesis's choice, PCL's determineReciprocalCorrespondences).
+#include "actiond/flow/color_point_grid.hpp"
 #include "actiond/flow/color_point_tree.hpp"
 
 #include <cstdint>
@@ -21,14 +22,22 @@ struct Correspondence {
   float speed() const;
 };
 
-// Finds correspondences for the current points whose `query_mask` entry is non-zero (all points
-// when `query_mask` is null). `back` is scratch storage (reused). Output ordered by `cur`.
+// Reused storage of estimate_correspondences (no allocation once grown).
+struct MatchScratch {
+  std::vector<int32_t> back;   // reciprocal: previous point -> its nearest current point
+  std::vector<int32_t> match;  // current point -> its kept previous point, or -1
+  std::vector<float> dist2;    // current point -> the squared 6-D distance of that match
+};
+
+// Finds correspondences for the valid current points whose `query_mask` entry is non-zero (all
+// points when `query_mask` is null). Output ordered by `cur`.
 // `shift` (metres, may be null) is a predicted displacement from the previous to the current
 // cloud: current points are looked up at p - shift and previous points at q + shift, so that a
 // body that moved by about `shift` is matched as if it had not (the velocity is still computed
-// from the true positions).
-void estimate_correspondences(const ColorPointTree& prev, const ColorPointTree& cur, MatchMode mode,
-                              float max_dist, const uint8_t* query_mask, std::vector<int32_t>& back,
-                              std::vector<Correspondence>& out, const float* shift = nullptr);
+// from the true positions). `Index` is ColorPointTree or ColorPointGrid (the same exact search).
+template <class Index>
+void estimate_correspondences(const Index& prev, const Index& cur, MatchMode mode, float max_dist,
+                              const uint8_t* query_mask, MatchScratch& scratch, std::vector<Correspondence>& out,
+                              const float* shift = nullptr);
 
 }  // namespace actiond::flow

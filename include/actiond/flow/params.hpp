@@ -16,9 +16,13 @@ struct MatchParams {
   std::string color_space = "rgb";
   // Metres per unit of colour distance (colour channels in [0, 1]): 0 = geometry only.
   double color_weight = 0.3;
-  // "kdtree" (nanoflann over the 6-D points) or "voxel_hash" (a 3-D hash of cells of
-  // max_match_distance, candidates ranked by the same 6-D distance; exact within that radius).
-  std::string search = "kdtree";
+  // The nearest-neighbour search, both exact (the same correspondences up to ties): "grid"
+  // (ColorPointGrid: a 3-D hash of grid_cell cells searched in rings, faster on person clouds)
+  // or "kdtree" (ColorPointTree: nanoflann over the 6-D points).
+  std::string search = "grid";
+  // Metres: the grid's cell, about the clouds' point spacing (perception's voxel leaf). Only
+  // speed depends on it, not the result.
+  double grid_cell = 0.06;
   // Correspondences farther apart (6-D distance, metres) are dropped by the matcher.
   double max_match_distance = 0.15;
   // Predict the body's displacement before matching: "centroid" looks current points up at

@@ -1,7 +1,7 @@
 #pragma once
 // One tracked person's 3D optical flow over time (thesis chapter 5): owns the previous cloud, its
-// 6-D tree and its flow, so that each cloud's tree is built once and serves as the previous tree
-// in the next frame. compute() allocates nothing once the buffers have grown to the largest cloud.
+// 6-D search index (grid or tree) and its flow, so that each cloud's index is built once and serves
+// as the previous one in the next frame. compute() allocates nothing once the buffers have grown to the largest cloud.
 #include "actiond/flow/change_detector.hpp"
 #include "actiond/flow/color_point_tree.hpp"
 #include "actiond/flow/correspondence.hpp"
@@ -45,15 +45,17 @@ class PersonFlow {
   ColorSpace space_;
   FlowReference reference_;
   bool predict_ = true;
+  bool grid_ = true;  // search: ColorPointGrid, else ColorPointTree
   // Double buffers: slot cur_ is the current frame, 1 - cur_ the previous one.
   std::array<FlowCloud, 2> flows_;
+  std::array<ColorPointGrid, 2> grids_;
   std::array<ColorPointTree, 2> trees_;
   std::array<VoxelHash, 2> occupancy_;
   int cur_ = 0;
   bool has_prev_ = false;
   double t_prev_ = 0;
   std::vector<Correspondence> corr_;
-  std::vector<int32_t> back_;
+  MatchScratch match_scratch_;
   std::vector<uint8_t> changed_;
   std::vector<float> scratch_;
   CorrespondenceRejector rejector_;
