@@ -126,9 +126,9 @@ int32_t ColorPointGrid::nearest(const float* q, float max_dist2, float* dist2) c
         };
         if (std::abs(dx) == k || std::abs(dy) == k) {
           for (int64_t dz = z0; dz <= z1; ++dz) scan(dz);
-        } else {  // inside the ring's x-y square: only its two z faces
-          if (-k >= z0) scan(-k);
-          if (k <= z1) scan(k);
+        } else if (z0 <= z1) {  // inside the ring's x-y square: only its two z faces, if in the grid
+          if (z0 == -k) scan(-k);
+          if (z1 == k) scan(k);
         }
       }
     }

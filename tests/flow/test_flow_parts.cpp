@@ -72,8 +72,9 @@ TEST_CASE("VoxelHash visits every point within one cell and finds occupancy") {
 }
 
 TEST_CASE("ColorPointGrid finds exactly the k-d tree's nearest neighbour, for any cell size") {
-  // A noisy curved surface (as a person cloud) with random colours, some NaN points and one stray
-  // point far away (which makes the grid grow its cells to stay within kMaxCells).
+  // A noisy curved surface (as a person cloud) with random colours and some NaN points; queries
+  // on, near and off it, many outside the grid's box on every side. Then the same with one stray
+  // point far away, which makes the grid grow its cells to stay within kMaxCells.
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(0.f, 1.f);
   std::normal_distribution<float> noise(0.f, 0.003f);
@@ -84,36 +85,40 @@ TEST_CASE("ColorPointGrid finds exactly the k-d tree's nearest neighbour, for an
                     uint8_t(255 * u(rng)), uint8_t(255 * u(rng)), uint8_t(255 * u(rng)));
   }
   cloud.x[10] = std::nanf(""), cloud.z[20] = std::nanf("");
-  cloud.push_back(500.f, -300.f, 40.f, 1, 2, 3);
-  ColorPointTree tree;
-  tree.build(cloud, ColorSpace::Rgb, 0.3f);
-  for (const float cell : {0.005f, 0.02f, 0.06f, 0.5f}) {
-    CAPTURE(cell);
-    ColorPointGrid grid(cell);
-    grid.build(cloud, ColorSpace::Rgb, 0.3f);
-    CHECK(grid.size() == cloud.size());
-    CHECK(grid.order().size() == cloud.size() - 2);
-    CHECK(std::isnan(grid.feature(10)[0]));
-    CHECK(grid.feature(7)[4] == doctest::Approx(tree.feature(7)[4]));
-    int found = 0;
-    for (int k = 0; k < 400; ++k) {
-      // Queries on, near and off the surface (some outside the grid's box), with random colours.
-      float q[6] = {0.6f * u(rng) - 0.3f, 1.8f + 0.3f * u(rng), 2.f * u(rng) - 0.15f, 0.3f * u(rng), 0.3f * u(rng),
-                    0.3f * u(rng)};
-      const float r2 = k % 2 ? 0.15f * 0.15f : 0.04f * 0.04f;
-      float dg = -1, dt = -1;
-      const int32_t ig = grid.nearest(q, r2, &dg), it = tree.nearest(q, r2, &dt);
-      CHECK(ig == it);
-      if (ig >= 0 && ig == it) {
-        CHECK(dg == doctest::Approx(dt));
-        ++found;
+  for (const bool stray : {false, true}) {
+    CAPTURE(stray);
+    if (stray) cloud.push_back(500.f, -300.f, 40.f, 1, 2, 3);
+    ColorPointTree tree;
+    tree.build(cloud, ColorSpace::Rgb, 0.3f);
+    for (const float cell : {0.005f, 0.02f, 0.06f, 0.5f}) {
+      CAPTURE(cell);
+      ColorPointGrid grid(cell);
+      grid.build(cloud, ColorSpace::Rgb, 0.3f);
+      CHECK(grid.size() == cloud.size());
+      CHECK(grid.order().size() == cloud.size() - 2);
+      CHECK(std::isnan(grid.feature(10)[0]));
+      CHECK(grid.feature(7)[4] == doctest::Approx(tree.feature(7)[4]));
+      int found = 0;
+      for (int k = 0; k < 600; ++k) {
+        float q[6] = {0.8f * u(rng) - 0.4f, 1.7f + 0.5f * u(rng), 2.1f * u(rng) - 0.2f, 0.3f * u(rng), 0.3f * u(rng),
+                      0.3f * u(rng)};
+        const float r2 = k % 2 ? 0.15f * 0.15f : 0.04f * 0.04f;
+        float dg = -1, dt = -1;
+        const int32_t ig = grid.nearest(q, r2, &dg), it = tree.nearest(q, r2, &dt);
+        CHECK(ig == it);
+        if (ig >= 0 && ig == it) {
+          CHECK(dg == doctest::Approx(dt));
+          ++found;
+        }
       }
+      CHECK(found > 100);
+      if (stray) {
+        const float far[6] = {500.f, -300.f, 40.1f, 0, 0, 0};
+        CHECK(grid.nearest(far, 1.f) == int32_t(cloud.size() - 1));
+      }
+      const float nan_query[6] = {std::nanf(""), 2, 1, 0, 0, 0};
+      CHECK(grid.nearest(nan_query, 1.f) == -1);
     }
-    CHECK(found > 100);
-    const float far[6] = {500.f, -300.f, 40.1f, 0, 0, 0};
-    CHECK(grid.nearest(far, 1.f) == int32_t(cloud.size() - 1));
-    const float nan_query[6] = {std::nanf(""), 2, 1, 0, 0, 0};
-    CHECK(grid.nearest(nan_query, 1.f) == -1);
   }
   ColorPointGrid empty;
   empty.build(PointCloud{}, ColorSpace::Rgb, 0.3f);
