@@ -26,7 +26,7 @@ namespace {
 
 // One Dummy session for the whole test process. Opening Dummy again after closing it crashed
 // inside libOpenNI2 (a Dummy frame thread raising a frame) in this sanitized test binary, though
-// not in a plain program making the same calls; cause not found (see briefs/openni.md). The
+// not in a plain program making the same calls; cause not found. The
 // daemon opens a camera once, so the tests share one session too. It is opened asking for a mode
 // Dummy does not have (640x480@60), to check the closest-mode choice.
 OpenNiSource* shared_dummy() {
@@ -210,11 +210,12 @@ TEST_CASE("openni: Dummy recorded to .oni by OpenNI2's Recorder, then played bac
   }
   if (st == ReadStatus::Error && played == 0) {
     // OpenNI2 2.2 plays no frame of a stream recorded without a cropping property, and Dummy
-    // reports none (see briefs/openni.md). The source must say exactly that.
+    // reports none (README, OpenNI2 section). The source must say exactly that. Frame-by-frame
+    // playback is checked on recordings of our virtual camera (test_openni_virtual.cpp).
     CHECK(play.error().find("no cropping property") != std::string::npos);
     CHECK(play.error().find("Dummy") != std::string::npos);
     MESSAGE("NOTE: OpenNI2's player delivers no frames of this Dummy recording (no cropping property); "
-            "the frame-by-frame playback checks need a camera recording: "
+            "frame-by-frame playback is checked on the virtual camera (test_openni_virtual.cpp): "
             << play.error());
   } else {
     CHECK(st == ReadStatus::End);

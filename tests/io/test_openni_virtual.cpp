@@ -55,8 +55,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Frame `f` is frame `n` of the pattern, in depth and colour, at `w` x `h`.
-void check_pattern(const Frame& f, uint32_t n, int w, int h) {
+// Frame `f` holds depth frame `nd` and colour frame `nc` of the pattern, at `w` x `h`.
+void check_pattern(const Frame& f, uint32_t nd, uint32_t nc, int w, int h) {
   REQUIRE(f.depth.width == w);
   REQUIRE(f.depth.height == h);
   REQUIRE(f.color.width == w);
@@ -65,22 +65,27 @@ void check_pattern(const Frame& f, uint32_t n, int w, int h) {
   long bad_depth = 0, bad_color = 0;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      if (f.depth.at(y, x) != vc::depth_at(n, x, y)) ++bad_depth;
+      if (f.depth.at(y, x) != vc::depth_at(nd, x, y)) ++bad_depth;
       uint8_t rgb[3];
-      vc::color_at(n, x, y, rgb);
+      vc::color_at(nc, x, y, rgb);
       const uint8_t* c = f.color.at(y, x);
       if (c[0] != rgb[0] || c[1] != rgb[1] || c[2] != rgb[2]) ++bad_color;
     }
-  CHECK_MESSAGE(bad_depth == 0, "frame " << n << ": " << bad_depth << " depth pixels differ from the pattern");
-  CHECK_MESSAGE(bad_color == 0, "frame " << n << ": " << bad_color << " colour pixels differ from the pattern");
+  CHECK_MESSAGE(bad_depth == 0, "depth frame " << nd << ": " << bad_depth << " pixels differ from the pattern");
+  CHECK_MESSAGE(bad_color == 0, "colour frame " << nc << ": " << bad_color << " pixels differ from the pattern");
 }
+void check_pattern(const Frame& f, uint32_t n, int w, int h) { check_pattern(f, n, n, w, h); }
 
-// The pattern's frame number stamped in the first pixel; depth and colour must agree (paired).
-uint32_t stamp(const Frame& f) {
-  const uint32_t d = vc::depth_stamp(&f.depth.data[0]);
-  const uint32_t c = vc::color_stamp(f.color.at(0, 0));
-  CHECK_MESSAGE(d == c, "depth frame " << d << " paired with colour frame " << c);
+// The pattern's frame numbers stamped in the first pixels of depth and colour.
+uint32_t depth_stamp(const Frame& f) { return vc::depth_stamp(&f.depth.data[0]); }
+uint32_t color_stamp(const Frame& f) {
   CHECK(f.color.at(0, 0)[2] == 0x5a);
+  return vc::color_stamp(f.color.at(0, 0));
+}
+// Live frames: depth and colour of one frame number (frame sync pairs them).
+uint32_t stamp(const Frame& f) {
+  const uint32_t d = depth_stamp(f), c = color_stamp(f);
+  CHECK_MESSAGE(d == c, "depth frame " << d << " paired with colour frame " << c);
   return d;
 }
 
@@ -102,6 +107,10 @@ void record(const std::string& path, int frames) {
 }
 
 // Plays `path` to its end, checking every frame; returns how many were played.
+// OpenNI2's Recorder numbers each stream from 1 at its own first recorded frame (and rebases its
+// timestamps the same way), so when recording started between a depth frame and its colour
+// partner, colour is one pattern frame off depth for the whole file: the pairs are recorded
+// frame k of each stream, and that offset is constant.
 long play_and_check(const std::string& path, const SourceOptions& opt, double* wall_s = nullptr) {
   auto src = open_source(parse_source_uri(path), opt);
   CHECK_FALSE(src->is_live());
@@ -110,16 +119,21 @@ long play_and_check(const std::string& path, const SourceOptions& opt, double* w
   Frame f;
   long played = 0;
   uint32_t first = 0;
+  int64_t offset = 0;
   const auto t0 = std::chrono::steady_clock::now();
   ReadStatus st;
   while ((st = next_frame(*src, f)) == ReadStatus::Frame) {
-    const uint32_t n = stamp(f);
-    if (played == 0) first = n;
+    const uint32_t n = depth_stamp(f), nc = color_stamp(f);
+    if (played == 0) {
+      first = n, offset = int64_t(nc) - int64_t(n);
+      CHECK(std::abs(offset) <= 1);
+    }
     // In order, none lost, none repeated; the Recorder rebased time to the first frame.
     CHECK(n == first + uint32_t(played));
+    CHECK(int64_t(nc) - int64_t(n) == offset);
     CHECK(f.index == uint64_t(played));
     CHECK(f.timestamp_ns == int64_t(n - first) * int64_t(vc::kPeriodUs) * 1000);
-    check_pattern(f, n, 320, 240);
+    check_pattern(f, n, nc, 320, 240);
     ++played;
     if (played > n_file + 5) break;  // a player that does not stop
   }
@@ -127,7 +141,8 @@ long play_and_check(const std::string& path, const SourceOptions& opt, double* w
   CHECK_MESSAGE(st == ReadStatus::End, src->error());
   CHECK(played == n_file);
   CHECK(src->next(f) == ReadStatus::End);  // and it stays at the end
-  if (auto* ni = dynamic_cast<OpenNiSource*>(src.get())) CHECK(ni->dropped_unpaired() == 0);
+  // Only the longer stream's last frame or two, past the shorter one's end, go unpaired.
+  if (auto* ni = dynamic_cast<OpenNiSource*>(src.get())) CHECK(ni->dropped_unpaired() <= 2);
   return played;
 }
 
@@ -305,7 +320,8 @@ TEST_CASE("openni virtual camera (child): looped playback starts again at the en
   std::vector<uint32_t> stamps;
   for (long i = 0; i < 2 * n + 3; ++i) {
     REQUIRE(next_frame(play, f) == ReadStatus::Frame);
-    stamps.push_back(stamp(f));
+    stamps.push_back(depth_stamp(f));
+    CHECK(std::abs(int64_t(color_stamp(f)) - int64_t(stamps.back())) <= 1);  // see play_and_check
   }
   // Each pass is the whole recording in order, frame numbers starting over.
   for (long i = 0; i < 2 * n + 3; ++i) CHECK(stamps[size_t(i)] == stamps[0] + uint32_t(i % n));
