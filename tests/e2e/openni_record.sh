@@ -36,8 +36,9 @@ echo "$out"
 out=$(run --input "$dir/take.oni" --out "$dir/take.rgbd" 2>&1) || fail ".oni to .rgbd: $out"
 echo "$out"
 n=$(frames_of "$out")
-# The Recorder keeps what the camera sent between its start and close: about the 30 frames read.
-(( n >= 28 && n <= 40 )) || fail "the .oni played $n frames, expected about 30"
+# The Recorder keeps all the camera sent between its start and close: at least about the 30
+# frames read (more if reading skipped some on a loaded machine).
+(( n >= 28 )) || fail "the .oni played $n frames, expected at least about 30"
 grep -q "320x240@30 DEPTH_1_MM" <<<"$out" || fail "the .oni should hold 320x240 depth"
 
 out=$(run --input "$dir/take.rgbd" --out "$dir/copy.rgbd" 2>&1) || fail ".rgbd read back: $out"

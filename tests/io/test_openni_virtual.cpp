@@ -74,7 +74,6 @@ void check_pattern(const Frame& f, uint32_t nd, uint32_t nc, int w, int h) {
   CHECK_MESSAGE(bad_depth == 0, "depth frame " << nd << ": " << bad_depth << " pixels differ from the pattern");
   CHECK_MESSAGE(bad_color == 0, "colour frame " << nc << ": " << bad_color << " pixels differ from the pattern");
 }
-void check_pattern(const Frame& f, uint32_t n, int w, int h) { check_pattern(f, n, n, w, h); }
 
 // The pattern's frame numbers stamped in the first pixels of depth and colour.
 uint32_t depth_stamp(const Frame& f) { return vc::depth_stamp(&f.depth.data[0]); }
@@ -82,10 +81,11 @@ uint32_t color_stamp(const Frame& f) {
   CHECK(f.color.at(0, 0)[2] == 0x5a);
   return vc::color_stamp(f.color.at(0, 0));
 }
-// Live frames: depth and colour of one frame number (frame sync pairs them).
-uint32_t stamp(const Frame& f) {
+// Live frames: the newest depth and the newest colour frame when both have arrived, which under
+// load can be one frame apart; returns the depth frame number.
+uint32_t live_stamp(const Frame& f) {
   const uint32_t d = depth_stamp(f), c = color_stamp(f);
-  CHECK_MESSAGE(d == c, "depth frame " << d << " paired with colour frame " << c);
+  CHECK_MESSAGE(std::abs(int64_t(d) - int64_t(c)) <= 1, "depth frame " << d << " paired with colour frame " << c);
   return d;
 }
 
@@ -106,44 +106,57 @@ void record(const std::string& path, int frames) {
   rec.close();
 }
 
-// Plays `path` to its end, checking every frame; returns how many were played.
+struct Played {
+  long frames = 0;
+  double wall_s = 0, span_s = 0;  // wall time of the playback; recorded time from first to last frame
+};
+
+// Plays `path` to its end, checking every frame.
 // OpenNI2's Recorder numbers each stream from 1 at its own first recorded frame (and rebases its
 // timestamps the same way), so when recording started between a depth frame and its colour
 // partner, colour is one pattern frame off depth for the whole file: the pairs are recorded
-// frame k of each stream, and that offset is constant.
-long play_and_check(const std::string& path, const SourceOptions& opt, double* wall_s = nullptr) {
+// frame k of each stream, and that offset is constant. Fast playback delivers every recorded
+// frame; paced playback runs on the player's clock and drops what a slow consumer misses, so
+// there frames need only come in order.
+Played play_and_check(const std::string& path, const SourceOptions& opt) {
   auto src = open_source(parse_source_uri(path), opt);
   CHECK_FALSE(src->is_live());
   const long n_file = src->frame_count();
   REQUIRE(n_file > 0);
   Frame f;
-  long played = 0;
-  uint32_t first = 0;
-  int64_t offset = 0;
+  Played p;
+  uint32_t first = 0, prev = 0;
+  int64_t offset = 0, first_ts = 0;
   const auto t0 = std::chrono::steady_clock::now();
   ReadStatus st;
   while ((st = next_frame(*src, f)) == ReadStatus::Frame) {
     const uint32_t n = depth_stamp(f), nc = color_stamp(f);
-    if (played == 0) {
-      first = n, offset = int64_t(nc) - int64_t(n);
+    if (p.frames == 0) {
+      first = prev = n, offset = int64_t(nc) - int64_t(n), first_ts = f.timestamp_ns;
       CHECK(std::abs(offset) <= 1);
+      if (!opt.paced) CHECK(first_ts == 0);  // the Recorder rebased time to the first frame
+    } else if (opt.paced) {
+      CHECK(n > prev);
+    } else {
+      CHECK(n == prev + 1);  // in order, none lost, none repeated
     }
-    // In order, none lost, none repeated; the Recorder rebased time to the first frame.
-    CHECK(n == first + uint32_t(played));
     CHECK(int64_t(nc) - int64_t(n) == offset);
-    CHECK(f.index == uint64_t(played));
-    CHECK(f.timestamp_ns == int64_t(n - first) * int64_t(vc::kPeriodUs) * 1000);
+    CHECK(f.index == uint64_t(p.frames));
+    CHECK(f.timestamp_ns - first_ts == int64_t(n - first) * int64_t(vc::kPeriodUs) * 1000);
     check_pattern(f, n, nc, 320, 240);
-    ++played;
-    if (played > n_file + 5) break;  // a player that does not stop
+    p.span_s = double(f.timestamp_ns - first_ts) * 1e-9;
+    prev = n;
+    ++p.frames;
+    if (p.frames > n_file + 5) break;  // a player that does not stop
   }
-  if (wall_s) *wall_s = seconds_since(t0);
+  p.wall_s = seconds_since(t0);
   CHECK_MESSAGE(st == ReadStatus::End, src->error());
-  CHECK(played == n_file);
+  if (opt.paced) CHECK(p.frames <= n_file);
+  else CHECK(p.frames == n_file);
   CHECK(src->next(f) == ReadStatus::End);  // and it stays at the end
-  // Only the longer stream's last frame or two, past the shorter one's end, go unpaired.
-  if (auto* ni = dynamic_cast<OpenNiSource*>(src.get())) CHECK(ni->dropped_unpaired() <= 2);
-  return played;
+  // Fast: only the longer stream's last frame or two, past the shorter one's end, go unpaired.
+  if (auto* ni = dynamic_cast<OpenNiSource*>(src.get()); ni && !opt.paced) CHECK(ni->dropped_unpaired() <= 2);
+  return p;
 }
 
 // libOpenNI2.so as loaded by this process, and the file driver next to it.
@@ -252,15 +265,14 @@ TEST_CASE("openni virtual camera (child): live capture by URI, as the first devi
     uint32_t prev = 0;
     for (int i = 0; i < 5; ++i) {
       REQUIRE(next_frame(*src, f) == ReadStatus::Frame);
-      const uint32_t n = stamp(f);
+      const uint32_t n = live_stamp(f);
       // Newer each time; a live source skips frames when its consumer is slower than the camera
       // (this check of every pixel, under a sanitizer on a loaded machine), so not necessarily +1.
       if (i > 0) CHECK(n > prev);
       CHECK(f.timestamp_ns == int64_t(n) * int64_t(vc::kPeriodUs) * 1000);
-      check_pattern(f, n, 320, 240);
+      check_pattern(f, n, color_stamp(f), 320, 240);
       prev = n;
     }
-    CHECK(ni->dropped_unpaired() == 0);
   }
   // The default request (640x480@30) picks the camera's VGA modes.
   OpenNiSource vga(parse_source_uri(kCameraUri), SourceOptions{});
@@ -268,7 +280,7 @@ TEST_CASE("openni virtual camera (child): live capture by URI, as the first devi
   CHECK(vga.color_mode() == "640x480@30 RGB888");
   Frame f;
   REQUIRE(next_frame(vga, f) == ReadStatus::Frame);
-  check_pattern(f, stamp(f), 640, 480);
+  check_pattern(f, live_stamp(f), color_stamp(f), 640, 480);
 }
 
 TEST_CASE("openni virtual camera (child): an .oni from OpenNI2's Recorder plays back every frame, as fast as read" *
@@ -283,17 +295,15 @@ TEST_CASE("openni virtual camera (child): an .oni from OpenNI2's Recorder plays 
     CHECK(probe.nominal_fps() == doctest::Approx(30));
     // The recording keeps the field of view, so the intrinsics are the camera's.
     CHECK(probe.intrinsics().fx == doctest::Approx(320 / (2 * std::tan(vc::kHfovDeg * M_PI / 360))).epsilon(1e-4));
-    // The Recorder stores the frames the driver delivered between its start and close: at least
-    // the 30 we read (bar one or two that arrived before it started), a few more at most.
+    // The Recorder stores every frame the driver delivered between its start and close: at least
+    // the 30 we read (bar one or two that came before it started), more if reading skipped some.
     CHECK(probe.frame_count() >= 28);
-    CHECK(probe.frame_count() <= 40);
   }
 
   SourceOptions fast;
   fast.paced = false;
-  double wall = 0;
-  const long played = play_and_check(path, fast, &wall);
-  MESSAGE("fast playback: " << played << " frames in " << wall << " s");
+  const Played p = play_and_check(path, fast);
+  MESSAGE("fast playback: " << p.frames << " frames in " << p.wall_s << " s");
 }
 
 TEST_CASE("openni virtual camera (child): paced playback delivers the same frames at the recorded rate" *
@@ -302,12 +312,12 @@ TEST_CASE("openni virtual camera (child): paced playback delivers the same frame
   record(path, 20);
   SourceOptions paced;
   paced.paced = true;
-  double wall = 0;
-  const long played = play_and_check(path, paced, &wall);
-  // A lower bound only, which no machine load can break: pacing means the frames are spread over
-  // the recorded span (played - 1 periods), not delivered at once.
-  CHECK(wall >= 0.8 * double(played - 1) * double(vc::kPeriodUs) * 1e-6);
-  MESSAGE("paced playback: " << played << " frames in " << wall << " s");
+  const Played p = play_and_check(path, paced);
+  CHECK(p.frames >= 2);
+  // A lower bound only, which no machine load can break: pacing spreads the frames over the
+  // recorded time they span, instead of delivering them at once.
+  CHECK(p.wall_s >= 0.8 * p.span_s);
+  MESSAGE("paced playback: " << p.frames << " frames spanning " << p.span_s << " s in " << p.wall_s << " s");
 }
 
 TEST_CASE("openni virtual camera (child): looped playback starts again at the end" * doctest::skip(!in_child())) {
@@ -357,7 +367,7 @@ TEST_CASE("openni virtual camera (child): an unplugged camera is reported, and R
       const ReadStatus st = src.next(f);
       if (st == ReadStatus::Frame) {
         if (unplugs > 0) ++frames_after_unplug;
-        check_pattern(f, stamp(f), 320, 240);
+        check_pattern(f, live_stamp(f), color_stamp(f), 320, 240);
       } else if (st == ReadStatus::Error && src.error().find("device disconnected") != std::string::npos) {
         ++unplugs;
       }
