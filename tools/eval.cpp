@@ -45,6 +45,7 @@ void usage() {
       "  --actions A,B,...    only these actions\n"
       "  --config FILE / --set KEY=VALUE   configuration (see actiond-train)\n"
       "  --masks              people from the instance masks\n"
+      "  --print-segments     continuous: list the true and predicted segments per person\n"
       "  --json FILE          write the figures as JSON\n"
       "  --svg FILE           draw the (first variant's) confusion matrix\n"
       "  --title TEXT         title of the picture\n"
@@ -175,6 +176,7 @@ int main(int argc, char** argv) {
   std::string descriptors, classifiers;
   std::vector<std::string> sets, scenes;
   app::ClipOptions options;
+  bool print_segments = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -193,6 +195,7 @@ int main(int argc, char** argv) {
       else if (a == "--config") config_path = next();
       else if (a == "--set") sets.push_back(next());
       else if (a == "--masks") options.use_masks = true;
+      else if (a == "--print-segments") print_segments = true;
       else if (a == "--json") json_path = next();
       else if (a == "--svg") svg_path = next();
       else if (a == "--title") title = next();
@@ -273,6 +276,24 @@ int main(int argc, char** argv) {
           }
         }
         for (const auto& p : pred) ++n_pred, per_action[p.action][1]++;
+        if (print_segments) {
+          // Per person: the true segments, then the predicted ones ('*' = matched one).
+          std::map<uint32_t, std::vector<std::string>> lines;
+          char buf[160];
+          for (const auto& t : all_truth) {
+            std::snprintf(buf, sizeof buf, "  true %-14s %6.2f - %6.2f s", t.action.c_str(), t.start, t.end);
+            lines[t.track].push_back(buf);
+          }
+          for (size_t k = 0; k < pred.size(); ++k) {
+            std::snprintf(buf, sizeof buf, "  pred %-14s %6.2f - %6.2f s (event at %.2f)%s", pred[k].action.c_str(),
+                          pred[k].start, pred[k].end, pred[k].emitted, used[k] ? " *" : "");
+            lines[pred[k].track].push_back(buf);
+          }
+          for (const auto& [track, ls] : lines) {
+            std::printf("person %u:\n", track);
+            for (const auto& l : ls) std::printf("%s\n", l.c_str());
+          }
+        }
         std::printf("%s: %zu true segments, %zu predicted, %d events\n", scene.c_str(), all_truth.size(), pred.size(),
                     int(events.size()));
       }

@@ -49,8 +49,11 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("min_confidence", s.min_confidence, 0.0, 1.0, "predictions below this confidence count as no label");
   t.add("release_frames", s.release_frames, 1, 1000, "frames without the current action before it ends");
   t.add("track_timeout_s", s.track_timeout_s, 0.0, 60.0, "a track unseen this long ends its action");
-  t.add("fusion", s.fusion, "combine with the global cues: off, or let centroid speed decide locomotion classes",
-        {"off", "locomotion"});
+  t.add("fusion", s.fusion,
+        "combine with the global cues: off; locomotion (centroid speed decides locomotion classes); posture "
+        "(locomotion, and vertical velocity decides sitting_down vs getting_up)",
+        {"off", "locomotion", "posture"});
+  t.add("smoothing_s", s.smoothing_s, 0.0, 10.0, "time constant of the class-score average per track (0 = off)");
 
   auto& g = p.global_cues;
   t.section("recognition.global_cues", "rules on centroid speed and box (thesis chapter 4), per second");

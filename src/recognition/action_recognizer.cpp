@@ -1,6 +1,7 @@
 #include "actiond/recognition/action_recognizer.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace actiond::recognition {
 
@@ -28,8 +29,39 @@ int ActionRecognizer::label_index(const std::string& name) const {
   return -1;
 }
 
+void ActionRecognizer::smooth(Track& tr, double t, Prediction& p) const {
+  const double tau = params_.segmenter.smoothing_s;
+  if (tau <= 0 || p.scores.size() == 0) return;
+  if (tr.smoothed.size() != p.scores.size() || t - tr.smoothed_t > 4 * tau) {
+    tr.smoothed = p.scores;  // first prediction, or after a long gap: start afresh
+  } else {
+    const float a = float(1.0 - std::exp(-(t - tr.smoothed_t) / tau));
+    tr.smoothed += a * (p.scores - tr.smoothed);
+  }
+  tr.smoothed_t = t;
+  Eigen::Index best = 0;
+  p.confidence = tr.smoothed.maxCoeff(&best);
+  p.label = int(best);
+  p.scores = tr.smoothed;
+}
+
 void ActionRecognizer::fuse(const GlobalCues& cues, Prediction& p) const {
-  if (params_.segmenter.fusion != "locomotion" || cues.label().empty() || p.label < 0) return;
+  const std::string& fusion = params_.segmenter.fusion;
+  if (fusion == "off" || p.label < 0) return;
+  if (fusion == "posture" && cues.has_velocity()) {
+    // Sitting down lowers the centroid and getting up raises it; the flow of a nearly still
+    // seated person is the same for both.
+    const int sit = label_index("sitting_down"), up = label_index("getting_up");
+    const float vz = cues.velocity().z(), rate = float(params_.global_cues.vertical_rate);
+    if (sit >= 0 && up >= 0 && (p.label == sit || p.label == up)) {
+      const int want = vz < -rate ? sit : vz > rate ? up : p.label;
+      if (want != p.label) {
+        p.label = want;
+        p.confidence = std::max(p.scores(want), p.confidence);
+      }
+    }
+  }
+  if (cues.label().empty()) return;
   const std::string& cue = cues.label();
   if (GlobalCues::is_locomotion(cue)) {
     // The class of that name, else the next slower locomotion class the model knows.
@@ -77,7 +109,8 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
       const int dim = d.size();
       it = tracks_
                .emplace(in.track, Track{std::move(d), RollingWindow(params_.window.length, dim),
-                                        GlobalCues(params_.global_cues), ActionSegmenter(params_.segmenter), {}, {}, {}})
+                                        GlobalCues(params_.global_cues), ActionSegmenter(params_.segmenter), {}, {}, {},
+                                        {}, 0.0})
                .first;
       it->second.status.track = in.track;
       it->second.frame.resize(dim);
@@ -96,6 +129,7 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
         tr.window.sequence(tr.sequence);
         model_->predict(tr.sequence, prediction_);
         tr.status.classifier_label = prediction_.label >= 0 ? labels_[size_t(prediction_.label)] : "";
+        smooth(tr, t, prediction_);
         fuse(tr.cues, prediction_);
         label = prediction_.label, conf = prediction_.confidence;
       }

@@ -12,12 +12,13 @@ namespace {
 const std::vector<test::Motion> kMotions = {test::Motion::still, test::Motion::wave, test::Motion::walk};
 
 // Trains on synthetic clips: 4 "actors" (yaw, position and noise vary) x 3 motions.
-std::shared_ptr<ActionModel> train_model(const RecognitionParams& params) {
+std::shared_ptr<ActionModel> train_model(const RecognitionParams& params,
+                                         std::vector<std::string> classes = {"standing", "hand_waving", "walking"}) {
   auto m = std::make_shared<ActionModel>();
   m->descriptor = params.descriptor;
   m->window = params.window;
   m->classifier_params = params.classifier;
-  m->classes = {"standing", "hand_waving", "walking"};
+  m->classes = std::move(classes);
   std::vector<Eigen::VectorXf> seqs;
   std::vector<int> labels;
   for (int actor = 0; actor < 4; ++actor)
@@ -116,6 +117,50 @@ TEST_CASE("fusion: centroid speed decides locomotion, a still centroid vetoes it
   }
   CHECK(rec2.status()[0].classifier_label == "walking");
   CHECK(rec2.status()[0].frame_label != "walking");
+}
+
+TEST_CASE("fusion posture: the vertical velocity decides between sitting_down and getting_up") {
+  RecognitionParams params;
+  params.segmenter.fusion = "posture";
+  // A model whose "getting_up" class is the arm motion: the classifier says getting_up here.
+  auto model = train_model(params, {"sitting_down", "getting_up", "walking"});
+  for (float vz : {-0.3f, 0.3f}) {
+    ActionRecognizer rec(params, model);
+    std::vector<ActionEvent> events;
+    for (int f = 0; f < 45; ++f) {
+      double t = f / 30.0;
+      test::PersonPose a;
+      a.motion = test::Motion::wave, a.phase = float(t), a.points = 800;
+      auto fa = test::make_person(a, uint64_t(f));
+      rec.update(t, {{1, {0, 0, 0.9f + vz * float(t)}, {0.5f, 0.3f, 1.75f}, &fa}}, events);
+    }
+    CHECK(rec.status()[0].classifier_label == "getting_up");
+    CHECK(rec.status()[0].frame_label == (vz < 0 ? "sitting_down" : "getting_up"));
+  }
+}
+
+TEST_CASE("score smoothing: the label follows a change of motion later, but it follows") {
+  auto first_standing = [](double smoothing_s) {
+    RecognitionParams params;
+    params.segmenter.fusion = "off";
+    params.segmenter.smoothing_s = smoothing_s;
+    ActionRecognizer rec(params, train_model(params));
+    std::vector<ActionEvent> events;
+    for (int f = 0; f < 120; ++f) {
+      double t = f / 30.0;
+      test::PersonPose a;
+      a.motion = f < 60 ? test::Motion::wave : test::Motion::still, a.phase = float(t), a.points = 800;
+      auto fa = test::make_person(a, uint64_t(f));
+      rec.update(t, {{1, {0, 0, 0.9f}, {0.5f, 0.3f, 1.75f}, &fa}}, events);
+      if (f >= 60 && rec.status()[0].frame_label == "standing") return f;
+    }
+    return -1;
+  };
+  const int raw = first_standing(0), smoothed = first_standing(0.3);
+  REQUIRE(raw > 0);
+  REQUIRE(smoothed > 0);
+  CHECK(smoothed > raw);
+  CHECK(smoothed < raw + 30);
 }
 
 TEST_CASE("without a model the global cues drive the segments") {

@@ -11,8 +11,13 @@
 // class of that name (or, for jogging and running, the next slower locomotion class it has), that
 // class is the frame's label with confidence max(classifier score, 0.9); when the global cues
 // report a still person (standing, sitting) and the classifier says a locomotion class, that
-// class is vetoed and the best other class is taken. The fused per-frame label drives the
-// segmenter, which emits action_started / action_ended.
+// class is vetoed and the best other class is taken. Fusion "posture" adds, on top of that: the
+// centroid's vertical velocity decides between sitting_down and getting_up (lowering faster than
+// global_cues.vertical_rate: sitting_down; rising: getting_up), which the flow of a nearly still
+// seated person cannot tell apart. Before fusion, the class scores are smoothed over time per
+// track (exponential moving average with time constant segmenter.smoothing_s; 0 = off), so one
+// odd window does not flip the label. The fused per-frame label drives the segmenter, which
+// emits action_started / action_ended.
 #include "actiond/flow/flow_cloud.hpp"
 #include "actiond/recognition/action_model.hpp"
 #include "actiond/recognition/action_segmenter.hpp"
@@ -80,7 +85,10 @@ class ActionRecognizer {
     ActionSegmenter segmenter;
     TrackStatus status;
     Eigen::VectorXf frame, sequence;
+    Eigen::VectorXf smoothed;  // class scores averaged over time (empty until the first prediction)
+    double smoothed_t = 0;
   };
+  void smooth(Track& tr, double t, Prediction& p) const;
   void fuse(const GlobalCues& cues, Prediction& p) const;
   void emit(uint32_t track, const std::vector<SegmentEvent>& seg, std::vector<ActionEvent>& events) const;
   int label_index(const std::string& name) const;

@@ -1,0 +1,239 @@
+// actiond-bench pipeline: the whole per-frame path of the daemon (perception -> tracking -> flow
+// -> recognition -> events, app::Pipeline) on standard inputs, on one core.
+//   actiond-bench pipeline [--people 1,3,6] [--seconds 10] [--cases synth,pcd-desk,person-turning]
+//                          [--config FILE.toml] [--model FILE] [--data DIR] [--json FILE]
+// Inputs:
+//   synth-K    a synthetic VGA scene with K people (actiond-synth scene, seed 1, thesis6
+//              actions, Kinect sensor model), rendered once into a cache directory
+//              ($TMPDIR/actiond-bench-pipeline) and read back frame by frame;
+//   pcd-desk   the three real Kinect frames of ../shared/data/pcd-desk, looped (no person);
+//   person-turning  the real 100-frame sequence, people from its masks (no floor in view).
+// Frames are read before the clock starts, so reading costs nothing here. Per stage: median and
+// 99th percentile of the wall time per frame (StageTimes of the pipeline); for the whole frame
+// also the thread's CPU time; frames/s = frames / summed wall time (one core: the pipeline is
+// one thread); points per person = the flow cloud's size; peak memory = VmHWM of this process.
+// The first second of each case is a warm-up and not counted (buffers and trees grow there).
+#include "bench/bench_registry.hpp"
+
+#include "actiond/app/config.hpp"
+#include "actiond/app/model_locator.hpp"
+#include "actiond/app/pipeline.hpp"
+#include "actiond/core/error.hpp"
+#include "actiond/flow/flow_cloud.hpp"
+#include "actiond/io/source_uri.hpp"
+#include "actiond/recognition/action_model.hpp"
+#include "actiond/sim/recording.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace actiond;
+namespace fs = std::filesystem;
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
+}
+double pct(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
+}
+long vm_hwm_kb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::atol(line.c_str() + 6);
+  return -1;
+}
+
+struct Case {
+  std::string name, uri;
+  bool masks = false;
+  int frames = 0;  // frames to run (a source shorter than this is looped)
+};
+
+struct Result {
+  std::string name;
+  int frames = 0;
+  double people = 0, points_per_person = 0;
+  std::vector<double> perception, tracking, flow, recognition, total, cpu;
+};
+
+// A synthetic scene rendered once and kept between runs (same options, same bytes).
+std::string synth_scene(int people, double seconds) {
+  const char* tmp = std::getenv("TMPDIR");
+  const fs::path dir = fs::path(tmp && *tmp ? tmp : "/tmp") / "actiond-bench-pipeline";
+  fs::create_directories(dir);
+  std::ostringstream name;
+  name << "scene_p" << people << "_s" << seconds << "_seed1.rgbd";
+  const fs::path path = dir / name.str();
+  if (!fs::exists(path)) {
+    std::fprintf(stderr, "rendering %s ...\n", path.c_str());
+    sim::SceneOptions o;
+    o.people = people, o.seconds = seconds, o.seed = 1, o.out = (dir / ("tmp_" + name.str())).string();
+    o.flow_truth = false;  // the pipeline does not read it
+    sim::write_scene(o);
+    fs::rename(o.out, path);
+  }
+  return path.string();
+}
+
+Result run_case(const Case& c, const app::Config& config, const std::shared_ptr<const recognition::ActionModel>& model) {
+  auto source = io::open_source(io::parse_source_uri(c.uri), {});
+  std::vector<Frame> frames;
+  for (Frame f; int(frames.size()) < c.frames;) {
+    const auto st = source->next(f);
+    if (st == io::ReadStatus::End) break;
+    if (st != io::ReadStatus::Frame) throw InputError(c.name + ": " + source->error());
+    frames.push_back(f);
+  }
+  if (frames.empty()) throw InputError(c.name + ": no frame in " + c.uri);
+  const double fps = source->nominal_fps() > 0 ? source->nominal_fps() : 30.0;
+  app::PipelineOptions po;
+  po.use_masks = c.masks;
+  app::Pipeline pipeline(config, source->intrinsics(), model, 0.0, po);
+  Result r;
+  r.name = c.name;
+  const int warmup = int(fps);
+  double people = 0, points = 0, with_flow = 0;
+  Frame f;
+  for (int i = 0; i < c.frames + warmup; ++i) {
+    // Looped sources keep a steady clock: frame i is at i / fps whatever the file says.
+    f = frames[size_t(i) % frames.size()];
+    f.index = uint64_t(i);
+    f.timestamp_ns = int64_t(double(i) / fps * 1e9);
+    const double c0 = thread_cpu_s();
+    pipeline.process(f);
+    const double cpu = thread_cpu_s() - c0;
+    if (i < warmup) continue;
+    const auto& t = pipeline.times();
+    r.perception.push_back(t.perception), r.tracking.push_back(t.tracking), r.flow.push_back(t.flow);
+    r.recognition.push_back(t.recognition), r.total.push_back(t.total), r.cpu.push_back(cpu);
+    people += double(pipeline.people().size());
+    for (const auto& p : pipeline.people())
+      if (const flow::FlowCloud* fc = pipeline.flow_of(p.track)) points += double(fc->size()), ++with_flow;
+  }
+  r.frames = c.frames;
+  r.people = people / c.frames;
+  r.points_per_person = with_flow > 0 ? points / with_flow : 0;
+  return r;
+}
+
+std::vector<int> parse_ints(const std::string& s) {
+  std::vector<int> out;
+  std::stringstream ss(s);
+  for (std::string t; std::getline(ss, t, ',');) {
+    char* end = nullptr;
+    const long v = std::strtol(t.c_str(), &end, 10);
+    if (t.empty() || *end || v < 1 || v > 12) throw InputError("--people: expected a list of 1..12, got " + s);
+    out.push_back(int(v));
+  }
+  return out;
+}
+
+int bench_pipeline(const std::vector<std::string>& args) {
+  std::vector<int> people{1, 3, 6};
+  double seconds = 10;
+  std::string cases = "synth,pcd-desk,person-turning", json_path, config_path, model_path, data_dir;
+  for (size_t i = 0; i < args.size(); ++i) {
+    auto value = [&] {
+      if (i + 1 >= args.size()) throw InputError(args[i] + ": a value is expected");
+      return args[++i];
+    };
+    if (args[i] == "--people") people = parse_ints(value());
+    else if (args[i] == "--seconds") seconds = std::atof(value().c_str());
+    else if (args[i] == "--cases") cases = value();
+    else if (args[i] == "--config") config_path = value();
+    else if (args[i] == "--model") model_path = value();
+    else if (args[i] == "--json") json_path = value();
+    else if (args[i] == "--data") data_dir = value();
+    else throw InputError("pipeline: unknown option " + args[i]);
+  }
+  if (!(seconds >= 1 && seconds <= 600)) throw InputError("--seconds: expected 1..600");
+  app::Config config;
+  if (!config_path.empty()) config = app::load_config(config_path);
+  const std::string located = app::locate_model(model_path, "actiond-bench");
+  std::shared_ptr<const recognition::ActionModel> model;
+  if (!located.empty()) model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(located));
+  std::printf("whole pipeline per frame, one thread (Release build expected); model: %s\n",
+              located.empty() ? "none (global cues only)" : located.c_str());
+
+  const int n = int(seconds * 30);
+  std::vector<Case> list;
+  auto want = [&](const std::string& k) { return ("," + cases + ",").find("," + k + ",") != std::string::npos; };
+  if (want("synth"))
+    for (int k : people) list.push_back({"synth-" + std::to_string(k), synth_scene(k, seconds + 1), false, n});
+  // ../shared/data beside the source tree: from the repository root or from a build dir in it.
+  if (data_dir.empty()) {
+    const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path();
+    for (const fs::path& d : {fs::path("../shared/data"), exe / "../../shared/data", exe / "../shared/data"})
+      if (fs::exists(d)) {
+        data_dir = d.lexically_normal().string();
+        break;
+      }
+  }
+  const fs::path data = data_dir.empty() ? fs::path("../shared/data") : fs::path(data_dir);
+  if (want("pcd-desk")) {
+    if (fs::exists(data / "pcd-desk")) list.push_back({"pcd-desk", (data / "pcd-desk").string(), false, n});
+    else std::printf("pcd-desk: %s not found: skipped\n", (data / "pcd-desk").c_str());
+  }
+  if (want("person-turning")) {
+    if (fs::exists(data / "kinect-person-turning"))
+      list.push_back({"person-turning", "seq:" + (data / "kinect-person-turning").string(), true, 100});
+    else std::printf("person-turning: %s not found: skipped\n", (data / "kinect-person-turning").c_str());
+  }
+
+  nlohmann::json out;
+  out["cases"] = nlohmann::json::array();
+  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s\n", "case", "frames", "people", "pts/p",
+              "perception", "tracking", "flow", "recognition", "total ms", "fps");
+  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s\n", "", "", "", "", "med / p99", "med / p99",
+              "med / p99", "med / p99", "med / p99", "");
+  for (const Case& c : list) {
+    const Result r = run_case(c, config, model);
+    double sum = 0;
+    for (double t : r.total) sum += t;
+    const double fps = sum > 0 ? double(r.total.size()) / sum : 0;
+    auto ms = [](const std::vector<double>& v, double q) { return 1e3 * pct(v, q); };
+    std::printf("%-15s %6d %6.2f %6.0f | %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f | %5.2f / %5.2f %7.1f\n",
+                r.name.c_str(), r.frames, r.people, r.points_per_person, ms(r.perception, .5), ms(r.perception, .99),
+                ms(r.tracking, .5), ms(r.tracking, .99), ms(r.flow, .5), ms(r.flow, .99), ms(r.recognition, .5),
+                ms(r.recognition, .99), ms(r.total, .5), ms(r.total, .99), fps);
+    nlohmann::json j;
+    j["case"] = r.name, j["frames"] = r.frames, j["people"] = r.people, j["points_per_person"] = r.points_per_person;
+    j["fps"] = fps;
+    for (auto [key, v] : {std::pair{"perception", &r.perception}, {"tracking", &r.tracking}, {"flow", &r.flow},
+                          {"recognition", &r.recognition}, {"total", &r.total}, {"cpu", &r.cpu}})
+      j["stages_ms"][key] = {{"median", ms(*v, .5)}, {"p99", ms(*v, .99)}};
+    out["cases"].push_back(j);
+    if (r.name == "synth-3") out["fps"] = fps;  // the headline figure of issue #9
+    std::fflush(stdout);
+  }
+  out["peak_memory_kb"] = vm_hwm_kb();
+  std::printf("peak memory (VmHWM, this process, frames of one case held in memory): %.1f MB\n",
+              double(vm_hwm_kb()) / 1024.0);
+  if (!json_path.empty()) {
+    std::ofstream(json_path) << out.dump(2) << "\n";
+    std::printf("-> %s\n", json_path.c_str());
+  }
+  return 0;
+}
+
+const actiond::bench::Register reg("pipeline",
+                                   "the whole pipeline per frame on synthetic 1/3/6-person VGA scenes and real data",
+                                   bench_pipeline);
+
+}  // namespace
