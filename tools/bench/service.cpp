@@ -645,9 +645,12 @@ int daemon_load(const Options& o) {
   std::filesystem::remove_all(dir);
   if (camera != "ended") throw std::runtime_error("the recording did not end within --max-seconds (camera: " + camera + ")");
 
-  // Lateness of each frame against the recording's clock, the first frame's arrival as origin.
+  // Lateness of each frame against the recording's clock. A paced frame is never done before it
+  // is due, so the least late frame fixes the origin (it is late by its processing time only).
   std::vector<double> late_ms;
-  for (auto& [t, arrival] : dout.frames) late_ms.push_back((arrival - dout.frames.front().second - t) * 1e3);
+  double origin = INFINITY;
+  for (auto& [t, arrival] : dout.frames) origin = std::min(origin, arrival - t);
+  for (auto& [t, arrival] : dout.frames) late_ms.push_back((arrival - t - origin) * 1e3);
   double period_s = 1.0 / 30;
   if (dout.frames.size() > 1) period_s = (dout.frames.back().first - dout.frames.front().first) / double(dout.frames.size() - 1);
   size_t would_drop = 0;  // a live camera's queue holds 4 frames: later than that, frames are lost
