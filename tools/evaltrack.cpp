@@ -1,6 +1,6 @@
 // actiond-evaltrack: people detection and tracking against the ground truth of a synthetic
 // recording (actiond-synth scene: per-pixel instance ids, per-person joints in Frame::truth).
-//   actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE]
+//   actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE] [--verbose]
 //
 // What is counted (documented in README, "People detection and tracking"):
 // - A person is "visible" in a frame when at least half of it is seen. The full silhouette is
@@ -40,7 +40,8 @@ using namespace actiond;
 namespace {
 
 const char* kUsage =
-    "usage: actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE]\n";
+    "usage: actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE] [--verbose]\n"
+    "  --verbose: every id switch on stderr (frame, person, old and new track, swap or new track)\n";
 
 struct PersonView {
   int pixels = 0;
@@ -89,6 +90,7 @@ double percentile(std::vector<double> v, double q) {
 int main(int argc, char** argv) {
   std::string input, config, json_out;
   long max_frames = -1;
+  bool verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -104,6 +106,8 @@ int main(int argc, char** argv) {
         json_out = value();
       else if (a == "--frames")
         max_frames = std::stol(value());
+      else if (a == "--verbose")
+        verbose = true;
       else if (a == "--help")
         return std::printf("%s", kUsage), 0;
       else
@@ -145,7 +149,7 @@ int main(int argc, char** argv) {
     perception::PerceptionStage stage(reader.header().intrinsics, cfg.perception);
     tracking::Tracker tracker(cfg.tracking);
     long tp = 0, fp = 0, fn = 0, visible_total = 0, ignored = 0;
-    long mot_fn = 0, mot_fp = 0, idsw = 0, mot_tp = 0;
+    long mot_fn = 0, mot_fp = 0, idsw = 0, mot_tp = 0, idsw_swap = 0, idsw_new = 0;
     long ground_frames = 0;
     long head_visible = 0, head_found = 0;  // visible person-frames with the head in the image
     std::map<std::string, std::pair<long, long>> by_action;  // visible person-frames, detected
@@ -230,7 +234,17 @@ int main(int argc, char** argv) {
         }
         ++mot_tp;
         auto it = last_track.find(id);
-        if (it != last_track.end() && it->second != tr.id) ++idsw;
+        if (it != last_track.end() && it->second != tr.id) {
+          ++idsw;
+          // A new track for the person (its old one lost) or a swap with another person's track.
+          bool swap = false;
+          for (auto [other, tid] : last_track) swap |= other != id && tid == tr.id;
+          ++(swap ? idsw_swap : idsw_new);
+          if (verbose)
+            std::fprintf(stderr, "frame %zu t %.2f: person %u track %llu -> %llu (%s, track born %.2f s ago)\n", i,
+                         t - t0, unsigned(id), (unsigned long long)it->second, (unsigned long long)tr.id,
+                         swap ? "swap" : "new", t - tr.first_seen);
+        }
         last_track[id] = tr.id;
         if (truth_xy.count(id)) pos_err.push_back((tr.centroid.head<2>() - truth_xy[id]).norm());
       }
@@ -252,8 +266,10 @@ int main(int argc, char** argv) {
         "detection: precision %.4f recall %.4f (tp %ld fp %ld fn %ld; %ld visible person-frames, %ld "
         "detections of barely visible people not counted)\n",
         precision, recall, tp, fp, fn, visible_total, ignored);
-    std::printf("tracking: MOTA %.4f (misses %ld, false positives %ld, id switches %ld = %.2f per minute)\n",
-                mota, mot_fn, mot_fp, idsw, double(idsw) / minutes);
+    std::printf(
+        "tracking: MOTA %.4f (misses %ld, false positives %ld, id switches %ld = %.2f per minute: %ld to a new "
+        "track, %ld swaps)\n",
+        mota, mot_fn, mot_fp, idsw, double(idsw) / minutes, idsw_new, idsw_swap);
     std::printf(
         "position error (track vs hip centre, floor): median %.3f m, p90 %.3f m; detection centroid median "
         "%.3f m\n",
@@ -286,6 +302,8 @@ int main(int argc, char** argv) {
                           {"mot_false_positives", mot_fp},
                           {"id_switches", idsw},
                           {"id_switches_per_minute", double(idsw) / minutes},
+                          {"id_switches_new_track", idsw_new},
+                          {"id_switches_swap", idsw_swap},
                           {"position_error_median_m", percentile(pos_err, 0.5)},
                           {"position_error_p90_m", percentile(pos_err, 0.9)},
                           {"detection_error_median_m", percentile(det_err, 0.5)},

@@ -6,10 +6,15 @@ void bind_tracking_options(OptionTable& t, tracking::TrackingParams& p) {
   t.section("tracking", "People tracking (Kalman filter + Hungarian association, thesis chapter 3)");
   t.add("confirm_hits", p.confirm_hits, 1, 100, "detections in a row that confirm a new track");
   t.add("tentative_max_misses", p.tentative_max_misses, 0, 100, "misses that delete a tentative track");
+  t.add("kalman_restart_misses", p.kalman_restart_misses, 0, 100000,
+        "a track back after more misses than this restarts its motion model");
   t.add("lost_timeout", p.lost_timeout, 0.0, 60.0, "seconds a lost track is kept and may come back");
   t.add("min_confidence", p.min_confidence, 0.0, 1.0, "detections below this start no track");
   t.add("min_new_separation", p.min_new_separation, 0.0, 5.0,
         "metres; no new track this close to an existing one");
+  t.add("merge_distance", p.merge_distance, 0.0, 5.0,
+        "metres; two confirmed tracks this close for merge_frames frames are one person");
+  t.add("merge_frames", p.merge_frames, 1, 100000, "frames; see merge_distance (the younger track is deleted)");
   t.add("history_length", p.history_length, 1, 100000, "samples (centroid, box, time) kept per track");
   t.section("tracking.kalman", "constant-velocity Kalman filter on the floor");
   t.add("acceleration_std", p.kalman.acceleration_std, 0.01, 50.0, "m/s^2; white-noise acceleration");
@@ -25,6 +30,12 @@ void bind_tracking_options(OptionTable& t, tracking::TrackingParams& p) {
         "cost per unit of colour histogram distance");
   t.add("max_appearance", p.association.max_appearance, 0.0, 1.0,
         "histogram distance above which a pair is refused (1 = never)");
+  t.add("revive_radius", p.association.revive_radius, 0.0, 10.0,
+        "metres; second round: a missed track takes a detection this close to where it was last seen ...");
+  t.add("revive_speed", p.association.revive_speed, 0.0, 10.0, "m/s; ... plus this much per second since then ...");
+  t.add("revive_max_distance", p.association.revive_max_distance, 0.0, 20.0, "metres; ... at most this far");
+  t.add("revive_max_appearance", p.association.revive_max_appearance, 0.0, 1.0,
+        "histogram distance above which the second round refuses a pair");
 }
 
 }  // namespace actiond::app

@@ -53,16 +53,25 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
       cost(i, j) = gated ? kForbidden : m2 + ap.appearance_weight * app;
     }
   }
-  const std::vector<int> match = solve_assignment(cost);
+  std::vector<int> match = solve_assignment(cost);
+  for (int i = 0; i < nt; ++i)
+    if (match[i] >= 0 && cost(i, match[i]) >= kForbidden) match[i] = -1;
+  revive(detections, t, match);
   det_track_.assign(nd, -1);
 
   const auto log = log::get("tracking");
   for (int i = 0; i < nt; ++i) {
     Track& tr = tracks_[i];
     const int j = match[i];
-    if (j >= 0 && cost(i, j) < kForbidden) {
+    if (j >= 0) {
       const perception::Detection& d = detections[j];
-      tr.filter.update(d.centroid.head<2>().cast<double>(), d.height);
+      // A person cut by the top of the image is taller than seen: keep the height we know.
+      const double height = d.truncated && tr.total_hits > 0 ? tr.filter.height() : d.height;
+      // After a long gap the predicted velocity means nothing: start the motion afresh.
+      if (tr.misses > params_.kalman_restart_misses)
+        tr.filter.init(d.centroid.head<2>().cast<double>(), height);
+      else
+        tr.filter.update(d.centroid.head<2>().cast<double>(), height);
       tr.detection = j;
       det_track_[j] = i;
       ++tr.hits, ++tr.total_hits, tr.misses = 0;
@@ -130,10 +139,63 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
     tracks_.push_back(std::move(tr));
   }
 
+  merge_duplicates();
+
   hints_.clear();
   for (const Track& tr : tracks_)
     if (tr.active()) hints_.push_back(tr.centroid.head<2>());
   return tracks_;
+}
+
+// The second round (AssociationParams::revive_*): unmatched confirmed or lost tracks against the
+// unmatched detections, by floor distance to where the track was last seen, gated by a radius
+// that grows with the time since, plus the colour distance.
+void Tracker::revive(const std::vector<perception::Detection>& detections, double t, std::vector<int>& match) {
+  const AssociationParams& ap = params_.association;
+  std::vector<char> taken(detections.size(), 0);
+  for (int j : match)
+    if (j >= 0) taken[size_t(j)] = 1;
+  std::vector<int> rows, cols;
+  for (size_t i = 0; i < tracks_.size(); ++i)
+    if (match[i] < 0 && tracks_[i].active() && !tracks_[i].history.empty()) rows.push_back(int(i));
+  for (size_t j = 0; j < detections.size(); ++j)
+    if (!taken[j]) cols.push_back(int(j));
+  if (rows.empty() || cols.empty()) return;
+  constexpr double kForbidden = 1e9;
+  Eigen::MatrixXd cost(rows.size(), cols.size());
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const Track& tr = tracks_[size_t(rows[r])];
+    const Eigen::Vector2f last = tr.history.back().centroid.head<2>();
+    const double radius =
+        std::min(ap.revive_max_distance, ap.revive_radius + ap.revive_speed * std::max(0.0, t - tr.last_seen));
+    for (size_t c = 0; c < cols.size(); ++c) {
+      const perception::Detection& d = detections[size_t(cols[c])];
+      const double dist = (d.centroid.head<2>() - last).norm();
+      const double app = perception::histogram_distance(tr.histogram, d.histogram);
+      const bool gated = dist > radius || app > ap.revive_max_appearance;
+      cost(Eigen::Index(r), Eigen::Index(c)) = gated ? kForbidden : dist / radius + app;
+    }
+  }
+  const std::vector<int> m = solve_assignment(cost);
+  for (size_t r = 0; r < rows.size(); ++r)
+    if (m[r] >= 0 && cost(Eigen::Index(r), m[r]) < kForbidden) match[size_t(rows[r])] = cols[size_t(m[r])];
+}
+
+// Two confirmed tracks on one spot for merge_frames frames follow one person: the younger goes.
+void Tracker::merge_duplicates() {
+  const double d2max = params_.merge_distance * params_.merge_distance;
+  for (Track& young : tracks_) {
+    if (young.state != TrackState::Confirmed) continue;
+    bool close = false;
+    for (const Track& old : tracks_)
+      close |= old.id < young.id && old.state == TrackState::Confirmed &&
+               (old.filter.position() - young.filter.position()).squaredNorm() < d2max;
+    young.close_frames = close ? young.close_frames + 1 : 0;
+    if (young.close_frames >= params_.merge_frames) {
+      log::get("tracking")->info("track {} deleted (a duplicate of an older track)", young.id);
+      young.state = TrackState::Deleted;
+    }
+  }
 }
 
 }  // namespace actiond::tracking

@@ -19,6 +19,14 @@ struct AssociationParams {
   double max_distance = 1.2;       // metres on the floor, a hard gate whatever the covariance
   double appearance_weight = 4.0;  // cost per unit of colour histogram distance (0..1)
   double max_appearance = 0.8;     // histogram distance above which a pair is refused
+  // Second round for the detections and tracks the first left unmatched: a track missed for a
+  // while (its person hidden, or detected in pieces) is given back a detection within
+  // revive_radius + revive_speed x (time since it was seen) of where it was last seen, and
+  // of similar colours, rather than starting a new track (a new id) for its person.
+  double revive_radius = 0.5;           // metres
+  double revive_speed = 1.5;            // m/s, how far a hidden person may have walked
+  double revive_max_distance = 2.5;     // metres, at most
+  double revive_max_appearance = 0.5;   // histogram distance
 };
 
 struct TrackingParams {
@@ -26,9 +34,14 @@ struct TrackingParams {
   AssociationParams association;
   int confirm_hits = 3;             // detections in a row before a tentative track is confirmed
   int tentative_max_misses = 1;     // misses that delete a tentative track
+  int kalman_restart_misses = 10;   // a track back after more misses restarts its motion model
   double lost_timeout = 2.0;        // seconds a lost track is kept (and may come back) before deletion
   double min_confidence = 0.5;      // detections below start no new track
   double min_new_separation = 0.4;  // metres: no new track this close to an existing one
+  // Two confirmed tracks closer than this (floor) for merge_frames frames in a row follow one
+  // person (detected twice for a moment): the younger one is deleted.
+  double merge_distance = 0.25;
+  int merge_frames = 10;
   int history_length = 150;         // samples kept per track (5 s at 30 fps)
 };
 

@@ -38,6 +38,7 @@ struct Track {
   int hits = 0;                                        // detections in a row
   int total_hits = 0;
   int misses = 0;  // frames in a row without a detection
+  int close_frames = 0;  // frames in a row within merge_distance of an older confirmed track
   double first_seen = 0, last_seen = 0;
   int detection = -1;  // index of this frame's detection, -1 when missed
   RingBuffer<TrackSample> history;

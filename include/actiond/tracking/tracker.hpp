@@ -28,6 +28,9 @@ class Tracker {
   void reset();
 
  private:
+  void revive(const std::vector<perception::Detection>& detections, double t, std::vector<int>& match);
+  void merge_duplicates();
+
   TrackingParams params_;
   std::vector<Track> tracks_;
   std::vector<Eigen::Vector2f> hints_;
