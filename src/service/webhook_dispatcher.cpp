@@ -311,6 +311,11 @@ void WebhookDispatcher::on_done(evhttp_request* req, void* arg) {
         ERR_error_string_n(e, buf, sizeof buf);
         error = std::string("TLS: ") + buf;
       }
+      // The queued error codes say little ("lib(0)::reason(1)"); the verification result says why.
+      if (SSL* ssl = bufferevent_openssl_get_ssl(ep.bev)) {
+        const long v = SSL_get_verify_result(ssl);
+        if (v != X509_V_OK) error = std::string("TLS: certificate not trusted: ") + X509_verify_cert_error_string(v);
+      }
     }
   }
   try {
