@@ -89,6 +89,16 @@ foreach(src ${tool_srcs})
   target_include_directories(actiond-${name} PRIVATE ${CMAKE_SOURCE_DIR}/tools)
 endforeach()
 
+# The PCL / Open3D peers of `actiond-bench peers` (tools/bench/peers.cpp compiles to nothing
+# without them). Only the bench links them; the daemon never does.
+if(ACTIOND_BENCH_PEERS)
+  find_package(PCL 1.13 REQUIRED COMPONENTS common filters search kdtree segmentation sample_consensus registration)
+  find_package(Open3D REQUIRED)
+  target_compile_definitions(actiond-bench PRIVATE ACTIOND_BENCH_PEERS=1)
+  target_include_directories(actiond-bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(actiond-bench PRIVATE ${PCL_LIBRARIES} Open3D::Open3D)
+endif()
+
 if(ACTIOND_TESTS)
   find_package(doctest REQUIRED)
   enable_testing()
