@@ -17,6 +17,7 @@ constexpr float kBin = 0.1f;  // metres per height bin of the vertical coverage
 // Cells around a head that must be lower by head_drop (a person seen from any side shows at
 // least this much shoulder; the back corner of a cupboard shows fewer).
 constexpr int kMinShoulderCells = 5;
+constexpr uint8_t kTop = 1, kBottom = 2;  // edge_ flags
 }  // namespace
 
 PeopleDetector::PeopleDetector(const PerceptionParams& params)
@@ -43,13 +44,66 @@ void PeopleDetector::measure(const PointCloud& ground, Segment& s,
     const int b = int((p.z() - base) / kBin);
     if (b >= 0 && b < 32) bins |= 1u << b;
   }
-  const int total = std::clamp(int(std::ceil((s.top - base) / kBin)), 1, 32);
-  s.coverage = float(std::popcount(bins & (total == 32 ? ~0u : ((1u << total) - 1)))) / float(total);
   const Eigen::Vector3f ext = s.box.sizes();
   const float width = std::max(ext.x(), ext.y());
-  s.person = s.members.size() >= size_t(dp.min_points) && s.top >= min_height_at(s.head, hints) &&
-             s.top <= dp.max_height && width >= dp.min_width && width <= dp.max_width &&
-             s.coverage >= dp.min_vertical_coverage;
+  const bool size_ok = s.members.size() >= size_t(dp.min_points) && s.top <= dp.max_height &&
+                       width >= dp.min_width && width <= dp.max_width;
+  if (s.cut) {
+    // Cut by the top of the image (thesis 3.1's detector needs the head; a person close to the
+    // camera has it above the view): the visible part must stand on the floor or reach the
+    // bottom of the image too, be tall enough, and fill the height bins it spans.
+    const int b0 = std::clamp(int((s.box.min().z() - base) / kBin), 0, 31);
+    const int b1 = std::clamp(int(std::ceil((s.top - base) / kBin)), b0 + 1, 32);
+    const uint32_t span = (b1 == 32 ? ~0u : ((1u << b1) - 1)) & ~((1u << b0) - 1);
+    s.coverage = float(std::popcount(bins & span)) / float(b1 - b0);
+    s.person = size_ok && (s.box.min().z() <= dp.cut_max_bottom || s.cut_bottom) &&
+               s.top >= dp.cut_min_top && ext.z() >= dp.cut_min_extent && s.coverage >= dp.min_vertical_coverage;
+    return;
+  }
+  const int total = std::clamp(int(std::ceil((s.top - base) / kBin)), 1, 32);
+  s.coverage = float(std::popcount(bins & (total == 32 ? ~0u : ((1u << total) - 1)))) / float(total);
+  s.person = size_ok && s.top >= min_height_at(s.head, hints) && s.coverage >= dp.min_vertical_coverage;
+}
+
+// Pseudo-heads of people cut by the top of the image: the cluster's voxels seen in the top rows,
+// grouped on the floor (single link, 2 leaves); a group of shoulder width stands for a head
+// above the view, at the group's floor position and its highest voxel.
+void PeopleDetector::add_cut_heads(const PointCloud& ground, std::span<const uint32_t> cluster) {
+  const DetectorParams& dp = params_.detector;
+  top_.clear();
+  for (uint32_t i : cluster)
+    if (edge_[i] & kTop) top_.push_back(i);
+  if (top_.size() < 3) return;
+  const float link2 = float(4 * params_.voxel.detection_leaf * params_.voxel.detection_leaf);
+  group_.assign(top_.size(), -1);
+  int groups = 0;
+  for (size_t a = 0; a < top_.size(); ++a) {
+    if (group_[a] >= 0) continue;
+    group_[a] = groups;
+    for (size_t q = a; q < top_.size(); ++q) {  // grows the group breadth first over top_
+      if (group_[q] != groups) continue;
+      const Eigen::Vector2f pq(ground.x[top_[q]], ground.y[top_[q]]);
+      for (size_t b = a + 1; b < top_.size(); ++b)
+        if (group_[b] < 0 && (Eigen::Vector2f(ground.x[top_[b]], ground.y[top_[b]]) - pq).squaredNorm() <= link2)
+          group_[b] = groups;
+    }
+    ++groups;
+  }
+  for (int g = 0; g < groups; ++g) {
+    Eigen::Vector2f sum = Eigen::Vector2f::Zero(), lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
+    float top = -INFINITY;
+    int n = 0;
+    for (size_t k = 0; k < top_.size(); ++k) {
+      if (group_[k] != g) continue;
+      const Eigen::Vector2f p(ground.x[top_[k]], ground.y[top_[k]]);
+      sum += p, lo = lo.cwiseMin(p), hi = hi.cwiseMax(p), top = std::max(top, ground.z[top_[k]]), ++n;
+    }
+    const float band = (hi - lo).maxCoeff();
+    if (n >= 3 && band >= dp.cut_min_band && band <= dp.cut_max_band && top <= dp.max_height) {
+      const Eigen::Vector2f c = sum / float(n);
+      heads_.emplace_back(c.x(), c.y(), top, 1.0f);
+    }
+  }
 }
 
 // Head-based sub-clustering (Munaro et al.; PCL HeadBasedSubclustering): local maxima of the
@@ -104,9 +158,12 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
             lower += u <= v - dp.head_drop;
           }
         }
-      if (is_max && lower >= kMinShoulderCells && lower * 2 >= around) heads_.emplace_back(xy.x(), xy.y(), v);
+      if (is_max && lower >= kMinShoulderCells && lower * 2 >= around) heads_.emplace_back(xy.x(), xy.y(), v, 0.0f);
     }
-  std::sort(heads_.begin(), heads_.end(), [](const auto& a, const auto& b) { return a.z() > b.z(); });
+  add_cut_heads(ground, cluster);
+  // Real heads first, then the highest.
+  std::sort(heads_.begin(), heads_.end(),
+            [](const auto& a, const auto& b) { return a.w() != b.w() ? a.w() < b.w() : a.z() > b.z(); });
   size_t kept = 0;
   const float dmin2 = float(dp.head_min_distance * dp.head_min_distance);
   for (size_t k = 0; k < heads_.size(); ++k) {
@@ -136,6 +193,10 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
   }
   for (size_t k = 0; k < count; ++k) {
     Segment& s = segments_[first + k];
+    s.cut = k < heads_.size() && heads_[k].w() > 0;
+    s.cut_bottom = false;
+    if (s.cut)
+      for (uint32_t i : s.members) s.cut_bottom |= (edge_[i] & kBottom) != 0;
     if (!s.members.empty()) measure(ground, s, hints);
     // Without a head there is no person, however tall and wide the rest is.
     if (k == heads_.size() || s.members.empty()) s.person = false;
@@ -147,6 +208,18 @@ const std::vector<Detection>& PeopleDetector::detect(const PointCloud& cloud, co
                                                      const Eigen::Isometry3f& to_ground, int source_stride,
                                                      std::span<const Eigen::Vector2f> track_hints) {
   const DetectorParams& dp = params_.detector;
+  // Which cluster voxels are seen in the top or bottom rows of the image (cut by the view).
+  edge_.assign(ground.size(), 0);
+  const int margin = std::max(2, 2 * source_stride);
+  const uint32_t width = uint32_t(std::max(1, cloud.width));
+  const int rows = cloud.organised() ? cloud.height : 0;
+  if (rows > 2 * margin)
+    for (size_t c = 0; c < clusters.size(); ++c)
+      for (uint32_t v : clusters[c])
+        for (uint32_t src : voxels.sources(v)) {
+          const int row = int(src / width);
+          edge_[v] |= (row < margin ? kTop : 0) | (row + source_stride > rows - margin ? kBottom : 0);
+        }
   used_segments_ = 0;
   for (size_t c = 0; c < clusters.size(); ++c) split_by_heads(ground, clusters[c], track_hints);
   candidates_ = int(used_segments_);
@@ -218,6 +291,7 @@ void PeopleDetector::fill_detection(const PointCloud& cloud, const VoxelGrid& vo
   d.height = s.top;
   d.head = s.head;
   d.confidence = s.coverage;
+  d.truncated = s.cut;
   d.voxels = int(s.members.size());
 
   // Full-resolution pixels: each source of a voxel stands for its stride x stride block; a

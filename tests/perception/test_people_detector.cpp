@@ -178,3 +178,33 @@ TEST_CASE("No people on a scene with furniture only; nothing without a floor") {
   CHECK(stage.process(close.render(1)).empty());
   CHECK_FALSE(stage.ground().found());
 }
+
+TEST_CASE("A person close to the camera with the head above the image is detected (truncated)") {
+  // A low camera (1.2 m, 15 deg down): at 1.3 m the view's top is 1.42 m above the floor, so
+  // the head (1.53-1.75 m) is out of the image (and the feet below it); the cluster is cut, not
+  // short. At 3.5 m the view reaches 1.79 m.
+  test::DepthScene s(CameraIntrinsics{}, 1.2f, 15.0f);
+  s.add_person(0.2f, 1.3f, 1.75f, 0.0f, kRed, kDark, 1);
+  s.add_person(-0.6f, 3.5f, 1.70f, 0.0f, kBlue, kDark, 2);  // farther: whole, head in view
+  const PerceptionParams p = seeded(1.2f, 15.0f);
+  PerceptionStage stage(s.intrinsics(), p);
+  const Frame f = s.render(3);
+  std::vector<Detection> d(stage.process(f).begin(), stage.process(f).end());
+  REQUIRE(d.size() == 2);
+  std::sort(d.begin(), d.end(), [](const Detection& a, const Detection& b) { return a.centroid.y() < b.centroid.y(); });
+  CHECK(d[0].truncated);
+  CHECK_FALSE(d[1].truncated);
+  CHECK(std::abs(d[0].centroid.x() - 0.2f) < 0.15f);
+  CHECK(d[0].height < 1.7f);  // only the visible top
+  CHECK(std::abs(d[1].height - 1.70f) < 0.05f);
+  size_t own = 0;
+  for (uint32_t px : d[0].pixels) own += f.truth.instance[px] == 1;
+  CHECK(double(own) / double(d[0].pixels.size()) > 0.95);
+
+  // A wide wall cut by the top of the image, and a low cut object (a table edge), are not people.
+  test::DepthScene w(CameraIntrinsics{}, 1.2f, 15.0f);
+  w.add_box({-2.0f, 1.6f, 0}, {2.0f, 1.7f, 2.6f}, {200, 200, 190});
+  w.add_box({-0.4f, 1.1f, 0}, {0.4f, 1.4f, 0.75f}, {150, 100, 50});
+  PerceptionStage ws(w.intrinsics(), p);
+  CHECK(ws.process(w.render(4)).empty());
+}

@@ -18,6 +18,7 @@ struct Detection {
   Eigen::Vector2f head = Eigen::Vector2f::Zero();      // floor position of the head (highest point)
   float confidence = 0;      // 0..1: the fraction of the height covered by points (DetectorParams)
   int voxels = 0;            // detection voxels
+  bool truncated = false;    // cut by the top of the image: height is the visible top, not the head
   ColorHistogram histogram;  // appearance (normalised)
   // The person's points at flow resolution (VoxelParams::flow_leaf), ground frame, unorganised.
   PointCloud cloud;

@@ -71,6 +71,14 @@ struct DetectorParams {
   // (an arm or a table top does not).
   double min_vertical_coverage = 0.4;
   double merge_distance = 0.25;  // a fragment this close (floor gap) to a person joins it
+  // A person cut by the top of the image (head above the view): the voxels seen in the top rows
+  // form a band cut_min_band..cut_max_band wide (shoulders, arms); the visible part reaches at
+  // least cut_min_top, spans cut_min_extent, and starts at most cut_max_bottom above the floor
+  // (or is cut by the bottom of the image too).
+  double cut_min_band = 0.15, cut_max_band = 0.8;  // metres
+  double cut_min_top = 1.0;                         // metres
+  double cut_min_extent = 0.8;                      // metres
+  double cut_max_bottom = 0.3;                      // metres
   int min_points = 20;           // detection voxels per person
 };
 

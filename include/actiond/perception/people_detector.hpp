@@ -8,6 +8,10 @@
 // a person within DetectorParams::track_radius of one needs only min_height_near_track (1.0 m),
 // so a tracked person who sits down (head 1.0-1.3 m) stays detected, while a new low object
 // (a chair, a table) does not become a person.
+//
+// People close to the camera with the head above the image: a cluster seen in the top rows of
+// the image is cut by the view, not short; its top band stands in for the head (DetectorParams
+// cut_*), and the detection is marked truncated (its height is only the visible top).
 #include "actiond/core/point_cloud.hpp"
 #include "actiond/perception/clusterer.hpp"
 #include "actiond/perception/detection.hpp"
@@ -48,9 +52,11 @@ class PeopleDetector {
     Eigen::Vector2f head = Eigen::Vector2f::Zero();
     float top = 0, coverage = 0;
     bool person = false;
+    bool cut = false, cut_bottom = false;  // its head is above the image; its feet below it
   };
   void split_by_heads(const PointCloud& ground, std::span<const uint32_t> cluster,
                       std::span<const Eigen::Vector2f> hints);
+  void add_cut_heads(const PointCloud& ground, std::span<const uint32_t> cluster);
   void measure(const PointCloud& ground, Segment& s, std::span<const Eigen::Vector2f> hints) const;
   float min_height_at(const Eigen::Vector2f& xy, std::span<const Eigen::Vector2f> hints) const;
   void fill_detection(const PointCloud& cloud, const VoxelGrid& voxels, const PointCloud& ground,
@@ -61,7 +67,10 @@ class PeopleDetector {
   std::vector<Segment> segments_;
   size_t used_segments_ = 0;
   std::vector<float> height_map_;
-  std::vector<Eigen::Vector3f> heads_;
+  std::vector<Eigen::Vector4f> heads_;  // x, y, height; w = 1 for a head above the image
+  std::vector<uint8_t> edge_;            // per ground voxel: seen in the top / bottom rows
+  std::vector<uint32_t> top_;
+  std::vector<int> group_;
   std::vector<uint32_t> head_of_;
   PointCloud person_points_;
   std::vector<Detection> detections_;
