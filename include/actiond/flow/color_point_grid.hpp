@@ -4,7 +4,7 @@
 // k-d tree. Exact: cells are visited in rings of growing Chebyshev distance around the query's
 // cell, and the search stops once every unvisited point is farther in space alone than the best
 // 6-D distance found (a 6-D distance is never below its 3-D part). A person cloud is a surface
-// sampled every 1-3 cm: a query looks at the 27 cells around it and a few dozen points, where
+// sampled every 1-3 cm: a query looks at the 27 cells around it and some tens of points, where
 // the tree descends and backtracks through 6-D boxes that colour noise keeps wide.
 // Rebuilt per frame on reused storage (a counting sort, no hashing): no allocation once the
 // buffers have grown.
@@ -23,7 +23,7 @@ class ColorPointGrid {
   // up): the cell grows instead, which costs speed, never exactness. 2^18 cells = 1 MB.
   static constexpr size_t kMaxCells = size_t(1) << 18;
 
-  // `cell` (metres, > 0): about the point spacing of the clouds (see MatchParams::grid_cell).
+  // `cell` (metres, > 0): 2-3 times the point spacing of the clouds (see MatchParams::grid_cell).
   explicit ColorPointGrid(float cell = 0.03f) : cell_(cell) {}
   void set_cell(float cell) { cell_ = cell; }
 

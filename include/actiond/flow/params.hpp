@@ -17,10 +17,12 @@ struct MatchParams {
   // Metres per unit of colour distance (colour channels in [0, 1]): 0 = geometry only.
   double color_weight = 0.3;
   // The nearest-neighbour search, both exact (the same correspondences up to ties): "grid"
-  // (ColorPointGrid: a 3-D hash of grid_cell cells searched in rings, faster on person clouds)
+  // (ColorPointGrid: a dense 3-D grid of grid_cell cells searched in rings; 0.78 ms against
+  // 1.25 ms at 2,000 points, no allocation per frame; README flow section)
   // or "kdtree" (ColorPointTree: nanoflann over the 6-D points).
   std::string search = "grid";
-  // Metres: the grid's cell, about the clouds' point spacing (perception's voxel leaf). Only
+  // Metres: the grid's cell, best at 2-3 times the clouds' point spacing (perception's voxel
+  // leaf; 6 cm measured best for 2-2.5 cm spacing, 3-4 cm need more rings). Only
   // speed depends on it, not the result.
   double grid_cell = 0.06;
   // Correspondences farther apart (6-D distance, metres) are dropped by the matcher.
