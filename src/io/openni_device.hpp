@@ -51,6 +51,10 @@ struct OpenNiSource::Impl {
   bool depth_pending = false, color_pending = false;
   int last_depth_index = 0, last_color_index = 0;
   long dropped_unpaired = 0;
+  // Live with frame sync on: pairs must have equal frame numbers (`mismatches` in a row counts
+  // towards giving that up for a device whose numbers never match).
+  bool synced = false;
+  int depth_index = 0, color_index = 0, mismatches = 0;
 
   // Playback: frames read but not yet paired, in file order. The player hands out records in the
   // order they were written, which may be two depth frames before the colour partner of the

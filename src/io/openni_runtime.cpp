@@ -69,9 +69,10 @@ OpenNiRuntime::OpenNiRuntime() {
   std::lock_guard lock(g_mutex);
   if (!g_initialised) {
     if (openni::OpenNI::initialize() != openni::STATUS_OK)
-      throw InputError(std::string("OpenNI2: initialize failed (drivers are looked for next to libOpenNI2.so, "
-                                   "in OpenNI2/Drivers): ") +
-                       openni_extended_error_cstr());
+      throw InputError(
+          std::string("OpenNI2: initialize failed (drivers are looked for next to libOpenNI2.so, "
+                      "in OpenNI2/Drivers): ") +
+          openni_extended_error_cstr());
     const auto v = openni::OpenNI::getVersion();
     log::get("io")->debug("OpenNI2 {}.{}.{}.{} initialised", v.major, v.minor, v.maintenance, v.build);
     static const bool registered = std::atexit(shutdown_at_exit) == 0;

@@ -347,8 +347,10 @@ OpenNiSource::OpenNiSource(const SourceUri& uri, const SourceOptions& options) :
       }
       // Not on Dummy: OpenNI2 2.2's frame-sync holder and Dummy's unsynchronised threads crash
       // the process (a frame raised into a holder being replaced; seen in our tests).
-      if (!m.dummy && m.device.setDepthColorSyncEnabled(true) != openni::STATUS_OK)
-        log->warn("{}: depth/colour frame sync unavailable: {}", m.name, openni_extended_error_cstr());
+      if (!m.dummy) {
+        m.synced = m.device.setDepthColorSyncEnabled(true) == openni::STATUS_OK;
+        if (!m.synced) log->warn("{}: depth/colour frame sync unavailable: {}", m.name, openni_extended_error_cstr());
+      }
     }
   }
   if (m.has_depth && depth_format_rank(dmode.getPixelFormat()) < 0)
@@ -562,14 +564,31 @@ ReadStatus OpenNiSource::next(Frame& out) {
       if (m.depth_pending) ++m.dropped_unpaired;
       convert_depth(frame, m.depth_buf);
       m.depth_ts_ns = int64_t(frame.getTimestamp()) * 1000;  // OpenNI timestamps are microseconds
+      m.depth_index = frame.getFrameIndex();
       m.depth_pending = true;
     } else {
       if (m.color_pending) ++m.dropped_unpaired;
       if (!convert_color(frame, m.color_buf)) continue;
       m.color_ts_ns = int64_t(frame.getTimestamp()) * 1000;
+      m.color_index = frame.getFrameIndex();
       m.color_pending = true;
     }
     m.last_frame_ns = now;
+    if (m.synced && m.depth_pending && m.color_pending) {
+      if (m.depth_index == m.color_index) {
+        m.mismatches = 0;
+      } else if (++m.mismatches > 4 * int(m.fps)) {
+        m.synced = false;  // a device whose depth and colour numbers never match
+        log::get("io")->warn("{}: depth and colour frame numbers never match despite frame sync; pairing the "
+                             "newest of each instead", m.name);
+      } else {
+        // Frame sync means one exposure has one number: keep the newer frame, wait for its partner.
+        (m.depth_index < m.color_index ? m.depth_pending : m.color_pending) = false;
+        ++m.dropped_unpaired;
+        if (now >= budget_end + int64_t(period_s * 1e9)) return ReadStatus::Timeout;
+        continue;
+      }
+    }
     if ((!m.has_depth || m.depth_pending) && (!m.has_color || m.color_pending)) {
       m.depth_pending = m.color_pending = false;
       return deliver(m, out, m.has_depth ? &m.depth_buf : nullptr, m.has_color ? &m.color_buf : nullptr,

@@ -71,8 +71,10 @@ void check_pattern(const Frame& f, uint32_t nd, uint32_t nc, int w, int h) {
       const uint8_t* c = f.color.at(y, x);
       if (c[0] != rgb[0] || c[1] != rgb[1] || c[2] != rgb[2]) ++bad_color;
     }
-  CHECK_MESSAGE(bad_depth == 0, "depth frame " << nd << ": " << bad_depth << " pixels differ from the pattern");
-  CHECK_MESSAGE(bad_color == 0, "colour frame " << nc << ": " << bad_color << " pixels differ from the pattern");
+  CHECK_MESSAGE(bad_depth == 0,
+                "depth frame " << nd << ": " << bad_depth << " pixels differ from the pattern");
+  CHECK_MESSAGE(bad_color == 0,
+                "colour frame " << nc << ": " << bad_color << " pixels differ from the pattern");
 }
 
 // The pattern's frame numbers stamped in the first pixels of depth and colour.
@@ -81,11 +83,11 @@ uint32_t color_stamp(const Frame& f) {
   CHECK(f.color.at(0, 0)[2] == 0x5a);
   return vc::color_stamp(f.color.at(0, 0));
 }
-// Live frames: the newest depth and the newest colour frame when both have arrived, which under
-// load can be one frame apart; returns the depth frame number.
+// Live frames: with frame sync on (the virtual camera has it), depth and colour of one frame
+// number; returns it.
 uint32_t live_stamp(const Frame& f) {
   const uint32_t d = depth_stamp(f), c = color_stamp(f);
-  CHECK_MESSAGE(std::abs(int64_t(d) - int64_t(c)) <= 1, "depth frame " << d << " paired with colour frame " << c);
+  CHECK_MESSAGE(d == c, "depth frame " << d << " paired with colour frame " << c);
   return d;
 }
 
@@ -151,8 +153,10 @@ Played play_and_check(const std::string& path, const SourceOptions& opt) {
   }
   p.wall_s = seconds_since(t0);
   CHECK_MESSAGE(st == ReadStatus::End, src->error());
-  if (opt.paced) CHECK(p.frames <= n_file);
-  else CHECK(p.frames == n_file);
+  if (opt.paced)
+    CHECK(p.frames <= n_file);
+  else
+    CHECK(p.frames == n_file);
   CHECK(src->next(f) == ReadStatus::End);  // and it stays at the end
   // Fast: only the longer stream's last frame or two, past the shorter one's end, go unpaired.
   if (auto* ni = dynamic_cast<OpenNiSource*>(src.get()); ni && !opt.paced) CHECK(ni->dropped_unpaired() <= 2);
@@ -171,13 +175,15 @@ bool find_openni(fs::path& lib, fs::path& file_driver, std::string& why) {
     file_driver = lib.parent_path() / "OpenNI2" / "Drivers" / name;
     if (fs::exists(file_driver)) return true;
   }
-  why = "OpenNI2's file driver (libOniFile.so.0) is not in " + (lib.parent_path() / "OpenNI2" / "Drivers").string();
+  why = "OpenNI2's file driver (libOniFile.so.0) is not in " +
+        (lib.parent_path() / "OpenNI2" / "Drivers").string();
   return false;
 }
 
 }  // namespace
 
-TEST_CASE("openni: the virtual camera, recorded with OpenNI2's Recorder and played back (in a child process)") {
+TEST_CASE(
+    "openni: the virtual camera, recorded with OpenNI2's Recorder and played back (in a child process)") {
   std::string why;
   fs::path lib, file_driver;
   const fs::path driver = ACTIOND_ONI_VIRTUAL_CAMERA;
@@ -195,9 +201,11 @@ TEST_CASE("openni: the virtual camera, recorded with OpenNI2's Recorder and play
   // This binary again, only the child's test cases, OpenNI2 from the scratch layout.
   const std::string self = fs::read_symlink("/proc/self/exe").string();
   std::vector<std::string> args = {self, "--test-case=openni virtual camera (child):*"};
-  std::vector<std::string> env = {std::string(kChildEnv) + "=" + dir.string(), "LD_LIBRARY_PATH=" + layout.string()};
+  std::vector<std::string> env = {std::string(kChildEnv) + "=" + dir.string(),
+                                  "LD_LIBRARY_PATH=" + layout.string()};
   for (char** e = environ; *e; ++e)
-    if (std::strncmp(*e, "LD_LIBRARY_PATH=", 16) != 0 && std::strncmp(*e, kChildEnv, std::strlen(kChildEnv)) != 0)
+    if (std::strncmp(*e, "LD_LIBRARY_PATH=", 16) != 0 &&
+        std::strncmp(*e, kChildEnv, std::strlen(kChildEnv)) != 0)
       env.emplace_back(*e);
   std::vector<char*> argv, envp;
   for (auto& a : args) argv.push_back(a.data());
@@ -245,7 +253,8 @@ TEST_CASE("openni: the virtual camera, recorded with OpenNI2's Recorder and play
 TEST_CASE("openni virtual camera (child): live capture by URI, as the first device and by serial" *
           doctest::skip(!in_child())) {
   CHECK(list_openni_devices().find(vc::kUri) != std::string::npos);
-  for (const std::string& uri : {kCameraUri, std::string("openni://"), std::string("openni://") + vc::kSerial}) {
+  for (const std::string& uri :
+       {kCameraUri, std::string("openni://"), std::string("openni://") + vc::kSerial}) {
     CAPTURE(uri);
     SourceOptions opt;
     opt.width = 320, opt.height = 240;
@@ -283,8 +292,9 @@ TEST_CASE("openni virtual camera (child): live capture by URI, as the first devi
   check_pattern(f, live_stamp(f), color_stamp(f), 640, 480);
 }
 
-TEST_CASE("openni virtual camera (child): an .oni from OpenNI2's Recorder plays back every frame, as fast as read" *
-          doctest::skip(!in_child())) {
+TEST_CASE(
+    "openni virtual camera (child): an .oni from OpenNI2's Recorder plays back every frame, as fast as read" *
+    doctest::skip(!in_child())) {
   const std::string path = (child_dir() / "fast.oni").string();
   record(path, 30);
   {
@@ -294,7 +304,8 @@ TEST_CASE("openni virtual camera (child): an .oni from OpenNI2's Recorder plays 
     CHECK(probe.color_mode() == "320x240@30 RGB888");
     CHECK(probe.nominal_fps() == doctest::Approx(30));
     // The recording keeps the field of view, so the intrinsics are the camera's.
-    CHECK(probe.intrinsics().fx == doctest::Approx(320 / (2 * std::tan(vc::kHfovDeg * M_PI / 360))).epsilon(1e-4));
+    CHECK(probe.intrinsics().fx ==
+          doctest::Approx(320 / (2 * std::tan(vc::kHfovDeg * M_PI / 360))).epsilon(1e-4));
     // The Recorder stores every frame the driver delivered between its start and close: at least
     // the 30 we read (bar one or two that came before it started), more if reading skipped some.
     CHECK(probe.frame_count() >= 28);
@@ -320,7 +331,8 @@ TEST_CASE("openni virtual camera (child): paced playback delivers the same frame
   MESSAGE("paced playback: " << p.frames << " frames spanning " << p.span_s << " s in " << p.wall_s << " s");
 }
 
-TEST_CASE("openni virtual camera (child): looped playback starts again at the end" * doctest::skip(!in_child())) {
+TEST_CASE("openni virtual camera (child): looped playback starts again at the end" *
+          doctest::skip(!in_child())) {
   const std::string path = (child_dir() / "loop.oni").string();
   record(path, 10);
   SourceOptions opt;
@@ -358,7 +370,8 @@ TEST_CASE("openni virtual camera (child): an unplugged camera is reported, and R
   {
     ReconnectParams rp;
     rp.initial_backoff_s = 0.05;
-    ReconnectingSource src(kCameraUri, [&] { return open_source(parse_source_uri(kCameraUri), opt); }, rp);
+    ReconnectingSource src(
+        kCameraUri, [&] { return open_source(parse_source_uri(kCameraUri), opt); }, rp);
     // It may open before the camera is back from the unplug above (an error, then a retry);
     // then it gets unplugged after 5 frames too, and must come back from that.
     Frame f;

@@ -9,7 +9,7 @@
 namespace actiond::test::virtual_camera {
 
 inline constexpr const char* kUri = "actiond-virtual-camera";  // openni://actiond-virtual-camera
-inline constexpr const char* kSerial = "AVC-0001";               // openni://AVC-0001
+inline constexpr const char* kSerial = "AVC-0001";             // openni://AVC-0001
 inline constexpr const char* kName = "actiond virtual camera";
 inline constexpr int kFps = 30;
 inline constexpr uint64_t kPeriodUs = 1000000 / kFps;  // timestamp of frame n: n * kPeriodUs
@@ -40,6 +40,8 @@ inline void color_at(uint32_t n, int x, int y, uint8_t* rgb) {
 }
 
 inline uint32_t depth_stamp(const uint16_t* first_pixel) { return first_pixel[0]; }
-inline uint32_t color_stamp(const uint8_t* first_pixel) { return first_pixel[0] | (uint32_t(first_pixel[1]) << 8); }
+inline uint32_t color_stamp(const uint8_t* first_pixel) {
+  return first_pixel[0] | (uint32_t(first_pixel[1]) << 8);
+}
 
 }  // namespace actiond::test::virtual_camera

@@ -82,33 +82,42 @@ class VirtualStream : public oni::driver::StreamBase {
       case ONI_STREAM_PROPERTY_MIRRORING:
       case ONI_STREAM_PROPERTY_HORIZONTAL_FOV:
       case ONI_STREAM_PROPERTY_VERTICAL_FOV:
-      case ONI_STREAM_PROPERTY_STRIDE: return TRUE;
+      case ONI_STREAM_PROPERTY_STRIDE:
+        return TRUE;
       case ONI_STREAM_PROPERTY_MAX_VALUE:
-      case ONI_STREAM_PROPERTY_MIN_VALUE: return type_ == ONI_SENSOR_DEPTH;
-      default: return FALSE;
+      case ONI_STREAM_PROPERTY_MIN_VALUE:
+        return type_ == ONI_SENSOR_DEPTH;
+      default:
+        return FALSE;
     }
   }
 
   OniStatus getProperty(int id, void* data, int* size) override {
     std::lock_guard lock(mutex_);
     switch (id) {
-      case ONI_STREAM_PROPERTY_VIDEO_MODE: return put(data, size, mode_);
+      case ONI_STREAM_PROPERTY_VIDEO_MODE:
+        return put(data, size, mode_);
       case ONI_STREAM_PROPERTY_CROPPING: {
         OniCropping c{};
         c.enabled = FALSE, c.width = mode_.resolutionX, c.height = mode_.resolutionY;
         return put(data, size, c);
       }
-      case ONI_STREAM_PROPERTY_MIRRORING: return put(data, size, OniBool(FALSE));
-      case ONI_STREAM_PROPERTY_HORIZONTAL_FOV: return put(data, size, float(vc::kHfovDeg * M_PI / 180.0));
-      case ONI_STREAM_PROPERTY_VERTICAL_FOV: return put(data, size, float(vc::kVfovDeg * M_PI / 180.0));
-      case ONI_STREAM_PROPERTY_STRIDE: return put(data, size, mode_.resolutionX * bytes_per_pixel(mode_.pixelFormat));
+      case ONI_STREAM_PROPERTY_MIRRORING:
+        return put(data, size, OniBool(FALSE));
+      case ONI_STREAM_PROPERTY_HORIZONTAL_FOV:
+        return put(data, size, float(vc::kHfovDeg * M_PI / 180.0));
+      case ONI_STREAM_PROPERTY_VERTICAL_FOV:
+        return put(data, size, float(vc::kVfovDeg * M_PI / 180.0));
+      case ONI_STREAM_PROPERTY_STRIDE:
+        return put(data, size, mode_.resolutionX * bytes_per_pixel(mode_.pixelFormat));
       case ONI_STREAM_PROPERTY_MAX_VALUE:
         if (type_ == ONI_SENSOR_DEPTH) return put(data, size, vc::kMaxDepthMm);
         break;
       case ONI_STREAM_PROPERTY_MIN_VALUE:
         if (type_ == ONI_SENSOR_DEPTH) return put(data, size, 0);
         break;
-      default: break;
+      default:
+        break;
     }
     return ONI_STATUS_NOT_SUPPORTED;
   }
@@ -201,7 +210,9 @@ class VirtualDevice : public oni::driver::DeviceBase {
   }
 
   oni::driver::StreamBase* createStream(OniSensorType type) override {
-    const OniSensorInfo* info = type == ONI_SENSOR_DEPTH ? &sensors_[0] : type == ONI_SENSOR_COLOR ? &sensors_[1] : nullptr;
+    const OniSensorInfo* info = type == ONI_SENSOR_DEPTH   ? &sensors_[0]
+                                : type == ONI_SENSOR_COLOR ? &sensors_[1]
+                                                           : nullptr;
     if (!info) return nullptr;
     const bool depth = type == ONI_SENSOR_DEPTH;
     return new VirtualStream(type, *info, [this, depth](int n) {
@@ -226,9 +237,12 @@ class VirtualDevice : public oni::driver::DeviceBase {
         *size = n;
         return ONI_STATUS_OK;
       }
-      case ONI_DEVICE_PROPERTY_DRIVER_VERSION: return put(data, size, OniVersion{1, 0, 0, 0});
-      case ONI_DEVICE_PROPERTY_IMAGE_REGISTRATION: return put(data, size, registration_.load());
-      default: return ONI_STATUS_NOT_SUPPORTED;
+      case ONI_DEVICE_PROPERTY_DRIVER_VERSION:
+        return put(data, size, OniVersion{1, 0, 0, 0});
+      case ONI_DEVICE_PROPERTY_IMAGE_REGISTRATION:
+        return put(data, size, registration_.load());
+      default:
+        return ONI_STATUS_NOT_SUPPORTED;
     }
   }
   OniStatus setProperty(int id, const void* data, int size) override {
@@ -263,7 +277,8 @@ class VirtualDriver : public oni::driver::DriverBase {
   }
 
   // Announced at once, like a camera that is plugged in: OpenNI2 lists it, openni:// opens it.
-  OniStatus initialize(oni::driver::DeviceConnectedCallback connected, oni::driver::DeviceDisconnectedCallback disconnected,
+  OniStatus initialize(oni::driver::DeviceConnectedCallback connected,
+                       oni::driver::DeviceDisconnectedCallback disconnected,
                        oni::driver::DeviceStateChangedCallback state_changed, void* cookie) override {
     DriverBase::initialize(connected, disconnected, state_changed, cookie);
     deviceConnected(&info_);
