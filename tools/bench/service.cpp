@@ -45,6 +45,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -159,8 +160,8 @@ nlohmann::json run_server(const Options& o, const std::function<void(int)>& on_p
       publish_us.push_back((monotonic_ns() - p0) * 1e-3);
     }
   }
-  auto c = server.counters();
   server.stop(std::chrono::seconds(2));
+  auto c = server.counters();  // after stop(): every published event is committed and sent
   std::filesystem::remove_all(dir);
   return {{"published", c.events_published},
           {"committed", c.events_committed},
@@ -224,6 +225,7 @@ WsStats read_clients(const std::vector<int>& fds, Clock::time_point until, const
   for (int fd : fds) pfds.push_back({fd, POLLIN, 0});
   char tmp[65536];
   while (Clock::now() < until && !(stop && *stop)) {
+    if (std::all_of(pfds.begin(), pfds.end(), [](const pollfd& p) { return p.fd < 0; })) break;  // all closed
     if (::poll(pfds.data(), pfds.size(), 50) <= 0) continue;
     for (size_t i = 0; i < pfds.size(); ++i) {
       if (!(pfds[i].revents & (POLLIN | POLLHUP))) continue;
@@ -247,10 +249,12 @@ WsStats read_clients(const std::vector<int>& fds, Clock::time_point until, const
         if (b.size() < h + len) break;
         if ((p[0] & 0x0F) == 0x1) {
           ++s.messages[i];
-          if (keep_ids) {
-            auto j = nlohmann::json::parse(b.substr(h, len), nullptr, false);
-            if (j.is_object() && j.contains("id")) s.ids[i].push_back(j["id"].get<uint64_t>());
-          } else if (i % 10 == 0) {  // latency from a tenth of the clients is enough
+          if (keep_ids) {  // the id without a full parse: the reader keeps up with 100 clients
+            const std::string_view msg(b.data() + h, len);
+            const size_t at = msg.find("\"id\":");
+            if (at != std::string_view::npos) s.ids[i].push_back(std::strtoull(msg.data() + at + 5, nullptr, 10));
+          }
+          if (i % 10 == 0) {  // latency from a tenth of the clients is enough
             auto j = nlohmann::json::parse(b.substr(h, len), nullptr, false);
             if (j.is_object()) s.latency_ms.push_back((wall_seconds() - j["start_time"].get<double>()) * 1e3);
           }
@@ -349,18 +353,22 @@ int load(const Options& o) {
   ::close(to_parent[1]);
   int port = 0;
   if (::read(to_parent[0], &port, sizeof port) != sizeof port) throw std::runtime_error("the server did not start");
-  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds + 0.5));
+  // REST load ends just before the server stops (refused connections are not its latency); the
+  // clients read until the server has closed them after its last event.
+  const auto start = Clock::now();
+  const auto rest_until = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds - 0.3));
+  const auto until = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds + 3.0));
 
   std::vector<int> fds;
   for (int i = 0; i < o.clients; ++i) fds.push_back(open_ws(port));
   int stalled = open_ws(port, 4096);  // never reads
   WsStats ws;
-  std::thread reader([&] { ws = read_clients(fds, until); });
+  std::thread reader([&] { ws = read_clients(fds, until, nullptr, /*keep_ids=*/true); });
   RestStats rest;
   std::vector<std::thread> workers;
   const int n_workers = o.rps > 0 ? std::max(1, std::min(8, o.rps / 100)) : 0;
   for (int w = 0; w < n_workers; ++w)
-    workers.emplace_back([&, w] { rest_worker(port, double(o.rps) / n_workers, until, rest, w); });
+    workers.emplace_back([&, w] { rest_worker(port, double(o.rps) / n_workers, rest_until, rest, w); });
   for (auto& t : workers) t.join();
   reader.join();
   uint32_t len = 0;
@@ -383,8 +391,15 @@ int load(const Options& o) {
   if (!srv.is_object()) throw std::runtime_error("the server process reported nothing");
 
   const uint64_t committed = srv["committed"];
+  // Complete: from its first message on, a client got every event up to the last one (ids of a
+  // fresh store are 1, 2, ...; events published while the 100 clients were connecting are
+  // not counted against the late ones).
   uint64_t complete = 0, min_msgs = UINT64_MAX;
-  for (auto m : ws.messages) complete += (m == committed), min_msgs = std::min(min_msgs, m);
+  for (size_t i = 0; i < ws.ids.size(); ++i) {
+    const auto& ids = ws.ids[i];
+    complete += !ids.empty() && ids.back() == committed && ids.size() == committed - ids.front() + 1;
+    min_msgs = std::min(min_msgs, ws.messages[i]);
+  }
   nlohmann::json out = {
       {"clients", o.clients},
       {"seconds", o.seconds},
@@ -399,7 +414,7 @@ int load(const Options& o) {
       {"ws_delivery_ms_max", ws.latency_ms.empty() ? 0 : *std::max_element(ws.latency_ms.begin(), ws.latency_ms.end())},
       {"rest_ok", rest.ok.load()},
       {"rest_errors", rest.errors.load()},
-      {"rest_rps", double(rest.ok.load()) / o.seconds},
+      {"rest_rps", double(rest.ok.load()) / (o.seconds - 0.3)},
       {"rest_ms_p50", percentile(rest.latency_ms, 0.5)},
       {"rest_ms_p99", percentile(rest.latency_ms, 0.99)},
       {"rest_ms_max", rest.latency_ms.empty() ? 0 : *std::max_element(rest.latency_ms.begin(), rest.latency_ms.end())},
