@@ -150,3 +150,48 @@ TEST_CASE("Tracker on rendered frames: ids survive a crossing and a short occlus
   for (const Track& t : tr.tracks()) confirmed += t.state == TrackState::Confirmed;
   CHECK(confirmed == 2);
 }
+
+TEST_CASE("Tracker gives a hidden person their id back (second round), not to someone else") {
+  Tracker tr;
+  const ColorHistogram red = colour(200, 30, 30), blue = colour(30, 60, 200);
+  double t = 0;
+  auto step = [&](std::vector<Detection> d) {
+    t += 1.0 / 30;
+    return tr.update(d, t);
+  };
+  for (int i = 0; i < 10; ++i) step({det(0, 3, 1.8f, red)});
+  REQUIRE(tr.tracks().size() == 1);
+  const uint64_t id = tr.tracks()[0].id;
+  for (int i = 0; i < 30; ++i) step({});  // hidden for 1 s (walked on behind something)
+  CHECK(tr.tracks()[0].state == TrackState::Lost);
+  // Back 1.5 m from where it was last seen: beyond round 1's 1.2 m gate, within round 2's
+  // 0.5 m + 1.5 m/s x 1 s.
+  const auto& back = step({det(1.5f, 3, 1.8f, red)});
+  REQUIRE(back.size() == 1);
+  CHECK(back[0].id == id);
+  CHECK(back[0].state == TrackState::Confirmed);
+  CHECK(back[0].velocity().norm() < 0.5f);  // motion restarted, not a 45 m/s jump
+  // Someone in other colours there after another second is a new person.
+  for (int i = 0; i < 30; ++i) step({});
+  const auto& other = step({det(2.5f, 3, 1.7f, blue)});
+  REQUIRE(other.size() == 2);
+  CHECK(tr.track_of_detection(0) >= 0);
+  CHECK(other[size_t(tr.track_of_detection(0))].id != id);
+}
+
+TEST_CASE("Tracker merges two tracks that follow one person") {
+  TrackingParams p;
+  p.min_new_separation = 0.1;  // let a duplicate start (a person detected twice for a while)
+  Tracker tr(p);
+  const ColorHistogram red = colour(200, 30, 30);
+  double t = 0;
+  for (int i = 0; i < 5; ++i) tr.update({det(0, 3, 1.8f, red)}, t += 1.0 / 30);
+  bool merged = false, kept = true;
+  for (int i = 0; i < 20; ++i) {
+    const auto& ts = tr.update({det(0, 3, 1.8f, red), det(0.15f, 3, 1.8f, red)}, t += 1.0 / 30);
+    kept &= ts[0].id == 1 && ts[0].state == TrackState::Confirmed;
+    for (const Track& k : ts) merged |= k.id == 2 && k.state == TrackState::Deleted;
+  }
+  CHECK(kept);
+  CHECK(merged);  // confirmed after 3 frames, deleted after 10 more next to track 1
+}
