@@ -72,6 +72,13 @@ void bind_perception_options(OptionTable& t, perception::PerceptionParams& p) {
         "fraction of 10 cm height bins a person fills");
   t.add("merge_distance", p.detector.merge_distance, 0.0, 2.0,
         "metres; a fragment this close to a person joins it");
+  t.add("cut_min_band", p.detector.cut_min_band, 0.0, 5.0,
+        "metres; a person cut by the image top: narrowest band of top-row voxels ...");
+  t.add("cut_max_band", p.detector.cut_max_band, 0.0, 5.0, "metres; ... and widest");
+  t.add("cut_min_top", p.detector.cut_min_top, 0.0, 3.0, "metres; a cut person reaches at least this high ...");
+  t.add("cut_min_extent", p.detector.cut_min_extent, 0.0, 3.0, "metres; ... spans at least this much ...");
+  t.add("cut_max_bottom", p.detector.cut_max_bottom, 0.0, 3.0,
+        "metres; ... and starts this low (or is cut by the image bottom too)");
   t.add("min_points", p.detector.min_points, 1, 1000000, "detection voxels per person");
 }
 
