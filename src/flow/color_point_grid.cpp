@@ -52,7 +52,8 @@ void ColorPointGrid::build(const PointCloud& cloud, ColorSpace space, float colo
     if (!std::isfinite(cloud.x[i]) || !std::isfinite(cloud.y[i]) || !std::isfinite(cloud.z[i])) continue;
     const float p[3] = {cloud.x[i], cloud.y[i], cloud.z[i]};
     int64_t c[3];
-    for (int a = 0; a < 3; ++a) c[a] = std::clamp(int64_t((p[a] - origin_[a]) * inv), int64_t(0), dims_[a] - 1);
+    for (int a = 0; a < 3; ++a)
+      c[a] = std::clamp(int64_t((p[a] - origin_[a]) * inv), int64_t(0), dims_[a] - 1);
     cell_of_[i] = uint32_t((c[2] * dims_[1] + c[1]) * dims_[0] + c[0]);
     ++start_[cell_of_[i] + 1];
   }

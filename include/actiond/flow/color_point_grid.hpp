@@ -40,7 +40,7 @@ class ColorPointGrid {
 
  private:
   static constexpr uint32_t kNone = ~uint32_t(0);
-  float cell_;        // configured cell, metres
+  float cell_;             // configured cell, metres
   float used_cell_ = 1.f;  // this build's cell (>= cell_, see kMaxCells)
   float origin_[3] = {0, 0, 0};
   int64_t dims_[3] = {0, 0, 0};
