@@ -1,7 +1,8 @@
 #pragma once
 // OpenNI2 keeps process-wide state (OpenNI::initialize / shutdown, loaded drivers). Every user
 // holds an OpenNiRuntime (counted, thread-safe): the first one initialises OpenNI2, once per
-// process; it is never shut down (see openni_runtime.cpp for why). Private to the io module.
+// process; OpenNI2 is shut down once, at exit, when no source is open any more (see
+// openni_runtime.cpp for why not earlier). Private to the io module.
 
 namespace actiond::io {
 

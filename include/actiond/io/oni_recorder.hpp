@@ -3,7 +3,8 @@
 // openni::Recorder attached to the source's depth and colour streams. The recorder is fed by the
 // driver as frames arrive, so the source's next() must keep being called (it drains the streams).
 // Caveat of OpenNI2 2.2: recordings of a stream that does not report cropping (the Dummy device)
-// are written but play back no frames; real cameras report it (see docs in briefs/openni.md).
+// are written but play back no frames; real cameras report it, and so does the test-only virtual
+// camera (tests/io/oni_virtual_driver), which the playback tests record (README, OpenNI2 section).
 #include "actiond/io/openni_source.hpp"
 
 #include <memory>
