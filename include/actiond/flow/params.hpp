@@ -17,8 +17,8 @@ struct MatchParams {
   // Metres per unit of colour distance (colour channels in [0, 1]): 0 = geometry only.
   double color_weight = 0.3;
   // The nearest-neighbour search, both exact (the same correspondences up to ties): "grid"
-  // (ColorPointGrid: a dense 3-D grid of grid_cell cells searched in rings; 0.78 ms against
-  // 1.25 ms at 2,000 points, no allocation per frame; README flow section)
+  // (ColorPointGrid: a dense 3-D grid of grid_cell cells searched in rings; 0.76 ms against
+  // 1.22 ms (kdtree) at 2,000 points, no allocation per frame; README flow section)
   // or "kdtree" (ColorPointTree: nanoflann over the 6-D points).
   std::string search = "grid";
   // Metres: the grid's cell, best at 2-3 times the clouds' point spacing (perception's voxel
