@@ -92,11 +92,12 @@ endforeach()
 # The PCL / Open3D peers of `actiond-bench peers` (tools/bench/peers.cpp compiles to nothing
 # without them). Only the bench links them; the daemon never does.
 if(ACTIOND_BENCH_PEERS)
-  find_package(PCL 1.13 REQUIRED COMPONENTS common filters search kdtree segmentation sample_consensus registration)
+  # pkg-config, not PCLConfig.cmake: Debian's PCL config drags in VTK, whose targets need MPI.
+  pkg_check_modules(PCL_PEERS REQUIRED IMPORTED_TARGET pcl_common pcl_filters pcl_search pcl_kdtree
+                    pcl_segmentation pcl_sample_consensus pcl_registration)
   find_package(Open3D REQUIRED)
   target_compile_definitions(actiond-bench PRIVATE ACTIOND_BENCH_PEERS=1)
-  target_include_directories(actiond-bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-  target_link_libraries(actiond-bench PRIVATE ${PCL_LIBRARIES} Open3D::Open3D)
+  target_link_libraries(actiond-bench PRIVATE PkgConfig::PCL_PEERS Open3D::Open3D)
 endif()
 
 if(ACTIOND_TESTS)
