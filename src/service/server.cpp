@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <csignal>
 #include <cstdlib>
@@ -31,7 +32,6 @@
 #include <deque>
 #include <fstream>
 #include <mutex>
-#include <cctype>
 #include <sstream>
 #include <thread>
 #include <unordered_map>
@@ -54,8 +54,10 @@ std::string read_token_file(const std::string& path) {
     throw InputError("service.token_file '" + path + "': cannot read it: " + std::strerror(errno));
   if (!S_ISREG(st.st_mode)) throw InputError("service.token_file '" + path + "': not a regular file");
   if (st.st_mode & (S_IROTH | S_IWOTH))
-    throw InputError("service.token_file '" + path + "': refusing a token file that every user may read or write "
-                     "(mode " + fmt::format("{:04o}", st.st_mode & 07777) + "); run: chmod o-rw '" + path + "'");
+    throw InputError("service.token_file '" + path +
+                     "': refusing a token file that every user may read or write "
+                     "(mode " +
+                     fmt::format("{:04o}", st.st_mode & 07777) + "); run: chmod o-rw '" + path + "'");
   std::ifstream f(path);
   if (!f) throw InputError("service.token_file '" + path + "': cannot read it");
   std::stringstream s;
@@ -64,7 +66,8 @@ std::string read_token_file(const std::string& path) {
   const char* ws = " \t\r\n";
   t.erase(0, t.find_first_not_of(ws));
   t.erase(t.find_last_not_of(ws) + 1);
-  if (t.empty()) throw InputError("service.token_file '" + path + "': the file is empty (expected the token)");
+  if (t.empty())
+    throw InputError("service.token_file '" + path + "': the file is empty (expected the token)");
   if (t.find_first_of(ws) != std::string::npos)
     throw InputError("service.token_file '" + path + "': the token must be one word without spaces");
   return t;
@@ -96,7 +99,8 @@ std::string redact_assignments(std::string v) {
 std::string redact_whsec(std::string v) {
   for (size_t pos = v.find("whsec_"); pos != std::string::npos; pos = v.find("whsec_", pos + 1)) {
     size_t end = pos + 6;
-    while (end < v.size() && (std::isalnum(static_cast<unsigned char>(v[end])) || v[end] == '+' || v[end] == '/' || v[end] == '='))
+    while (end < v.size() && (std::isalnum(static_cast<unsigned char>(v[end])) || v[end] == '+' ||
+                              v[end] == '/' || v[end] == '='))
       ++end;
     v.replace(pos, end - pos, "<redacted>");
   }
@@ -107,7 +111,8 @@ std::string redact_whsec(std::string v) {
 std::string redact_userinfo(std::string v) {
   for (size_t pos = v.find("://"); pos != std::string::npos; pos = v.find("://", pos + 3)) {
     size_t i = pos + 3, end = i;
-    while (end < v.size() && v[end] != '/' && v[end] != '@' && v[end] != '"' && !std::isspace(static_cast<unsigned char>(v[end])))
+    while (end < v.size() && v[end] != '/' && v[end] != '@' && v[end] != '"' &&
+           !std::isspace(static_cast<unsigned char>(v[end])))
       ++end;
     if (end < v.size() && v[end] == '@' && end > i) v.replace(i, end - i, "<redacted>");
   }
@@ -116,14 +121,15 @@ std::string redact_userinfo(std::string v) {
 
 }  // namespace
 
-std::vector<std::pair<std::string, std::string>> redact_config(std::vector<std::pair<std::string, std::string>> values) {
+std::vector<std::pair<std::string, std::string>> redact_config(
+    std::vector<std::pair<std::string, std::string>> values) {
   for (auto& [k, v] : values) {
     std::string last = k.substr(k.rfind('.') == std::string::npos ? 0 : k.rfind('.') + 1);
     std::transform(last.begin(), last.end(), last.begin(), [](unsigned char c) { return std::tolower(c); });
     // token_file is a path, not a secret; every other *secret*/*token*/*password* key is.
     const bool secret_key = last != "token_file" && (last.find("secret") != std::string::npos ||
-                                                    last.find("token") != std::string::npos ||
-                                                    last.find("password") != std::string::npos);
+                                                     last.find("token") != std::string::npos ||
+                                                     last.find("password") != std::string::npos);
     if (secret_key && !v.empty() && v != "\"\"") {
       v = "\"<redacted>\"";
       continue;
@@ -150,8 +156,10 @@ ListenAddress parse_listen(const std::string& s) {
   if (colon == std::string::npos || colon + 1 >= s.size())
     throw InputError("service.listen '" + s + "': expected HOST:PORT (e.g. \"127.0.0.1:8080\")");
   a.host = s.substr(0, colon);
-  if (a.host.size() >= 2 && a.host.front() == '[' && a.host.back() == ']') a.host = a.host.substr(1, a.host.size() - 2);
-  if (a.host.empty()) throw InputError("service.listen '" + s + "': no host (use 0.0.0.0 for every interface)");
+  if (a.host.size() >= 2 && a.host.front() == '[' && a.host.back() == ']')
+    a.host = a.host.substr(1, a.host.size() - 2);
+  if (a.host.empty())
+    throw InputError("service.listen '" + s + "': no host (use 0.0.0.0 for every interface)");
   const std::string port = s.substr(colon + 1);
   if (port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5 || std::stoi(port) > 65535)
     throw InputError("service.listen '" + s + "': the port must be a number 0..65535");
@@ -191,8 +199,8 @@ struct Server::Impl {
   double started_mono = 0;
 
   // Counters (atomics: /metrics reads them on the loop, counters() on any thread).
-  std::atomic<uint64_t> published{0}, refused{0}, committed{0}, http_requests{0}, http_errors{0}, ws_clients{0},
-      ws_sent{0}, ws_slow{0}, store_events{0}, retention_deleted{0};
+  std::atomic<uint64_t> published{0}, refused{0}, committed{0}, http_requests{0}, http_errors{0},
+      ws_clients{0}, ws_sent{0}, ws_slow{0}, store_events{0}, retention_deleted{0};
   std::array<std::atomic<uint64_t>, 4> events_by_type{};
   std::array<std::atomic<uint64_t>, 6> responses_by_class{};  // 1xx..5xx
   WebhookCounters wh;
@@ -277,7 +285,7 @@ void Server::start() {
     s.store = std::make_unique<EventStore>(resolve_store_path(s.p), s.p.store_sync == "full");
     s.next_id = s.store->next_id();
     s.retention_deleted += s.store->apply_retention(wall_seconds(), s.p.retention_days * 86400.0,
-                                                     int64_t(s.p.retention_max_mb) * 1024 * 1024);
+                                                    int64_t(s.p.retention_max_mb) * 1024 * 1024);
     s.store_events = s.store->count();
     // One callback at a time between polls: the wake-up event is re-activated by the pipeline
     // while it runs, and libevent runs events activated meanwhile in the same pass, so without
@@ -296,7 +304,8 @@ void Server::start() {
     evhttp_set_allowed_methods(s.http, EVHTTP_REQ_GET | EVHTTP_REQ_POST | EVHTTP_REQ_HEAD | EVHTTP_REQ_PUT |
                                            EVHTTP_REQ_DELETE | EVHTTP_REQ_OPTIONS | EVHTTP_REQ_PATCH);
     evhttp_set_default_content_type(s.http, "application/json");
-    evhttp_set_gencb(s.http, [](evhttp_request* req, void* arg) { static_cast<Impl*>(arg)->handle(req); }, &s);
+    evhttp_set_gencb(
+        s.http, [](evhttp_request* req, void* arg) { static_cast<Impl*>(arg)->handle(req); }, &s);
     s.bound = evhttp_bind_socket_with_handle(s.http, addr.host.c_str(), uint16_t(addr.port));
     if (!s.bound)
       throw InputError("service.listen '" + s.p.listen + "': cannot listen there: " + std::strerror(errno));
@@ -304,26 +313,29 @@ void Server::start() {
     socklen_t len = sizeof ss;
     getsockname(evhttp_bound_socket_get_fd(s.bound), reinterpret_cast<sockaddr*>(&ss), &len);
     s.bound_port = ntohs(ss.ss_family == AF_INET6 ? reinterpret_cast<sockaddr_in6*>(&ss)->sin6_port
-                                                   : reinterpret_cast<sockaddr_in*>(&ss)->sin_port);
+                                                  : reinterpret_cast<sockaddr_in*>(&ss)->sin_port);
     s.webhooks = std::make_unique<WebhookDispatcher>(s.base, s.p, *s.store, s.wh);
     s.webhooks->load_pending();
-    s.wake = event_new(s.base, -1, 0, [](evutil_socket_t, short, void* a) {
-      auto* impl = static_cast<Impl*>(a);
-      bool stop;
-      {
-        std::lock_guard lock(impl->mu);
-        stop = impl->stop_requested;
-      }
-      // Stopping: every event published so far reaches the clients before their close frame.
-      impl->process_inbox(/*all=*/stop);
-      if (stop && !impl->shutting_down) impl->begin_shutdown();
-    }, &s);
-    s.tick = event_new(s.base, -1, EV_PERSIST, [](evutil_socket_t, short, void* a) {
-      static_cast<Impl*>(a)->on_tick_();
-    }, &s);
-    s.reap = event_new(s.base, -1, 0, [](evutil_socket_t, short, void* a) {
-      static_cast<Impl*>(a)->dead_sessions.clear();
-    }, &s);
+    s.wake = event_new(
+        s.base, -1, 0,
+        [](evutil_socket_t, short, void* a) {
+          auto* impl = static_cast<Impl*>(a);
+          bool stop;
+          {
+            std::lock_guard lock(impl->mu);
+            stop = impl->stop_requested;
+          }
+          // Stopping: every event published so far reaches the clients before their close frame.
+          impl->process_inbox(/*all=*/stop);
+          if (stop && !impl->shutting_down) impl->begin_shutdown();
+        },
+        &s);
+    s.tick = event_new(
+        s.base, -1, EV_PERSIST, [](evutil_socket_t, short, void* a) { static_cast<Impl*>(a)->on_tick_(); },
+        &s);
+    s.reap = event_new(
+        s.base, -1, 0, [](evutil_socket_t, short, void* a) { static_cast<Impl*>(a)->dead_sessions.clear(); },
+        &s);
     timeval one{1, 0};
     event_add(s.tick, &one);
   } catch (...) {
@@ -340,8 +352,9 @@ void Server::start() {
   s.shutting_down = false;
   s.running = true;
   s.thread = std::thread([&s] { s.loop(); });
-  lg->info("service: listening on {}:{} (store {}, {} events, {} webhook endpoints{})", addr.host, s.bound_port.load(),
-           s.store->path(), s.store_events.load(), s.p.webhooks.size(), s.token.empty() ? "" : ", bearer token required");
+  lg->info("service: listening on {}:{} (store {}, {} events, {} webhook endpoints{})", addr.host,
+           s.bound_port.load(), s.store->path(), s.store_events.load(), s.p.webhooks.size(),
+           s.token.empty() ? "" : ", bearer token required");
 }
 
 void Server::Impl::loop() {
@@ -444,7 +457,8 @@ void Server::Impl::process_inbox(bool all) {
     } else {
       std::lock_guard lock(mu);
       const size_t n = std::min(inbox.size(), round_events());
-      batch.assign(std::make_move_iterator(inbox.begin()), std::make_move_iterator(inbox.begin() + ptrdiff_t(n)));
+      batch.assign(std::make_move_iterator(inbox.begin()),
+                   std::make_move_iterator(inbox.begin() + ptrdiff_t(n)));
       inbox.erase(inbox.begin(), inbox.begin() + ptrdiff_t(n));
     }
     if (batch.empty()) return;
@@ -453,7 +467,8 @@ void Server::Impl::process_inbox(bool all) {
     try {
       store->commit(batch, deliveries);  // committed before anyone hears of them
     } catch (const std::exception& e) {
-      log::get("service")->error("event store: commit of {} events failed, retrying in 1 s: {}", batch.size(), e.what());
+      log::get("service")->error("event store: commit of {} events failed, retrying in 1 s: {}", batch.size(),
+                                 e.what());
       uncommitted = std::move(batch);
       return;
     }
@@ -481,12 +496,15 @@ void Server::Impl::broadcast(const Event& e) {
   std::vector<WebSocketSession*> slow;
   for (auto& [ptr, session] : sessions) {
     if (session->closing() || !session->filter().accepts(e)) continue;
-    if (session->send(frame)) ++ws_sent;
-    else slow.push_back(ptr);
+    if (session->send(frame))
+      ++ws_sent;
+    else
+      slow.push_back(ptr);
   }
   for (auto* ptr : slow) {
     ++ws_slow;
-    log::get("service")->warn("websocket: disconnected a client that fell {} bytes behind", ptr->pending_bytes());
+    log::get("service")->warn("websocket: disconnected a client that fell {} bytes behind",
+                              ptr->pending_bytes());
     sessions.erase(ptr);
     --ws_clients;
   }
@@ -501,12 +519,15 @@ void Server::Impl::begin_shutdown() {
   if (bound) evhttp_del_accept_socket(http, bound);
   bound = nullptr;
   for (auto& [ptr, session] : sessions) session->close(ws_going_away, "server shutting down");
-  drain = event_new(base, -1, EV_PERSIST, [](evutil_socket_t, short, void* a) {
-    auto* s = static_cast<Impl*>(a);
-    s->process_inbox();
-    const bool done = s->sessions.empty() && s->webhooks->idle(wall_seconds());
-    if (done || mono_s() >= s->shutdown_deadline) event_base_loopbreak(s->base);
-  }, this);
+  drain = event_new(
+      base, -1, EV_PERSIST,
+      [](evutil_socket_t, short, void* a) {
+        auto* s = static_cast<Impl*>(a);
+        s->process_inbox();
+        const bool done = s->sessions.empty() && s->webhooks->idle(wall_seconds());
+        if (done || mono_s() >= s->shutdown_deadline) event_base_loopbreak(s->base);
+      },
+      this);
   timeval tv{0, 20000};
   event_add(drain, &tv);
 }
@@ -522,7 +543,8 @@ void Server::Impl::on_tick_() {
     std::vector<WebSocketSession*> dead;
     for (auto& [ptr, session] : sessions) {
       if (session->closing()) continue;
-      if (now - session->last_receive() > 2.0 * p.ws_ping_interval_s || !session->send(ping)) dead.push_back(ptr);
+      if (now - session->last_receive() > 2.0 * p.ws_ping_interval_s || !session->send(ping))
+        dead.push_back(ptr);
     }
     for (auto* ptr : dead) {
       log::get("service")->info("websocket: dropping a client that stopped answering pings");
@@ -671,17 +693,17 @@ void Server::Impl::handle_stream(evhttp_request* req, const HttpQuery& q) {
   ++responses_by_class[1];
   evhttp_connection* conn = evhttp_request_get_connection(req);
   watches.erase(bufferevent_getfd(evhttp_connection_get_bufferevent(conn)));
-  auto session = std::make_unique<WebSocketSession>(
-      conn, size_t(p.ws_send_buffer_bytes), size_t(p.ws_max_message_bytes), std::move(filter),
-      [this](WebSocketSession* s) {
-        // Deleted from a fresh callback, never inside its own.
-        auto it = sessions.find(s);
-        if (it == sessions.end()) return;
-        dead_sessions.push_back(std::move(it->second));
-        sessions.erase(it);
-        --ws_clients;
-        event_active(reap, 0, 0);
-      });
+  auto session =
+      std::make_unique<WebSocketSession>(conn, size_t(p.ws_send_buffer_bytes), size_t(p.ws_max_message_bytes),
+                                         std::move(filter), [this](WebSocketSession* s) {
+                                           // Deleted from a fresh callback, never inside its own.
+                                           auto it = sessions.find(s);
+                                           if (it == sessions.end()) return;
+                                           dead_sessions.push_back(std::move(it->second));
+                                           sessions.erase(it);
+                                           --ws_clients;
+                                           event_active(reap, 0, 0);
+                                         });
   WebSocketSession* ptr = session.get();
   sessions.emplace(ptr, std::move(session));
   ++ws_clients;

@@ -28,7 +28,8 @@ namespace actiond::service {
 
 WebhookUrl parse_webhook_url(const std::string& url) {
   evhttp_uri* u = evhttp_uri_parse(url.c_str());
-  if (!u) throw InputError("webhook url '" + url + "': not a valid URL (expected http[s]://host[:port]/path)");
+  if (!u)
+    throw InputError("webhook url '" + url + "': not a valid URL (expected http[s]://host[:port]/path)");
   WebhookUrl out;
   const char* scheme = evhttp_uri_get_scheme(u);
   const char* host = evhttp_uri_get_host(u);
@@ -53,7 +54,8 @@ WebhookUrl parse_webhook_url(const std::string& url) {
 bool webhook_accepts(const WebhookParams& w, const Event& e) {
   if (!w.events.empty() && std::find(w.events.begin(), w.events.end(), to_string(e.type)) == w.events.end())
     return false;
-  if (!w.actions.empty() && std::find(w.actions.begin(), w.actions.end(), e.action) == w.actions.end()) return false;
+  if (!w.actions.empty() && std::find(w.actions.begin(), w.actions.end(), e.action) == w.actions.end())
+    return false;
   if (e.confidence < w.min_confidence) return false;
   if (w.min_duration_s > 0) {
     auto d = e.duration();
@@ -144,12 +146,14 @@ WebhookDispatcher::WebhookDispatcher(event_base* base, const ServiceParams& para
       dns_ = evdns_base_new(base, EVDNS_BASE_DISABLE_WHEN_INACTIVE);
     }
   }
-  kick_ = event_new(base, -1, 0, [](evutil_socket_t, short, void* self) {
-    static_cast<WebhookDispatcher*>(self)->poll(wall_seconds());
-  }, this);
-  timer_ = event_new(base, -1, 0, [](evutil_socket_t, short, void* self) {
-    static_cast<WebhookDispatcher*>(self)->poll(wall_seconds());
-  }, this);
+  kick_ = event_new(
+      base, -1, 0,
+      [](evutil_socket_t, short, void* self) { static_cast<WebhookDispatcher*>(self)->poll(wall_seconds()); },
+      this);
+  timer_ = event_new(
+      base, -1, 0,
+      [](evutil_socket_t, short, void* self) { static_cast<WebhookDispatcher*>(self)->poll(wall_seconds()); },
+      this);
 }
 
 WebhookDispatcher::~WebhookDispatcher() {
@@ -173,7 +177,9 @@ void WebhookDispatcher::load_pending() {
       if (ep->params.queue_name() == d.endpoint) ep->queue.push_back(d), ++loaded;
   }
   counters_.queued = loaded;
-  if (loaded) log::get("service")->info("webhooks: {} undelivered deliveries from the last run will be retried", loaded);
+  if (loaded)
+    log::get("service")->info("webhooks: {} undelivered deliveries from the last run will be retried",
+                              loaded);
 }
 
 std::vector<WebhookDelivery> WebhookDispatcher::select(const std::vector<Event>& events, double now) const {
@@ -245,8 +251,9 @@ void WebhookDispatcher::start_attempt(Endpoint& ep, double now) {
     WebhookDelivery& d = ep.queue.front();
     auto ev = store_.get(d.event_id);
     if (!ev) {  // deleted by retention meanwhile: nothing left to deliver, a permanent failure
-      log::get("service")->warn("webhook '{}': event {} was deleted by retention before it could be delivered",
-                                d.endpoint, d.event_id);
+      log::get("service")->warn(
+          "webhook '{}': event {} was deleted by retention before it could be delivered", d.endpoint,
+          d.event_id);
       store_.remove_delivery(d.endpoint, d.event_id);
       ep.queue.pop_front();
       --counters_.queued;
@@ -261,8 +268,10 @@ void WebhookDispatcher::start_attempt(Endpoint& ep, double now) {
       SSL* ssl = SSL_new(ep.ssl);
       SSL_set_tlsext_host_name(ssl, ep.url.host.c_str());
       if (ep.params.verify_tls) {
-        if (is_ip_literal(ep.url.host)) X509_VERIFY_PARAM_set1_ip_asc(SSL_get0_param(ssl), ep.url.host.c_str());
-        else SSL_set1_host(ssl, ep.url.host.c_str());
+        if (is_ip_literal(ep.url.host))
+          X509_VERIFY_PARAM_set1_ip_asc(SSL_get0_param(ssl), ep.url.host.c_str());
+        else
+          SSL_set1_host(ssl, ep.url.host.c_str());
       }
       bev = bufferevent_openssl_socket_new(base_, -1, ssl, BUFFEREVENT_SSL_CONNECTING,
                                            BEV_OPT_CLOSE_ON_FREE | BEV_OPT_DEFER_CALLBACKS);
@@ -270,7 +279,8 @@ void WebhookDispatcher::start_attempt(Endpoint& ep, double now) {
       bufferevent_openssl_set_allow_dirty_shutdown(bev, 1);
     }
     ep.bev = bev;
-    ep.conn = evhttp_connection_base_bufferevent_new(base_, dns_, bev, ep.url.host.c_str(), uint16_t(ep.url.port));
+    ep.conn =
+        evhttp_connection_base_bufferevent_new(base_, dns_, bev, ep.url.host.c_str(), uint16_t(ep.url.port));
     if (!ep.conn) throw std::runtime_error("cannot create an HTTP connection");
     evhttp_connection_set_timeout(ep.conn, std::max(1, params_.webhook_timeout_s));
     evhttp_connection_set_retries(ep.conn, 0);
@@ -314,7 +324,8 @@ void WebhookDispatcher::on_done(evhttp_request* req, void* arg) {
       // The queued error codes say little ("lib(0)::reason(1)"); the verification result says why.
       if (SSL* ssl = bufferevent_openssl_get_ssl(ep.bev)) {
         const long v = SSL_get_verify_result(ssl);
-        if (v != X509_V_OK) error = std::string("TLS: certificate not trusted: ") + X509_verify_cert_error_string(v);
+        if (v != X509_V_OK)
+          error = std::string("TLS: certificate not trusted: ") + X509_verify_cert_error_string(v);
       }
     }
   }
@@ -358,9 +369,11 @@ void WebhookDispatcher::finish_attempt(Endpoint& ep, int status, const std::stri
       delay *= std::uniform_real_distribution<double>(0.9, 1.1)(rng);  // spread retries of many events
       d.next_attempt = now + delay;
       store_.update_delivery(d);
-      if (!ep.failing) lg->warn("webhook '{}': event {} attempt {} failed ({}); retrying in {:.1f} s", name,
-                                d.event_id, d.attempts, why, delay);
-      else lg->debug("webhook '{}': event {} attempt {} failed ({})", name, d.event_id, d.attempts, why);
+      if (!ep.failing)
+        lg->warn("webhook '{}': event {} attempt {} failed ({}); retrying in {:.1f} s", name, d.event_id,
+                 d.attempts, why, delay);
+      else
+        lg->debug("webhook '{}': event {} attempt {} failed ({})", name, d.event_id, d.attempts, why);
       ep.failing = true;
     }
   }

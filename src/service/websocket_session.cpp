@@ -92,15 +92,18 @@ void WebSocketSession::on_read(bufferevent* bev, void* arg) {
     auto r = s->decoder_.parse(data, n, used);
     evbuffer_drain(in, used);
     switch (r) {
-      case WsFrameDecoder::Result::need_more: return;
-      case WsFrameDecoder::Result::message: break;  // the stream is one-way: discard
+      case WsFrameDecoder::Result::need_more:
+        return;
+      case WsFrameDecoder::Result::message:
+        break;  // the stream is one-way: discard
       case WsFrameDecoder::Result::control:
         if (s->decoder_.opcode() == WsOpcode::ping) {
           std::string pong = encode_ws_frame(WsOpcode::pong, s->decoder_.payload());
           bufferevent_write(bev, pong.data(), pong.size());
         } else if (s->decoder_.opcode() == WsOpcode::close) {
           const std::string& p = s->decoder_.payload();
-          uint16_t code = p.size() >= 2 ? uint16_t((uint8_t(p[0]) << 8) | uint8_t(p[1])) : uint16_t(ws_normal);
+          uint16_t code =
+              p.size() >= 2 ? uint16_t((uint8_t(p[0]) << 8) | uint8_t(p[1])) : uint16_t(ws_normal);
           s->close(code, "");
         }
         break;

@@ -34,12 +34,14 @@ struct SelfSigned {
     X509_gmtime_adj(X509_getm_notAfter(cert), 3600);
     X509_set_pubkey(cert, key);
     X509_NAME* name = X509_get_subject_name(cert);
-    X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_ASC, reinterpret_cast<const unsigned char*>("actiond test"), -1, -1, 0);
+    X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_ASC,
+                               reinterpret_cast<const unsigned char*>("actiond test"), -1, -1, 0);
     X509_set_issuer_name(cert, name);
     X509V3_CTX ctx;
     X509V3_set_ctx_nodb(&ctx);
     X509V3_set_ctx(&ctx, cert, cert, nullptr, nullptr, 0);
-    for (auto [nid, value] : {std::pair{NID_subject_alt_name, "IP:127.0.0.1"}, std::pair{NID_basic_constraints, "critical,CA:TRUE"}}) {
+    for (auto [nid, value] : {std::pair{NID_subject_alt_name, "IP:127.0.0.1"},
+                              std::pair{NID_basic_constraints, "critical,CA:TRUE"}}) {
       X509_EXTENSION* ext = X509V3_EXT_conf_nid(nullptr, &ctx, nid, value);
       X509_add_ext(cert, ext, -1);
       X509_EXTENSION_free(ext);
@@ -167,7 +169,8 @@ TEST_CASE("https webhooks: verified against ca_file, refused without it, unverif
   p.webhook_max_attempts = 2;
   Server server(p);
   server.start();
-  const uint64_t id1 = server.publish(test::sample_event(EventType::action_started, 4, "waving", 0.9, wall_seconds()));
+  const uint64_t id1 =
+      server.publish(test::sample_event(EventType::action_started, 4, "waving", 0.9, wall_seconds()));
   REQUIRE(eventually([&] { return trusted.count() == 1 && unchecked.count() == 1; }, 10000));
   for (auto* rx : {&trusted, &unchecked}) {
     auto r = rx->requests().at(0);

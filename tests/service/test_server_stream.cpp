@@ -123,11 +123,15 @@ TEST_CASE("stream: ping/pong, fragments, close, and protocol errors") {
     CHECK(close_code(*c) == 1002);
   }
   // Bad handshakes are plain HTTP errors.
-  auto bad_key = test::raw_request(port, "GET /api/v1/stream HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                                         "Sec-WebSocket-Key: short\r\nSec-WebSocket-Version: 13\r\nConnection: close\r\n\r\n");
+  auto bad_key = test::raw_request(
+      port,
+      "GET /api/v1/stream HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: short\r\nSec-WebSocket-Version: 13\r\nConnection: close\r\n\r\n");
   CHECK(bad_key.status == 400);
-  auto old = test::raw_request(port, "GET /api/v1/stream HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                                     "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 8\r\n\r\n");
+  auto old = test::raw_request(
+      port,
+      "GET /api/v1/stream HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 8\r\n\r\n");
   CHECK(old.status == 426);
   CHECK(old.headers["sec-websocket-version"] == "13");
   WsClient bad_filter(port, "/api/v1/stream?type=sneezed");

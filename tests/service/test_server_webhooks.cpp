@@ -51,9 +51,9 @@ TEST_CASE("webhooks: filtered, signed deliveries that verify") {
   p.webhooks = {w};
   Server server(p);
   server.start();
-  server.publish(test::sample_event(EventType::action_started, 1, "walking", 0.9));   // wrong action
-  server.publish(test::sample_event(EventType::action_started, 1, "falling", 0.3));   // too unsure
-  server.publish(test::sample_event(EventType::track_new, 1, "falling", 0.9));        // not a sent type
+  server.publish(test::sample_event(EventType::action_started, 1, "walking", 0.9));  // wrong action
+  server.publish(test::sample_event(EventType::action_started, 1, "falling", 0.3));  // too unsure
+  server.publish(test::sample_event(EventType::track_new, 1, "falling", 0.9));       // not a sent type
   const uint64_t a = server.publish(test::sample_event(EventType::action_started, 2, "falling", 0.8));
   const uint64_t b = server.publish(test::sample_event(EventType::action_ended, 2, "falling", 0.8));
   REQUIRE(rx.wait_for(2, 5000));
@@ -70,14 +70,15 @@ TEST_CASE("webhooks: filtered, signed deliveries that verify") {
     CHECK(std::abs(std::stoll(ts) - int64_t(wall_seconds())) < 10);
     CHECK(verify_webhook(secret, r.headers.at("webhook-id"), ts, r.body, r.headers.at("webhook-signature"),
                          int64_t(wall_seconds())));
-    CHECK_FALSE(verify_webhook("whsec_" + std::string("AAAAAAAAAAAAAAAAAAAAAAAA"), r.headers.at("webhook-id"), ts,
-                               r.body, r.headers.at("webhook-signature"), int64_t(wall_seconds())));
+    CHECK_FALSE(verify_webhook("whsec_" + std::string("AAAAAAAAAAAAAAAAAAAAAAAA"), r.headers.at("webhook-id"),
+                               ts, r.body, r.headers.at("webhook-signature"), int64_t(wall_seconds())));
     auto j = nlohmann::json::parse(r.body);
     CHECK(j["data"]["id"] == expected[i]);
     CHECK(j["data"]["action"] == "falling");
   }
   CHECK(nlohmann::json::parse(reqs[1].body)["type"] == "action_ended");
-  CHECK(eventually([&] { return server.counters().webhook_deliveries == 2 && server.counters().webhook_queued == 0; }));
+  CHECK(eventually(
+      [&] { return server.counters().webhook_deliveries == 2 && server.counters().webhook_queued == 0; }));
 }
 
 TEST_CASE("webhooks: failed attempts are retried with the same webhook-id; permanent failures are counted") {
@@ -119,7 +120,8 @@ TEST_CASE("webhooks: deliveries wait for a receiver that is down and arrive when
   Server server(p);
   server.start();
   std::vector<uint64_t> ids;
-  for (int i = 0; i < 5; ++i) ids.push_back(server.publish(test::sample_event(EventType::action_started, 1, "waving")));
+  for (int i = 0; i < 5; ++i)
+    ids.push_back(server.publish(test::sample_event(EventType::action_started, 1, "waving")));
   REQUIRE(eventually([&] { return server.counters().webhook_attempt_failures >= 2; }, 5000));
   CHECK(server.counters().webhook_deliveries == 0);
   // Meanwhile the stream and the API are not held up by the dead receiver.
@@ -127,7 +129,8 @@ TEST_CASE("webhooks: deliveries wait for a receiver that is down and arrive when
   WebhookReceiver rx([](size_t) { return 200; }, port);
   REQUIRE(rx.wait_for(5, 5000));
   auto reqs = rx.requests();
-  for (size_t i = 0; i < 5; ++i) CHECK(reqs[i].headers.at("webhook-id") == "evt_" + std::to_string(ids[i]));  // in order
+  for (size_t i = 0; i < 5; ++i)
+    CHECK(reqs[i].headers.at("webhook-id") == "evt_" + std::to_string(ids[i]));  // in order
   CHECK(eventually([&] { return server.counters().webhook_queued == 0; }));
 }
 
@@ -149,7 +152,7 @@ TEST_CASE("webhooks: a receiver that hangs does not delay the stream") {
   for (int i = 0; i < 20; ++i) server.publish(test::sample_event(EventType::action_started, 2, "walking"));
   int got = 0;
   while (got < 21 && ws.read_text(1500)) ++got;
-  CHECK(got == 21);          // all arrived while the receiver still holds the first delivery
+  CHECK(got == 21);  // all arrived while the receiver still holds the first delivery
   CHECK(rx.count() == 1);
   release = true;
   CHECK(rx.wait_for(21, 5000));
@@ -174,7 +177,8 @@ TEST_CASE("kill -9: every event a client saw is in the store, and undelivered we
       int port = server.port();
       if (::write(pipefd[1], &port, sizeof port) != sizeof port) ::_exit(1);
       for (int i = 0; i < 400; ++i) {
-        server.publish(test::sample_event(EventType::action_started, uint64_t(i), "walking", 0.9, wall_seconds()));
+        server.publish(
+            test::sample_event(EventType::action_started, uint64_t(i), "walking", 0.9, wall_seconds()));
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
       std::this_thread::sleep_for(std::chrono::seconds(30));  // killed long before

@@ -72,21 +72,36 @@ Options parse(const std::vector<std::string>& args) {
       return args[++i];
     };
     const std::string& a = args[i];
-    if (a == "serve") o.serve = true;
-    else if (a == "daemon") o.daemon = true;
-    else if (a == "--recording") o.recording = value();
-    else if (a == "--send-buffer") o.send_buffer = std::clamp(std::stoi(value()), 4096, 64 << 20);
-    else if (a == "--max-seconds") o.max_seconds = std::clamp(std::stod(value()), 5.0, 600.0);
-    else if (a == "--clients") o.clients = std::clamp(std::stoi(value()), 0, 1000);
-    else if (a == "--rps") o.rps = std::clamp(std::stoi(value()), 0, 20000);
-    else if (a == "--seconds") o.seconds = std::clamp(std::stod(value()), 0.5, 120.0);
-    else if (a == "--fps") o.fps = std::clamp(std::stoi(value()), 1, 240);
-    else if (a == "--events-per-s") o.events_per_s = std::clamp(std::stod(value()), 0.0, 10000.0);
-    else if (a == "--listen") o.listen = value();
-    else if (a == "--json") o.json = value();
-    else throw std::runtime_error("unknown option '" + a + "' (see the comment at the top of tools/bench/service.cpp)");
+    if (a == "serve")
+      o.serve = true;
+    else if (a == "daemon")
+      o.daemon = true;
+    else if (a == "--recording")
+      o.recording = value();
+    else if (a == "--send-buffer")
+      o.send_buffer = std::clamp(std::stoi(value()), 4096, 64 << 20);
+    else if (a == "--max-seconds")
+      o.max_seconds = std::clamp(std::stod(value()), 5.0, 600.0);
+    else if (a == "--clients")
+      o.clients = std::clamp(std::stoi(value()), 0, 1000);
+    else if (a == "--rps")
+      o.rps = std::clamp(std::stoi(value()), 0, 20000);
+    else if (a == "--seconds")
+      o.seconds = std::clamp(std::stod(value()), 0.5, 120.0);
+    else if (a == "--fps")
+      o.fps = std::clamp(std::stoi(value()), 1, 240);
+    else if (a == "--events-per-s")
+      o.events_per_s = std::clamp(std::stod(value()), 0.0, 10000.0);
+    else if (a == "--listen")
+      o.listen = value();
+    else if (a == "--json")
+      o.json = value();
+    else
+      throw std::runtime_error("unknown option '" + a +
+                               "' (see the comment at the top of tools/bench/service.cpp)");
   }
-  if (o.listen.rfind("127.0.0.1:", 0) != 0) throw std::runtime_error("--listen must be on 127.0.0.1 (loopback only)");
+  if (o.listen.rfind("127.0.0.1:", 0) != 0)
+    throw std::runtime_error("--listen must be on 127.0.0.1 (loopback only)");
   return o;
 }
 
@@ -125,7 +140,8 @@ nlohmann::json run_server(const Options& o, const std::function<void(int)>& on_p
   const auto frame = std::chrono::nanoseconds(int64_t(1e9 / o.fps));
   double event_credit = 0;
   uint64_t n = 0;
-  for (auto next = start; Clock::now() - start < std::chrono::duration<double>(o.seconds); next += frame, ++n) {
+  for (auto next = start; Clock::now() - start < std::chrono::duration<double>(o.seconds);
+       next += frame, ++n) {
     std::this_thread::sleep_until(next);
     std::vector<service::TrackSnapshot> tracks(3);
     for (size_t i = 0; i < tracks.size(); ++i) {
@@ -163,17 +179,18 @@ nlohmann::json run_server(const Options& o, const std::function<void(int)>& on_p
   server.stop(std::chrono::seconds(2));
   auto c = server.counters();  // after stop(): every published event is committed and sent
   std::filesystem::remove_all(dir);
-  return {{"published", c.events_published},
-          {"committed", c.events_committed},
-          {"refused", c.events_refused},
-          {"publish_us_p50", percentile(publish_us, 0.5)},
-          {"publish_us_p99", percentile(publish_us, 0.99)},
-          {"publish_us_max", publish_us.empty() ? 0 : *std::max_element(publish_us.begin(), publish_us.end())},
-          {"update_us_max", tracks_us.empty() ? 0 : *std::max_element(tracks_us.begin(), tracks_us.end())},
-          {"ws_slow_disconnects", c.ws_slow_disconnects},
-          {"http_requests", c.http_requests},
-          {"http_errors", c.http_errors},
-          {"server_vm_hwm_kb", vm_hwm_kb()}};
+  return {
+      {"published", c.events_published},
+      {"committed", c.events_committed},
+      {"refused", c.events_refused},
+      {"publish_us_p50", percentile(publish_us, 0.5)},
+      {"publish_us_p99", percentile(publish_us, 0.99)},
+      {"publish_us_max", publish_us.empty() ? 0 : *std::max_element(publish_us.begin(), publish_us.end())},
+      {"update_us_max", tracks_us.empty() ? 0 : *std::max_element(tracks_us.begin(), tracks_us.end())},
+      {"ws_slow_disconnects", c.ws_slow_disconnects},
+      {"http_requests", c.http_requests},
+      {"http_errors", c.http_errors},
+      {"server_vm_hwm_kb", vm_hwm_kb()}};
 }
 
 int connect_to(int port, int rcvbuf = 0) {
@@ -187,23 +204,27 @@ int connect_to(int port, int rcvbuf = 0) {
   a.sin_family = AF_INET;
   a.sin_port = htons(uint16_t(port));
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) throw std::runtime_error("connect failed");
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0)
+    throw std::runtime_error("connect failed");
   return fd;
 }
 
 // Opens a WebSocket; returns the fd after the 101 (throws otherwise).
 int open_ws(int port, int rcvbuf = 0) {
   int fd = connect_to(port, rcvbuf);
-  std::string req = "GET /api/v1/stream HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                    "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n";
-  if (::send(fd, req.data(), req.size(), MSG_NOSIGNAL) != ssize_t(req.size())) throw std::runtime_error("send failed");
+  std::string req =
+      "GET /api/v1/stream HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n";
+  if (::send(fd, req.data(), req.size(), MSG_NOSIGNAL) != ssize_t(req.size()))
+    throw std::runtime_error("send failed");
   std::string head;
   char c;
   while (head.size() < 4096 && ::recv(fd, &c, 1, 0) == 1) {
     head += c;
     if (head.size() >= 4 && head.compare(head.size() - 4, 4, "\r\n\r\n") == 0) break;
   }
-  if (head.rfind("HTTP/1.1 101", 0) != 0) throw std::runtime_error("WebSocket handshake refused: " + head.substr(0, 40));
+  if (head.rfind("HTTP/1.1 101", 0) != 0)
+    throw std::runtime_error("WebSocket handshake refused: " + head.substr(0, 40));
   return fd;
 }
 
@@ -215,8 +236,8 @@ struct WsStats {
 
 // Reads every client with poll() on one thread; parses frames and the event's start_time
 // (and, with `keep_ids`, every event's id). Runs until `until` or until `stop` is set.
-WsStats read_clients(const std::vector<int>& fds, Clock::time_point until, const std::atomic<bool>* stop = nullptr,
-                     bool keep_ids = false) {
+WsStats read_clients(const std::vector<int>& fds, Clock::time_point until,
+                     const std::atomic<bool>* stop = nullptr, bool keep_ids = false) {
   WsStats s;
   s.messages.assign(fds.size(), 0);
   s.ids.resize(fds.size());
@@ -252,7 +273,8 @@ WsStats read_clients(const std::vector<int>& fds, Clock::time_point until, const
           if (keep_ids) {  // the id without a full parse: the reader keeps up with 100 clients
             const std::string_view msg(b.data() + h, len);
             const size_t at = msg.find("\"id\":");
-            if (at != std::string_view::npos) s.ids[i].push_back(std::strtoull(msg.data() + at + 5, nullptr, 10));
+            if (at != std::string_view::npos)
+              s.ids[i].push_back(std::strtoull(msg.data() + at + 5, nullptr, 10));
           }
           if (i % 10 == 0) {  // latency from a tenth of the clients is enough
             auto j = nlohmann::json::parse(b.substr(h, len), nullptr, false);
@@ -289,7 +311,8 @@ void rest_worker(int port, double rate, Clock::time_point until, RestStats& st, 
       if (fd < 0) fd = connect_to(port), buf.clear();
       std::string req = std::string("GET ") + targets[k % 5] + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
       auto t0 = Clock::now();
-      if (::send(fd, req.data(), req.size(), MSG_NOSIGNAL) != ssize_t(req.size())) throw std::runtime_error("send");
+      if (::send(fd, req.data(), req.size(), MSG_NOSIGNAL) != ssize_t(req.size()))
+        throw std::runtime_error("send");
       // Read one response (Content-Length framed).
       size_t need = std::string::npos;
       char tmp[16384];
@@ -342,7 +365,8 @@ int load(const Options& o) {
       });
       std::string s = stats.dump();
       uint32_t len = uint32_t(s.size());
-      if (::write(to_parent[1], &len, sizeof len) != sizeof len || ::write(to_parent[1], s.data(), len) != ssize_t(len))
+      if (::write(to_parent[1], &len, sizeof len) != sizeof len ||
+          ::write(to_parent[1], s.data(), len) != ssize_t(len))
         code = 1;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "server: %s\n", e.what());
@@ -352,12 +376,15 @@ int load(const Options& o) {
   }
   ::close(to_parent[1]);
   int port = 0;
-  if (::read(to_parent[0], &port, sizeof port) != sizeof port) throw std::runtime_error("the server did not start");
+  if (::read(to_parent[0], &port, sizeof port) != sizeof port)
+    throw std::runtime_error("the server did not start");
   // REST load ends just before the server stops (refused connections are not its latency); the
   // clients read until the server has closed them after its last event.
   const auto start = Clock::now();
-  const auto rest_until = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds - 0.3));
-  const auto until = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds + 3.0));
+  const auto rest_until =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds - 0.3));
+  const auto until =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds + 3.0));
 
   std::vector<int> fds;
   for (int i = 0; i < o.clients; ++i) fds.push_back(open_ws(port));
@@ -411,34 +438,40 @@ int load(const Options& o) {
       {"ws_min_messages", o.clients ? min_msgs : 0},
       {"ws_delivery_ms_p50", percentile(ws.latency_ms, 0.5)},
       {"ws_delivery_ms_p99", percentile(ws.latency_ms, 0.99)},
-      {"ws_delivery_ms_max", ws.latency_ms.empty() ? 0 : *std::max_element(ws.latency_ms.begin(), ws.latency_ms.end())},
+      {"ws_delivery_ms_max",
+       ws.latency_ms.empty() ? 0 : *std::max_element(ws.latency_ms.begin(), ws.latency_ms.end())},
       {"rest_ok", rest.ok.load()},
       {"rest_errors", rest.errors.load()},
       {"rest_rps", double(rest.ok.load()) / (o.seconds - 0.3)},
       {"rest_ms_p50", percentile(rest.latency_ms, 0.5)},
       {"rest_ms_p99", percentile(rest.latency_ms, 0.99)},
-      {"rest_ms_max", rest.latency_ms.empty() ? 0 : *std::max_element(rest.latency_ms.begin(), rest.latency_ms.end())},
+      {"rest_ms_max",
+       rest.latency_ms.empty() ? 0 : *std::max_element(rest.latency_ms.begin(), rest.latency_ms.end())},
   };
-  std::printf("service load: %d WebSocket clients + 1 stalled, %d REST req/s target, %d fps, %.0f events/s, %.1f s\n",
-              o.clients, o.rps, o.fps, o.events_per_s, o.seconds);
+  std::printf(
+      "service load: %d WebSocket clients + 1 stalled, %d REST req/s target, %d fps, %.0f events/s, %.1f s\n",
+      o.clients, o.rps, o.fps, o.events_per_s, o.seconds);
   std::printf("  publish():        p50 %.1f us  p99 %.1f us  max %.1f us  (%llu events, %llu refused)\n",
               srv["publish_us_p50"].get<double>(), srv["publish_us_p99"].get<double>(),
               srv["publish_us_max"].get<double>(), (unsigned long long)srv["published"].get<uint64_t>(),
               (unsigned long long)srv["refused"].get<uint64_t>());
   std::printf("  update_tracks+status: max %.1f us\n", srv["update_us_max"].get<double>());
-  std::printf("  WebSocket:        %llu/%d clients got all %llu events; delivery p50 %.2f ms p99 %.2f ms max %.2f ms\n",
-              (unsigned long long)complete, o.clients, (unsigned long long)committed, out["ws_delivery_ms_p50"].get<double>(),
-              out["ws_delivery_ms_p99"].get<double>(), out["ws_delivery_ms_max"].get<double>());
+  std::printf(
+      "  WebSocket:        %llu/%d clients got all %llu events; delivery p50 %.2f ms p99 %.2f ms max %.2f "
+      "ms\n",
+      (unsigned long long)complete, o.clients, (unsigned long long)committed,
+      out["ws_delivery_ms_p50"].get<double>(), out["ws_delivery_ms_p99"].get<double>(),
+      out["ws_delivery_ms_max"].get<double>());
   std::printf("  stalled client:   %llu slow disconnect(s)\n",
               (unsigned long long)srv["ws_slow_disconnects"].get<uint64_t>());
   std::printf("  REST:             %.0f req/s ok, %llu errors; p50 %.2f ms p99 %.2f ms max %.2f ms\n",
-              out["rest_rps"].get<double>(), (unsigned long long)rest.errors.load(), out["rest_ms_p50"].get<double>(),
-              out["rest_ms_p99"].get<double>(), out["rest_ms_max"].get<double>());
+              out["rest_rps"].get<double>(), (unsigned long long)rest.errors.load(),
+              out["rest_ms_p50"].get<double>(), out["rest_ms_p99"].get<double>(),
+              out["rest_ms_max"].get<double>());
   std::printf("  server peak RSS:  %.1f MiB (VmHWM)\n", srv["server_vm_hwm_kb"].get<double>() / 1024.0);
   if (!o.json.empty()) std::ofstream(o.json) << out.dump(2) << "\n";
   return 0;
 }
-
 
 // ---- daemon mode: the real actiond on a paced recording ----
 
@@ -471,9 +504,7 @@ double metric_value(const std::string& page, const std::string& name) {
   return -1;
 }
 
-std::filesystem::path self_dir() {
-  return std::filesystem::read_symlink("/proc/self/exe").parent_path();
-}
+std::filesystem::path self_dir() { return std::filesystem::read_symlink("/proc/self/exe").parent_path(); }
 
 // Runs a program to completion; throws with its name when it fails.
 void run_program(const std::vector<std::string>& argv) {
@@ -500,8 +531,8 @@ std::string default_recording() {
   auto tmp = dir / "scene.partial.rgbd";
   std::printf("making the recording %s (once) ...\n", file.c_str());
   std::fflush(stdout);
-  run_program({(self_dir() / "actiond-synth").string(), "scene", "--people", "3", "--seconds", "30", "--seed", "7",
-               "--no-flow-truth", "--out", tmp.string()});
+  run_program({(self_dir() / "actiond-synth").string(), "scene", "--people", "3", "--seconds", "30", "--seed",
+               "7", "--no-flow-truth", "--out", tmp.string()});
   std::filesystem::rename(tmp, file);
   return file.string();
 }
@@ -535,9 +566,12 @@ void read_stdout(int fd, DaemonOutput& out) {
       if (!j.is_object()) continue;
       std::lock_guard l(out.mu);
       const std::string type = j.value("type", "");
-      if (type == "frame") out.frames.emplace_back(j["t"].get<double>(), now);
-      else if (type == "summary") out.summary = j;
-      else ++out.events;
+      if (type == "frame")
+        out.frames.emplace_back(j["t"].get<double>(), now);
+      else if (type == "summary")
+        out.summary = j;
+      else
+        ++out.events;
     }
   }
   ::close(fd);
@@ -562,19 +596,21 @@ void read_stderr(int fd, DaemonOutput& out) {
 
 int daemon_load(const Options& o) {
   const std::string actiond = (self_dir() / "actiond").string();
-  if (!std::filesystem::exists(actiond)) throw std::runtime_error(actiond + " not built (cmake --build ... --target actiond)");
+  if (!std::filesystem::exists(actiond))
+    throw std::runtime_error(actiond + " not built (cmake --build ... --target actiond)");
   const std::string recording = o.recording.empty() ? default_recording() : o.recording;
   auto dir = std::filesystem::temp_directory_path() / ("actiond-bench-daemon-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   {
     std::ofstream cfg(dir / "actiond.toml");
-    cfg << "[service]\nlisten = \"127.0.0.1:0\"\n\n[service.store]\npath = \"" << (dir / "events.db").string() << "\"\n";
+    cfg << "[service]\nlisten = \"127.0.0.1:0\"\n\n[service.store]\npath = \"" << (dir / "events.db").string()
+        << "\"\n";
     if (o.send_buffer) cfg << "\n[service.websocket]\nsend_buffer_bytes = " << o.send_buffer << "\n";
   }
   int out_pipe[2], err_pipe[2];
   if (::pipe(out_pipe) != 0 || ::pipe(err_pipe) != 0) throw std::runtime_error("pipe");
-  const std::vector<std::string> argv = {actiond, "--config", (dir / "actiond.toml").string(), "--input", recording,
-                                         "--print", "frames"};
+  const std::vector<std::string> argv = {
+      actiond, "--config", (dir / "actiond.toml").string(), "--input", recording, "--print", "frames"};
   pid_t child = ::fork();
   if (child < 0) throw std::runtime_error("fork");
   if (child == 0) {
@@ -613,7 +649,8 @@ int daemon_load(const Options& o) {
   for (int i = 0; i < o.clients; ++i) fds.push_back(open_ws(port));
   const int stalled = open_ws(port, 4096);  // never reads
   auto newest = nlohmann::json::parse(get(port, "/api/v1/events?limit=1").second, nullptr, false);
-  const uint64_t id0 = newest.is_object() && !newest["events"].empty() ? newest["events"][0]["id"].get<uint64_t>() : 0;
+  const uint64_t id0 =
+      newest.is_object() && !newest["events"].empty() ? newest["events"][0]["id"].get<uint64_t>() : 0;
   std::atomic<bool> stop{false};
   const auto never = Clock::now() + std::chrono::hours(1);
   WsStats ws;
@@ -643,7 +680,8 @@ int daemon_load(const Options& o) {
   std::vector<uint64_t> expected;
   for (uint64_t cursor = id0;;) {
     auto page = nlohmann::json::parse(
-        get(port, "/api/v1/events?order=asc&limit=1000&cursor=" + std::to_string(cursor)).second, nullptr, false);
+        get(port, "/api/v1/events?order=asc&limit=1000&cursor=" + std::to_string(cursor)).second, nullptr,
+        false);
     if (!page.is_object()) break;
     for (auto& e : page["events"]) expected.push_back(e["id"].get<uint64_t>());
     if (page["next_cursor"].is_null()) break;
@@ -658,7 +696,8 @@ int daemon_load(const Options& o) {
   for (int fd : fds) ::close(fd);
   ::close(stalled);
   std::filesystem::remove_all(dir);
-  if (camera != "ended") throw std::runtime_error("the recording did not end within --max-seconds (camera: " + camera + ")");
+  if (camera != "ended")
+    throw std::runtime_error("the recording did not end within --max-seconds (camera: " + camera + ")");
 
   // Lateness of each frame against the recording's clock. A paced frame is never done before it
   // is due, so the least late frame fixes the origin (it is late by its processing time only).
@@ -667,7 +706,8 @@ int daemon_load(const Options& o) {
   for (auto& [t, arrival] : dout.frames) origin = std::min(origin, arrival - t);
   for (auto& [t, arrival] : dout.frames) late_ms.push_back((arrival - t - origin) * 1e3);
   double period_s = 1.0 / 30;
-  if (dout.frames.size() > 1) period_s = (dout.frames.back().first - dout.frames.front().first) / double(dout.frames.size() - 1);
+  if (dout.frames.size() > 1)
+    period_s = (dout.frames.back().first - dout.frames.front().first) / double(dout.frames.size() - 1);
   size_t would_drop = 0;  // a live camera's queue holds 4 frames: later than that, frames are lost
   for (double l : late_ms) would_drop += l > 4 * period_s * 1e3;
   const double play_s = dout.frames.size() > 1 ? dout.frames.back().second - dout.frames.front().second : 0;
@@ -709,26 +749,32 @@ int daemon_load(const Options& o) {
       {"rest_rps", double(rest.ok.load()) / load_s},
       {"rest_ms_p50", percentile(rest.latency_ms, 0.5)},
       {"rest_ms_p99", percentile(rest.latency_ms, 0.99)},
-      {"rest_ms_max", rest.latency_ms.empty() ? 0 : *std::max_element(rest.latency_ms.begin(), rest.latency_ms.end())},
+      {"rest_ms_max",
+       rest.latency_ms.empty() ? 0 : *std::max_element(rest.latency_ms.begin(), rest.latency_ms.end())},
       {"daemon_vm_hwm_kb", hwm_kb},
       {"daemon_exit", WIFEXITED(status) ? WEXITSTATUS(status) : -1},
   };
-  std::printf("daemon under load: %s, %d WebSocket clients + 1 stalled, %d REST req/s target\n", recording.c_str(),
-              o.clients, o.rps);
-  std::printf("  frames:           %llu processed, %llu dropped (metric %.0f); pipeline %.1f fps, %.1f ms/frame\n",
-              (unsigned long long)out["frames"].get<uint64_t>(), (unsigned long long)out["dropped_frames"].get<uint64_t>(),
-              out["dropped_frames_metric"].get<double>(), out["pipeline_fps"].get<double>(),
-              out["stage_total_ms"].get<double>());
-  std::printf("  pacing:           %.1f s of recording played in %.1f s; frame done late p50 %.1f ms p99 %.1f ms max %.1f ms;"
-              " %zu frames later than the 4-frame queue\n",
-              out["recording_seconds"].get<double>(), play_s, out["frame_late_ms_p50"].get<double>(),
-              out["frame_late_ms_p99"].get<double>(), out["frame_late_ms_max"].get<double>(), would_drop);
-  std::printf("  WebSocket:        %zu/%d clients got all %zu events published while connected (lowest share %.3f); "
-              "%.0f slow disconnect(s)\n",
-              complete, o.clients, expected.size(), min_share, out["ws_slow_disconnects"].get<double>());
+  std::printf("daemon under load: %s, %d WebSocket clients + 1 stalled, %d REST req/s target\n",
+              recording.c_str(), o.clients, o.rps);
+  std::printf(
+      "  frames:           %llu processed, %llu dropped (metric %.0f); pipeline %.1f fps, %.1f ms/frame\n",
+      (unsigned long long)out["frames"].get<uint64_t>(),
+      (unsigned long long)out["dropped_frames"].get<uint64_t>(), out["dropped_frames_metric"].get<double>(),
+      out["pipeline_fps"].get<double>(), out["stage_total_ms"].get<double>());
+  std::printf(
+      "  pacing:           %.1f s of recording played in %.1f s; frame done late p50 %.1f ms p99 %.1f ms max "
+      "%.1f ms;"
+      " %zu frames later than the 4-frame queue\n",
+      out["recording_seconds"].get<double>(), play_s, out["frame_late_ms_p50"].get<double>(),
+      out["frame_late_ms_p99"].get<double>(), out["frame_late_ms_max"].get<double>(), would_drop);
+  std::printf(
+      "  WebSocket:        %zu/%d clients got all %zu events published while connected (lowest share %.3f); "
+      "%.0f slow disconnect(s)\n",
+      complete, o.clients, expected.size(), min_share, out["ws_slow_disconnects"].get<double>());
   std::printf("  REST:             %.0f req/s ok, %llu errors; p50 %.2f ms p99 %.2f ms max %.2f ms\n",
-              out["rest_rps"].get<double>(), (unsigned long long)rest.errors.load(), out["rest_ms_p50"].get<double>(),
-              out["rest_ms_p99"].get<double>(), out["rest_ms_max"].get<double>());
+              out["rest_rps"].get<double>(), (unsigned long long)rest.errors.load(),
+              out["rest_ms_p50"].get<double>(), out["rest_ms_p99"].get<double>(),
+              out["rest_ms_max"].get<double>());
   std::printf("  daemon peak RSS:  %.1f MiB (VmHWM); exit status %d\n", double(hwm_kb) / 1024.0,
               out["daemon_exit"].get<int>());
   if (!o.json.empty()) std::ofstream(o.json) << out.dump(2) << "\n";
@@ -743,7 +789,8 @@ int bench_service(const std::vector<std::string>& args) {
   return o.serve ? serve(o) : load(o);
 }
 
-actiond::bench::Register reg("service", "REST + WebSocket under load on loopback: a synthetic publisher, the real "
+actiond::bench::Register reg("service",
+                             "REST + WebSocket under load on loopback: a synthetic publisher, the real "
                              "daemon on a recording ('daemon'), or a 'serve' mode",
                              bench_service);
 
