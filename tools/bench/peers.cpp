@@ -112,10 +112,14 @@ int bench_peers(const std::vector<std::string>& args) {
       if (i + 1 >= args.size()) throw InputError(args[i] + ": a value is expected");
       return args[++i];
     };
-    if (args[i] == "--people") people = std::stoi(value());
-    else if (args[i] == "--frames") frames = std::stoi(value());
-    else if (args[i] == "--json") json_path = value();
-    else throw InputError("peers: unknown option " + args[i]);
+    if (args[i] == "--people")
+      people = std::stoi(value());
+    else if (args[i] == "--frames")
+      frames = std::stoi(value());
+    else if (args[i] == "--json")
+      json_path = value();
+    else
+      throw InputError("peers: unknown option " + args[i]);
   }
   const fs::path dir = fs::temp_directory_path() / "actiond-bench-peers";
   fs::create_directories(dir);
@@ -134,7 +138,7 @@ int bench_peers(const std::vector<std::string>& args) {
   Frame f;
   PointCloud prev_person;
   for (int n = 0; n < frames + 30 && source->next(f) == io::ReadStatus::Frame; ++n) {
-    stage.process(f);  // builds the cloud, the 6 cm voxels, the ground frame and the person clouds
+    stage.process(f);      // builds the cloud, the 6 cm voxels, the ground frame and the person clouds
     if (n < 30) continue;  // let the ground plane and the tracks settle
     const PointCloud& cloud = stage.cloud();
     // voxel
@@ -238,24 +242,31 @@ int bench_peers(const std::vector<std::string>& args) {
   }
 
   const std::vector<Row> rows = {
-      {"voxel", "6 cm, full VGA cloud", median(t["voxel/ours"]), median(t["voxel/pcl"]), median(t["voxel/open3d"])},
+      {"voxel", "6 cm, full VGA cloud", median(t["voxel/ours"]), median(t["voxel/pcl"]),
+       median(t["voxel/open3d"])},
       {"ground", "plane of the voxels", median(t["ground/ours"]), median(t["ground/pcl"]), 0},
-      {"cluster", "12 cm, voxels above floor", median(t["cluster/ours"]), median(t["cluster/pcl"]), median(t["cluster/open3d"])},
-      {"match", "reciprocal NN, ours = grid", median(t["match/ours-grid"]), median(t["match/pcl"]), median(t["match/open3d"])},
-      {"match-kdtree", "reciprocal NN, ours = k-d tree", median(t["match/ours-kdtree"]), median(t["match/pcl"]),
+      {"cluster", "12 cm, voxels above floor", median(t["cluster/ours"]), median(t["cluster/pcl"]),
+       median(t["cluster/open3d"])},
+      {"match", "reciprocal NN, ours = grid", median(t["match/ours-grid"]), median(t["match/pcl"]),
        median(t["match/open3d"])},
+      {"match-kdtree", "reciprocal NN, ours = k-d tree", median(t["match/ours-kdtree"]),
+       median(t["match/pcl"]), median(t["match/open3d"])},
   };
-  std::printf("peers: %d people, %d frames; medians of CPU ms per call; cloud %d x %d, voxels %.0f, above floor %.0f, "
-              "person %.0f points\n",
-              people, frames, source->intrinsics().width, source->intrinsics().height, median(voxels_n),
-              median(above_n), median(person_n));
+  std::printf(
+      "peers: %d people, %d frames; medians of CPU ms per call; cloud %d x %d, voxels %.0f, above floor "
+      "%.0f, "
+      "person %.0f points\n",
+      people, frames, source->intrinsics().width, source->intrinsics().height, median(voxels_n),
+      median(above_n), median(person_n));
   std::printf("%-13s %-30s %9s %9s %9s %8s %8s\n", "stage", "", "ours", "PCL", "Open3D", "PCL/us", "O3D/us");
   nlohmann::json out;
   for (const Row& r : rows) {
     std::printf("%-13s %-30s %9.3f %9.3f %9s %8.1f %8s\n", r.stage.c_str(), r.detail.c_str(), r.ours, r.pcl,
                 r.o3d > 0 ? std::to_string(r.o3d).substr(0, 7).c_str() : "-", r.ours > 0 ? r.pcl / r.ours : 0,
                 r.o3d > 0 && r.ours > 0 ? std::to_string(r.o3d / r.ours).substr(0, 5).c_str() : "-");
-    out["stages"][r.stage] = {{"ours_ms", r.ours}, {"pcl_ms", r.pcl}, {"open3d_ms", r.o3d},
+    out["stages"][r.stage] = {{"ours_ms", r.ours},
+                              {"pcl_ms", r.pcl},
+                              {"open3d_ms", r.o3d},
                               {"pcl_ratio", r.ours > 0 ? r.pcl / r.ours : 0},
                               {"open3d_ratio", r.ours > 0 ? r.o3d / r.ours : 0}};
   }

@@ -91,7 +91,8 @@ std::string synth_scene(int people, double seconds) {
   return path.string();
 }
 
-Result run_case(const Case& c, const app::Config& config, const std::shared_ptr<const recognition::ActionModel>& model) {
+Result run_case(const Case& c, const app::Config& config,
+                const std::shared_ptr<const recognition::ActionModel>& model) {
   auto source = io::open_source(io::parse_source_uri(c.uri), {});
   std::vector<Frame> frames;
   for (Frame f; int(frames.size()) < c.frames;) {
@@ -138,7 +139,8 @@ std::vector<int> parse_ints(const std::string& s) {
   for (std::string t; std::getline(ss, t, ',');) {
     char* end = nullptr;
     const long v = std::strtol(t.c_str(), &end, 10);
-    if (t.empty() || *end || v < 1 || v > 12) throw InputError("--people: expected a list of 1..12, got " + s);
+    if (t.empty() || *end || v < 1 || v > 12)
+      throw InputError("--people: expected a list of 1..12, got " + s);
     out.push_back(int(v));
   }
   return out;
@@ -153,29 +155,41 @@ int bench_pipeline(const std::vector<std::string>& args) {
       if (i + 1 >= args.size()) throw InputError(args[i] + ": a value is expected");
       return args[++i];
     };
-    if (args[i] == "--people") people = parse_ints(value());
-    else if (args[i] == "--seconds") seconds = std::atof(value().c_str());
-    else if (args[i] == "--cases") cases = value();
-    else if (args[i] == "--config") config_path = value();
-    else if (args[i] == "--model") model_path = value();
-    else if (args[i] == "--json") json_path = value();
-    else if (args[i] == "--data") data_dir = value();
-    else throw InputError("pipeline: unknown option " + args[i]);
+    if (args[i] == "--people")
+      people = parse_ints(value());
+    else if (args[i] == "--seconds")
+      seconds = std::atof(value().c_str());
+    else if (args[i] == "--cases")
+      cases = value();
+    else if (args[i] == "--config")
+      config_path = value();
+    else if (args[i] == "--model")
+      model_path = value();
+    else if (args[i] == "--json")
+      json_path = value();
+    else if (args[i] == "--data")
+      data_dir = value();
+    else
+      throw InputError("pipeline: unknown option " + args[i]);
   }
   if (!(seconds >= 1 && seconds <= 600)) throw InputError("--seconds: expected 1..600");
   app::Config config;
   if (!config_path.empty()) config = app::load_config(config_path);
   const std::string located = app::locate_model(model_path, "actiond-bench");
   std::shared_ptr<const recognition::ActionModel> model;
-  if (!located.empty()) model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(located));
+  if (!located.empty())
+    model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(located));
   std::printf("whole pipeline per frame, one thread (Release build expected); model: %s\n",
               located.empty() ? "none (global cues only)" : located.c_str());
 
   const int n = int(seconds * 30);
   std::vector<Case> list;
-  auto want = [&](const std::string& k) { return ("," + cases + ",").find("," + k + ",") != std::string::npos; };
+  auto want = [&](const std::string& k) {
+    return ("," + cases + ",").find("," + k + ",") != std::string::npos;
+  };
   if (want("synth"))
-    for (int k : people) list.push_back({"synth-" + std::to_string(k), synth_scene(k, seconds + 1), false, n});
+    for (int k : people)
+      list.push_back({"synth-" + std::to_string(k), synth_scene(k, seconds + 1), false, n});
   // ../shared/data beside the source tree: from the repository root or from a build dir in it.
   if (data_dir.empty()) {
     const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path();
@@ -187,36 +201,46 @@ int bench_pipeline(const std::vector<std::string>& args) {
   }
   const fs::path data = data_dir.empty() ? fs::path("../shared/data") : fs::path(data_dir);
   if (want("pcd-desk")) {
-    if (fs::exists(data / "pcd-desk")) list.push_back({"pcd-desk", (data / "pcd-desk").string(), false, n});
-    else std::printf("pcd-desk: %s not found: skipped\n", (data / "pcd-desk").c_str());
+    if (fs::exists(data / "pcd-desk"))
+      list.push_back({"pcd-desk", (data / "pcd-desk").string(), false, n});
+    else
+      std::printf("pcd-desk: %s not found: skipped\n", (data / "pcd-desk").c_str());
   }
   if (want("person-turning")) {
     if (fs::exists(data / "kinect-person-turning"))
       list.push_back({"person-turning", "seq:" + (data / "kinect-person-turning").string(), true, 100});
-    else std::printf("person-turning: %s not found: skipped\n", (data / "kinect-person-turning").c_str());
+    else
+      std::printf("person-turning: %s not found: skipped\n", (data / "kinect-person-turning").c_str());
   }
 
   nlohmann::json out;
   out["cases"] = nlohmann::json::array();
-  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s\n", "case", "frames", "people", "pts/p",
-              "perception", "tracking", "flow", "recognition", "total ms", "fps");
-  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s\n", "", "", "", "", "med / p99", "med / p99",
-              "med / p99", "med / p99", "med / p99", "");
+  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s\n", "case", "frames", "people",
+              "pts/p", "perception", "tracking", "flow", "recognition", "total ms", "fps");
+  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s\n", "", "", "", "", "med / p99",
+              "med / p99", "med / p99", "med / p99", "med / p99", "");
   for (const Case& c : list) {
     const Result r = run_case(c, config, model);
     double sum = 0;
     for (double t : r.total) sum += t;
     const double fps = sum > 0 ? double(r.total.size()) / sum : 0;
     auto ms = [](const std::vector<double>& v, double q) { return 1e3 * pct(v, q); };
-    std::printf("%-15s %6d %6.2f %6.0f | %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f | %5.2f / %5.2f %7.1f\n",
-                r.name.c_str(), r.frames, r.people, r.points_per_person, ms(r.perception, .5), ms(r.perception, .99),
-                ms(r.tracking, .5), ms(r.tracking, .99), ms(r.flow, .5), ms(r.flow, .99), ms(r.recognition, .5),
-                ms(r.recognition, .99), ms(r.total, .5), ms(r.total, .99), fps);
+    std::printf(
+        "%-15s %6d %6.2f %6.0f | %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f | %5.2f / %5.2f "
+        "%7.1f\n",
+        r.name.c_str(), r.frames, r.people, r.points_per_person, ms(r.perception, .5), ms(r.perception, .99),
+        ms(r.tracking, .5), ms(r.tracking, .99), ms(r.flow, .5), ms(r.flow, .99), ms(r.recognition, .5),
+        ms(r.recognition, .99), ms(r.total, .5), ms(r.total, .99), fps);
     nlohmann::json j;
-    j["case"] = r.name, j["frames"] = r.frames, j["people"] = r.people, j["points_per_person"] = r.points_per_person;
+    j["case"] = r.name, j["frames"] = r.frames, j["people"] = r.people,
+    j["points_per_person"] = r.points_per_person;
     j["fps"] = fps;
-    for (auto [key, v] : {std::pair{"perception", &r.perception}, {"tracking", &r.tracking}, {"flow", &r.flow},
-                          {"recognition", &r.recognition}, {"total", &r.total}, {"cpu", &r.cpu}})
+    for (auto [key, v] : {std::pair{"perception", &r.perception},
+                          {"tracking", &r.tracking},
+                          {"flow", &r.flow},
+                          {"recognition", &r.recognition},
+                          {"total", &r.total},
+                          {"cpu", &r.cpu}})
       j["stages_ms"][key] = {{"median", ms(*v, .5)}, {"p99", ms(*v, .99)}};
     out["cases"].push_back(j);
     if (r.name == "synth-3") out["fps"] = fps;  // the headline figure of issue #9
@@ -232,8 +256,8 @@ int bench_pipeline(const std::vector<std::string>& args) {
   return 0;
 }
 
-const actiond::bench::Register reg("pipeline",
-                                   "the whole pipeline per frame on synthetic 1/3/6-person VGA scenes and real data",
-                                   bench_pipeline);
+const actiond::bench::Register reg(
+    "pipeline", "the whole pipeline per frame on synthetic 1/3/6-person VGA scenes and real data",
+    bench_pipeline);
 
 }  // namespace
