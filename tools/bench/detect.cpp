@@ -8,6 +8,7 @@
 // Figures: median and p99 of the thread's CPU time per frame and per stage (what the code costs,
 // also on a loaded machine), and of the wall time for the total.
 #include "bench/bench_registry.hpp"
+#include "bench/bench_util.hpp"
 
 #include "../tests/perception/depth_scene.hpp"
 #include "actiond/core/error.hpp"
@@ -29,19 +30,11 @@
 
 namespace {
 
+using namespace actiond::bench;
+
 using namespace actiond;
 using Clock = std::chrono::steady_clock;
 
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-double pct(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
-}
 
 // K people walking in a room for `frames` frames at 30 fps.
 std::vector<Frame> render_scene(int people, int frames, uint32_t seed) {
@@ -146,11 +139,11 @@ nlohmann::json report(const std::string& label, const Timings& t) {
   std::printf(
       "%-10s wall %6.2f ms median, %6.2f p99, cpu %5.2f / %5.2f | cpu per stage: cloud %.2f voxel %.2f ground %.2f "
       "cluster %.2f people %.2f track %.3f | %.2f detections/frame, %.0f voxels (%.0f in clusters)\n",
-      label.c_str(), pct(t.total, 0.5), pct(t.total, 0.99), pct(t.cpu, 0.5), pct(t.cpu, 0.99),
-      pct(t.cloud, 0.5), pct(t.voxel, 0.5), pct(t.ground, 0.5), pct(t.cluster, 0.5), pct(t.people, 0.5),
-      pct(t.track, 0.5), pct(t.detections, 0.5), pct(t.voxels, 0.5), pct(t.clustered, 0.5));
+      label.c_str(), percentile(t.total, 0.5), percentile(t.total, 0.99), percentile(t.cpu, 0.5), percentile(t.cpu, 0.99),
+      percentile(t.cloud, 0.5), percentile(t.voxel, 0.5), percentile(t.ground, 0.5), percentile(t.cluster, 0.5), percentile(t.people, 0.5),
+      percentile(t.track, 0.5), percentile(t.detections, 0.5), percentile(t.voxels, 0.5), percentile(t.clustered, 0.5));
   auto stage = [](const std::vector<double>& v) {
-    return nlohmann::json{{"median_ms", pct(v, 0.5)}, {"p99_ms", pct(v, 0.99)}};
+    return nlohmann::json{{"median_ms", percentile(v, 0.5)}, {"p99_ms", percentile(v, 0.99)}};
   };
   return {{"label", label},
           {"frames", t.total.size()},
@@ -162,9 +155,9 @@ nlohmann::json report(const std::string& label, const Timings& t) {
           {"cluster", stage(t.cluster)},
           {"people", stage(t.people)},
           {"track", stage(t.track)},
-          {"detections_median", pct(t.detections, 0.5)},
-          {"voxels_median", pct(t.voxels, 0.5)},
-          {"clustered_voxels_median", pct(t.clustered, 0.5)}};
+          {"detections_median", percentile(t.detections, 0.5)},
+          {"voxels_median", percentile(t.voxels, 0.5)},
+          {"clustered_voxels_median", percentile(t.clustered, 0.5)}};
 }
 
 int bench_detect(const std::vector<std::string>& args) {

@@ -20,6 +20,7 @@
 #ifdef ACTIOND_BENCH_PEERS
 
 #include "bench/bench_registry.hpp"
+#include "bench/bench_util.hpp"
 
 #include "actiond/core/error.hpp"
 #include "actiond/flow/correspondence.hpp"
@@ -53,19 +54,11 @@
 
 namespace {
 
+using namespace actiond::bench;
+
 using namespace actiond;
 namespace fs = std::filesystem;
 
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
-}
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 // Median CPU ms of `f` over `reps` calls.
 double time_ms(const std::function<void()>& f, int reps = 5) {
   std::vector<double> t;
@@ -74,7 +67,7 @@ double time_ms(const std::function<void()>& f, int reps = 5) {
     f();
     t.push_back(1e3 * (thread_cpu_s() - c0));
   }
-  return median(t);
+  return percentile(t, 0.5);
 }
 
 pcl::PointCloud<pcl::PointXYZRGB>::Ptr to_pcl(const PointCloud& c) {
@@ -242,22 +235,22 @@ int bench_peers(const std::vector<std::string>& args) {
   }
 
   const std::vector<Row> rows = {
-      {"voxel", "6 cm, full VGA cloud", median(t["voxel/ours"]), median(t["voxel/pcl"]),
-       median(t["voxel/open3d"])},
-      {"ground", "plane of the voxels", median(t["ground/ours"]), median(t["ground/pcl"]), 0},
-      {"cluster", "12 cm, voxels above floor", median(t["cluster/ours"]), median(t["cluster/pcl"]),
-       median(t["cluster/open3d"])},
-      {"match", "reciprocal NN, ours = grid", median(t["match/ours-grid"]), median(t["match/pcl"]),
-       median(t["match/open3d"])},
-      {"match-kdtree", "reciprocal NN, ours = k-d tree", median(t["match/ours-kdtree"]),
-       median(t["match/pcl"]), median(t["match/open3d"])},
+      {"voxel", "6 cm, full VGA cloud", percentile(t["voxel/ours"], 0.5), percentile(t["voxel/pcl"], 0.5),
+       percentile(t["voxel/open3d"], 0.5)},
+      {"ground", "plane of the voxels", percentile(t["ground/ours"], 0.5), percentile(t["ground/pcl"], 0.5), 0},
+      {"cluster", "12 cm, voxels above floor", percentile(t["cluster/ours"], 0.5), percentile(t["cluster/pcl"], 0.5),
+       percentile(t["cluster/open3d"], 0.5)},
+      {"match", "reciprocal NN, ours = grid", percentile(t["match/ours-grid"], 0.5), percentile(t["match/pcl"], 0.5),
+       percentile(t["match/open3d"], 0.5)},
+      {"match-kdtree", "reciprocal NN, ours = k-d tree", percentile(t["match/ours-kdtree"], 0.5),
+       percentile(t["match/pcl"], 0.5), percentile(t["match/open3d"], 0.5)},
   };
   std::printf(
       "peers: %d people, %d frames; medians of CPU ms per call; cloud %d x %d, voxels %.0f, above floor "
       "%.0f, "
       "person %.0f points\n",
-      people, frames, source->intrinsics().width, source->intrinsics().height, median(voxels_n),
-      median(above_n), median(person_n));
+      people, frames, source->intrinsics().width, source->intrinsics().height, percentile(voxels_n, 0.5),
+      percentile(above_n, 0.5), percentile(person_n, 0.5));
   std::printf("%-13s %-30s %9s %9s %9s %8s %8s\n", "stage", "", "ours", "PCL", "Open3D", "PCL/us", "O3D/us");
   nlohmann::json out;
   for (const Row& r : rows) {

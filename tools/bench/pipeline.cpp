@@ -14,6 +14,7 @@
 // one thread); points per person = the flow cloud's size; peak memory = VmHWM of this process.
 // The first second of each case is a warm-up and not counted (buffers and trees grow there).
 #include "bench/bench_registry.hpp"
+#include "bench/bench_util.hpp"
 
 #include "actiond/app/config.hpp"
 #include "actiond/app/model_locator.hpp"
@@ -38,26 +39,11 @@
 
 namespace {
 
+using namespace actiond::bench;
+
 using namespace actiond;
 namespace fs = std::filesystem;
 
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
-}
-double pct(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
-}
-long vm_hwm_kb() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::atol(line.c_str() + 6);
-  return -1;
-}
 
 struct Case {
   std::string name, uri;
@@ -224,7 +210,7 @@ int bench_pipeline(const std::vector<std::string>& args) {
     double sum = 0;
     for (double t : r.total) sum += t;
     const double fps = sum > 0 ? double(r.total.size()) / sum : 0;
-    auto ms = [](const std::vector<double>& v, double q) { return 1e3 * pct(v, q); };
+    auto ms = [](const std::vector<double>& v, double q) { return 1e3 * percentile(v, q); };
     std::printf(
         "%-15s %6d %6.2f %6.0f | %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f | %5.2f / %5.2f "
         "%7.1f\n",

@@ -15,6 +15,7 @@
 #include "actiond/io/pcd_source.hpp"
 #include "actiond/io/tum_source.hpp"
 #include "bench/bench_registry.hpp"
+#include "bench/bench_util.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -32,15 +33,11 @@
 
 namespace {
 
+using namespace actiond::bench;
+
 namespace fs = std::filesystem;
 using namespace actiond;
 
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-double wall_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 std::string find_data(const std::string& given) {
   std::vector<std::string> c;

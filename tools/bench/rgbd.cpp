@@ -7,6 +7,7 @@
 #include "actiond/io/rgbd_codec.hpp"
 #include "actiond/io/rgbd_file.hpp"
 #include "bench/bench_registry.hpp"
+#include "bench/bench_util.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -23,18 +24,12 @@
 
 namespace {
 
+using namespace actiond::bench;
+
 namespace fs = std::filesystem;
 using actiond::Frame;
 using namespace actiond::io;
 
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-double wall_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 std::string find_kinect(const std::string& given) {
   std::vector<std::string> candidates;

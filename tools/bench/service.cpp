@@ -22,6 +22,7 @@
 #include "actiond/core/log.hpp"
 #include "actiond/service/server.hpp"
 #include "bench/bench_registry.hpp"
+#include "bench/bench_util.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -50,6 +51,8 @@
 #include <vector>
 
 namespace {
+
+using namespace actiond::bench;
 
 using namespace actiond;
 using Clock = std::chrono::steady_clock;
@@ -105,19 +108,7 @@ Options parse(const std::vector<std::string>& args) {
   return o;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
-}
 
-long vm_hwm_kb() {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
-  return 0;
-}
 
 const char* const actions[] = {"walking", "standing", "pointing", "waving", "sitting_down", "getting_up"};
 
@@ -537,13 +528,6 @@ std::string default_recording() {
   return file.string();
 }
 
-long vm_hwm_kb_of(pid_t pid) {
-  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
-  return 0;
-}
 
 // What the daemon prints, read as it comes: frame lines (timed on arrival), events, the summary.
 struct DaemonOutput {
@@ -687,7 +671,7 @@ int daemon_load(const Options& o) {
     if (page["next_cursor"].is_null()) break;
     cursor = page["next_cursor"].get<uint64_t>();
   }
-  const long hwm_kb = vm_hwm_kb_of(child);
+  const long hwm_kb = vm_hwm_kb(child);
   ::kill(child, SIGTERM);
   int status = 0;
   ::waitpid(child, &status, 0);

@@ -1,0 +1,44 @@
+#pragma once
+// Measuring helpers shared by the actiond-bench subcommands.
+#include <sys/types.h>
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace actiond::bench {
+
+// CPU time of the calling thread: on a shared machine wall time includes other processes' turns.
+inline double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+inline double wall_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// The q-quantile (0..1) of `v`, nearest rank; 0 for no values.
+inline double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+// Peak resident memory (VmHWM, kB) of a process, this one by default; 0 when unknown.
+inline long vm_hwm_kb(pid_t pid = 0) {
+  std::string path = "/proc/self/status";
+  if (pid) path = "/proc/" + std::to_string(long(pid)) + "/status";
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::atol(line.c_str() + 6);
+  return 0;
+}
+
+}  // namespace actiond::bench
