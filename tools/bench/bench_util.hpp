@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -39,6 +40,23 @@ inline long vm_hwm_kb(pid_t pid = 0) {
   while (std::getline(f, line))
     if (line.rfind("VmHWM:", 0) == 0) return std::atol(line.c_str() + 6);
   return 0;
+}
+
+// The real data sets (../shared/data, with its README.md): `given`, else $ACTIOND_DATA, else
+// beside the source tree seen from the working directory (the repository root or a build
+// folder in it) or from this executable's folder; "" when none is found.
+inline std::string find_shared_data(const std::string& given = "") {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> c;
+  if (!given.empty()) c.push_back(given);
+  if (const char* env = std::getenv("ACTIOND_DATA")) c.push_back(env);
+  for (const char* rel : {"../shared/data", "../../shared/data", "/work/shared/data"}) c.push_back(rel);
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  if (!ec) c.push_back(exe / "../../shared/data"), c.push_back(exe / "../shared/data");
+  for (const auto& d : c)
+    if (fs::exists(d / "README.md")) return d.lexically_normal().string();
+  return "";
 }
 
 }  // namespace actiond::bench

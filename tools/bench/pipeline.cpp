@@ -176,15 +176,7 @@ int bench_pipeline(const std::vector<std::string>& args) {
   if (want("synth"))
     for (int k : people)
       list.push_back({"synth-" + std::to_string(k), synth_scene(k, seconds + 1), false, n});
-  // ../shared/data beside the source tree: from the repository root or from a build dir in it.
-  if (data_dir.empty()) {
-    const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path();
-    for (const fs::path& d : {fs::path("../shared/data"), exe / "../../shared/data", exe / "../shared/data"})
-      if (fs::exists(d)) {
-        data_dir = d.lexically_normal().string();
-        break;
-      }
-  }
+  if (data_dir.empty()) data_dir = find_shared_data();
   const fs::path data = data_dir.empty() ? fs::path("../shared/data") : fs::path(data_dir);
   if (want("pcd-desk")) {
     if (fs::exists(data / "pcd-desk"))

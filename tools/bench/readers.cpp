@@ -39,16 +39,6 @@ namespace fs = std::filesystem;
 using namespace actiond;
 
 
-std::string find_data(const std::string& given) {
-  std::vector<std::string> c;
-  if (!given.empty()) c.push_back(given);
-  if (const char* env = std::getenv("ACTIOND_DATA")) c.push_back(env);
-  for (const char* rel : {"../shared/data", "../../shared/data", "/work/shared/data"}) c.push_back(rel);
-  for (const auto& d : c)
-    if (fs::exists(fs::path(d) / "README.md")) return d;
-  return "";
-}
-
 struct Result {
   std::string name, data;
   long frames = 0;
@@ -109,7 +99,7 @@ int bench_readers(const std::vector<std::string>& args) {
       return 2;
     }
   }
-  const std::string root = find_data(data_arg);
+  const std::string root = find_shared_data(data_arg);
   if (root.empty()) {
     std::fprintf(stderr, "actiond-bench readers: no data folder (give --data DIR or set ACTIOND_DATA)\n");
     return 1;

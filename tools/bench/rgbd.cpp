@@ -31,16 +31,10 @@ using actiond::Frame;
 using namespace actiond::io;
 
 
+// The real person-turning sequence: `given` (the sequence's folder), else the shared data's.
 std::string find_kinect(const std::string& given) {
-  std::vector<std::string> candidates;
-  if (!given.empty()) candidates.push_back(given);
-  if (const char* env = std::getenv("ACTIOND_DATA"))
-    candidates.push_back(std::string(env) + "/kinect-person-turning");
-  for (const char* rel : {"../shared/data/kinect-person-turning", "../../shared/data/kinect-person-turning",
-                          "/work/shared/data/kinect-person-turning"})
-    candidates.push_back(rel);
-  for (const auto& c : candidates)
-    if (fs::exists(fs::path(c) / "0000000000_depth.png")) return c;
+  for (const std::string& c : {given, find_shared_data() + "/kinect-person-turning"})
+    if (!c.empty() && fs::exists(fs::path(c) / "0000000000_depth.png")) return c;
   return "";
 }
 
