@@ -60,16 +60,6 @@ std::vector<std::string> split(const std::string& s, char sep = ',') {
   return out;
 }
 
-void apply_set(app::OptionTable& table, const std::string& kv) {
-  auto eq = kv.find('='), dot = kv.rfind('.', eq);
-  if (eq == std::string::npos || dot == std::string::npos) throw InputError("--set " + kv + ": expected SECTION.KEY=VALUE");
-  std::string section = kv.substr(0, dot), key = kv.substr(dot + 1, eq - dot - 1), value = kv.substr(eq + 1);
-  bool literal = value == "true" || value == "false" || value.starts_with('"') || value.starts_with('[') ||
-                 (!value.empty() && (std::isdigit((unsigned char)value[0]) || value[0] == '-' || value[0] == '.'));
-  if (!literal) value = "\"" + value + "\"";
-  table.load_string("[" + section + "]\n" + key + " = " + value + "\n", "--set " + kv);
-}
-
 DescriptorParams parse_descriptor(const std::string& spec, DescriptorParams d) {
   auto parts = split(spec, ':');
   if (parts.empty()) throw InputError("--descriptors: empty variant");
@@ -211,7 +201,7 @@ int main(int argc, char** argv) {
     log::set_level(level);
     app::Config config = config_path.empty() ? app::Config{} : app::load_config(config_path);
     app::OptionTable table = app::make_option_table(config);
-    for (const auto& s : sets) apply_set(table, s);
+    for (const auto& s : sets) table.load_override(s);
     const auto& rp = config.recognition;
     nlohmann::json report;
     report["protocol"] = protocol;

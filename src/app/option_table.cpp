@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include <cctype>
 #include <map>
 #include <set>
 
@@ -182,6 +183,16 @@ static void apply(OptionTable& self, const std::vector<OptionTable::Entry>& entr
     for (auto& e : loader.errors) msg += "\n  " + e;
     throw InputError(msg);
   }
+}
+
+void OptionTable::load_override(const std::string& kv) {
+  auto eq = kv.find('='), dot = kv.rfind('.', eq);
+  if (eq == std::string::npos || dot == std::string::npos) throw InputError("--set " + kv + ": expected SECTION.KEY=VALUE");
+  std::string section = kv.substr(0, dot), key = kv.substr(dot + 1, eq - dot - 1), value = kv.substr(eq + 1);
+  bool literal = value == "true" || value == "false" || value.starts_with('"') || value.starts_with('[') ||
+                 (!value.empty() && (std::isdigit((unsigned char)value[0]) || value[0] == '-' || value[0] == '.'));
+  if (!literal) value = "\"" + value + "\"";
+  load_string("[" + section + "]\n" + key + " = " + value + "\n", "--set " + kv);
 }
 
 void OptionTable::load_string(const std::string& text, const std::string& origin) {

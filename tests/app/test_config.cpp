@@ -44,6 +44,19 @@ TEST_CASE("a file may set a subset; the rest keep their defaults") {
   CHECK(c.source.width == 640);
 }
 
+TEST_CASE("a command-line override SECTION.KEY=VALUE: numbers and booleans as TOML, bare words as strings") {
+  Config c;
+  auto t = make_option_table(c);
+  t.load_override("source.fps=15");
+  t.load_override("recognition.classifier.type=lda");
+  t.load_override("recognition.descriptor.occupancy=false");
+  CHECK(c.source.fps == 15);
+  CHECK(c.recognition.classifier.type == "lda");
+  CHECK_FALSE(c.recognition.descriptor.occupancy);
+  CHECK_THROWS_WITH_AS(t.load_override("fps15"), doctest::Contains("expected SECTION.KEY=VALUE"), InputError);
+  CHECK_THROWS_WITH_AS(t.load_override("recognition.classifier.type=sneeze"), doctest::Contains("--set"), InputError);
+}
+
 TEST_CASE("unknown keys, wrong types and out-of-range values name file, line and key") {
   CHECK(load_error("[source]\nfps = 15\nfsp = 3\n") == "invalid configuration:\n  test.toml:3: source.fsp: unknown option");
   CHECK(load_error("[source]\nfps = \"30\"\n").find("test.toml:2: source.fps: expected an integer, got a string") != std::string::npos);

@@ -36,6 +36,9 @@ class OptionTable {
   void load_file(const std::string& path);
   // Applies TOML text (`origin` names it in errors).
   void load_string(const std::string& text, const std::string& origin);
+  // One override from a command line, "SECTION.KEY=VALUE" (the tools' --set): the value is TOML,
+  // and a bare word is taken as a string. Throws InputError naming `kv`.
+  void load_override(const std::string& kv);
   // The whole file: sections in order, each option preceded by its comment.
   std::string dump() const;
   // "key = value" per option (for GET /config and logs).
