@@ -74,15 +74,12 @@ int preview(Args& a) {
   const auto k = source->intrinsics();
   actiond::sim::ContactSheet sheet(columns, width, std::max(1, width * k.height / std::max(1, k.width)));
   actiond::Frame frame;
-  for (long i = 0, next = 0; sheet.filled() < columns; ++i) {
+  actiond::sim::PreviewPicker pick(n, columns);
+  for (uint64_t i = 0; sheet.filled() < columns; ++i) {
     const auto st = source->next(frame);
     if (st == actiond::io::ReadStatus::End) break;
     if (st != actiond::io::ReadStatus::Frame) throw actiond::InputError("preview: " + source->error());
-    // Column c shows frame round(c (n - 1) / (columns - 1)).
-    if (i == next) {
-      sheet.add(frame);
-      next = columns > 1 ? (long(sheet.filled()) * (n - 1) + (columns - 1) / 2) / (columns - 1) : n;
-    }
+    if (pick.want(i)) sheet.add(frame);
   }
   sheet.write(out);
   std::printf("%s: %d frames of %s\n", out.c_str(), sheet.filled(), source->describe().c_str());

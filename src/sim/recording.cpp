@@ -71,22 +71,6 @@ void upsert_clip(json& manifest, const json& clip) {
   manifest["clips"].push_back(clip);
 }
 
-// Frames chosen for a preview: evenly across the expected length.
-struct PreviewPicker {
-  std::vector<long> targets;
-  size_t next = 0;
-  PreviewPicker(long budget, int columns) {
-    for (int c = 0; c < columns; ++c) targets.push_back(long(std::lround((c + 0.5) * budget / columns)));
-  }
-  bool want(uint64_t index) {
-    if (next < targets.size() && long(index) >= targets[next]) {
-      ++next;
-      return true;
-    }
-    return false;
-  }
-};
-
 void ensure_dir(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);

@@ -4,6 +4,8 @@
 #include "actiond/core/frame.hpp"
 #include "actiond/io/image_file.hpp"
 
+#include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,23 @@ class ContactSheet {
  private:
   int columns_, tw_, th_, filled_ = 0;
   io::Image8 img_;
+};
+
+// Frames chosen for a preview: `columns` frames evenly across `budget` frames (the centre of
+// each of `columns` equal parts). Feed it every frame index in order; it says which to keep.
+struct PreviewPicker {
+  std::vector<long> targets;
+  size_t next = 0;
+  PreviewPicker(long budget, int columns) {
+    for (int c = 0; c < columns; ++c) targets.push_back(long(std::lround((c + 0.5) * double(budget) / columns)));
+  }
+  bool want(uint64_t index) {
+    if (next < targets.size() && long(index) >= targets[next]) {
+      ++next;
+      return true;
+    }
+    return false;
+  }
 };
 
 // Colour maps used by the previews: depth (0.5-5 m, black = invalid), instance id (0 = black),
