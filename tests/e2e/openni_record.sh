@@ -12,7 +12,9 @@ driver=$build/tests/oni-virtual-camera/libactiond-virtual-camera.so.0
 skip() { echo "SKIP: $*"; exit 77; }
 [[ -x $record ]] || skip "$record was not built"
 [[ -f $driver ]] || skip "$driver was not built"
-lib=$(ldd "$record" | awk '/libOpenNI2\.so/ {print $3; exit}')
+# awk reads all of ldd's output: an early exit would kill ldd with SIGPIPE, which pipefail
+# turns into a silent failure of the whole script.
+lib=$(ldd "$record" | awk '/libOpenNI2\.so/ && !found {print $3; found = 1}')
 [[ -n $lib && -f $lib ]] || skip "actiond-record does not link libOpenNI2.so"
 lib=$(realpath "$lib")
 file_driver=$(dirname "$lib")/OpenNI2/Drivers/libOniFile.so.0
