@@ -4,6 +4,7 @@
 // what they see on real people.
 #include "actiond/core/clock.hpp"
 #include "actiond/flow/person_flow.hpp"
+#include "bench/alloc_counter.hpp"
 #include "bench/bench_registry.hpp"
 
 #include <nlohmann/json.hpp>
@@ -11,47 +12,13 @@
 #include <time.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <new>
 #include <random>
 #include <string>
 #include <vector>
-
-// Allocation counter for the timed loop (issue #9: no allocation per frame in steady state).
-// operator new is replaced for the whole actiond-bench binary; it counts only while
-// g_count_allocations is set. malloc is counted too (nanoflann's node pool calls ::malloc), by
-// interposing glibc's malloc, except under AddressSanitizer, which owns malloc itself.
-namespace {
-std::atomic<bool> g_count_allocations{false};
-std::atomic<long> g_allocations{0};
-inline void count_allocation() {
-  if (g_count_allocations.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-void* operator new(std::size_t n) {
-  count_allocation();
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-// Not inlined: GCC would otherwise see new's pointer reach free() and warn (-Wmismatched-new-delete).
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kCountsMalloc = false;
-#else
-constexpr bool kCountsMalloc = true;
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* malloc(std::size_t n) {
-  count_allocation();
-  return __libc_malloc(n);
-}
-#endif
 
 namespace {
 
@@ -107,14 +74,14 @@ Figures time_compute(const actiond::flow::FlowParams& params, size_t n, int fram
   std::vector<double> us, cpu;
   us.reserve(size_t(frames)), cpu.reserve(size_t(frames));
   double kept = 0;
-  g_allocations = 0;
+  long allocations = 0;
   for (int f = 0; f < frames; ++f) {
     const PointCloud& c = clouds[size_t(f % 8)];
     if (f % 8 == 0) pf.reset();  // the arm swings back: restart instead of one jump
     const int64_t t0 = actiond::monotonic_ns(), c0 = thread_cpu_ns();
-    g_count_allocations = true;
+    actiond::bench::AllocCount count;
     const auto s = pf.compute(c, (8 + f) * dt);
-    g_count_allocations = false;
+    allocations += count.count();
     cpu.push_back((thread_cpu_ns() - c0) * 1e-3);
     us.push_back((actiond::monotonic_ns() - t0) * 1e-3);
     kept += double(s.kept());
@@ -123,7 +90,7 @@ Figures time_compute(const actiond::flow::FlowParams& params, size_t n, int fram
   std::sort(cpu.begin(), cpu.end());
   const size_t p99 = std::min(us.size() - 1, size_t(0.99 * double(us.size())));
   return {us[us.size() / 2], us[p99], cpu[cpu.size() / 2], cpu[p99], kept / frames,
-          double(g_allocations.load()) / frames};
+          double(allocations) / frames};
 }
 
 int bench_flow(const std::vector<std::string>& args) {
@@ -168,7 +135,7 @@ int bench_flow(const std::vector<std::string>& args) {
   nlohmann::json out = nlohmann::json::array();
   std::printf("PersonFlow::compute (match + flow + rejection), one core, %d frames per row\n", frames);
   std::printf("allocs/frame: operator new%s calls inside compute(), after 8 warm-up frames\n",
-              kCountsMalloc ? " and malloc" : " (malloc not counted under ASan)");
+              actiond::bench::alloc_counter_counts_malloc() ? " and malloc" : " (malloc not counted under ASan)");
   std::printf("%-14s %7s %12s %12s %12s %12s %8s %12s\n", "config", "points", "wall med us", "wall p99 us",
               "cpu med us", "cpu p99 us", "kept", "allocs/frame");
   for (const auto& cfg : configs) {
@@ -179,7 +146,7 @@ int bench_flow(const std::vector<std::string>& args) {
                   f.cpu_median_us, f.cpu_p99_us, f.mean_kept, f.allocs_per_frame);
       out.push_back({{"config", cfg.name}, {"points", n}, {"median_us", f.median_us}, {"p99_us", f.p99_us},
                      {"cpu_median_us", f.cpu_median_us}, {"cpu_p99_us", f.cpu_p99_us}, {"mean_kept", f.mean_kept},
-                     {"allocs_per_frame", f.allocs_per_frame}, {"counts_malloc", kCountsMalloc}});
+                     {"allocs_per_frame", f.allocs_per_frame}, {"counts_malloc", actiond::bench::alloc_counter_counts_malloc()}});
     }
   }
   if (!json_path.empty()) {
