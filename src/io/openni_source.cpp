@@ -257,6 +257,19 @@ OpenNiSource::Impl::~Impl() {
   if (has_depth) depth.stop();
   if (has_color) color.stop();
   if (dummy && (has_depth || has_color)) std::this_thread::sleep_for(std::chrono::milliseconds(120));
+  // Playback: OpenNI2 2.2's file driver (libOniFile, PlayerDevice) runs a player thread whose main
+  // loop walks the device's list of streams without the device's lock, while destroying a stream
+  // unlinks and frees that list's node, also without it. After the end of a file the thread spins
+  // through that loop without pause, so destroying the streams at once made it read a freed node
+  // now and then (SIGSEGV in the player thread, issue #4). With every stream stopped, the loop
+  // instead sleeps 10 ms per pass and looks at the list for well under a microsecond, so the
+  // streams are destroyed only after the thread has had time to notice (a paced player may first
+  // finish sleeping until its next frame, up to one frame period). The window that is left is
+  // that sub-microsecond look every 10 ms; nothing can close it from outside the driver. Closing
+  // the device first (its close() joins the thread before it clears the list) was tried: the
+  // thread then delivered a frame into streams being torn down and crashed far more often.
+  if (playback && (depth_started || color_started))
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::max(30, int(1500.0 / std::max(1.0, fps)))));
   depth.destroy();
   color.destroy();
   device.close();
