@@ -23,6 +23,18 @@ if(ACTIOND_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer targets (tests/fuzz/*.cpp, built by the target `fuzz`). Every library is compiled with
+# coverage instrumentation (fuzzer-no-link: the fuzzer sees the branches of the code under test, not
+# only of the target's file) and AddressSanitizer; FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION turns off
+# checks that no mutated input passes (the .rgbd reader's block CRC), so coverage reaches past them.
+if(ACTIOND_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ACTIOND_FUZZ needs clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer)
+  add_compile_definitions(FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
+  add_link_options(-fsanitize=address)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED) # its CMake file says 1.4.2 for the 1.4.3 package: ask for no version
@@ -148,12 +160,16 @@ if(ACTIOND_TESTS)
 endif()
 
 if(ACTIOND_FUZZ)
+  # tests/fuzz/<name>.cpp becomes fuzz_<name> (libFuzzer's main). The targets exercise readers of the
+  # io module only, so they link that module, not the whole daemon.
   file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/*.cpp)
+  add_custom_target(fuzz)
   foreach(src ${fuzz_srcs})
     get_filename_component(name ${src} NAME_WE)
     add_executable(fuzz_${name} ${src})
-    target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address)
-    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address)
-    target_link_libraries(fuzz_${name} PRIVATE actiond_all)
+    target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(fuzz_${name} PRIVATE actiond_io)
+    add_dependencies(fuzz fuzz_${name})
   endforeach()
 endif()
