@@ -14,7 +14,9 @@
 // - Tracking (CLEAR MOT): the tracker's output in a frame is its confirmed tracks that have a
 //   detection in this frame, each standing for its detection's person. MOTA = 1 - (misses +
 //   false positives + id switches) / visible persons. An id switch: a person is covered by
-//   another track id than the last one that covered it.
+//   another track id than the last one that covered it (in any earlier frame). When several
+//   tracks cover one person, the one that covered it last keeps it (CLEAR MOT keeps a valid
+//   correspondence); the others are false positives.
 // - Position error: floor distance between a track's filtered position and the person's
 //   hip_center joint (joint 0), both in the estimated ground frame.
 // - Also printed: recall over the visible person-frames whose head joint projects into the image
@@ -222,16 +224,30 @@ int main(int argc, char** argv) {
         r.second += found.count(id) > 0;
       }
 
-      // CLEAR MOT over the confirmed tracks with a detection this frame.
-      std::map<uint16_t, int> covered;
-      for (const auto& tr : tracks) {
+      // CLEAR MOT over the confirmed tracks with a detection this frame (Bernardin and
+      // Stiefelhagen 2008): a person's correspondence of the last frame is kept while its track
+      // still covers the person, so a second track on the same person is a false positive, not
+      // an id switch; only then does another track take the person.
+      std::map<uint16_t, size_t> cover;  // person -> index into tracks
+      for (size_t k = 0; k < tracks.size(); ++k) {
+        const auto& tr = tracks[k];
         if (tr.state != tracking::TrackState::Confirmed || tr.detection < 0) continue;
         const uint16_t id = det_owner[size_t(tr.detection)];
         if (id != 0 && !visible[id]) continue;
-        if (id == 0 || covered[id]++ > 0) {
+        if (id == 0) {
           ++mot_fp;
           continue;
         }
+        auto [it, fresh] = cover.emplace(id, k);
+        if (fresh) continue;
+        const auto last = last_track.find(id);
+        if (last != last_track.end() && last->second == tr.id) it->second = k;
+        ++mot_fp;
+      }
+      std::map<uint16_t, int> covered;
+      for (auto [id, k] : cover) {
+        const auto& tr = tracks[k];
+        covered[id] = 1;
         ++mot_tp;
         auto it = last_track.find(id);
         if (it != last_track.end() && it->second != tr.id) {
@@ -240,10 +256,26 @@ int main(int argc, char** argv) {
           bool swap = false;
           for (auto [other, tid] : last_track) swap |= other != id && tid == tr.id;
           ++(swap ? idsw_swap : idsw_new);
-          if (verbose)
-            std::fprintf(stderr, "frame %zu t %.2f: person %u track %llu -> %llu (%s, track born %.2f s ago)\n", i,
-                         t - t0, unsigned(id), (unsigned long long)it->second, (unsigned long long)tr.id,
-                         swap ? "swap" : "new", t - tr.first_seen);
+          if (verbose) {
+            // What became of the old track, and how many detections the person has now: tells
+            // a split (two detections), a merge (the old track on another person's detection)
+            // and a miss (the old track lost) apart.
+            const tracking::Track* old = nullptr;
+            for (const auto& o : tracks) old = o.id == it->second ? &o : old;
+            int own = 0;
+            for (uint16_t o : det_owner) own += o == id;
+            std::string was = "gone";
+            if (old) {
+              was = tracking::to_string(old->state);
+              if (old->detection >= 0)
+                was += " on person " + std::to_string(det_owner[size_t(old->detection)]);
+            }
+            std::fprintf(stderr,
+                         "frame %zu t %.2f: person %u track %llu -> %llu (%s, track born %.2f s ago; "
+                         "old track %s; %d detections of the person)\n",
+                         i, t - t0, unsigned(id), (unsigned long long)it->second, (unsigned long long)tr.id,
+                         swap ? "swap" : "new", t - tr.first_seen, was.c_str(), own);
+          }
         }
         last_track[id] = tr.id;
         if (truth_xy.count(id)) pos_err.push_back((tr.centroid.head<2>() - truth_xy[id]).norm());
