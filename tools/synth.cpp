@@ -23,7 +23,7 @@ const char* kUsage =
     "  actiond-synth dataset --actions thesis6|globalcues|ias15|all|LABEL,... --actors N --reps R --seed S\n"
     "                        --out DIR [--size 640x480|320x240] [--preview] [--ideal]\n"
     "  actiond-synth scene --people K --seconds T --seed S --out FILE.rgbd [--actions SET]\n"
-    "                      [--size 640x480|320x240] [--preview] [--ideal] [--no-flow-truth]\n"
+    "                      [--size 640x480|320x240] [--preview] [--ideal] [--no-flow-truth] [--in-view]\n"
     "  actiond-synth preview --input URI --out FILE.png [--columns N] [--width PX]\n";
 
 struct Args {
@@ -126,6 +126,7 @@ int run(int argc, char** argv) {
       else if (f == "--preview") o.preview = true;
       else if (f == "--ideal") o.sensor = actiond::sim::SensorParams::ideal();
       else if (f == "--no-flow-truth") o.flow_truth = false;
+      else if (f == "--in-view") o.in_view = true;
       else throw actiond::InputError("scene: unknown option '" + f + "'\n" + kUsage);
     }
     sum = actiond::sim::write_scene(o);

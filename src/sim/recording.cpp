@@ -152,7 +152,7 @@ WriteSummary write_scene(const SceneOptions& o) {
   const fs::path file(o.out);
   const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
   ensure_dir(dir);
-  ScenePlanner planner(o.seed, o.people, actions, k);
+  ScenePlanner planner(o.seed, o.people, actions, k, o.in_view);
   planner.plan_until(o.seconds + 1.0);
   Scene scene = planner.scene();
   scene.duration = o.seconds;
@@ -164,6 +164,7 @@ WriteSummary write_scene(const SceneOptions& o) {
                {"camera", camera_json(scene.camera)},
                {"sensor", json::parse(o.sensor.to_json())},
                {"joint_names", joint_names()}};
+  if (o.in_view) meta["options"]["in_view"] = true;
   json people_meta = json::object();
   for (const Person& p : scene.people) people_meta[std::to_string(p.id)] = {{"actor", p.actor.name}, {"height_m", p.actor.height}};
   meta["people"] = people_meta;

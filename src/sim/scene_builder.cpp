@@ -112,15 +112,20 @@ Scene make_clip(const Session& session, Action action, uint64_t clip_seed) {
 
 // ---------------------------------------------------------------------------------------------
 
-ScenePlanner::ScenePlanner(uint64_t seed, int people, std::vector<Action> actions, const CameraIntrinsics& k)
-    : actions_(std::move(actions)) {
+ScenePlanner::ScenePlanner(uint64_t seed, int people, std::vector<Action> actions, const CameraIntrinsics& k,
+                           bool in_view)
+    : actions_(std::move(actions)), in_view_(in_view) {
   Rng rng(mix_seed(seed, 0x5CE4E));
   scene_.camera.intrinsics = k;
   random_room(scene_, rng, float(rng.uniform(6.5, 8.5)), float(rng.uniform(3.0, 4.0)));
-  const float h = float(rng.uniform(1.0, 2.5));
-  const float tilt = std::clamp(std::atan2(h - 0.3f, 3.5f) + float(rng.uniform(-0.08, 0.08)), 0.0f, 0.52f);
+  // in_view: a camera box up on a wall (1.8-2.5 m); the same one draw either way, so the rest of the scene does not change with the flag.
+  const float h = float(in_view ? rng.uniform(1.8, 2.5) : rng.uniform(1.0, 2.5));
+  // in_view aims at the chest 3 m away (the whole person then fits from about 2.4 m on), else low.
+  const float aim = in_view ? std::atan2(h - 1.0f, 3.0f) : std::atan2(h - 0.3f, 3.5f);
+  const float tilt = std::clamp(aim + float(rng.uniform(-0.08, 0.08)), 0.0f, 0.52f);
   scene_.camera = random_rig(rng, k, h, tilt);
   const Room& room = scene_.room;
+  view_near_ = fit_distance(k, h, tilt, 1.95f);
   const Material m = furniture_material(rng);
   // A table by a side wall, a cabinet at the back, one chair per person around the room.
   const float side = rng.chance(0.5) ? 1.0f : -1.0f;
@@ -135,6 +140,7 @@ ScenePlanner::ScenePlanner(uint64_t seed, int people, std::vector<Action> action
       const Vector2f c(float(rng.uniform(room.x_min + 0.8, room.x_max - 0.8)), float(rng.uniform(1.6, std::min(5.0f, room.y_max - 1.0f))));
       bool ok = true;
       for (const auto& o : obstacles_) ok = ok && (c - o.head<2>()).norm() > o.z() + 0.9f;
+      if (in_view_) ok = ok && wholly_in_view(c);
       if (!ok && tries < 49) continue;
       const float yaw = std::atan2(-c.y() + 0.5f, -c.x()) + float(rng.uniform(-0.8, 0.8));  // roughly towards the camera
       const float seat_h = float(rng.uniform(0.42, 0.48));
@@ -170,8 +176,21 @@ Vector2f ScenePlanner::random_spot(Rng& rng) const {
     const Vector2f p(float(rng.uniform(r.x_min + 0.5, r.x_max - 0.5)), float(rng.uniform(0.9, r.y_max - 0.6)));
     bool ok = true;
     for (const auto& o : obstacles_) ok = ok && (p - o.head<2>()).norm() > o.z() + 0.35f;
-    if (ok || tries > 30) return p;
+    if (in_view_) ok = ok && wholly_in_view(p);
+    if (ok || tries > (in_view_ ? 300 : 30)) return p;
   }
+}
+
+// Inside the horizontal field of view with room for the arms (0.5 m), far enough for the tallest
+// actor's head and feet, and near enough (4.3 m ahead) that the feet stay within the sensor's
+// 5 m range from a camera up to 2.5 m high; the view region is convex, so a straight walk between two such
+// spots stays in view.
+bool ScenePlanner::wholly_in_view(const Vector2f& p) const {
+  const CameraRig& cam = scene_.camera;  // at the world's origin, looking along its yaw
+  const Vector2f fwd(-std::sin(cam.yaw), std::cos(cam.yaw)), right(fwd.y(), -fwd.x());
+  const float ahead = p.dot(fwd), side = std::abs(p.dot(right));
+  const float half = float(cam.intrinsics.cx / cam.intrinsics.fx);
+  return ahead >= view_near_ && ahead <= std::max(view_near_ + 1.0f, 4.3f) && side <= ahead * half - 0.5f;
 }
 
 bool ScenePlanner::in_set(Action a) const { return std::find(actions_.begin(), actions_.end(), a) != actions_.end(); }

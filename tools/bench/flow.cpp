@@ -6,6 +6,7 @@
 #include "actiond/flow/person_flow.hpp"
 #include "bench/alloc_counter.hpp"
 #include "bench/bench_registry.hpp"
+#include "bench/svg_plot.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -94,7 +95,7 @@ Figures time_compute(const actiond::flow::FlowParams& params, size_t n, int fram
 }
 
 int bench_flow(const std::vector<std::string>& args) {
-  std::string json_path, only;
+  std::string json_path, svg_path, only;
   int frames = 400;
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--json" && i + 1 < args.size())
@@ -103,8 +104,10 @@ int bench_flow(const std::vector<std::string>& args) {
       frames = std::max(10, std::stoi(args[++i]));
     else if (args[i] == "--only" && i + 1 < args.size())
       only = args[++i];
+    else if (args[i] == "--svg" && i + 1 < args.size())
+      svg_path = args[++i];
     else {
-      std::fprintf(stderr, "usage: actiond-bench flow [--frames N] [--only CONFIG] [--json FILE]\n");
+      std::fprintf(stderr, "usage: actiond-bench flow [--frames N] [--only CONFIG] [--json FILE] [--svg FILE]\n");
       return 2;
     }
   }
@@ -133,6 +136,7 @@ int bench_flow(const std::vector<std::string>& args) {
     configs.push_back({name, p});
   }
   nlohmann::json out = nlohmann::json::array();
+  std::vector<actiond::bench::PlotSeries> plot{{"median", {}}, {"p99", {}}};
   std::printf("PersonFlow::compute (match + flow + rejection), one core, %d frames per row\n", frames);
   std::printf("allocs/frame: operator new%s calls inside compute(), after 8 warm-up frames\n",
               actiond::bench::alloc_counter_counts_malloc() ? " and malloc" : " (malloc not counted under ASan)");
@@ -140,8 +144,15 @@ int bench_flow(const std::vector<std::string>& args) {
               "cpu med us", "cpu p99 us", "kept", "allocs/frame");
   for (const auto& cfg : configs) {
     if (!only.empty() && only != cfg.name) continue;
-    for (size_t n : {size_t(500), size_t(2000), size_t(5000)}) {
+    // The default runs every size for the scaling plot; the variants the three of the issue.
+    const bool all_sizes = std::string(cfg.name) == "default";
+    for (size_t n : {size_t(500), size_t(1000), size_t(2000), size_t(3000), size_t(4000), size_t(5000)}) {
+      if (!all_sizes && n != 500 && n != 2000 && n != 5000) continue;
       const Figures f = time_compute(cfg.params, n, frames);
+      if (all_sizes) {
+        plot[0].points.push_back({double(n), f.cpu_median_us * 1e-3});
+        plot[1].points.push_back({double(n), f.cpu_p99_us * 1e-3});
+      }
       std::printf("%-14s %7zu %12.1f %12.1f %12.1f %12.1f %8.0f %12.2f\n", cfg.name, n, f.median_us, f.p99_us,
                   f.cpu_median_us, f.cpu_p99_us, f.mean_kept, f.allocs_per_frame);
       out.push_back({{"config", cfg.name}, {"points", n}, {"median_us", f.median_us}, {"p99_us", f.p99_us},
@@ -152,6 +163,14 @@ int bench_flow(const std::vector<std::string>& args) {
   if (!json_path.empty()) {
     std::ofstream(json_path) << nlohmann::json{{"bench", "flow"}, {"results", out}}.dump(2) << "\n";
     std::printf("wrote %s\n", json_path.c_str());
+  }
+  if (!svg_path.empty() && !plot[0].points.empty()) {
+    actiond::bench::PlotOptions po;
+    po.title = "flow of one person cloud (match + flow + rejection), one core, CPU ms";
+    po.x_label = "points per person cloud";
+    po.y_label = "ms per frame";
+    actiond::bench::write_svg_plot(svg_path, plot, po);
+    std::printf("wrote %s\n", svg_path.c_str());
   }
   return 0;
 }

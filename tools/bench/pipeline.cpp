@@ -1,19 +1,25 @@
 // actiond-bench pipeline: the whole per-frame path of the daemon (perception -> tracking -> flow
 // -> recognition -> events, app::Pipeline) on standard inputs, on one core.
-//   actiond-bench pipeline [--people 1,3,6] [--seconds 10] [--cases synth,pcd-desk,person-turning]
-//                          [--config FILE.toml] [--model FILE] [--data DIR] [--json FILE]
+//   actiond-bench pipeline [--people 1,3,6] [--seconds 10] [--cases synth,roam,pcd-desk,person-turning]
+//                          [--config FILE.toml] [--model FILE] [--data DIR] [--json FILE] [--svg FILE]
 // Inputs:
-//   synth-K    a synthetic VGA scene with K people (actiond-synth scene, seed 1, thesis6
-//              actions, Kinect sensor model), rendered once into a cache directory
-//              ($TMPDIR/actiond-bench-pipeline) and read back frame by frame;
+//   synth-K    a synthetic VGA scene with K people, all of them wholly in view all the time
+//              (actiond-synth scene --in-view, seed 1, thesis6 actions, Kinect sensor model),
+//              rendered once into a cache directory ($TMPDIR/actiond-bench-pipeline);
+//   roam-K     the same without --in-view: people also walk out of the image (as in the demo);
 //   pcd-desk   the three real Kinect frames of ../shared/data/pcd-desk, looped (no person);
 //   person-turning  the real 100-frame sequence, people from its masks (no floor in view).
-// Frames are read before the clock starts, so reading costs nothing here. Per stage: median and
-// 99th percentile of the wall time per frame (StageTimes of the pipeline); for the whole frame
-// also the thread's CPU time; frames/s = frames / summed wall time (one core: the pipeline is
-// one thread); points per person = the flow cloud's size; peak memory = VmHWM of this process.
+// Frames are read from the file between timed calls (a short source is looped), so reading
+// costs nothing here and only one frame is held. Per stage: median and 99th percentile of the
+// wall time per frame (StageTimes of the pipeline); for the whole frame also the thread's CPU
+// time; frames/s = frames / summed wall time (one core: the pipeline is one thread); points per
+// person = the flow cloud's size; allocations per frame = operator new / malloc calls inside
+// Pipeline::process (alloc_counter.hpp); peak memory = VmHWM of this process after each case.
 // The first second of each case is a warm-up and not counted (buffers and trees grow there).
+// --svg FILE draws the per-stage median cost against the number of people (synth-1..6).
+#include "bench/alloc_counter.hpp"
 #include "bench/bench_registry.hpp"
+#include "bench/svg_plot.hpp"
 #include "bench/bench_util.hpp"
 
 #include "actiond/app/config.hpp"
@@ -54,23 +60,25 @@ struct Case {
 struct Result {
   std::string name;
   int frames = 0;
-  double people = 0, points_per_person = 0;
+  double people = 0, points_per_person = 0, allocs_per_frame = 0;
+  long peak_kb = 0;
   std::vector<double> perception, tracking, flow, recognition, total, cpu;
 };
 
 // A synthetic scene rendered once and kept between runs (same options, same bytes).
-std::string synth_scene(int people, double seconds) {
+std::string synth_scene(int people, double seconds, bool in_view) {
   const char* tmp = std::getenv("TMPDIR");
   const fs::path dir = fs::path(tmp && *tmp ? tmp : "/tmp") / "actiond-bench-pipeline";
   fs::create_directories(dir);
   std::ostringstream name;
-  name << "scene_p" << people << "_s" << seconds << "_seed1.rgbd";
+  name << "scene_p" << people << "_s" << seconds << (in_view ? "_inview" : "") << "_seed1.rgbd";
   const fs::path path = dir / name.str();
   if (!fs::exists(path)) {
     std::fprintf(stderr, "rendering %s ...\n", path.c_str());
     sim::SceneOptions o;
     o.people = people, o.seconds = seconds, o.seed = 1, o.out = (dir / ("tmp_" + name.str())).string();
     o.flow_truth = false;  // the pipeline does not read it
+    o.in_view = in_view;
     sim::write_scene(o);
     fs::rename(o.out, path);
   }
@@ -79,15 +87,8 @@ std::string synth_scene(int people, double seconds) {
 
 Result run_case(const Case& c, const app::Config& config,
                 const std::shared_ptr<const recognition::ActionModel>& model) {
-  auto source = io::open_source(io::parse_source_uri(c.uri), {});
-  std::vector<Frame> frames;
-  for (Frame f; int(frames.size()) < c.frames;) {
-    const auto st = source->next(f);
-    if (st == io::ReadStatus::End) break;
-    if (st != io::ReadStatus::Frame) throw InputError(c.name + ": " + source->error());
-    frames.push_back(f);
-  }
-  if (frames.empty()) throw InputError(c.name + ": no frame in " + c.uri);
+  const io::SourceUri uri = io::parse_source_uri(c.uri);
+  auto source = io::open_source(uri, {});
   const double fps = source->nominal_fps() > 0 ? source->nominal_fps() : 30.0;
   app::PipelineOptions po;
   po.use_masks = c.masks;
@@ -96,19 +97,33 @@ Result run_case(const Case& c, const app::Config& config,
   r.name = c.name;
   const int warmup = int(fps);
   double people = 0, points = 0, with_flow = 0;
+  long allocations = 0;
+  int read = 0;
   Frame f;
   for (int i = 0; i < c.frames + warmup; ++i) {
+    io::ReadStatus st = source->next(f);
+    if (st == io::ReadStatus::End && read > 0) {  // loop a short source
+      source = io::open_source(uri, {});
+      st = source->next(f);
+    }
+    if (st != io::ReadStatus::Frame) throw InputError(c.name + ": " + (read ? source->error() : "no frame in " + c.uri));
+    ++read;
     // Looped sources keep a steady clock: frame i is at i / fps whatever the file says.
-    f = frames[size_t(i) % frames.size()];
     f.index = uint64_t(i);
     f.timestamp_ns = int64_t(double(i) / fps * 1e9);
     const double c0 = thread_cpu_s();
-    pipeline.process(f);
+    long allocs = 0;
+    {
+      AllocCount count;
+      pipeline.process(f);
+      allocs = count.count();
+    }
     const double cpu = thread_cpu_s() - c0;
     if (i < warmup) continue;
     const auto& t = pipeline.times();
     r.perception.push_back(t.perception), r.tracking.push_back(t.tracking), r.flow.push_back(t.flow);
     r.recognition.push_back(t.recognition), r.total.push_back(t.total), r.cpu.push_back(cpu);
+    allocations += allocs;
     people += double(pipeline.people().size());
     for (const auto& p : pipeline.people())
       if (const flow::FlowCloud* fc = pipeline.flow_of(p.track)) points += double(fc->size()), ++with_flow;
@@ -116,6 +131,8 @@ Result run_case(const Case& c, const app::Config& config,
   r.frames = c.frames;
   r.people = people / c.frames;
   r.points_per_person = with_flow > 0 ? points / with_flow : 0;
+  r.allocs_per_frame = double(allocations) / c.frames;
+  r.peak_kb = vm_hwm_kb();
   return r;
 }
 
@@ -135,7 +152,7 @@ std::vector<int> parse_ints(const std::string& s) {
 int bench_pipeline(const std::vector<std::string>& args) {
   std::vector<int> people{1, 3, 6};
   double seconds = 10;
-  std::string cases = "synth,pcd-desk,person-turning", json_path, config_path, model_path, data_dir;
+  std::string cases = "synth,roam,pcd-desk,person-turning", json_path, svg_path, config_path, model_path, data_dir;
   for (size_t i = 0; i < args.size(); ++i) {
     auto value = [&] {
       if (i + 1 >= args.size()) throw InputError(args[i] + ": a value is expected");
@@ -153,6 +170,8 @@ int bench_pipeline(const std::vector<std::string>& args) {
       model_path = value();
     else if (args[i] == "--json")
       json_path = value();
+    else if (args[i] == "--svg")
+      svg_path = value();
     else if (args[i] == "--data")
       data_dir = value();
     else
@@ -175,7 +194,10 @@ int bench_pipeline(const std::vector<std::string>& args) {
   };
   if (want("synth"))
     for (int k : people)
-      list.push_back({"synth-" + std::to_string(k), synth_scene(k, seconds + 1), false, n});
+      list.push_back({"synth-" + std::to_string(k), synth_scene(k, seconds + 1, true), false, n});
+  if (want("roam"))
+    for (int k : people)
+      list.push_back({"roam-" + std::to_string(k), synth_scene(k, seconds + 1, false), false, n});
   if (data_dir.empty()) data_dir = find_shared_data();
   const fs::path data = data_dir.empty() ? fs::path("../shared/data") : fs::path(data_dir);
   if (want("pcd-desk")) {
@@ -193,10 +215,11 @@ int bench_pipeline(const std::vector<std::string>& args) {
 
   nlohmann::json out;
   out["cases"] = nlohmann::json::array();
-  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s\n", "case", "frames", "people",
-              "pts/p", "perception", "tracking", "flow", "recognition", "total ms", "fps");
-  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s\n", "", "", "", "", "med / p99",
-              "med / p99", "med / p99", "med / p99", "med / p99", "");
+  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s %7s %7s\n", "case", "frames", "people",
+              "pts/p", "perception", "tracking", "flow", "recognition", "total ms", "fps", "allocs", "VmHWM");
+  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s %7s %7s\n", "", "", "", "", "med / p99",
+              "med / p99", "med / p99", "med / p99", "med / p99", "", "/frame", "MB");
+  std::vector<PlotSeries> plot{{"perception", {}}, {"tracking", {}}, {"flow", {}}, {"recognition", {}}, {"total", {}}};
   for (const Case& c : list) {
     const Result r = run_case(c, config, model);
     double sum = 0;
@@ -205,14 +228,16 @@ int bench_pipeline(const std::vector<std::string>& args) {
     auto ms = [](const std::vector<double>& v, double q) { return 1e3 * percentile(v, q); };
     std::printf(
         "%-15s %6d %6.2f %6.0f | %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f | %5.2f / %5.2f "
-        "%7.1f\n",
+        "%7.1f %7.1f %7.0f\n",
         r.name.c_str(), r.frames, r.people, r.points_per_person, ms(r.perception, .5), ms(r.perception, .99),
         ms(r.tracking, .5), ms(r.tracking, .99), ms(r.flow, .5), ms(r.flow, .99), ms(r.recognition, .5),
-        ms(r.recognition, .99), ms(r.total, .5), ms(r.total, .99), fps);
+        ms(r.recognition, .99), ms(r.total, .5), ms(r.total, .99), fps, r.allocs_per_frame,
+        double(r.peak_kb) / 1024.0);
     nlohmann::json j;
     j["case"] = r.name, j["frames"] = r.frames, j["people"] = r.people,
     j["points_per_person"] = r.points_per_person;
     j["fps"] = fps;
+    j["allocs_per_frame"] = r.allocs_per_frame, j["peak_memory_kb"] = r.peak_kb;
     for (auto [key, v] : {std::pair{"perception", &r.perception},
                           {"tracking", &r.tracking},
                           {"flow", &r.flow},
@@ -222,11 +247,25 @@ int bench_pipeline(const std::vector<std::string>& args) {
       j["stages_ms"][key] = {{"median", ms(*v, .5)}, {"p99", ms(*v, .99)}};
     out["cases"].push_back(j);
     if (r.name == "synth-3") out["fps"] = fps;  // the headline figure of issue #9
+    if (r.name.rfind("synth-", 0) == 0) {
+      const double k = std::atof(r.name.c_str() + 6);
+      const std::vector<double>* v[] = {&r.perception, &r.tracking, &r.flow, &r.recognition, &r.total};
+      for (size_t s = 0; s < plot.size(); ++s) plot[s].points.push_back({k, ms(*v[s], .5)});
+    }
     std::fflush(stdout);
   }
   out["peak_memory_kb"] = vm_hwm_kb();
-  std::printf("peak memory (VmHWM, this process, frames of one case held in memory): %.1f MB\n",
-              double(vm_hwm_kb()) / 1024.0);
+  std::printf("peak memory (VmHWM of this process, one frame held at a time): %.1f MB; allocs/frame: operator new%s\n",
+              double(vm_hwm_kb()) / 1024.0, alloc_counter_counts_malloc() ? " and malloc" : " (malloc not counted under ASan)");
+  out["counts_malloc"] = alloc_counter_counts_malloc();
+  if (!svg_path.empty()) {
+    PlotOptions po;
+    po.title = "actiond pipeline per VGA frame, one core (median wall ms), people wholly in view";
+    po.x_label = "people in view";
+    po.y_label = "ms per frame";
+    write_svg_plot(svg_path, plot, po);
+    std::printf("-> %s\n", svg_path.c_str());
+  }
   if (!json_path.empty()) {
     std::ofstream(json_path) << out.dump(2) << "\n";
     std::printf("-> %s\n", json_path.c_str());

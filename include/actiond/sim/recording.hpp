@@ -37,6 +37,8 @@ struct SceneOptions {
   SensorParams sensor;
   // Per-pixel scene-flow truth (12 bytes a pixel, most of the file); off for demo recordings.
   bool flow_truth = true;
+  // Keep every person wholly in the image (ScenePlanner in_view): benchmarks with K people in view.
+  bool in_view = false;
 };
 
 struct WriteSummary {

@@ -27,7 +27,10 @@ Scene make_clip(const Session& session, Action action, uint64_t clip_seed);
 // Plans people's timelines for a continuous scene; can extend them later (live, endless scenes).
 class ScenePlanner {
  public:
-  ScenePlanner(uint64_t seed, int people, std::vector<Action> actions, const CameraIntrinsics& k);
+  // in_view: every chair, start and walking target lies where a person is wholly in the image
+  // (for benchmarks that want K people in view all the time); off, people also leave the view.
+  ScenePlanner(uint64_t seed, int people, std::vector<Action> actions, const CameraIntrinsics& k,
+               bool in_view = false);
   // The scene (room, furniture, camera, people with empty timelines).
   Scene& scene() { return scene_; }
   // Appends actions until every timeline reaches time t.
@@ -49,6 +52,7 @@ class ScenePlanner {
   };
   void plan_one(size_t i);
   Eigen::Vector2f random_spot(Rng& rng) const;
+  bool wholly_in_view(const Eigen::Vector2f& p) const;
   bool in_set(Action a) const;
 
   Scene scene_;
@@ -60,6 +64,8 @@ class ScenePlanner {
     float seat_height;
   };
   std::vector<Chair> chairs_;
+  bool in_view_ = false;
+  float view_near_ = 0;  // in_view: the nearest distance at which the tallest person fits
   std::vector<Eigen::Vector3f> obstacles_;  // x, y, radius: furniture footprints targets avoid
 };
 
