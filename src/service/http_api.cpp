@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -37,11 +38,15 @@ const char* reason(int status) {
     case 403: return "Forbidden";
     case 404: return "Not Found";
     case 405: return "Method Not Allowed";
+    case 411: return "Length Required";
     case 413: return "Payload Too Large";
     case 414: return "URI Too Long";
+    case 417: return "Expectation Failed";
     case 426: return "Upgrade Required";
+    case 431: return "Request Header Fields Too Large";
     case 500: return "Internal Server Error";
     case 503: return "Service Unavailable";
+    case 505: return "HTTP Version Not Supported";
     default: return "Status";
   }
 }
@@ -256,6 +261,129 @@ HttpResponse api_error(int status, const std::string& code, const std::string& m
   return json_response(status, {{"error", code}, {"message", message}});
 }
 
+// ---- Request heads, checked before evhttp sees them (RFC 9112 syntax, stricter than evhttp) ----
+namespace {
+
+constexpr size_t max_method_bytes = 32;
+
+bool is_tchar(unsigned char c) {  // RFC 9110 token characters
+  return std::isalnum(c) || std::strchr("!#$%&'*+-.^_`|~", c) != nullptr;
+}
+
+HeadVerdict refuse(int status, const char* code, std::string message) {
+  HeadVerdict v;
+  v.status = status;
+  v.code = code;
+  v.message = std::move(message);
+  return v;
+}
+HeadVerdict malformed(const std::string& what) { return refuse(400, "bad_request", "malformed request: " + what); }
+
+// The request line, without its line end; `complete` = its line end has arrived.
+HeadVerdict check_request_line(std::string_view line, bool complete, const HeadLimits& lim) {
+  size_t i = 0;
+  while (i < line.size() && is_tchar(static_cast<unsigned char>(line[i]))) ++i;
+  if (i > max_method_bytes) return malformed("the method is not a short token");
+  if (i == line.size()) return complete ? malformed("expected METHOD TARGET HTTP/1.1") : HeadVerdict{};
+  if (i == 0 || line[i] != ' ') return malformed("the method is not a token followed by one space");
+  const size_t t0 = ++i;
+  while (i < line.size() && line[i] > 0x20 && line[i] < 0x7f) ++i;
+  if (i - t0 > lim.max_uri)
+    return refuse(414, "uri_too_long", "the request target is longer than " + std::to_string(lim.max_uri) + " bytes");
+  if (i == line.size()) return complete ? malformed("no HTTP version") : HeadVerdict{};
+  if (i == t0 || line[i] != ' ') return malformed("the request target has a space or a control character");
+  const std::string_view version = line.substr(i + 1), proto = "HTTP/";
+  if (!complete) {
+    const size_t n = std::min(version.size(), proto.size());
+    return version.size() <= 8 && version.substr(0, n) == proto.substr(0, n) ? HeadVerdict{}
+                                                                             : malformed("bad HTTP version");
+  }
+  if (version.size() != 8 || version.substr(0, 5) != proto || !std::isdigit(static_cast<unsigned char>(version[5])) ||
+      version[6] != '.' || !std::isdigit(static_cast<unsigned char>(version[7])))
+    return malformed("bad HTTP version");
+  if (version != "HTTP/1.1" && version != "HTTP/1.0")
+    return refuse(505, "http_version_not_supported", "only HTTP/1.0 and HTTP/1.1 are served");
+  return {};
+}
+
+// Splits off the next line (without CRLF or LF); false when no line end is left.
+bool next_line(std::string_view& rest, std::string_view& line) {
+  const size_t nl = rest.find('\n');
+  if (nl == std::string_view::npos) return false;
+  line = rest.substr(0, nl);
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  rest.remove_prefix(nl + 1);
+  return true;
+}
+
+bool iequals(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
+HeadVerdict head_too_large(const HeadLimits& lim) {
+  return refuse(431, "headers_too_large",
+                "the request line and headers are longer than " + std::to_string(lim.max_head) + " bytes");
+}
+
+}  // namespace
+
+HeadVerdict check_request_head(std::string_view head, const HeadLimits& lim) {
+  std::string_view rest = head, line;
+  if (!next_line(rest, line)) return malformed("no line end");
+  HeadVerdict v = check_request_line(line, true, lim);
+  if (v.status) return v;
+  if (head.size() > lim.max_head) return head_too_large(lim);
+  bool have_length = false;
+  while (next_line(rest, line) && !line.empty()) {
+    if (line.front() == ' ' || line.front() == '\t') return malformed("folded header line");
+    const size_t colon = line.find(':');
+    if (colon == std::string_view::npos || colon == 0) return malformed("a header line without a name and ':'");
+    const std::string_view name = line.substr(0, colon);
+    for (char c : name)
+      if (!is_tchar(static_cast<unsigned char>(c))) return malformed("a header name that is not a token");
+    std::string_view value = line.substr(colon + 1);
+    for (char c : value)
+      if ((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f)
+        return malformed("a control character in a header value");
+    while (!value.empty() && (value.front() == ' ' || value.front() == '\t')) value.remove_prefix(1);
+    while (!value.empty() && (value.back() == ' ' || value.back() == '\t')) value.remove_suffix(1);
+    if (iequals(name, "Content-Length")) {
+      uint64_t n = 0;
+      if (value.empty() || value.size() > 18 || value.find_first_not_of("0123456789") != std::string_view::npos)
+        return malformed("Content-Length is not a number");
+      std::from_chars(value.data(), value.data() + value.size(), n);
+      if (have_length && n != v.body_bytes) return malformed("two different Content-Length headers");
+      have_length = true;
+      v.body_bytes = n;
+      if (n > lim.max_body)
+        return refuse(413, "body_too_large", "the request body is longer than " + std::to_string(lim.max_body) + " bytes");
+    } else if (iequals(name, "Transfer-Encoding")) {
+      return refuse(411, "length_required", "request bodies need a Content-Length (the API takes none)");
+    } else if (iequals(name, "Expect")) {
+      if (!iequals(value, "100-continue"))
+        return refuse(417, "expectation_failed", "the only expectation served is 100-continue");
+    } else if (iequals(name, "Upgrade")) {
+      v.upgrade = true;
+    } else if (iequals(name, "X-Actiond-Guard")) {
+      return malformed("X-Actiond-Guard is reserved");  // marks the server's own error requests
+    }
+  }
+  return v;
+}
+
+HeadVerdict check_partial_head(std::string_view partial, const HeadLimits& lim) {
+  std::string_view rest = partial, line;
+  if (!next_line(rest, line)) {
+    const HeadVerdict v = check_request_line(partial, false, lim);
+    return v.status || partial.size() <= lim.max_head ? v : head_too_large(lim);
+  }
+  const HeadVerdict v = check_request_line(line, true, lim);
+  if (v.status) return v;
+  return partial.size() > lim.max_head ? head_too_large(lim) : HeadVerdict{};
+}
+
 HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& query) {
   const ServiceParams& p = *c.params;
   const char* uri = evhttp_request_get_uri(req);
@@ -278,7 +406,12 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
   const std::string origin = header(req, "Origin");
   const bool cors = origin_allowed(p, origin);
   const auto cmd = evhttp_request_get_command(req);
-  if (route == routes.end()) {
+  // The API is read-only everywhere: another method is a 405 whatever the path (CONNECT's target
+  // is an authority, not a path).
+  if (cmd != EVHTTP_REQ_GET && cmd != EVHTTP_REQ_HEAD && cmd != EVHTTP_REQ_OPTIONS) {
+    r = api_error(405, "method_not_allowed", "the API is read-only: use GET");
+    r.headers.emplace_back("Allow", allow_methods);
+  } else if (route == routes.end()) {
     r = api_error(404, "not_found", "no such endpoint: " + path.substr(0, 200) + " (the API is under /api/v1/)");
   } else if (cmd == EVHTTP_REQ_OPTIONS) {
     r.status = 204;
@@ -289,9 +422,6 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
       r.headers.emplace_back("Access-Control-Allow-Headers", "Authorization");
       r.headers.emplace_back("Access-Control-Max-Age", "600");
     }
-  } else if (cmd != EVHTTP_REQ_GET && cmd != EVHTTP_REQ_HEAD) {
-    r = api_error(405, "method_not_allowed", "the API is read-only: use GET");
-    r.headers.emplace_back("Allow", allow_methods);
   } else {
     try {
       query = parse_query(req, route->second);

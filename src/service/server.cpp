@@ -175,6 +175,146 @@ std::string peer_of(int fd) {
   return std::string(reinterpret_cast<const char*>(&ss), len);
 }
 
+// evhttp 2.1 answers a request it cannot take (a malformed request line or header, a head or body
+// over its limits, an Expect it does not know) with an HTML page of its own, before any callback of
+// ours runs; its error callback (evhttp_set_errorcb) came only in 2.2. So each connection's input
+// buffer is guarded: the bytes the socket delivers are moved aside as they arrive (an evbuffer
+// callback runs inside the read, before evhttp's read callback parses anything), and each request
+// head goes back to evhttp only once it is complete and check_request_head() accepts it; the
+// Content-Length bytes after it go back unchecked. A head that fails is replaced by a request of
+// our own marked with X-Actiond-Guard (clients may not send that header): evhttp parses it after
+// the requests before it, so answers stay in order, and Impl::handle() answers it with the JSON
+// error and closes the connection. Everything after a refused head is dropped.
+class InputGuard {
+ public:
+  InputGuard(bufferevent* bev, HeadLimits limits)
+      : bev_(bev),
+        in_(bufferevent_get_input(bev)),
+        held_(evbuffer_new()),
+        limits_(limits),
+        created_(mono_s()) {
+    entry_ = evbuffer_add_cb(in_, &InputGuard::on_change, this);
+  }
+  // The buffer may be gone with its connection: only held_ is ours to free.
+  ~InputGuard() { evbuffer_free(held_); }
+  InputGuard(const InputGuard&) = delete;
+  InputGuard& operator=(const InputGuard&) = delete;
+
+  // The connection became a WebSocket: hand back what is held and stop watching.
+  void detach() {
+    if (!entry_) return;
+    evbuffer_remove_cb_entry(in_, entry_);
+    entry_ = nullptr;
+    evbuffer_add_buffer(in_, held_);
+  }
+  // An upgrade request was answered without the takeover: its connection stays HTTP.
+  void resume() {
+    if (state_ != State::hold) return;
+    state_ = State::heads;
+    scan();
+  }
+  // The answer to the marked request (status 0 before a refusal).
+  const HeadVerdict& refusal() const { return refusal_; }
+  // Whether the connection is surely gone (its fd closed or reused), judged from the live fds.
+  bool gone(const std::unordered_map<int, std::string>& live, double now, double timeout_s) const {
+    if (fd_ < 0) return now - created_ > timeout_s + 5;  // never sent a byte: the sweep closed it
+    auto it = live.find(fd_);
+    return it == live.end() || it->second != peer_;
+  }
+
+ private:
+  enum class State { heads, hold, refused };
+
+  static void on_change(evbuffer* in, const evbuffer_cb_info* info, void* arg) {
+    auto* g = static_cast<InputGuard*>(arg);
+    const size_t added = std::min(info->n_added, evbuffer_get_length(in));
+    if (g->busy_ || added == 0) return;
+    if (g->fd_ < 0) g->fd_ = int(bufferevent_getfd(g->bev_)), g->peer_ = peer_of(g->fd_);
+    // The bytes just read are the last n_added of the buffer: move them aside.
+    g->busy_ = true;
+    evbuffer* front = evbuffer_new();
+    evbuffer_remove_buffer(in, front, evbuffer_get_length(in) - added);
+    evbuffer_add_buffer(g->held_, in);
+    evbuffer_add_buffer(in, front);
+    evbuffer_free(front);
+    g->busy_ = false;
+    g->scan();
+  }
+
+  // Gives evhttp the next `n` held bytes.
+  void release(size_t n) {
+    busy_ = true;
+    evbuffer_remove_buffer(held_, in_, n);
+    busy_ = false;
+  }
+
+  void scan() {
+    while (size_t len = evbuffer_get_length(held_)) {
+      if (state_ == State::refused) {
+        evbuffer_drain(held_, len);
+        return;
+      }
+      if (state_ == State::hold) {
+        // The handler decides soon; a client that floods meanwhile is refused.
+        if (len > limits_.max_head + limits_.max_body)
+          refuse({413, "body_too_large", "too much data sent before the upgrade was answered"});
+        return;
+      }
+      if (body_left_ > 0) {
+        const size_t n = size_t(std::min<uint64_t>(body_left_, len));
+        release(n);
+        body_left_ -= n;
+        continue;
+      }
+      const size_t avail = std::min(len, limits_.max_head + 1);
+      const std::string_view part(reinterpret_cast<const char*>(evbuffer_pullup(held_, ssize_t(avail))),
+                                  avail);
+      const size_t end = head_end(part);
+      if (end == std::string_view::npos) {
+        HeadVerdict v = check_partial_head(part, limits_);
+        if (v.status) refuse(std::move(v));
+        return;
+      }
+      HeadVerdict v = check_request_head(part.substr(0, end), limits_);
+      if (v.status) return refuse(std::move(v));
+      release(end);
+      body_left_ = v.body_bytes;
+      if (v.upgrade) state_ = State::hold;
+    }
+  }
+
+  // Bytes up to and with the blank line that ends the head at the front of `s`, or npos.
+  static size_t head_end(std::string_view s) {
+    for (size_t pos = 0, nl; (nl = s.find('\n', pos)) != std::string_view::npos; pos = nl + 1)
+      if (nl == pos || (nl == pos + 1 && s[pos] == '\r')) return nl + 1;
+    return std::string_view::npos;
+  }
+
+  void refuse(HeadVerdict v) {
+    refusal_ = std::move(v);
+    state_ = State::refused;
+    evbuffer_drain(held_, evbuffer_get_length(held_));
+    static const char marked[] =
+        "GET /api/v1/health HTTP/1.1\r\nHost: actiond\r\nConnection: close\r\nX-Actiond-Guard: 1\r\n\r\n";
+    busy_ = true;
+    evbuffer_add(in_, marked, sizeof marked - 1);
+    busy_ = false;
+  }
+
+  bufferevent* bev_;
+  evbuffer* in_;
+  evbuffer* held_;  // read, not yet given to evhttp
+  evbuffer_cb_entry* entry_ = nullptr;
+  HeadLimits limits_;
+  State state_ = State::heads;
+  uint64_t body_left_ = 0;  // Content-Length bytes of the last head still to pass
+  bool busy_ = false;       // our own changes to in_ (the callback ignores them)
+  HeadVerdict refusal_;
+  double created_;
+  int fd_ = -1;  // known from the first byte on
+  std::string peer_;
+};
+
 }  // namespace
 
 struct Server::Impl {
@@ -222,7 +362,8 @@ struct Server::Impl {
     std::string peer;  // to recognise the fd
   };
   std::unordered_map<int, Watch> watches;  // HTTP connections (not WebSocket) by fd
-  std::vector<Event> uncommitted;          // a failed commit keeps them here to retry
+  std::unordered_map<bufferevent*, std::unique_ptr<InputGuard>> guards;  // every HTTP connection's
+  std::vector<Event> uncommitted;  // a failed commit keeps them here to retry
   double last_retention = 0, last_ping = 0;
   bool shutting_down = false;
   double shutdown_deadline = 0;
@@ -237,6 +378,7 @@ struct Server::Impl {
   void on_tick_();
   void sweep_connections(double now);
   void handle(evhttp_request* req);
+  InputGuard* guard_of(evhttp_request* req);
   void handle_stream(evhttp_request* req, const HttpQuery& q);
   ApiContext context();
 };
@@ -258,6 +400,7 @@ void Server::Impl::teardown() {
   webhooks.reset();
   if (http) evhttp_free(http);
   http = nullptr;
+  guards.clear();  // after evhttp_free: their connections are gone
   bound = nullptr;
   for (event** e : {&wake, &tick, &drain, &reap})
     if (*e) event_free(*e), *e = nullptr;
@@ -297,12 +440,27 @@ void Server::start() {
     event_config_free(cfg);
     if (!s.base) throw InputError("service: cannot create the event loop");
     s.http = evhttp_new(s.base);
-    evhttp_set_max_headers_size(s.http, s.p.max_header_bytes);
+    // Our InputGuard checks the limits before evhttp reads a head; evhttp's own are a backstop
+    // above ours (its head count leaves out line ends), never the one that answers.
+    evhttp_set_max_headers_size(s.http, 2 * s.p.max_header_bytes);
     evhttp_set_max_body_size(s.http, s.p.max_body_bytes);
     evhttp_set_timeout(s.http, std::max(1, s.p.request_timeout_s));
-    // Every method reaches our handler, which answers 405 in JSON (evhttp's own is HTML).
-    evhttp_set_allowed_methods(s.http, EVHTTP_REQ_GET | EVHTTP_REQ_POST | EVHTTP_REQ_HEAD | EVHTTP_REQ_PUT |
-                                           EVHTTP_REQ_DELETE | EVHTTP_REQ_OPTIONS | EVHTTP_REQ_PATCH);
+    // Every method reaches our handler, which answers 405 in JSON (evhttp's 501 is HTML): all bits,
+    // also the one evhttp 2.1 gives methods it does not know (1 << 15, internal to libevent).
+    evhttp_set_allowed_methods(s.http, 0xffff);
+    evhttp_set_bevcb(
+        s.http,
+        [](event_base* base, void* arg) {
+          auto* impl = static_cast<Impl*>(arg);
+          bufferevent* bev = bufferevent_socket_new(base, -1, BEV_OPT_CLOSE_ON_FREE);  // as evhttp's own
+          if (bev) {
+            const HeadLimits lim{size_t(impl->p.max_header_bytes), size_t(impl->p.max_uri_bytes),
+                                 size_t(impl->p.max_body_bytes)};
+            impl->guards[bev] = std::make_unique<InputGuard>(bev, lim);  // replaces one at a reused address
+          }
+          return bev;
+        },
+        &s);
     evhttp_set_default_content_type(s.http, "application/json");
     evhttp_set_gencb(
         s.http, [](evhttp_request* req, void* arg) { static_cast<Impl*>(arg)->handle(req); }, &s);
@@ -571,12 +729,13 @@ void Server::Impl::sweep_connections(double now) {
   std::unordered_map<int, bool> ws_fds;
   for (auto& [ptr, session] : sessions) ws_fds[ptr->fd()] = true;
   std::unordered_map<int, bool> seen;
+  std::unordered_map<int, std::string> seen_peer;  // every open socket on our port (WebSocket too)
   if (DIR* d = opendir("/proc/self/fd")) {
     const int self_fd = dirfd(d);
     while (dirent* de = readdir(d)) {
       if (de->d_name[0] < '0' || de->d_name[0] > '9') continue;
       const int fd = std::atoi(de->d_name);
-      if (fd == self_fd || ws_fds.count(fd)) continue;
+      if (fd == self_fd) continue;
       sockaddr_storage ss{};
       socklen_t len = sizeof ss;
       if (getsockname(fd, reinterpret_cast<sockaddr*>(&ss), &len) != 0) continue;
@@ -586,12 +745,16 @@ void Server::Impl::sweep_connections(double now) {
       if (local_port != bound_port) continue;
       std::string peer = peer_of(fd);
       if (peer.empty()) continue;
+      seen_peer[fd] = peer;
+      if (ws_fds.count(fd)) continue;
       Watch& w = watches[fd];
       if (w.peer != peer) w = {now, peer};  // a new connection (perhaps on a reused fd)
       seen[fd] = true;
     }
     closedir(d);
   }
+  for (auto it = guards.begin(); it != guards.end();)
+    it = it->second->gone(seen_peer, now, p.request_timeout_s) ? guards.erase(it) : std::next(it);
   for (auto it = watches.begin(); it != watches.end();) {
     if (!seen.count(it->first)) {
       it = watches.erase(it);  // closed
@@ -638,8 +801,23 @@ ApiContext Server::Impl::context() {
   return c;
 }
 
+InputGuard* Server::Impl::guard_of(evhttp_request* req) {
+  auto it = guards.find(evhttp_connection_get_bufferevent(evhttp_request_get_connection(req)));
+  return it == guards.end() ? nullptr : it->second.get();
+}
+
 void Server::Impl::handle(evhttp_request* req) {
   ++http_requests;
+  InputGuard* guard = guard_of(req);
+  if (evhttp_find_header(evhttp_request_get_input_headers(req), "X-Actiond-Guard")) {
+    // The stand-in for a request head the guard refused (clients cannot send this header).
+    const HeadVerdict* v = guard ? &guard->refusal() : nullptr;
+    HttpResponse r = v && v->status ? api_error(v->status, v->code, v->message)
+                                    : api_error(400, "bad_request", "malformed request");
+    r.headers.emplace_back("Connection", "close");
+    send_response(req, r, responses_by_class, http_errors);
+    return;
+  }
   evhttp_connection* conn = evhttp_request_get_connection(req);
   const int fd = bufferevent_getfd(evhttp_connection_get_bufferevent(conn));
   const double now = mono_s();
@@ -667,16 +845,19 @@ void Server::Impl::handle(evhttp_request* req) {
       handle_stream(req, q);
       return;
     }
+
   } catch (const std::exception& e) {
     log::get("service")->error("http: {} {}: {}", int(evhttp_request_get_command(req)),
                                evhttp_request_get_uri(req), e.what());
     r = api_error(500, "internal", "internal error");
   }
+  if (guard) guard->resume();  // an upgrade asked for and refused: the requests after it are HTTP
   send_response(req, r, responses_by_class, http_errors);
 }
 
 void Server::Impl::handle_stream(evhttp_request* req, const HttpQuery& q) {
   if (shutting_down || sessions.size() >= size_t(p.ws_max_clients)) {
+    if (InputGuard* guard = guard_of(req)) guard->resume();  // the connection stays HTTP
     send_response(req, api_error(503, "too_many_clients", "the stream has its maximum number of clients"),
                   responses_by_class, http_errors);
     return;
@@ -693,6 +874,10 @@ void Server::Impl::handle_stream(evhttp_request* req, const HttpQuery& q) {
   ++responses_by_class[1];
   evhttp_connection* conn = evhttp_request_get_connection(req);
   watches.erase(bufferevent_getfd(evhttp_connection_get_bufferevent(conn)));
+  if (auto it = guards.find(evhttp_connection_get_bufferevent(conn)); it != guards.end()) {
+    it->second->detach();  // WebSocket frames are not HTTP heads
+    guards.erase(it);
+  }
   auto session =
       std::make_unique<WebSocketSession>(conn, size_t(p.ws_send_buffer_bytes), size_t(p.ws_max_message_bytes),
                                          std::move(filter), [this](WebSocketSession* s) {

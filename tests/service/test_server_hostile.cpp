@@ -38,8 +38,9 @@ TEST_CASE("hostile HTTP: garbage, oversized headers, bad encodings") {
   };
   for (const auto& bytes : junk) {
     auto r = raw_request(port, bytes, 3000);
-    // Answered with a client error, or simply closed; never a 2xx for nonsense, never a 5xx.
-    CHECK((r.status == 0 || (r.status >= 400 && r.status < 500)));
+    // Answered with a client error, or simply closed; never a 2xx for nonsense, never a 5xx but
+    // 505 for an HTTP version we do not serve (HTTP/9.9).
+    CHECK((r.status == 0 || (r.status >= 400 && r.status < 500) || r.status == 505));
   }
   // Headers beyond max_header_bytes, a request line beyond it, many small headers.
   auto huge = raw_request(port, "GET /api/v1/tracks HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(20000, 'a') + "\r\n\r\n");

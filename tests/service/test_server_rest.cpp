@@ -156,11 +156,11 @@ TEST_CASE("REST: errors are JSON with the right status") {
   expect(http_get(port, "/api/v1/events?action=" + std::string(300, 'a')), 414, "uri_too_long");
   expect(http_get(port, "/api/v1/events?" + std::string(150, 'a') + "=1"), 400, "bad_request");
   expect(http_get(port, "/api/v1/stream"), 426, "upgrade_required");
-  // A body over the limit is refused by evhttp before it is read (413).
+  // A body over the limit is refused before it is read (413), in JSON like every error.
   auto big = raw_request(port, "POST /api/v1/events HTTP/1.1\r\nHost: x\r\nContent-Length: 100000\r\nConnection: close\r\n\r\n" +
                                    std::string(1000, 'x'));
-  CHECK(big.status == 413);
-  CHECK(server.counters().http_errors == 18);
+  expect(big, 413, "body_too_large");
+  CHECK(server.counters().http_errors == 19);
   auto m = http_get(port, "/api/v1/metrics");
   CHECK(m.body.find("actiond_http_responses_total{code=\"4xx\"}") != std::string::npos);
 }
