@@ -7,6 +7,7 @@
 // draws the first variant's confusion matrix.
 #include "actiond/app/clip_runner.hpp"
 #include "actiond/app/config.hpp"
+#include "actiond/core/annotation.hpp"
 #include "actiond/core/error.hpp"
 #include "actiond/core/log.hpp"
 #include "actiond/recognition/action_recognizer.hpp"
@@ -17,8 +18,10 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
@@ -37,6 +40,11 @@ void usage() {
       "usage: actiond-eval --protocol loao|split|continuous [options]\n"
       "  --manifest FILE      data set (loao: all clips; split: training clips)\n"
       "  --test FILE          split: the test data set\n"
+      "  --scenes FILE        loao/split: also train (every fold) on the continuous scenes of this manifest\n"
+      "  --scene-stride N     with --scenes: frames between scene training windows (actiond-train)\n"
+      "  --features FILE      loao/split: clips and scene tracks saved by actiond-train --features-out (repeatable)\n"
+      "                       instead of running the pipeline (the config's descriptor only)\n"
+      "  --transition         with --scenes: windows over two actions form a transition class (actiond-train)\n"
       "  --model FILE         split: test this model instead of training one; continuous: required\n"
       "  --scene FILE.rgbd    continuous: a scene with per-frame truth (repeatable)\n"
       "  --descriptors LIST   loao/split: descriptor variants FEATURES:NXxNYxNZ[:none][:noocc],\n"
@@ -46,6 +54,9 @@ void usage() {
       "  --config FILE / --set KEY=VALUE   configuration (see actiond-train)\n"
       "  --masks              people from the instance masks\n"
       "  --print-segments     continuous: list the true and predicted segments per person\n"
+      "  --variant 'K=V;K=V'  continuous: also score this recogniser setting on the same run (repeatable;\n"
+      "                       key model=FILE names another model); without --masks, tracks are matched\n"
+      "                       to truth people by the instance ids under their detections\n"
       "  --json FILE          write the figures as JSON\n"
       "  --svg FILE           draw the (first variant's) confusion matrix\n"
       "  --title TEXT         title of the picture\n"
@@ -145,10 +156,15 @@ void print_result(const Result& r, bool full) {
   if (full) std::printf("%s\n", r.confusion.text().c_str());
 }
 
-// Greedy one-to-one matching of predicted and true segments (same track, same action, temporal
-// IoU >= 0.5).
+// ---- continuous protocol -------------------------------------------------------------------
+// Predicted segments come from the recogniser's events, true ones from the per-frame truth
+// labels; they are matched one to one, greedily, when they belong to the same person, have the
+// same action and overlap with temporal IoU >= 0.5. With the detector, a track belongs to the
+// truth person whose instance id most of its detection pixels carried, frame by frame, over the
+// track's life (ClipPerson::truth); a track never on a person belongs to nobody (all its
+// segments are false positives).
 struct Segment {
-  uint32_t track;
+  uint32_t person;
   std::string action;
   double start, end, emitted = 0;
 };
@@ -159,12 +175,206 @@ double iou(const Segment& a, const Segment& b) {
   return uni > 0 ? inter / uni : 0;
 }
 
+struct ContinuousScore {
+  int tp = 0, n_pred = 0, n_true = 0;
+  std::vector<double> delays;
+  std::map<std::string, std::array<int, 3>> per_action;  // matched, predicted, true
+  long frames = 0, frames_right = 0;                     // frame labels against the truth
+
+  double precision() const { return n_pred ? double(tp) / n_pred : 0; }
+  double recall() const { return n_true ? double(tp) / n_true : 0; }
+  static double f1_of(double p, double r) { return p + r > 0 ? 2 * p * r / (p + r) : 0; }
+  double f1() const { return f1_of(precision(), recall()); }
+  double frame_accuracy() const { return frames ? double(frames_right) / double(frames) : 0; }
+  double mean_delay() const {
+    double sum = 0;
+    for (double d : delays) sum += d;
+    return delays.empty() ? 0 : sum / double(delays.size());
+  }
+  void print(const std::string& name) const {
+    std::printf("%s%ssegments: %d true, %d predicted, %d matched (IoU >= 0.5, same person and action)\n",
+                name.c_str(), name.empty() ? "" : ": ", n_true, n_pred, tp);
+    std::printf("segment precision %.3f  recall %.3f  F1 %.3f  mean delay to action_started %.2f s  frame accuracy %.3f\n",
+                precision(), recall(), f1(), mean_delay(), frame_accuracy());
+    for (const auto& [a, v] : per_action) {
+      const double p = v[1] ? double(v[0]) / v[1] : 0, r = v[2] ? double(v[0]) / v[2] : 0;
+      std::printf("  %-14s matched %3d, predicted %3d, true %3d  P %.2f R %.2f F1 %.2f\n", a.c_str(), v[0], v[1], v[2],
+                  p, r, f1_of(p, r));
+    }
+  }
+  nlohmann::json json(const std::string& name) const {
+    nlohmann::json j;
+    j["name"] = name;
+    j["segment_precision"] = precision(), j["segment_recall"] = recall(), j["segment_f1"] = f1();
+    j["mean_delay_s"] = mean_delay(), j["frame_accuracy"] = frame_accuracy();
+    j["true_segments"] = n_true, j["predicted_segments"] = n_pred, j["matched"] = tp;
+    for (const auto& [a, v] : per_action) j["per_action"][a] = {{"matched", v[0]}, {"predicted", v[1]}, {"true", v[2]}};
+    return j;
+  }
+};
+
+// One recogniser setting scored on the same pipeline run as the others (--variant).
+struct ContinuousVariant {
+  std::string name;
+  app::Config config;
+  std::shared_ptr<const recognition::ActionModel> model;
+  ContinuousScore score;
+};
+
+// "KEY=VALUE;KEY=VALUE" on top of the config and --set; the key "model" names the model file.
+ContinuousVariant make_variant(const std::string& spec, const app::Config& base, const std::vector<std::string>& sets,
+                               const std::string& default_model) {
+  ContinuousVariant v{spec, base, nullptr, {}};
+  app::OptionTable table = app::make_option_table(v.config);
+  for (const auto& s : sets) table.load_override(s);
+  std::string model_path = default_model;
+  for (const auto& kv : split(spec, ';')) {
+    if (kv.starts_with("model=")) model_path = kv.substr(6);
+    else table.load_override(kv);
+  }
+  if (model_path.empty()) throw InputError("continuous: needs --model (or model=FILE in each --variant)");
+  auto model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(model_path));
+  model->check_fits(v.config.recognition, model_path);
+  v.model = std::move(model);
+  return v;
+}
+
+// The true segments of each person: runs of the same label in the frame truth.
+void add_truth(double t, const Annotation& truth, std::map<uint32_t, std::vector<Segment>>& segs) {
+  for (const auto& pt : truth.people) {
+    auto& s = segs[pt.id];
+    if (pt.action.empty()) continue;
+    if (!s.empty() && s.back().action == pt.action && t - s.back().end < 0.2) s.back().end = t;
+    else s.push_back({pt.id, pt.action, t, t});
+  }
+}
+
+std::vector<Segment> predicted_segments(const std::vector<recognition::ActionEvent>& events, double last_t,
+                                        const std::map<uint32_t, uint32_t>& person_of) {
+  std::vector<Segment> pred;
+  std::map<uint32_t, size_t> open;
+  for (const auto& e : events) {
+    if (e.type == "action_started") {
+      auto it = person_of.find(e.track);
+      open[e.track] = pred.size();
+      pred.push_back({it == person_of.end() ? 0u : it->second, e.action, e.start_t, last_t, e.t});
+    } else if (open.count(e.track)) {
+      pred[open[e.track]].end = e.start_t + e.duration;
+      open.erase(e.track);
+    }
+  }
+  return pred;
+}
+
+void score_scene(const std::vector<Segment>& truth, const std::vector<Segment>& pred, const recognition::ActionModel& model,
+                 ContinuousScore& sc, bool print) {
+  // Only actions the model knows can be found; the rest are reported, not scored.
+  std::vector<bool> used(pred.size(), false);
+  for (const auto& t : truth) {
+    if (model.class_index(t.action) < 0) continue;
+    ++sc.n_true, sc.per_action[t.action][2]++;
+    int best = -1;
+    double best_iou = 0.5;
+    for (size_t k = 0; k < pred.size(); ++k)
+      if (!used[k] && pred[k].person == t.person && pred[k].action == t.action && iou(pred[k], t) >= best_iou)
+        best = int(k), best_iou = iou(pred[k], t);
+    if (best >= 0) {
+      used[size_t(best)] = true, ++sc.tp, sc.per_action[t.action][0]++;
+      sc.delays.push_back(pred[size_t(best)].emitted - t.start);
+    }
+  }
+  for (const auto& p : pred) ++sc.n_pred, sc.per_action[p.action][1]++;
+  if (!print) return;
+  // Per person: the true segments, then the predicted ones ('*' = matched one).
+  std::map<uint32_t, std::vector<std::string>> lines;
+  char buf[160];
+  for (const auto& t : truth) {
+    std::snprintf(buf, sizeof buf, "  true %-14s %6.2f - %6.2f s", t.action.c_str(), t.start, t.end);
+    lines[t.person].push_back(buf);
+  }
+  for (size_t k = 0; k < pred.size(); ++k) {
+    std::snprintf(buf, sizeof buf, "  pred %-14s %6.2f - %6.2f s (event at %.2f)%s", pred[k].action.c_str(),
+                  pred[k].start, pred[k].end, pred[k].emitted, used[k] ? " *" : "");
+    lines[pred[k].person].push_back(buf);
+  }
+  for (const auto& [person, ls] : lines) {
+    std::printf("person %u:\n", person);
+    for (const auto& l : ls) std::printf("%s\n", l.c_str());
+  }
+}
+
+// Runs the pipeline once per scene and every variant's recogniser on what it sees.
+void run_continuous(const std::vector<std::string>& scenes, std::vector<ContinuousVariant>& vars,
+                    const app::Config& config, const app::ClipOptions& options, bool print_segments) {
+  for (const auto& scene : scenes) {
+    std::vector<recognition::ActionRecognizer> recs;
+    for (const auto& v : vars) recs.emplace_back(v.config.recognition, v.model);
+    std::vector<std::vector<recognition::ActionEvent>> events(vars.size());
+    std::map<uint32_t, std::vector<Segment>> truth;
+    std::map<uint32_t, std::map<uint32_t, int>> votes;  // track -> truth person -> frames
+    std::vector<recognition::TrackInput> in;
+    double last_t = 0;
+    app::run_clip(scene, config, options, [&](const app::ClipFrame& f) {
+      in.clear();
+      for (const auto& p : f.people) {
+        in.push_back({p.track, p.centroid, p.box, p.flow});
+        if (p.truth) votes[p.track][p.truth]++;
+      }
+      std::map<uint32_t, std::string> truth_action;  // this frame's truth per person
+      if (f.truth) {
+        add_truth(f.t, *f.truth, truth);
+        for (const auto& pt : f.truth->people) truth_action[pt.id] = pt.action;
+      }
+      for (size_t v = 0; v < vars.size(); ++v) {
+        recs[v].update(f.t, in, events[v]);
+        for (const auto& p : f.people)
+          for (const auto& st : recs[v].status())
+            if (st.track == p.track && !st.frame_label.empty() && p.truth && truth_action.count(p.truth)) {
+              ++vars[v].score.frames;
+              vars[v].score.frames_right += st.frame_label == truth_action[p.truth];
+            }
+      }
+      last_t = f.t;
+    });
+    std::map<uint32_t, uint32_t> person_of;
+    for (const auto& [track, vs] : votes) {
+      int best = 0;
+      for (auto [person, n] : vs)
+        if (n > best) best = n, person_of[track] = person;
+    }
+    std::vector<Segment> all_truth;
+    for (auto& [id, segs] : truth)
+      for (auto& s : segs) all_truth.push_back(s);
+    for (size_t v = 0; v < vars.size(); ++v) {
+      recs[v].finish(last_t, events[v]);
+      auto pred = predicted_segments(events[v], last_t, person_of);
+      if (print_segments) std::printf("%s, %s:\n", scene.c_str(), vars[v].name.empty() ? "default" : vars[v].name.c_str());
+      score_scene(all_truth, pred, *vars[v].model, vars[v].score, print_segments);
+      if (v == 0)
+        std::printf("%s: %zu true segments, %zu predicted, %zu tracks (%zu on a person)\n", scene.c_str(),
+                    all_truth.size(), pred.size(), votes.size(), person_of.size());
+    }
+  }
+  for (const auto& v : vars) v.score.print(v.name);
+}
+
+int positive_int(const std::string& option, const std::string& v) {
+  char* end = nullptr;
+  const long n = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end || n < 1 || n > 1000000) throw InputError(option + ": expected a positive integer, got '" + v + "'");
+  return int(n);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string protocol, manifest, test, model_path, config_path, actions, json_path, svg_path, title, level = "warn";
   std::string descriptors, classifiers;
-  std::vector<std::string> sets, scenes;
+  std::vector<std::string> sets, scenes, variants;
+  std::string train_scenes;
+  std::vector<std::string> features_in;
+  bool transition = false;
+  int scene_stride = 0;
   app::ClipOptions options;
   bool print_segments = false;
   for (int i = 1; i < argc; ++i) {
@@ -179,6 +389,11 @@ int main(int argc, char** argv) {
       else if (a == "--test") test = next();
       else if (a == "--model") model_path = next();
       else if (a == "--scene") scenes.push_back(next());
+      else if (a == "--variant") variants.push_back(next());
+      else if (a == "--scenes") train_scenes = next();
+      else if (a == "--features") features_in.push_back(next());
+      else if (a == "--transition") transition = true;
+      else if (a == "--scene-stride") scene_stride = positive_int(a, next());
       else if (a == "--descriptors") descriptors = next();
       else if (a == "--classifiers") classifiers = next();
       else if (a == "--actions") actions = next();
@@ -208,98 +423,19 @@ int main(int argc, char** argv) {
     report["masks"] = options.use_masks;
 
     if (protocol == "continuous") {
-      if (model_path.empty() || scenes.empty()) throw InputError("continuous: needs --model and at least one --scene");
-      auto model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(model_path));
-      model->check_fits(rp, model_path);
-      int tp = 0, n_pred = 0, n_true = 0;
-      std::vector<double> delays;
-      std::map<std::string, std::array<int, 3>> per_action;  // tp, pred, true
-      for (const auto& scene : scenes) {
-        recognition::ActionRecognizer rec(rp, model);
-        std::vector<recognition::ActionEvent> events;
-        std::map<uint32_t, std::vector<Segment>> truth;  // per person
-        double last_t = 0;
-        app::run_clip(scene, config, options, [&](const app::ClipFrame& f) {
-          std::vector<recognition::TrackInput> in;
-          for (const auto& p : f.people) in.push_back({p.track, p.centroid, p.box, p.flow});
-          rec.update(f.t, in, events);
-          last_t = f.t;
-          if (f.truth)
-            for (const auto& pt : f.truth->people) {
-              auto& segs = truth[pt.id];
-              if (pt.action.empty()) continue;
-              if (!segs.empty() && segs.back().action == pt.action && f.t - segs.back().end < 0.2)
-                segs.back().end = f.t;
-              else
-                segs.push_back({pt.id, pt.action, f.t, f.t});
-            }
-        });
-        rec.finish(last_t, events);
-        // Predicted segments from the events.
-        std::vector<Segment> pred;
-        std::map<uint32_t, size_t> open;
-        for (const auto& e : events) {
-          if (e.type == "action_started") {
-            open[e.track] = pred.size();
-            pred.push_back({e.track, e.action, e.start_t, last_t, e.t});
-          } else if (open.count(e.track)) {
-            pred[open[e.track]].end = e.start_t + e.duration;
-            open.erase(e.track);
-          }
-        }
-        std::vector<Segment> all_truth;
-        for (auto& [id, segs] : truth)
-          for (auto& s : segs) all_truth.push_back(s);
-        // Only actions the model knows can be found; the rest are reported, not scored.
-        std::vector<bool> used(pred.size(), false);
-        for (const auto& t : all_truth) {
-          if (model->class_index(t.action) < 0) continue;
-          ++n_true, per_action[t.action][2]++;
-          int best = -1;
-          double best_iou = 0.5;
-          for (size_t k = 0; k < pred.size(); ++k)
-            if (!used[k] && pred[k].track == t.track && pred[k].action == t.action && iou(pred[k], t) >= best_iou)
-              best = int(k), best_iou = iou(pred[k], t);
-          if (best >= 0) {
-            used[size_t(best)] = true, ++tp, per_action[t.action][0]++;
-            delays.push_back(pred[size_t(best)].emitted - t.start);
-          }
-        }
-        for (const auto& p : pred) ++n_pred, per_action[p.action][1]++;
-        if (print_segments) {
-          // Per person: the true segments, then the predicted ones ('*' = matched one).
-          std::map<uint32_t, std::vector<std::string>> lines;
-          char buf[160];
-          for (const auto& t : all_truth) {
-            std::snprintf(buf, sizeof buf, "  true %-14s %6.2f - %6.2f s", t.action.c_str(), t.start, t.end);
-            lines[t.track].push_back(buf);
-          }
-          for (size_t k = 0; k < pred.size(); ++k) {
-            std::snprintf(buf, sizeof buf, "  pred %-14s %6.2f - %6.2f s (event at %.2f)%s", pred[k].action.c_str(),
-                          pred[k].start, pred[k].end, pred[k].emitted, used[k] ? " *" : "");
-            lines[pred[k].track].push_back(buf);
-          }
-          for (const auto& [track, ls] : lines) {
-            std::printf("person %u:\n", track);
-            for (const auto& l : ls) std::printf("%s\n", l.c_str());
-          }
-        }
-        std::printf("%s: %zu true segments, %zu predicted, %d events\n", scene.c_str(), all_truth.size(), pred.size(),
-                    int(events.size()));
-      }
-      double precision = n_pred ? double(tp) / n_pred : 0, recall = n_true ? double(tp) / n_true : 0;
-      double f1 = precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0;
-      double mean_delay = 0;
-      for (double d : delays) mean_delay += d;
-      if (!delays.empty()) mean_delay /= double(delays.size());
-      std::printf("segments: %d true, %d predicted, %d matched (IoU >= 0.5, same person and action)\n", n_true, n_pred, tp);
-      std::printf("segment precision %.3f  recall %.3f  F1 %.3f  mean delay to action_started %.2f s\n", precision,
-                  recall, f1, mean_delay);
-      for (const auto& [a, v] : per_action) std::printf("  %-14s matched %d, predicted %d, true %d\n", a.c_str(), v[0], v[1], v[2]);
-      report["segment_precision"] = precision, report["segment_recall"] = recall, report["segment_f1"] = f1;
-      report["accuracy"] = f1;
-      report["mean_delay_s"] = mean_delay;
-      report["true_segments"] = n_true, report["predicted_segments"] = n_pred, report["matched"] = tp;
+      if (scenes.empty()) throw InputError("continuous: needs at least one --scene");
+      std::vector<ContinuousVariant> vars;
+      if (variants.empty()) variants.push_back("");
+      for (const auto& v : variants) vars.push_back(make_variant(v, config, sets, model_path));
+      run_continuous(scenes, vars, config, options, print_segments);
+      report["segment_precision"] = vars[0].score.precision(), report["segment_recall"] = vars[0].score.recall();
+      report["segment_f1"] = vars[0].score.f1(), report["accuracy"] = vars[0].score.f1();
+      report["mean_delay_s"] = vars[0].score.mean_delay();
+      report["true_segments"] = vars[0].score.n_true, report["predicted_segments"] = vars[0].score.n_pred;
+      report["matched"] = vars[0].score.tp;
+      report["frame_accuracy"] = vars[0].score.frame_accuracy();
+      auto& arr = report["variants"] = nlohmann::json::array();
+      for (const auto& v : vars) arr.push_back(v.score.json(v.name));
     } else if (protocol == "loao" || protocol == "split") {
       std::vector<DescriptorParams> dvars;
       for (const auto& s : split(descriptors)) dvars.push_back(parse_descriptor(s, rp.descriptor));
@@ -320,8 +456,8 @@ int main(int argc, char** argv) {
         if (test.empty()) throw InputError("split: needs --test");
         test_m = recognition::read_manifest(test);
         if (!given && train_m.empty()) throw InputError("split: needs --manifest (to train) or --model");
-      } else if (train_m.empty()) {
-        throw InputError("loao: needs --manifest");
+      } else if (train_m.empty() && features_in.empty()) {
+        throw InputError("loao: needs --manifest (or --features)");
       }
       if (given && classes.empty()) classes = given->classes;
       if (classes.empty())
@@ -331,7 +467,32 @@ int main(int argc, char** argv) {
 
       auto t0 = std::chrono::steady_clock::now();
       std::vector<Clip> train_clips = extract(train_m, classes, dvars, config, options);
+      std::vector<std::vector<recognition::LabelledClip>> scene_tracks(dvars.size());
+      if (!features_in.empty()) {
+        // Saved descriptors (actiond-train --features-out): the config's descriptor only.
+        dvars = {rp.descriptor};
+        for (const auto& file : features_in) {
+          std::vector<std::string> saved;
+          for (auto& lc : recognition::load_features(file, saved, rp.descriptor)) {
+            if (!lc.frame_labels.empty()) scene_tracks[0].push_back(std::move(lc));
+            else train_clips.push_back({"", saved[size_t(lc.label)], lc.actor, lc.label, {std::move(lc.frames)}});
+          }
+          if (!classes.empty() && classes != saved) throw InputError("the classes of " + file + " differ from --actions or the other files");
+          classes = saved;
+        }
+      }
       std::vector<Clip> test_clips = protocol == "split" ? extract(test_m, classes, dvars, config, options) : std::vector<Clip>{};
+      // Scene tracks join every fold's training set (their actors are not the clips' actors).
+      if (!train_scenes.empty())
+        for (const auto& sc : recognition::read_manifest(train_scenes)) {
+          auto collector = app::collect_scene(sc.path, config, options, classes, dvars);
+          for (size_t dv = 0; dv < dvars.size(); ++dv)
+            for (auto& lc : app::scene_clips(collector, dv, rp.window.length)) scene_tracks[dv].push_back(std::move(lc));
+        }
+      recognition::SceneWindows how;
+      how.stride = scene_stride;
+      std::vector<std::string> train_classes = classes;
+      if (transition) how.transition = int(classes.size()), train_classes.push_back(recognition::kTransitionClass);
       double extract_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::set<std::string> actors;
       for (const auto& c : train_clips) actors.insert(c.actor);
@@ -345,7 +506,7 @@ int main(int argc, char** argv) {
                    recognition::ConfusionMatrix(classes), 0};
           auto t1 = std::chrono::steady_clock::now();
           auto as_labelled = [&](const Clip& c) {
-            recognition::LabelledClip l{c.label, c.actor, c.variants[dv]};
+            recognition::LabelledClip l{c.label, c.actor, c.variants[dv], {}};
             return l;
           };
           std::vector<recognition::LabelledClip> lab;
@@ -355,7 +516,8 @@ int main(int argc, char** argv) {
               std::vector<const recognition::LabelledClip*> tr;
               for (const auto& l : lab)
                 if (l.actor != actor && !l.frames.empty()) tr.push_back(&l);
-              auto m = recognition::train_model(tr, classes, dvars[dv], rp.window, cp);
+              for (const auto& l : scene_tracks[dv]) tr.push_back(&l);
+              auto m = recognition::train_model(tr, train_classes, dvars[dv], rp.window, cp, "", how);
               for (const auto& l : lab)
                 if (l.actor == actor) {
                   auto p = recognition::classify_clip(m, l.frames);
@@ -369,7 +531,8 @@ int main(int argc, char** argv) {
               std::vector<const recognition::LabelledClip*> tr;
               for (const auto& l : lab)
                 if (!l.frames.empty()) tr.push_back(&l);
-              trained = recognition::train_model(tr, classes, dvars[dv], rp.window, cp);
+              for (const auto& l : scene_tracks[dv]) tr.push_back(&l);
+              trained = recognition::train_model(tr, train_classes, dvars[dv], rp.window, cp, "", how);
               m = &trained;
             }
             for (const auto& c : test_clips) {

@@ -51,8 +51,9 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("track_timeout_s", s.track_timeout_s, 0.0, 60.0, "a track unseen this long ends its action");
   t.add("fusion", s.fusion,
         "combine with the global cues: off; locomotion (centroid speed decides locomotion classes); posture "
-        "(locomotion, and vertical velocity decides sitting_down vs getting_up)",
-        {"off", "locomotion", "posture"});
+        "(locomotion, and vertical velocity decides sitting_down vs getting_up); state (posture, and while still: "
+        "seated -> the last vertical motion decides, standing tall -> neither)",
+        {"off", "locomotion", "posture", "state"});
   t.add("smoothing_s", s.smoothing_s, 0.0, 10.0, "time constant of the class-score average per track (0 = off)");
 
   auto& g = p.global_cues;

@@ -54,6 +54,7 @@ struct Pipeline::Impl {
   std::vector<recognition::ActionEvent> action_events;
   std::set<uint64_t> confirmed;  // tracks announced with track_new and not yet lost
   std::map<uint64_t, Eigen::Vector3f> last_position;
+  std::map<uint32_t, int> detection_of;  // this frame's detection index per track (detector only)
   uint64_t people_seen = 0;
   StageTimes times;
 
@@ -131,6 +132,7 @@ struct Pipeline::Impl {
       if (!confirmed.count(tr.id)) track_born(tr.id, tr.centroid, tr.first_seen);
       last_position[tr.id] = tr.centroid;
       const flow::FlowCloud* f = nullptr;
+      if (tr.detection >= 0) detection_of[uint32_t(tr.id)] = tr.detection;
       if (tr.detection >= 0 && !tr.cloud.empty()) {
         flow.compute(uint32_t(tr.id), tr.cloud, tr.cloud_time);
         f = flow.flow(uint32_t(tr.id));
@@ -218,6 +220,7 @@ struct Pipeline::Impl {
     people.clear();
     events.clear();
     inputs.clear();
+    detection_of.clear();
     if (options.use_masks) take_from_masks(frame);
     else detect_and_track(frame);
 
@@ -272,6 +275,17 @@ const flow::FlowCloud* Pipeline::flow_of(uint32_t track) const {
   for (const auto& in : impl_->inputs)
     if (in.track == track) return in.flow;  // computed this frame, or null
   return nullptr;
+}
+
+void Pipeline::detection_pixels(uint32_t track, std::vector<uint32_t>& out) const {
+  auto it = impl_->detection_of.find(track);
+  const auto& detections = impl_->perception.detections();
+  if (it == impl_->detection_of.end() || it->second >= int(detections.size())) return;
+  // Detection pixels index the organised cloud, which covers the region of interest at stride 1.
+  const auto& roi = impl_->config.perception.cloud;
+  const uint32_t cw = impl_->perception.cloud().width, iw = uint32_t(impl_->intrinsics.width);
+  for (uint32_t i : detections[size_t(it->second)].pixels)
+    out.push_back((uint32_t(roi.roi_top) + i / cw) * iw + uint32_t(roi.roi_left) + i % cw);
 }
 
 }  // namespace actiond::app

@@ -8,7 +8,19 @@ namespace actiond::recognition {
 namespace {
 const std::vector<std::string> kCueLabels = {"standing", "walking",  "jogging",    "running",
                                              "crouching", "standing_up", "sitting"};
+
+// The best class other than `skip_a` and `skip_b`, its confidence renormalised over the others.
+void best_other(const Eigen::VectorXf& scores, int skip_a, int skip_b, Prediction& p) {
+  float total = 0, best = -1;
+  int best_c = -1;
+  for (int c = 0; c < int(scores.size()); ++c) {
+    if (c == skip_a || c == skip_b) continue;
+    total += scores(c);
+    if (scores(c) > best) best = scores(c), best_c = c;
+  }
+  if (best_c >= 0) p.label = best_c, p.confidence = total > 0 ? best / total : 0.f;
 }
+}  // namespace
 
 ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_ptr<const ActionModel> model)
     : params_(params), model_(std::move(model)) {
@@ -21,6 +33,7 @@ ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_
   } else {
     labels_ = kCueLabels;
   }
+  transition_ = label_index(kTransitionClass);
 }
 
 int ActionRecognizer::label_index(const std::string& name) const {
@@ -45,17 +58,29 @@ void ActionRecognizer::smooth(Track& tr, double t, Prediction& p) const {
   p.scores = tr.smoothed;
 }
 
-void ActionRecognizer::fuse(const GlobalCues& cues, Prediction& p) const {
+void ActionRecognizer::fuse(Track& tr, Prediction& p) const {
+  const GlobalCues& cues = tr.cues;
   const std::string& fusion = params_.segmenter.fusion;
   if (fusion == "off" || p.label < 0) return;
-  if (fusion == "posture" && cues.has_velocity()) {
+  const int sit = label_index("sitting_down"), up = label_index("getting_up");
+  if ((fusion == "posture" || fusion == "state") && cues.has_velocity() && sit >= 0 && up >= 0) {
     // Sitting down lowers the centroid and getting up raises it; the flow of a nearly still
     // seated person is the same for both.
-    const int sit = label_index("sitting_down"), up = label_index("getting_up");
     const float vz = cues.velocity().z(), rate = float(params_.global_cues.vertical_rate);
-    if (sit >= 0 && up >= 0 && (p.label == sit || p.label == up)) {
-      const int want = vz < -rate ? sit : vz > rate ? up : p.label;
-      if (want != p.label) {
+    if (vz < -rate) tr.moved = -1;
+    else if (vz > rate) tr.moved = 1;
+    if (p.label == sit || p.label == up) {
+      int want = vz < -rate ? sit : vz > rate ? up : p.label;
+      if (fusion == "state" && want == p.label) {
+        // Still: a seated person (low box) is at the end of sitting down or the start of getting
+        // up, whichever the last vertical motion says; a person standing tall and still does
+        // neither (getting up needs a seat, sitting down a lowering).
+        if (!cues.lowered()) want = -1;
+        else if (tr.moved != 0) want = tr.moved < 0 ? sit : up;
+      }
+      if (want < 0) {
+        best_other(p.scores, sit, up, p);
+      } else if (want != p.label) {
         p.label = want;
         p.confidence = std::max(p.scores(want), p.confidence);
       }
@@ -130,8 +155,10 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
         model_->predict(tr.sequence, prediction_);
         tr.status.classifier_label = prediction_.label >= 0 ? labels_[size_t(prediction_.label)] : "";
         smooth(tr, t, prediction_);
-        fuse(tr.cues, prediction_);
+        fuse(tr, prediction_);
         label = prediction_.label, conf = prediction_.confidence;
+        // Between two actions: no label, so the current action ends after release_frames.
+        if (label == transition_) label = -1, conf = 0;
       }
     } else if (!tr.cues.label().empty()) {
       label = label_index(tr.cues.label()), conf = 1.f;

@@ -7,7 +7,7 @@ namespace actiond::recognition {
 void GlobalCues::reset() {
   history_.clear();
   velocity_.setZero();
-  has_velocity_ = false;
+  has_velocity_ = false, lowered_ = false;
   standing_height_ = 0;
   label_.clear(), raw_.clear(), candidate_.clear();
 }
@@ -15,6 +15,7 @@ void GlobalCues::reset() {
 const std::string& GlobalCues::update(double t, const Eigen::Vector3f& centroid, const Eigen::Vector3f& box) {
   history_.push_back({t, centroid});
   standing_height_ = std::max(standing_height_, box.z());
+  lowered_ = box.z() < params_.sit_height_fraction * standing_height_;
 
   // Backward search (thesis 4.1.1).
   has_velocity_ = false;

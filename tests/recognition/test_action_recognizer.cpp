@@ -174,3 +174,52 @@ TEST_CASE("without a model the global cues drive the segments") {
   CHECK(events[0].type == "action_started");
   CHECK(events[0].action == "walking");
 }
+
+TEST_CASE("a transition class is no action: it never starts a segment and ends the current one") {
+  RecognitionParams params;
+  params.segmenter.fusion = "off";
+  // The arm motion is the transition class here.
+  auto model = train_model(params, {"standing", kTransitionClass, "walking"});
+  ActionRecognizer rec(params, model);
+  std::vector<ActionEvent> events;
+  for (int f = 0; f < 150; ++f) {
+    double t = f / 30.0;
+    test::PersonPose a;
+    a.motion = f < 60 ? test::Motion::still : test::Motion::wave, a.phase = float(t), a.points = 800;
+    auto fa = test::make_person(a, uint64_t(f));
+    rec.update(t, {{1, {0, 0, 0.9f}, {0.5f, 0.3f, 1.75f}, &fa}}, events);
+  }
+  CHECK(rec.status()[0].classifier_label == kTransitionClass);
+  CHECK(rec.status()[0].frame_label.empty());
+  CHECK(rec.status()[0].action.empty());
+  REQUIRE(events.size() == 2);  // standing started and ended; no transition segment
+  CHECK(events[0].action == "standing");
+  CHECK(events[1].type == "action_ended");
+}
+
+TEST_CASE("fusion state: a still seated person keeps the last vertical motion; one standing tall does neither") {
+  RecognitionParams params;
+  params.segmenter.fusion = "state";
+  // The arm motion is "getting_up" to this model: the classifier says getting_up throughout.
+  auto model = train_model(params, {"sitting_down", "getting_up", "standing"});
+  auto run = [&](bool sit_first) {
+    ActionRecognizer rec(params, model);
+    std::vector<ActionEvent> events;
+    float z = 0.9f, h = 1.75f;
+    for (int f = 0; f < 120; ++f) {
+      double t = f / 30.0;
+      if (sit_first && f < 30) z -= 0.4f / 30, h -= 0.6f / 30;  // 1 s of lowering, then still
+      test::PersonPose a;
+      a.motion = test::Motion::wave, a.phase = float(t), a.points = 800;
+      auto fa = test::make_person(a, uint64_t(f));
+      rec.update(t, {{1, {0, 0, z}, {0.5f, 0.3f, h}, &fa}}, events);
+    }
+    return rec.status()[0];
+  };
+  const TrackStatus seated = run(true), tall = run(false);
+  CHECK(seated.classifier_label == "getting_up");
+  CHECK(seated.frame_label == "sitting_down");
+  CHECK(tall.classifier_label == "getting_up");
+  CHECK(tall.frame_label != "getting_up");
+  CHECK(tall.frame_label != "sitting_down");
+}

@@ -4,6 +4,7 @@
 #include "actiond/app/config.hpp"
 #include "actiond/core/annotation.hpp"
 #include "actiond/flow/flow_cloud.hpp"
+#include "actiond/recognition/training.hpp"
 
 #include <Eigen/Core>
 
@@ -18,6 +19,10 @@ struct ClipPerson {
   Eigen::Vector3f centroid;     // ground frame (z up), metres
   Eigen::Vector3f box;          // width, depth, height, metres
   const flow::FlowCloud* flow;  // this frame's flow cloud (empty on a track's first frame)
+  // The truth person this frame: with masks the track itself; with the detector the instance id
+  // that most of the detection's pixels carry (0 = none, or the clip has no instance ids).
+  uint32_t truth = 0;
+  float truth_share = 0;  // fraction of the detection's pixels that carry `truth`
 };
 
 struct ClipFrame {
@@ -36,5 +41,17 @@ struct ClipOptions {
 // Calls on_frame for every frame of the clip at `uri`. Throws InputError on unreadable input.
 void run_clip(const std::string& uri, const Config& config, const ClipOptions& options,
               const std::function<void(const ClipFrame&)>& on_frame);
+
+// Runs a continuous scene and keeps every track's descriptors (one set per variant), each frame
+// labelled with the class index in `classes` of the action its truth person (ClipPerson::truth)
+// does then; -1 where that action is not a class, or where less than half of the detection lies
+// on that person (two people merged, or mostly furniture).
+recognition::ClipFeatureCollector collect_scene(const std::string& uri, const Config& config, const ClipOptions& options,
+                                                const std::vector<std::string>& classes,
+                                                const std::vector<recognition::DescriptorParams>& variants);
+// The collected tracks as per-frame labelled clips (descriptor variant `variant`), leaving out
+// tracks with fewer than `min_frames` descriptors; the actor is "scene".
+std::vector<recognition::LabelledClip> scene_clips(const recognition::ClipFeatureCollector& c, size_t variant,
+                                                   int min_frames);
 
 }  // namespace actiond::app

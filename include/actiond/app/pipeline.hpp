@@ -64,6 +64,10 @@ class Pipeline {
   bool ground_found() const;
   // This frame's flow of a track (null when it has none), for the training and view tools.
   const flow::FlowCloud* flow_of(uint32_t track) const;
+  // The depth-image pixels (row * width + col) of a track's detection in this frame, appended
+  // to `out` (nothing when it was missed, and with masks), so that the evaluation tools can
+  // match tracks to the truth instance ids.
+  void detection_pixels(uint32_t track, std::vector<uint32_t>& out) const;
   // Ends every open action and track (end of input): their events land in events().
   void finish();
 

@@ -20,6 +20,10 @@
 
 namespace actiond::recognition {
 
+// The class of training windows that straddle two actions (actiond-train --transition): a model
+// may have it, the recogniser treats it as "no action" and clip classification ignores it.
+inline constexpr const char* kTransitionClass = "transition";
+
 class ActionModel {
  public:
   static constexpr int kVersion = 1;

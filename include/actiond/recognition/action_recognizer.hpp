@@ -14,10 +14,14 @@
 // class is vetoed and the best other class is taken. Fusion "posture" adds, on top of that: the
 // centroid's vertical velocity decides between sitting_down and getting_up (lowering faster than
 // global_cues.vertical_rate: sitting_down; rising: getting_up), which the flow of a nearly still
-// seated person cannot tell apart. Before fusion, the class scores are smoothed over time per
+// seated person cannot tell apart. Fusion "state" adds the person's posture: while still, a
+// seated person (box lower than global_cues.sit_height_fraction of the standing height) is
+// sitting down if the last clear vertical motion was down and getting up if it was up, and a
+// person standing tall and still does neither (the best other class is taken). Before fusion, the class scores are smoothed over time per
 // track (exponential moving average with time constant segmenter.smoothing_s; 0 = off), so one
-// odd window does not flip the label. The fused per-frame label drives the segmenter, which
-// emits action_started / action_ended.
+// odd window does not flip the label. A model's transition class (windows between two actions,
+// actiond-train --transition) counts as no label. The fused per-frame label drives the
+// segmenter, which emits action_started / action_ended.
 #include "actiond/flow/flow_cloud.hpp"
 #include "actiond/recognition/action_model.hpp"
 #include "actiond/recognition/action_segmenter.hpp"
@@ -87,15 +91,17 @@ class ActionRecognizer {
     Eigen::VectorXf frame, sequence;
     Eigen::VectorXf smoothed;  // class scores averaged over time (empty until the first prediction)
     double smoothed_t = 0;
+    int moved = 0;  // the last clear vertical motion of the centroid: -1 down, +1 up, 0 none yet
   };
   void smooth(Track& tr, double t, Prediction& p) const;
-  void fuse(const GlobalCues& cues, Prediction& p) const;
+  void fuse(Track& tr, Prediction& p) const;
   void emit(uint32_t track, const std::vector<SegmentEvent>& seg, std::vector<ActionEvent>& events) const;
   int label_index(const std::string& name) const;
 
   RecognitionParams params_;
   std::shared_ptr<const ActionModel> model_;
   std::vector<std::string> labels_;  // model classes, then global-cue labels without a model
+  int transition_ = -1;              // the model's transition class (kTransitionClass), if any
   std::map<uint32_t, Track> tracks_;
   Prediction prediction_;
   std::vector<SegmentEvent> seg_events_;

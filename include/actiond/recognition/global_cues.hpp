@@ -35,6 +35,9 @@ class GlobalCues {
   const std::string& label() const { return label_; }
   const std::string& rule_label() const { return raw_; }  // this frame's rule result, before hysteresis
   bool has_velocity() const { return has_velocity_; }
+  // This frame's box is lower than sit_height_fraction x the track's standing height (the seated
+  // rule without its aspect half, which a person with an arm stretched out also meets).
+  bool lowered() const { return lowered_; }
   const Eigen::Vector3f& velocity() const { return velocity_; }  // m/s, ground frame
   float speed_kmh() const { return velocity_.head<2>().norm() * 3.6f; }
   void reset();
@@ -51,7 +54,7 @@ class GlobalCues {
   GlobalCuesParams params_;
   std::deque<Observation> history_;
   Eigen::Vector3f velocity_ = Eigen::Vector3f::Zero();
-  bool has_velocity_ = false;
+  bool has_velocity_ = false, lowered_ = false;
   float standing_height_ = 0;
   std::string label_, raw_, candidate_;
   double candidate_since_ = 0;

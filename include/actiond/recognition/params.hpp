@@ -51,7 +51,7 @@ struct SegmenterParams {
   double min_confidence = 0.4;   // a prediction below this counts as "no label"
   int release_frames = 8;        // frames without the current label (confidently) before it ends
   double track_timeout_s = 1.0;  // a track not seen for this long is ended
-  std::string fusion = "posture";  // off | locomotion | posture (locomotion + vertical velocity: sitting_down vs getting_up)
+  std::string fusion = "posture";  // off | locomotion | posture (locomotion + vertical velocity: sitting_down vs getting_up) | state (posture + seated / standing state)
   double smoothing_s = 0.3;      // time constant of the per-track class-score average (0 = off)
 };
 

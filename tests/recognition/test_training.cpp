@@ -1,0 +1,74 @@
+#include "actiond/recognition/training.hpp"
+
+#include "test_support.hpp"
+
+using namespace actiond::recognition;
+
+namespace {
+
+// A track of n frames whose descriptor is one value: the frame index (so a window shows where it
+// was cut), labelled by `labels`.
+LabelledClip labelled_track(const std::vector<int>& labels) {
+  LabelledClip c;
+  c.actor = "scene";
+  for (size_t i = 0; i < labels.size(); ++i) c.frames.push_back(Eigen::VectorXf::Constant(1, float(i)));
+  c.frame_labels = labels;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("scene windows: one label per window; straddling windows left out or made transitions") {
+  WindowParams w;
+  w.length = 4, w.sliding_stride = 2;
+  // Frames 0-5 action 0, 6-11 action 1, frame 12 unknown, 13-16 action 1.
+  std::vector<int> labels = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, -1, 1, 1, 1, 1};
+  const LabelledClip track = labelled_track(labels);
+  std::vector<Eigen::VectorXf> seqs;
+  std::vector<int> got;
+  scene_sequences(track, w, {}, seqs, got);
+  // Windows start at 0, 2, 4, ..., 12: 0 and 2 are action 0, 4 straddles, 6 and 8 are action 1,
+  // 10 and 12 hold the unknown frame.
+  REQUIRE(got == std::vector<int>{0, 0, 1, 1});
+  CHECK(seqs[2](0) == 6.f);
+  CHECK(seqs[2].size() == 4);
+
+  seqs.clear(), got.clear();
+  SceneWindows how;
+  how.transition = 2;
+  scene_sequences(track, w, how, seqs, got);
+  CHECK(got == std::vector<int>{0, 0, 2, 1, 1});
+}
+
+TEST_CASE("training mixes isolated clips and scene tracks; a clip is never classified as a transition") {
+  WindowParams w;
+  w.length = 4, w.sliding_stride = 1;
+  ClassifierParams cp;
+  cp.type = "nn", cp.pca_variance = 0;
+  DescriptorParams d;
+  d.nx = d.ny = d.nz = 1, d.occupancy = false;  // 3 values a frame
+  // Class 0 near 0, class 1 near 10; the scene's transition windows lie between.
+  LabelledClip a, b;
+  a.label = 0, b.label = 1;
+  for (int i = 0; i < 8; ++i) {
+    a.frames.push_back(Eigen::VectorXf::Constant(3, 0.1f * float(i % 3)));
+    b.frames.push_back(Eigen::VectorXf::Constant(3, 10.f + 0.1f * float(i % 3)));
+  }
+  LabelledClip scene;
+  std::vector<int> labels;
+  for (int i = 0; i < 12; ++i) {
+    scene.frames.push_back(Eigen::VectorXf::Constant(3, i < 6 ? 0.f : 10.f));
+    labels.push_back(i < 6 ? 0 : 1);
+  }
+  scene.frame_labels = labels;
+  SceneWindows how;
+  how.transition = 2;
+  auto model = train_model({&a, &b, &scene}, {"x", "y", kTransitionClass}, d, w, cp, "", how);
+  CHECK(model.classes.back() == kTransitionClass);
+  // Clip-level: a clip that is all transition-like windows still gets a real class.
+  FrameDescriptors clip;
+  for (int i = 0; i < 8; ++i) clip.push_back(Eigen::VectorXf::Constant(3, i < 4 ? 0.f : 10.f));
+  auto p = classify_clip(model, clip);
+  CHECK(p.label >= 0);
+  CHECK(p.label != 2);
+}
