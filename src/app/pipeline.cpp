@@ -54,7 +54,9 @@ struct Pipeline::Impl {
   std::vector<recognition::ActionEvent> action_events;
   std::set<uint64_t> confirmed;  // tracks announced with track_new and not yet lost
   std::map<uint64_t, Eigen::Vector3f> last_position;
-  std::map<uint32_t, int> detection_of;  // this frame's detection index per track (detector only)
+  // This frame's detection index per track (detector only); a vector, not a map, so that a
+  // steady frame allocates nothing here (a few tracks: a linear search is cheaper anyway).
+  std::vector<std::pair<uint32_t, int>> detection_of;
   uint64_t people_seen = 0;
   StageTimes times;
 
@@ -132,7 +134,7 @@ struct Pipeline::Impl {
       if (!confirmed.count(tr.id)) track_born(tr.id, tr.centroid, tr.first_seen);
       last_position[tr.id] = tr.centroid;
       const flow::FlowCloud* f = nullptr;
-      if (tr.detection >= 0) detection_of[uint32_t(tr.id)] = tr.detection;
+      if (tr.detection >= 0) detection_of.emplace_back(uint32_t(tr.id), tr.detection);
       if (tr.detection >= 0 && !tr.cloud.empty()) {
         flow.compute(uint32_t(tr.id), tr.cloud, tr.cloud_time);
         f = flow.flow(uint32_t(tr.id));
@@ -278,7 +280,8 @@ const flow::FlowCloud* Pipeline::flow_of(uint32_t track) const {
 }
 
 void Pipeline::detection_pixels(uint32_t track, std::vector<uint32_t>& out) const {
-  auto it = impl_->detection_of.find(track);
+  const auto& of = impl_->detection_of;
+  const auto it = std::find_if(of.begin(), of.end(), [&](const auto& d) { return d.first == track; });
   const auto& detections = impl_->perception.detections();
   if (it == impl_->detection_of.end() || it->second >= int(detections.size())) return;
   // Detection pixels index the organised cloud, which covers the region of interest at stride 1.
