@@ -376,7 +376,9 @@ HeadVerdict check_request_head(std::string_view head, const HeadLimits& lim) {
 HeadVerdict check_partial_head(std::string_view partial, const HeadLimits& lim) {
   std::string_view rest = partial, line;
   if (!next_line(rest, line)) {
-    const HeadVerdict v = check_request_line(partial, false, lim);
+    std::string_view first = partial;
+    if (!first.empty() && first.back() == '\r') first.remove_suffix(1);  // its LF is on the way
+    const HeadVerdict v = check_request_line(first, false, lim);
     return v.status || partial.size() <= lim.max_head ? v : head_too_large(lim);
   }
   const HeadVerdict v = check_request_line(line, true, lim);

@@ -205,7 +205,7 @@ class InputGuard {
     if (!entry_) return;
     evbuffer_remove_cb_entry(in_, entry_);
     entry_ = nullptr;
-    evbuffer_add_buffer(in_, held_);
+    add_to_input([&] { return evbuffer_add_buffer(in_, held_); });
   }
   // An upgrade request was answered without the takeover: its connection stays HTTP.
   void resume() {
@@ -241,11 +241,22 @@ class InputGuard {
     g->scan();
   }
 
-  // Gives evhttp the next `n` held bytes.
-  void release(size_t n) {
+  // A socket bufferevent keeps the end of its input frozen except while it reads (only the socket
+  // may add there); the guard is part of that input path, also when it releases held bytes from
+  // our handler (resume). Returns what `add` returned.
+  template <class Add>
+  int add_to_input(Add add) {
     busy_ = true;
-    evbuffer_remove_buffer(held_, in_, n);
+    evbuffer_unfreeze(in_, 0);
+    const int r = add();
+    evbuffer_freeze(in_, 0);
     busy_ = false;
+    return r;
+  }
+
+  // Gives evhttp the next `n` held bytes.
+  bool release(size_t n) {
+    return add_to_input([&] { return evbuffer_remove_buffer(held_, in_, n); }) == int(n);
   }
 
   void scan() {
@@ -262,7 +273,7 @@ class InputGuard {
       }
       if (body_left_ > 0) {
         const size_t n = size_t(std::min<uint64_t>(body_left_, len));
-        release(n);
+        if (!release(n)) return;
         body_left_ -= n;
         continue;
       }
@@ -277,7 +288,7 @@ class InputGuard {
       }
       HeadVerdict v = check_request_head(part.substr(0, end), limits_);
       if (v.status) return refuse(std::move(v));
-      release(end);
+      if (!release(end)) return;
       body_left_ = v.body_bytes;
       if (v.upgrade) state_ = State::hold;
     }
@@ -296,9 +307,7 @@ class InputGuard {
     evbuffer_drain(held_, evbuffer_get_length(held_));
     static const char marked[] =
         "GET /api/v1/health HTTP/1.1\r\nHost: actiond\r\nConnection: close\r\nX-Actiond-Guard: 1\r\n\r\n";
-    busy_ = true;
-    evbuffer_add(in_, marked, sizeof marked - 1);
-    busy_ = false;
+    add_to_input([&] { return evbuffer_add(in_, marked, sizeof marked - 1); });
   }
 
   bufferevent* bev_;

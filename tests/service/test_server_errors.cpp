@@ -185,7 +185,30 @@ TEST_CASE("http heads: what check_request_head takes and what it refuses") {
   // Partial heads: refused as soon as the refusal is certain, else not yet.
   CHECK(check_partial_head("GET /api/v1/tr", lim).status == 0);
   CHECK(check_partial_head("GET / HTTP/1.1\r\nHost: x", lim).status == 0);
+  CHECK(check_partial_head("GET / HTTP/1.1\r", lim).status == 0);  // the LF comes next
   CHECK(check_partial_head("\x16\x03\x01\x02", lim).status == 400);  // a TLS hello
   CHECK(check_partial_head("GET /" + std::string(70, 'a'), lim).status == 414);
   CHECK(check_partial_head("GET / HTTP/1.1\r\nX: " + std::string(300, 'a'), lim).status == 431);
+}
+
+TEST_CASE("http errors: a valid head that arrives in pieces is served, an upgrade refused keeps HTTP") {
+  auto p = test::loopback_params("errors_pieces");
+  Server server(p);
+  server.start();
+  int fd = test::connect_loopback(server.port());
+  for (const char* piece :
+       {"GE", "T /api/v1/tra", "cks HTTP/1.1\r", "\nHost: x\r\nConnection: cl", "ose\r\n", "\r\n"}) {
+    REQUIRE(test::send_all(fd, piece));
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  }
+  auto r = test::parse_reply(test::read_all(fd, 3000));
+  ::close(fd);
+  CHECK(r.status == 200);
+  // An Upgrade that is not a WebSocket handshake is answered, and the next request on the
+  // connection is checked and served as usual.
+  auto two = raw_request(server.port(),
+                         "GET /api/v1/tracks HTTP/1.1\r\nHost: x\r\nUpgrade: h2c\r\n\r\n"
+                         "GET /api/v1/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  CHECK(two.status == 200);
+  CHECK(two.raw.find("HTTP/1.1 503") != std::string::npos);  // /health: no camera in this test
 }
