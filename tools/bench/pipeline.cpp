@@ -14,7 +14,8 @@
 // wall time per frame (StageTimes of the pipeline); for the whole frame also the thread's CPU
 // time; frames/s = frames / summed wall time (one core: the pipeline is one thread); points per
 // person = the flow cloud's size; allocations per frame = operator new / malloc calls inside
-// Pipeline::process (alloc_counter.hpp); peak memory = VmHWM of this process after each case.
+// Pipeline::process (alloc_counter.hpp); peak memory = VmHWM of this process during each case
+// (reset before it through /proc/self/clear_refs).
 // The first second of each case is a warm-up and not counted (buffers and trees grow there).
 // --svg FILE draws the per-stage median cost against the number of people (synth-1..6).
 #include "bench/alloc_counter.hpp"
@@ -87,6 +88,9 @@ std::string synth_scene(int people, double seconds, bool in_view) {
 
 Result run_case(const Case& c, const app::Config& config,
                 const std::shared_ptr<const recognition::ActionModel>& model) {
+  // Reset this process's peak RSS (Linux >= 4.0), so VmHWM is the peak of this case alone and not
+  // of the scene rendering or an earlier case.
+  std::ofstream("/proc/self/clear_refs") << "5";
   const io::SourceUri uri = io::parse_source_uri(c.uri);
   auto source = io::open_source(uri, {});
   const double fps = source->nominal_fps() > 0 ? source->nominal_fps() : 30.0;
@@ -254,9 +258,8 @@ int bench_pipeline(const std::vector<std::string>& args) {
     }
     std::fflush(stdout);
   }
-  out["peak_memory_kb"] = vm_hwm_kb();
-  std::printf("peak memory (VmHWM of this process, one frame held at a time): %.1f MB; allocs/frame: operator new%s\n",
-              double(vm_hwm_kb()) / 1024.0, alloc_counter_counts_malloc() ? " and malloc" : " (malloc not counted under ASan)");
+  std::printf("VmHWM: peak resident memory of this process during each case (one frame held at a time); allocs/frame: operator new%s\n",
+              alloc_counter_counts_malloc() ? " and malloc" : " (malloc not counted under ASan)");
   out["counts_malloc"] = alloc_counter_counts_malloc();
   if (!svg_path.empty()) {
     PlotOptions po;
