@@ -17,7 +17,10 @@ struct KalmanParams {
 struct AssociationParams {
   double gate_chi2 = 13.8;         // Mahalanobis gate, 2 dof (99.9 %)
   double max_distance = 1.2;       // metres on the floor, a hard gate whatever the covariance
-  double appearance_weight = 4.0;  // cost per unit of colour histogram distance (0..1)
+  // Cost per unit of colour histogram distance (0..1). When two people pass close, their
+  // Mahalanobis distances are alike and the colours must decide: at 4 the tracks followed the
+  // wrong person (6-person synthetic scene seed 1: 23 id switches in 30 s, 14 at 15).
+  double appearance_weight = 15.0;
   double max_appearance = 0.8;     // histogram distance above which a pair is refused
   // Second round for the detections and tracks the first left unmatched: a track missed for a
   // while (its person hidden, or detected in pieces) is given back a detection within
