@@ -181,7 +181,8 @@ TEST_CASE("https webhooks: verified against ca_file, refused without it, unverif
   // The unknown certificate fails verification on every attempt, and then for good.
   REQUIRE(eventually([&] { return server.counters().webhook_failures == 1; }, 10000));
   CHECK(untrusted.count() == 0);
-  CHECK(untrusted.handshakes_failed() == 2);
+  // The receiver counts a failed handshake on its own thread, after the client gave up on it.
+  CHECK(eventually([&] { return untrusted.handshakes_failed() == 2; }, 3000));
   CHECK(server.counters().webhook_deliveries == 2);
   CHECK(server.counters().webhook_attempt_failures == 2);
 }
