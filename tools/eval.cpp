@@ -167,6 +167,8 @@ struct Segment {
   uint32_t person;
   std::string action;
   double start, end, emitted = 0;
+  int frames = 0, seen = 0;  // truth: frames, and frames with the person in view
+  bool in_view() const { return 2 * seen >= frames; }
 };
 
 double iou(const Segment& a, const Segment& b) {
@@ -218,13 +220,13 @@ struct ContinuousVariant {
   std::string name;
   app::Config config;
   std::shared_ptr<const recognition::ActionModel> model;
-  ContinuousScore score;
+  ContinuousScore score, in_view;  // all true segments; only those whose person is in view
 };
 
 // "KEY=VALUE;KEY=VALUE" on top of the config and --set; the key "model" names the model file.
 ContinuousVariant make_variant(const std::string& spec, const app::Config& base, const std::vector<std::string>& sets,
                                const std::string& default_model) {
-  ContinuousVariant v{spec, base, nullptr, {}};
+  ContinuousVariant v{spec, base, nullptr, {}, {}};
   app::OptionTable table = app::make_option_table(v.config);
   for (const auto& s : sets) table.load_override(s);
   std::string model_path = default_model;
@@ -239,13 +241,18 @@ ContinuousVariant make_variant(const std::string& spec, const app::Config& base,
   return v;
 }
 
-// The true segments of each person: runs of the same label in the frame truth.
+// The true segments of each person: runs of the same label in the frame truth. A person is in
+// view on a frame when at least 0.5 % of the image shows them (400 pixels at 320 x 240).
 void add_truth(double t, const Annotation& truth, std::map<uint32_t, std::vector<Segment>>& segs) {
+  std::map<uint32_t, size_t> pixels;
+  for (uint16_t id : truth.instance)
+    if (id) ++pixels[id];
   for (const auto& pt : truth.people) {
     auto& s = segs[pt.id];
     if (pt.action.empty()) continue;
-    if (!s.empty() && s.back().action == pt.action && t - s.back().end < 0.2) s.back().end = t;
-    else s.push_back({pt.id, pt.action, t, t});
+    if (!(!s.empty() && s.back().action == pt.action && t - s.back().end < 0.2)) s.push_back({pt.id, pt.action, t, t});
+    s.back().end = t, ++s.back().frames;
+    s.back().seen += pixels[pt.id] >= truth.instance.size() / 200;
   }
 }
 
@@ -266,30 +273,37 @@ std::vector<Segment> predicted_segments(const std::vector<recognition::ActionEve
   return pred;
 }
 
+// `in_view_only`: true segments whose person is out of view on most of their frames are not
+// scored, and a prediction matched to one counts neither way.
 void score_scene(const std::vector<Segment>& truth, const std::vector<Segment>& pred, const recognition::ActionModel& model,
-                 ContinuousScore& sc, bool print) {
+                 ContinuousScore& sc, bool in_view_only, bool print) {
   // Only actions the model knows can be found; the rest are reported, not scored.
-  std::vector<bool> used(pred.size(), false);
+  std::vector<bool> used(pred.size(), false), ignored(pred.size(), false);
   for (const auto& t : truth) {
     if (model.class_index(t.action) < 0) continue;
-    ++sc.n_true, sc.per_action[t.action][2]++;
+    const bool scored = !in_view_only || t.in_view();
+    if (scored) ++sc.n_true, sc.per_action[t.action][2]++;
     int best = -1;
     double best_iou = 0.5;
     for (size_t k = 0; k < pred.size(); ++k)
       if (!used[k] && pred[k].person == t.person && pred[k].action == t.action && iou(pred[k], t) >= best_iou)
         best = int(k), best_iou = iou(pred[k], t);
-    if (best >= 0) {
+    if (best >= 0 && !scored) {
+      used[size_t(best)] = ignored[size_t(best)] = true;
+    } else if (best >= 0) {
       used[size_t(best)] = true, ++sc.tp, sc.per_action[t.action][0]++;
       sc.delays.push_back(pred[size_t(best)].emitted - t.start);
     }
   }
-  for (const auto& p : pred) ++sc.n_pred, sc.per_action[p.action][1]++;
+  for (size_t k = 0; k < pred.size(); ++k)
+    if (!ignored[k]) ++sc.n_pred, sc.per_action[pred[k].action][1]++;
   if (!print) return;
   // Per person: the true segments, then the predicted ones ('*' = matched one).
   std::map<uint32_t, std::vector<std::string>> lines;
   char buf[160];
   for (const auto& t : truth) {
-    std::snprintf(buf, sizeof buf, "  true %-14s %6.2f - %6.2f s", t.action.c_str(), t.start, t.end);
+    std::snprintf(buf, sizeof buf, "  true %-14s %6.2f - %6.2f s%s", t.action.c_str(), t.start, t.end,
+                  t.in_view() ? "" : " (out of view)");
     lines[t.person].push_back(buf);
   }
   for (size_t k = 0; k < pred.size(); ++k) {
@@ -349,13 +363,18 @@ void run_continuous(const std::vector<std::string>& scenes, std::vector<Continuo
       recs[v].finish(last_t, events[v]);
       auto pred = predicted_segments(events[v], last_t, person_of);
       if (print_segments) std::printf("%s, %s:\n", scene.c_str(), vars[v].name.empty() ? "default" : vars[v].name.c_str());
-      score_scene(all_truth, pred, *vars[v].model, vars[v].score, print_segments);
+      score_scene(all_truth, pred, *vars[v].model, vars[v].score, false, print_segments);
+      score_scene(all_truth, pred, *vars[v].model, vars[v].in_view, true, false);
       if (v == 0)
         std::printf("%s: %zu true segments, %zu predicted, %zu tracks (%zu on a person)\n", scene.c_str(),
                     all_truth.size(), pred.size(), votes.size(), person_of.size());
     }
   }
-  for (const auto& v : vars) v.score.print(v.name);
+  for (const auto& v : vars) {
+    v.score.print(v.name);
+    std::printf("  in view only (true segments whose person is in view on most frames): P %.3f R %.3f F1 %.3f (%d true)\n",
+                v.in_view.precision(), v.in_view.recall(), v.in_view.f1(), v.in_view.n_true);
+  }
 }
 
 int positive_int(const std::string& option, const std::string& v) {
@@ -435,7 +454,11 @@ int main(int argc, char** argv) {
       report["matched"] = vars[0].score.tp;
       report["frame_accuracy"] = vars[0].score.frame_accuracy();
       auto& arr = report["variants"] = nlohmann::json::array();
-      for (const auto& v : vars) arr.push_back(v.score.json(v.name));
+      for (const auto& v : vars) {
+        arr.push_back(v.score.json(v.name));
+        arr.back()["in_view"] = v.in_view.json(v.name);
+      }
+      report["in_view"] = vars[0].in_view.json(vars[0].name);
     } else if (protocol == "loao" || protocol == "split") {
       std::vector<DescriptorParams> dvars;
       for (const auto& s : split(descriptors)) dvars.push_back(parse_descriptor(s, rp.descriptor));

@@ -55,6 +55,8 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
         "seated -> the last vertical motion decides, standing tall -> neither)",
         {"off", "locomotion", "posture", "state"});
   t.add("smoothing_s", s.smoothing_s, 0.0, 10.0, "time constant of the class-score average per track (0 = off)");
+  t.add("locomotion_min_kmh", s.locomotion_min_kmh, 0.0, 100.0,
+        "fusion: the global cues' locomotion label overrides the classifier only at this centroid speed or more");
 
   auto& g = p.global_cues;
   t.section("recognition.global_cues", "rules on centroid speed and box (thesis chapter 4), per second");

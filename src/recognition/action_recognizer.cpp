@@ -88,7 +88,9 @@ void ActionRecognizer::fuse(Track& tr, Prediction& p) const {
   }
   if (cues.label().empty()) return;
   const std::string& cue = cues.label();
-  if (GlobalCues::is_locomotion(cue)) {
+  // A person who sits down, waves or points shifts the centroid too, at about 1 km/h: only a
+  // clear walking speed overrides the classifier (whose own locomotion classes still count).
+  if (GlobalCues::is_locomotion(cue) && cues.speed_kmh() >= params_.segmenter.locomotion_min_kmh) {
     // The class of that name, else the next slower locomotion class the model knows.
     static const std::vector<std::string> order = {"running", "jogging", "walking"};
     auto it = std::find(order.begin(), order.end(), cue);

@@ -111,7 +111,9 @@ TEST_CASE("the shipped default model loads and fits the default config") {
     return;
   }
   ActionModel m = ActionModel::load(path.string());
-  CHECK(m.classes.size() == 6);
+  // The six thesis actions, and the transition class of the windows between two actions.
+  CHECK(m.classes.size() == 7);
+  CHECK(m.class_index(kTransitionClass) == 6);
   CHECK_NOTHROW(m.check_fits(RecognitionParams{}, path.string()));
   CHECK(std::filesystem::file_size(path) < 5u * 1024 * 1024);
 }

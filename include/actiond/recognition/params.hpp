@@ -47,12 +47,13 @@ struct ClassifierParams {
 // Continuous recognition (thesis 6.2.2, left for later there): from per-frame predictions to
 // action segments.
 struct SegmenterParams {
-  int agree_frames = 8;          // consecutive frames with the same confident label to start an action
-  double min_confidence = 0.4;   // a prediction below this counts as "no label"
-  int release_frames = 8;        // frames without the current label (confidently) before it ends
+  int agree_frames = 16;         // consecutive frames with the same confident label to start an action
+  double min_confidence = 0.55;  // a prediction below this counts as "no label"
+  int release_frames = 15;       // frames without the current label (confidently) before it ends
   double track_timeout_s = 1.0;  // a track not seen for this long is ended
   std::string fusion = "posture";  // off | locomotion | posture (locomotion + vertical velocity: sitting_down vs getting_up) | state (posture + seated / standing state)
   double smoothing_s = 0.3;      // time constant of the per-track class-score average (0 = off)
+  double locomotion_min_kmh = 2.5;  // fusion: the cues' walking/jogging/running wins only at this speed or more
 };
 
 // The global cues of thesis chapter 4, with thresholds per second (not per frame, thesis 4.3).
