@@ -32,7 +32,8 @@ void bind_perception_options(OptionTable& t, perception::PerceptionParams& p) {
   t.add("max_camera_height", p.ground.max_camera_height, 0.1, 20.0,
         "metres; a floor implying a higher camera is refused");
   t.add("inlier_distance", p.ground.inlier_distance, 0.005, 0.3, "metres from the plane that count as floor");
-  t.add("ransac_iterations", p.ground.ransac_iterations, 1, 10000, "RANSAC hypotheses per search");
+  t.add("ransac_iterations", p.ground.ransac_iterations, 1, 10000,
+        "most RANSAC hypotheses per search (the adaptive rule, 99.9 % confidence, may stop earlier)");
   t.add("min_inliers", p.ground.min_inliers, 3, 1000000, "voxels; fewer means no floor in view");
   t.add("min_inlier_fraction", p.ground.min_inlier_fraction, 0.0, 1.0,
         "fraction of the voxels that must be floor");

@@ -60,4 +60,47 @@ int32_t CellIndex::find(int32_t ix, int32_t iy, int32_t iz) const {
   return -1;
 }
 
+bool FrustumCells::configure(const Config& c, size_t max_cells) {
+  config_ = c;
+  slice_of_raw_.clear(), slices_.clear(), ids_.clear();
+  if (!(c.inv_leaf > 0) || c.raw_max < c.raw_min || !(c.rx_lo <= c.rx_hi) || !(c.ry_lo <= c.ry_hi))
+    return false;
+  inv_leaf_ = c.inv_leaf;
+  // Per slice the extreme cells of its depth readings, computed with the very expressions the
+  // lookups use (x = ray * z, then floor(x / leaf)): exact bounds, no margin to guess.
+  struct Extent {
+    int32_t iz, x0, x1, y0, y1;
+  };
+  std::vector<Extent> ext;
+  slice_of_raw_.resize(size_t(c.raw_max - c.raw_min) + 1);
+  for (uint32_t raw = c.raw_min; raw <= c.raw_max; ++raw) {
+    const float z = float(raw) * c.unit;
+    const int32_t iz = floor_to_int(z * inv_leaf_);
+    if (ext.empty() || ext.back().iz != iz) {
+      if (ext.size() == 65535) return slice_of_raw_.clear(), false;
+      ext.push_back({iz, INT32_MAX, INT32_MIN, INT32_MAX, INT32_MIN});
+    }
+    Extent& e = ext.back();
+    for (float rx : {c.rx_lo, c.rx_hi}) {
+      const int32_t ix = floor_to_int((rx * z) * inv_leaf_);
+      e.x0 = std::min(e.x0, ix), e.x1 = std::max(e.x1, ix);
+    }
+    for (float ry : {c.ry_lo, c.ry_hi}) {
+      const int32_t iy = floor_to_int((ry * z) * inv_leaf_);
+      e.y0 = std::min(e.y0, iy), e.y1 = std::max(e.y1, iy);
+    }
+    slice_of_raw_[raw - c.raw_min] = uint16_t(ext.size() - 1);
+  }
+  size_t cells = 0;
+  for (const Extent& e : ext) {
+    Slice s;
+    s.base = int32_t(cells), s.ox = e.x0, s.oy = e.y0, s.nx = e.x1 - e.x0 + 1;
+    slices_.push_back(s);
+    cells += size_t(s.nx) * size_t(e.y1 - e.y0 + 1);
+    if (cells > max_cells) return slice_of_raw_.clear(), slices_.clear(), false;
+  }
+  ids_.assign(cells, -1);
+  return true;
+}
+
 }  // namespace actiond::perception

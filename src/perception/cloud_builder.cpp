@@ -28,7 +28,13 @@ CloudBuilder::CloudBuilder(const CameraIntrinsics& intrinsics, const CloudParams
   cloud_.height = rows;
 }
 
-const PointCloud& CloudBuilder::build(const Frame& frame) {
+CloudBuilder::RawRange CloudBuilder::raw_range(float unit) const {
+  // Raw-unit limits, so that the inner loops compare integers.
+  return {uint32_t(std::max(1.0, params_.min_depth / unit)),
+          uint32_t(std::min(65535.0, params_.max_depth / unit))};
+}
+
+void CloudBuilder::check(const Frame& frame) const {
   const DepthImage& depth = frame.depth;
   if (depth.width != intrinsics_.width || depth.height != intrinsics_.height ||
       depth.data.size() != size_t(depth.width) * depth.height)
@@ -39,11 +45,14 @@ const PointCloud& CloudBuilder::build(const Frame& frame) {
   if (has_color && (frame.color.width != depth.width || frame.color.height != depth.height ||
                     frame.color.data.size() != depth.data.size() * 3))
     throw InputError("CloudBuilder: colour image size does not match the depth image");
+}
 
+const PointCloud& CloudBuilder::build(const Frame& frame) {
+  check(frame);
+  const DepthImage& depth = frame.depth;
+  const bool has_color = !frame.color.empty();
   const float unit = depth.unit_m;
-  // Raw-unit limits, so the inner loop compares integers.
-  const uint32_t raw_min = uint32_t(std::max(1.0, params_.min_depth / unit));
-  const uint32_t raw_max = uint32_t(std::min(65535.0, params_.max_depth / unit));
+  const RawRange raw = raw_range(unit);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const int cols = cloud_.width, rows = cloud_.height;
   for (int r = 0; r < rows; ++r) {
@@ -58,20 +67,20 @@ const PointCloud& CloudBuilder::build(const Frame& frame) {
     uint8_t* pg = cloud_.g.data() + base;
     uint8_t* pb = cloud_.b.data() + base;
     const float ry = ray_y_[r];
+    // No branch per pixel: an invalid reading becomes z = NaN, and x, y follow (NaN * ray).
     for (int c = 0; c < cols; ++c) {
-      const int u = x0_ + c * stride_;
-      const uint32_t raw = drow[u];
-      if (raw < raw_min || raw > raw_max) {
-        px[c] = py[c] = pz[c] = nan;
-      } else {
-        const float z = float(raw) * unit;
-        px[c] = ray_x_[c] * z, py[c] = ry * z, pz[c] = z;
+      const uint32_t d = drow[x0_ + c * stride_];
+      const float z = d >= raw.min && d <= raw.max ? float(d) * unit : nan;
+      px[c] = ray_x_[c] * z, py[c] = ry * z, pz[c] = z;
+    }
+    if (crow) {
+      for (int c = 0; c < cols; ++c) {
+        const uint8_t* p = crow + (x0_ + c * stride_) * 3;
+        pr[c] = p[0], pg[c] = p[1], pb[c] = p[2];
       }
-      if (crow) {
-        pr[c] = crow[u * 3], pg[c] = crow[u * 3 + 1], pb[c] = crow[u * 3 + 2];
-      } else {
-        pr[c] = pg[c] = pb[c] = 128;
-      }
+    } else {
+      std::fill_n(pr, cols, uint8_t(128)), std::fill_n(pg, cols, uint8_t(128)),
+          std::fill_n(pb, cols, uint8_t(128));
     }
   }
   return cloud_;

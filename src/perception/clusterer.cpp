@@ -1,6 +1,7 @@
 #include "actiond/perception/clusterer.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace actiond::perception {
@@ -36,6 +37,48 @@ void Clusterer::join_cells(uint32_t a, uint32_t b, bool whole) {
       unite(s, q);
       if (whole) return;
     }
+}
+
+// The components of cell c's own points, each pointed at its first point (the points are still
+// their own roots here); true when they are one. A cell holds a handful of points (a 12 cm cell
+// of 6 cm voxels: up to ~27, mostly 2-8): their close pairs go into 32-bit masks and each
+// component grows by OR-ing the masks of its members, with no union-find traffic; larger cells
+// (a finer leaf) take the pair loop.
+bool Clusterer::join_within(uint32_t c) {
+  const uint32_t b = cell_start_[c], e = cell_start_[c + 1], m = e - b;
+  const float tol2 = tolerance_ * tolerance_;
+  auto close = [&](uint32_t s, uint32_t q) {
+    const float ex = px_[q] - px_[s], ey = py_[q] - py_[s], ez = pz_[q] - pz_[s];
+    return ex * ex + ey * ey + ez * ez <= tol2;
+  };
+  if (m > 32) {
+    for (uint32_t s = b; s < e; ++s)
+      for (uint32_t q = s + 1; q < e; ++q)
+        if (close(s, q)) unite(s, q);
+    for (uint32_t s = b + 1; s < e; ++s)
+      if (root(s) != root(b)) return false;
+    return true;
+  }
+  uint32_t adj[32];
+  for (uint32_t i = 0; i < m; ++i) adj[i] = 1u << i;
+  for (uint32_t i = 0; i < m; ++i)
+    for (uint32_t j = i + 1; j < m; ++j)
+      if (close(b + i, b + j)) adj[i] |= 1u << j, adj[j] |= 1u << i;
+  uint32_t left = m == 32 ? ~0u : (1u << m) - 1;
+  bool one = true;
+  while (left) {
+    const uint32_t first = uint32_t(std::countr_zero(left));
+    uint32_t comp = adj[first], done = 1u << first;
+    for (uint32_t todo = comp & ~done; todo; todo = comp & ~done) {
+      const uint32_t i = uint32_t(std::countr_zero(todo));
+      comp |= adj[i], done |= 1u << i;
+    }
+    for (uint32_t bits = comp; bits; bits &= bits - 1)
+      parent_[b + uint32_t(std::countr_zero(bits))] = b + first;
+    left &= ~comp;
+    one = one && left == 0;
+  }
+  return one;
 }
 
 const Clusters& Clusterer::cluster(const PointCloud& points) {
@@ -74,7 +117,8 @@ const Clusters& Clusterer::cluster(const PointCloud& points) {
   occupied_.clear();
   for (size_t k = 0; k < n; ++k) {
     const uint32_t i = kept_[k];
-    const size_t g = (size_t((points.x[i] - lo[0]) * inv) + 1) * sx + (size_t((points.y[i] - lo[1]) * inv) + 1) * sy +
+    const size_t g = (size_t((points.x[i] - lo[0]) * inv) + 1) * sx +
+                     (size_t((points.y[i] - lo[1]) * inv) + 1) * sy +
                      (size_t((points.z[i] - lo[2]) * inv) + 1) * sz;
     if (grid_[g] < 0) grid_[g] = int32_t(occupied_.size()), occupied_.push_back(uint32_t(g));
     cell_of_[k] = uint32_t(grid_[g]);
@@ -96,19 +140,8 @@ const Clusters& Clusterer::cluster(const PointCloud& points) {
   // "forward" neighbours (every neighbouring pair of cells once).
   parent_.resize(n);
   for (size_t s = 0; s < n; ++s) parent_[s] = uint32_t(s);
-  const float tol2 = tolerance_ * tolerance_;
   whole_.resize(nc);
-  for (size_t c = 0; c < nc; ++c) {
-    const uint32_t b = cell_start_[c], e = cell_start_[c + 1];
-    for (uint32_t s = b; s < e; ++s)
-      for (uint32_t q = s + 1; q < e; ++q) {
-        const float ex = px_[q] - px_[s], ey = py_[q] - py_[s], ez = pz_[q] - pz_[s];
-        if (ex * ex + ey * ey + ez * ez <= tol2) unite(s, q);
-      }
-    bool whole = true;
-    for (uint32_t s = b + 1; s < e && whole; ++s) whole = root(s) == root(b);
-    whole_[c] = whole;
-  }
+  for (size_t c = 0; c < nc; ++c) whole_[c] = join_within(uint32_t(c));
   ptrdiff_t forward[13];
   int f = 0;
   for (int dz = 0; dz <= 1; ++dz)
@@ -127,6 +160,9 @@ const Clusters& Clusterer::cluster(const PointCloud& points) {
     }
   }
   for (uint32_t g : occupied_) grid_[g] = -1;
+  // Flatten: a parent is never after its child (unite() and path halving point to smaller
+  // positions), so one ascending pass leaves every point pointing at its root.
+  for (size_t s = 0; s < n; ++s) parent_[s] = parent_[parent_[s]];
 
   // Components with their sizes; keep those within the limits, ordered by their first point in
   // `points`, members in the order of `points` (as a scan over the points would give them).
@@ -136,7 +172,7 @@ const Clusters& Clusterer::cluster(const PointCloud& points) {
   first_.assign(n, UINT32_MAX);
   count_.assign(n, 0);
   for (size_t k = 0; k < n; ++k) {
-    const uint32_t r = root(label_[k]);
+    const uint32_t r = parent_[label_[k]];
     if (first_[r] == UINT32_MAX) first_[r] = uint32_t(k);
     ++count_[r];
   }
@@ -144,7 +180,7 @@ const Clusters& Clusterer::cluster(const PointCloud& points) {
   comp_.assign(n, none);  // by first original rank: the output cluster index
   uint32_t next = 0;
   for (size_t k = 0; k < n; ++k) {
-    const uint32_t r = root(label_[k]);
+    const uint32_t r = parent_[label_[k]];
     if (first_[r] != k) continue;
     if (count_[r] >= uint32_t(params_.min_points) && count_[r] <= uint32_t(params_.max_points)) {
       comp_[k] = next++;
@@ -154,7 +190,7 @@ const Clusters& Clusterer::cluster(const PointCloud& points) {
   clusters_.members.resize(clusters_.offsets.back());
   cursor_.assign(clusters_.offsets.begin(), clusters_.offsets.end());
   for (size_t k = 0; k < n; ++k) {
-    const uint32_t l = comp_[first_[root(label_[k])]];
+    const uint32_t l = comp_[first_[parent_[label_[k]]]];
     if (l != none) clusters_.members[cursor_[l]++] = kept_[k];
   }
   return clusters_;

@@ -96,20 +96,31 @@ int GroundPlane::gather_inliers(const PointCloud& points, const Plane& p, float 
   return int(inlier_points_.size());
 }
 
-bool GroundPlane::ransac(const PointCloud& points, Plane& best, int& best_inliers) {
-  candidates_.clear();
-  for (uint32_t i = 0; i < points.size(); ++i)
-    if (std::isfinite(points.z[i])) candidates_.push_back(i);
+bool GroundPlane::ransac(const PointCloud& points, size_t valid, Plane& best, int& best_inliers) {
+  // Hypotheses are drawn from, and scored on, an even subsample of at most kScorePoints valid
+  // points, copied into contiguous arrays so that the scoring loop vectorises; the winner is
+  // refit on all its inliers. 1000 points estimate an inlier fraction to about +-1.5 %.
+  constexpr size_t kScorePoints = 1024;
+  const size_t step = (valid + kScorePoints - 1) / kScorePoints;
+  sample_x_.clear(), sample_y_.clear(), sample_z_.clear();
+  for (size_t i = 0, seen = 0; i < points.size(); ++i) {
+    if (!std::isfinite(points.z[i])) continue;
+    if (seen++ % step == 0)
+      sample_x_.push_back(points.x[i]), sample_y_.push_back(points.y[i]), sample_z_.push_back(points.z[i]);
+  }
   best_inliers = 0;
-  if (candidates_.size() < 3) return false;
-  // Count inliers on a subsample (at most ~3000 points); the winner is refit on all.
-  const size_t step = std::max<size_t>(1, candidates_.size() / 3000);
-  std::uniform_int_distribution<size_t> pick(0, candidates_.size() - 1);
+  const size_t m = sample_z_.size();
+  if (m < 3) return false;
+  std::uniform_int_distribution<size_t> pick(0, m - 1);
   const float dist = float(params_.inlier_distance);
-  for (int it = 0; it < params_.ransac_iterations; ++it) {
-    const Eigen::Vector3f a = points.point(candidates_[pick(rng_)]);
-    const Eigen::Vector3f b = points.point(candidates_[pick(rng_)]);
-    const Eigen::Vector3f c = points.point(candidates_[pick(rng_)]);
+  auto sample = [&](size_t k) { return Eigen::Vector3f(sample_x_[k], sample_y_[k], sample_z_[k]); };
+  // The standard adaptive stopping rule (Hartley & Zisserman, 4.7.1): stop once a 3-point
+  // sample of inliers only has been drawn with probability 0.999, given the best inlier
+  // fraction so far; ransac_iterations is the ceiling.
+  const double log_miss = std::log(1.0 - 0.999);
+  int needed = params_.ransac_iterations;
+  for (int it = 0; it < needed; ++it) {
+    const Eigen::Vector3f a = sample(pick(rng_)), b = sample(pick(rng_)), c = sample(pick(rng_));
     Eigen::Vector3f n = (b - a).cross(c - a);
     const float len = n.norm();
     if (len < 1e-6f) continue;
@@ -117,19 +128,27 @@ bool GroundPlane::ransac(const PointCloud& points, Plane& best, int& best_inlier
     if (n.dot(expected_up_) < 0) n = -n;
     Plane p{n, -n.dot(a)};
     if (!plausible(p)) continue;  // walls, ceilings, planes through the camera
+    const float nx = n.x(), ny = n.y(), nz = n.z(), d = p.d;
     int count = 0;
-    for (size_t k = 0; k < candidates_.size(); k += step)
-      count += std::abs(p.height(points.point(candidates_[k]))) <= dist;
+    for (size_t k = 0; k < m; ++k)
+      count += std::abs(nx * sample_x_[k] + ny * sample_y_[k] + nz * sample_z_[k] + d) <= dist;
     // Prefer the lowest of two planes with similar support: a floor, not a table top.
     if (count > best_inliers * 1.1 || (count > best_inliers * 0.9 && p.d > best.d + 2 * dist)) {
       best_inliers = std::max(count, best_inliers);
       best = p;
+      const double w = double(best_inliers) / double(m);
+      const double miss = 1.0 - w * w * w;  // a sample with an outlier in it
+      if (miss <= 0) break;
+      needed = std::min(params_.ransac_iterations, int(std::ceil(log_miss / std::log(miss))));
     }
   }
   if (best_inliers == 0) return false;
+  // Least squares on all inliers, twice: the inliers of the refit plane are a better set than
+  // those of the 3-point hypothesis (the second fit barely moves).
   best_inliers = gather_inliers(points, best, dist);
-  Plane refined;
-  if (fit_plane(inlier_points_, expected_up_, refined) && plausible(refined)) {
+  for (int fit = 0; fit < 2; ++fit) {
+    Plane refined;
+    if (!fit_plane(inlier_points_, expected_up_, refined) || !plausible(refined)) break;
     best = refined;
     best_inliers = gather_inliers(points, best, dist);
   }
@@ -147,7 +166,7 @@ bool GroundPlane::update(const PointCloud& points) {
     frames_since_search_ = 0;
     Plane found;
     int count = 0;
-    if (ransac(points, found, count) && count >= need) {
+    if (ransac(points, valid, found, count) && count >= need) {
       // Switch to the new plane when it is better supported than the kept one (or there is none).
       const int kept = estimated_ ? gather_inliers(points, plane_, dist) : 0;
       if (!estimated_ || count > kept) {

@@ -31,7 +31,8 @@ PerceptionStage::PerceptionStage(const CameraIntrinsics& intrinsics, const Perce
 const std::vector<Detection>& PerceptionStage::process(const Frame& frame,
                                                        std::span<const Eigen::Vector2f> track_hints) {
   const PointCloud& cloud = builder_.build(frame);
-  const VoxelGrid& grid = voxel_filter_.filter(cloud, params_.voxel.detection_stride);
+  // The detection grid straight from the depth image (the same grid as from `cloud`, faster).
+  const VoxelGrid& grid = voxel_filter_.filter(frame, builder_, params_.voxel.detection_stride);
   ground_.update(grid.cloud);
   frame_ = ground_.frame();
   last_ = &none_;

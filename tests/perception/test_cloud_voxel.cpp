@@ -1,6 +1,7 @@
 #include "actiond/core/error.hpp"
 #include "actiond/perception/cloud_builder.hpp"
 #include "actiond/perception/voxel_filter.hpp"
+#include "perception/depth_scene.hpp"
 
 #include <doctest/doctest.h>
 
@@ -91,4 +92,61 @@ TEST_CASE("VoxelFilter: centroid and mean colour per voxel, source ranges, O(n) 
   CHECK(g3.indices.size() == 2500);
   const uint32_t subset[] = {0, 1, 2, 9999};
   CHECK(vf.filter(grid, subset).size() == 2);
+}
+
+namespace {
+// Exactly the same grid: voxels in the same order, sources, centroids and colours to the bit.
+void check_same_grid(const VoxelGrid& a, const VoxelGrid& b) {
+  REQUIRE(a.size() == b.size());
+  CHECK(a.offsets == b.offsets);
+  CHECK(a.indices == b.indices);
+  CHECK(a.cloud.x == b.cloud.x);
+  CHECK(a.cloud.y == b.cloud.y);
+  CHECK(a.cloud.z == b.cloud.z);
+  CHECK(a.cloud.r == b.cloud.r);
+  CHECK(a.cloud.g == b.cloud.g);
+  CHECK(a.cloud.b == b.cloud.b);
+}
+}  // namespace
+
+TEST_CASE("VoxelFilter from the depth image = VoxelFilter on the built cloud (frustum table and hash)") {
+  const CameraIntrinsics k;
+  test::DepthScene s(k, 2.2f, 20.0f);
+  s.add_box({-3.5f, 6.5f, 0}, {3.5f, 6.6f, 2.8f}, {200, 200, 190});  // a far wall: beyond max_depth in part
+  s.add_box({-1.0f, 1.0f, 0}, {-0.4f, 1.6f, 0.8f}, {140, 90, 50});
+  s.add_person(0.5f, 3.0f, 1.8f, 0.3f, {200, 30, 30}, {30, 30, 80}, 1);
+  Frame f = s.render(5);
+  f.depth.data[1000] = 0;  // a few invalid and out-of-range readings
+  f.depth.data[2000] = 65535;
+  f.depth.data[3000] = 100;
+
+  CloudParams roi;  // a region of interest and a coarser cloud
+  roi.roi_left = 37, roi.roi_top = 21, roi.roi_width = 500, roi.roi_height = 400, roi.stride = 2;
+  CloudParams far;  // depth limits this far make the frustum table too large: the hash is used
+  far.max_depth = 30.0;
+  CloudParams near;
+  near.max_depth = 4.0;
+  for (const CloudParams& p : {CloudParams{}, roi, far, near}) {
+    CloudBuilder builder(k, p);
+    VoxelFilter from_cloud(0.06), from_depth(0.06);
+    for (int stride : {1, 2, 3}) {
+      CAPTURE(p.max_depth);
+      CAPTURE(p.roi_width);
+      CAPTURE(stride);
+      const VoxelGrid& b = from_depth.filter(f, builder, stride);  // before build(): needs no cloud
+      check_same_grid(from_cloud.filter(builder.build(f), stride), b);
+      CHECK(b.size() > 100);
+    }
+  }
+  // Without colour: grey, as the cloud.
+  Frame grey = f;
+  grey.color = {};
+  CloudBuilder builder(k);
+  VoxelFilter a(0.06), b(0.06);
+  check_same_grid(a.filter(builder.build(grey), 2), b.filter(grey, builder, 2));
+  CHECK(b.grid().cloud.r[0] == 128);
+  // A frame that does not fit the intrinsics is refused, as build() refuses it.
+  Frame bad = f;
+  bad.depth.resize(320, 240);
+  CHECK_THROWS_AS(b.filter(bad, builder, 2), InputError);
 }

@@ -3,10 +3,13 @@
 // (--stride: the detection grid's pixel stride instead of the default perception.voxel.detection_stride)
 // Without --input it renders its own VGA scenes (a room: floor, back wall, a table; K people
 // walking, Kinect-like noise; tests/perception/depth_scene.hpp) and times every stage:
-// cloud (depth to organised cloud), voxel (6 cm grid at stride 2), ground (plane update and
-// transform), cluster, people (head sub-clustering, merging, person clouds at 2 cm), track.
+// cloud (depth to organised cloud), voxel (6 cm grid at stride 2, from the depth image as
+// PerceptionStage does it), ground (plane update and transform), cluster, people (head
+// sub-clustering, merging, person clouds at 2 cm), track.
 // Figures: median and p99 of the thread's CPU time per frame and per stage (what the code costs,
-// also on a loaded machine), and of the wall time for the total.
+// also on a loaded machine), and of the wall time for the total; allocations per frame and per
+// stage in the second (timed) pass, when every buffer has been warmed (issue #9: none expected).
+#include "bench/alloc_counter.hpp"
 #include "bench/bench_registry.hpp"
 #include "bench/bench_util.hpp"
 
@@ -34,7 +37,6 @@ using namespace actiond::bench;
 
 using namespace actiond;
 using Clock = std::chrono::steady_clock;
-
 
 // K people walking in a room for `frames` frames at 30 fps.
 std::vector<Frame> render_scene(int people, int frames, uint32_t seed) {
@@ -80,9 +82,13 @@ std::vector<Frame> render_scene(int people, int frames, uint32_t seed) {
   return out;
 }
 
+constexpr int kStages = 6;
+const char* const kStageNames[kStages] = {"cloud", "voxel", "ground", "cluster", "people", "track"};
+
 struct Timings {
   std::vector<double> cloud, voxel, ground, cluster, people, track, total, cpu;
   std::vector<double> detections, voxels, clustered;
+  long allocs[kStages] = {};  // summed over the timed frames
 };
 
 Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k, int stride) {
@@ -104,47 +110,67 @@ Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k, int str
     ground.reset();
     tracker.reset();
     for (const Frame& f : frames) {
-      const double c0 = thread_cpu_s();
-      const auto w0 = Clock::now();
-      const PointCloud& cloud = builder.build(f);
-      const double c1 = thread_cpu_s();
-      const perception::VoxelGrid& grid = voxel.filter(cloud, pp.voxel.detection_stride);
-      const double c2 = thread_cpu_s();
-      ground.update(grid.cloud);
-      const perception::GroundFrame gf = ground.frame();
-      perception::transform_cloud(grid.cloud, gf.camera_to_ground, gv);
-      const double c3 = thread_cpu_s();
-      const perception::Clusters& cl = clusterer.cluster(gv);
-      const double c4 = thread_cpu_s();
-      const auto& dets = ground.found() ? detector.detect(cloud, grid, gv, cl, gf.camera_to_ground,
-                                                          pp.voxel.detection_stride, tracker.hints())
-                                        : detector.detections();
-      const double c5 = thread_cpu_s();
-      tracker.update(dets, f.seconds());
-      const double c6 = thread_cpu_s();
-      const auto w1 = Clock::now();
+      long allocs[kStages + 1] = {};  // the allocation count before each stage and at the end
+      double c[kStages + 1];
+      Clock::time_point w0, w1;
+      const std::vector<perception::Detection>* dets = nullptr;
+      const perception::VoxelGrid* grid = nullptr;
+      const perception::Clusters* cl = nullptr;
+      {
+        AllocCount count;
+        c[0] = thread_cpu_s();
+        w0 = Clock::now();
+        const PointCloud& cloud = builder.build(f);
+        c[1] = thread_cpu_s(), allocs[1] = count.count();
+        grid = &voxel.filter(f, builder, pp.voxel.detection_stride);
+        c[2] = thread_cpu_s(), allocs[2] = count.count();
+        ground.update(grid->cloud);
+        const perception::GroundFrame gf = ground.frame();
+        perception::transform_cloud(grid->cloud, gf.camera_to_ground, gv);
+        c[3] = thread_cpu_s(), allocs[3] = count.count();
+        cl = &clusterer.cluster(gv);
+        c[4] = thread_cpu_s(), allocs[4] = count.count();
+        dets = ground.found() ? &detector.detect(cloud, *grid, gv, *cl, gf.camera_to_ground,
+                                                 pp.voxel.detection_stride, tracker.hints())
+                              : &detector.detections();
+        c[5] = thread_cpu_s(), allocs[5] = count.count();
+        tracker.update(*dets, f.seconds());
+        c[6] = thread_cpu_s(), allocs[6] = count.count();
+        w1 = Clock::now();
+      }
       if (pass == 0) continue;
-      t.cloud.push_back((c1 - c0) * 1e3), t.voxel.push_back((c2 - c1) * 1e3), t.ground.push_back((c3 - c2) * 1e3);
-      t.cluster.push_back((c4 - c3) * 1e3), t.people.push_back((c5 - c4) * 1e3), t.track.push_back((c6 - c5) * 1e3);
-      t.total.push_back(ms(w0, w1)), t.cpu.push_back((c6 - c0) * 1e3);
-      t.detections.push_back(double(dets.size()));
-      t.voxels.push_back(double(grid.size()));
-      t.clustered.push_back(double(cl.members.size()));
+      for (int s = 0; s < kStages; ++s) t.allocs[s] += allocs[s + 1] - allocs[s];
+      t.cloud.push_back((c[1] - c[0]) * 1e3), t.voxel.push_back((c[2] - c[1]) * 1e3);
+      t.ground.push_back((c[3] - c[2]) * 1e3), t.cluster.push_back((c[4] - c[3]) * 1e3);
+      t.people.push_back((c[5] - c[4]) * 1e3), t.track.push_back((c[6] - c[5]) * 1e3);
+      t.total.push_back(ms(w0, w1)), t.cpu.push_back((c[6] - c[0]) * 1e3);
+      t.detections.push_back(double(dets->size()));
+      t.voxels.push_back(double(grid->size()));
+      t.clustered.push_back(double(cl->members.size()));
     }
   }
   return t;
 }
 
 nlohmann::json report(const std::string& label, const Timings& t) {
+  const double frames = double(std::max<size_t>(1, t.total.size()));
   std::printf(
-      "%-10s wall %6.2f ms median, %6.2f p99, cpu %5.2f / %5.2f | cpu per stage: cloud %.2f voxel %.2f ground %.2f "
+      "%-10s wall %6.2f ms median, %6.2f p99, cpu %5.2f / %5.2f | cpu per stage: cloud %.2f voxel %.2f "
+      "ground %.2f "
       "cluster %.2f people %.2f track %.3f | %.2f detections/frame, %.0f voxels (%.0f in clusters)\n",
-      label.c_str(), percentile(t.total, 0.5), percentile(t.total, 0.99), percentile(t.cpu, 0.5), percentile(t.cpu, 0.99),
-      percentile(t.cloud, 0.5), percentile(t.voxel, 0.5), percentile(t.ground, 0.5), percentile(t.cluster, 0.5), percentile(t.people, 0.5),
-      percentile(t.track, 0.5), percentile(t.detections, 0.5), percentile(t.voxels, 0.5), percentile(t.clustered, 0.5));
+      label.c_str(), percentile(t.total, 0.5), percentile(t.total, 0.99), percentile(t.cpu, 0.5),
+      percentile(t.cpu, 0.99), percentile(t.cloud, 0.5), percentile(t.voxel, 0.5), percentile(t.ground, 0.5),
+      percentile(t.cluster, 0.5), percentile(t.people, 0.5), percentile(t.track, 0.5),
+      percentile(t.detections, 0.5), percentile(t.voxels, 0.5), percentile(t.clustered, 0.5));
+  std::printf("%-10s allocations per frame:", "");
+  for (int s = 0; s < kStages; ++s) std::printf(" %s %.2f", kStageNames[s], double(t.allocs[s]) / frames);
+  std::printf("%s\n",
+              alloc_counter_counts_malloc() ? "" : " (operator new only: malloc is not counted here)");
   auto stage = [](const std::vector<double>& v) {
     return nlohmann::json{{"median_ms", percentile(v, 0.5)}, {"p99_ms", percentile(v, 0.99)}};
   };
+  nlohmann::json allocs;
+  for (int s = 0; s < kStages; ++s) allocs[kStageNames[s]] = double(t.allocs[s]) / frames;
   return {{"label", label},
           {"frames", t.total.size()},
           {"total", stage(t.total)},
@@ -155,6 +181,7 @@ nlohmann::json report(const std::string& label, const Timings& t) {
           {"cluster", stage(t.cluster)},
           {"people", stage(t.people)},
           {"track", stage(t.track)},
+          {"allocations_per_frame", allocs},
           {"detections_median", percentile(t.detections, 0.5)},
           {"voxels_median", percentile(t.voxels, 0.5)},
           {"clustered_voxels_median", percentile(t.clustered, 0.5)}};

@@ -2,9 +2,15 @@
 // in the same run (issue #9). Built only with -DACTIOND_BENCH_PEERS=ON (libpcl-dev,
 // libopen3d-dev); the daemon never links them.
 //   actiond-bench peers [--people 3] [--frames 30] [--points 2000] [--json FILE]
-// Inputs: a synthetic VGA scene with K people (actiond-synth scene, seed 1); per frame the full
-// organised cloud in the camera frame (what every library starts from). Stages:
-//   voxel    6 cm grid, centroid + mean colour:      ours VoxelFilter (stride 1, like the peers)
+// Inputs: a synthetic VGA scene with K people (actiond-synth scene, seed 1); per frame the depth
+// and colour images and the full organised cloud in the camera frame. Stages:
+//   voxel    6 cm grid, centroid + mean colour, from the full VGA depth frame (stride 1), every
+//            library building its points from the depth image inside the timed call:
+//                                                    ours VoxelFilter depth path (no cloud)
+//                                                    | depth -> pcl cloud + pcl::VoxelGrid
+//                                                    | depth -> open3d cloud + VoxelDownSample
+//   voxel-cloud  the same from the organised cloud already built (conversion not timed):
+//                                                    ours VoxelFilter on the cloud
 //                                                    | pcl::VoxelGrid | open3d VoxelDownSample
 //   ground   plane through the 6 cm voxels:          ours GroundPlane (fresh each frame: RANSAC +
 //                                                    least squares) | pcl::SACSegmentation (RANSAC,
@@ -92,6 +98,44 @@ std::shared_ptr<open3d::geometry::PointCloud> to_o3d(const PointCloud& c) {
   return out;
 }
 
+// The valid pixels of the builder's cloud unprojected from the depth image, the way a user of
+// the library builds its input from a camera frame (as CloudBuilder does: ray tables).
+pcl::PointCloud<pcl::PointXYZRGB>::Ptr pcl_from_depth(const Frame& f, const perception::CloudBuilder& b) {
+  auto out = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGB>>();
+  const auto raw = b.raw_range(f.depth.unit_m);
+  out->reserve(f.depth.data.size());
+  for (int r = 0; r < f.depth.height; ++r)
+    for (int c = 0; c < f.depth.width; ++c) {
+      const size_t i = size_t(r) * f.depth.width + c;
+      const uint32_t d = f.depth.data[i];
+      if (d < raw.min || d > raw.max) continue;
+      pcl::PointXYZRGB p;
+      p.z = float(d) * f.depth.unit_m, p.x = b.ray_x()[size_t(c)] * p.z, p.y = b.ray_y()[size_t(r)] * p.z;
+      if (!f.color.empty())
+        p.r = f.color.data[3 * i], p.g = f.color.data[3 * i + 1], p.b = f.color.data[3 * i + 2];
+      out->push_back(p);
+    }
+  return out;
+}
+std::shared_ptr<open3d::geometry::PointCloud> o3d_from_depth(const Frame& f,
+                                                             const perception::CloudBuilder& b) {
+  auto out = std::make_shared<open3d::geometry::PointCloud>();
+  const auto raw = b.raw_range(f.depth.unit_m);
+  out->points_.reserve(f.depth.data.size()), out->colors_.reserve(f.depth.data.size());
+  for (int r = 0; r < f.depth.height; ++r)
+    for (int c = 0; c < f.depth.width; ++c) {
+      const size_t i = size_t(r) * f.depth.width + c;
+      const uint32_t d = f.depth.data[i];
+      if (d < raw.min || d > raw.max) continue;
+      const float z = float(d) * f.depth.unit_m;
+      out->points_.emplace_back(b.ray_x()[size_t(c)] * z, b.ray_y()[size_t(r)] * z, z);
+      if (!f.color.empty())
+        out->colors_.emplace_back(f.color.data[3 * i] / 255.0, f.color.data[3 * i + 1] / 255.0,
+                                  f.color.data[3 * i + 2] / 255.0);
+    }
+  return out;
+}
+
 struct Row {
   std::string stage, detail;
   double ours = 0, pcl = 0, o3d = 0;  // ms; 0 = not applicable
@@ -125,6 +169,9 @@ int bench_peers(const std::vector<std::string>& args) {
   auto source = io::open_source(io::parse_source_uri(scene.string()), {});
   const perception::PerceptionParams pp;
   perception::PerceptionStage stage(source->intrinsics(), pp);
+  perception::CloudBuilder builder(source->intrinsics(), pp.cloud);  // stride 1: the full frame
+  // Kept across frames, as in the daemon (their tables are sized once).
+  perception::VoxelFilter ours_voxel(pp.voxel.detection_leaf), ours_cloud_voxel(pp.voxel.detection_leaf);
 
   std::map<std::string, std::vector<double>> t;  // "stage/lib" -> per-frame ms
   std::vector<double> voxels_n, above_n, person_n;
@@ -134,18 +181,26 @@ int bench_peers(const std::vector<std::string>& args) {
     stage.process(f);      // builds the cloud, the 6 cm voxels, the ground frame and the person clouds
     if (n < 30) continue;  // let the ground plane and the tracks settle
     const PointCloud& cloud = stage.cloud();
-    // voxel
-    perception::VoxelFilter ours_voxel(pp.voxel.detection_leaf);
-    t["voxel/ours"].push_back(time_ms([&] { ours_voxel.filter(cloud, 1); }));
-    auto pc = to_pcl(cloud);
+    // voxel, from the depth frame: every library builds its points inside the timed call
+    const float leaf = float(pp.voxel.detection_leaf);
+    t["voxel/ours"].push_back(time_ms([&] { ours_voxel.filter(f, builder, 1); }));
     pcl::PointCloud<pcl::PointXYZRGB> pv;
+    t["voxel/pcl"].push_back(time_ms([&] {
+      pcl::VoxelGrid<pcl::PointXYZRGB> vg;
+      vg.setInputCloud(pcl_from_depth(f, builder));
+      vg.setLeafSize(leaf, leaf, leaf);
+      vg.filter(pv);
+    }));
+    t["voxel/open3d"].push_back(time_ms([&] { o3d_from_depth(f, builder)->VoxelDownSample(leaf); }));
+    // voxel-cloud: from the organised cloud (ours) and the same points converted (peers), untimed
+    t["voxel-cloud/ours"].push_back(time_ms([&] { ours_cloud_voxel.filter(cloud, 1); }));
+    auto pc = to_pcl(cloud);
     pcl::VoxelGrid<pcl::PointXYZRGB> vg;
     vg.setInputCloud(pc);
-    const float leaf = float(pp.voxel.detection_leaf);
     vg.setLeafSize(leaf, leaf, leaf);
-    t["voxel/pcl"].push_back(time_ms([&] { vg.filter(pv); }));
+    t["voxel-cloud/pcl"].push_back(time_ms([&] { vg.filter(pv); }));
     auto oc = to_o3d(cloud);
-    t["voxel/open3d"].push_back(time_ms([&] { oc->VoxelDownSample(leaf); }));
+    t["voxel-cloud/open3d"].push_back(time_ms([&] { oc->VoxelDownSample(leaf); }));
     const PointCloud& vox = ours_voxel.grid().cloud;
     voxels_n.push_back(double(vox.size()));
 
@@ -235,13 +290,16 @@ int bench_peers(const std::vector<std::string>& args) {
   }
 
   const std::vector<Row> rows = {
-      {"voxel", "6 cm, full VGA cloud", percentile(t["voxel/ours"], 0.5), percentile(t["voxel/pcl"], 0.5),
-       percentile(t["voxel/open3d"], 0.5)},
-      {"ground", "plane of the voxels", percentile(t["ground/ours"], 0.5), percentile(t["ground/pcl"], 0.5), 0},
-      {"cluster", "12 cm, voxels above floor", percentile(t["cluster/ours"], 0.5), percentile(t["cluster/pcl"], 0.5),
-       percentile(t["cluster/open3d"], 0.5)},
-      {"match", "reciprocal NN, ours = grid", percentile(t["match/ours-grid"], 0.5), percentile(t["match/pcl"], 0.5),
-       percentile(t["match/open3d"], 0.5)},
+      {"voxel", "6 cm, VGA depth frame -> voxels", percentile(t["voxel/ours"], 0.5),
+       percentile(t["voxel/pcl"], 0.5), percentile(t["voxel/open3d"], 0.5)},
+      {"voxel-cloud", "6 cm, from the VGA cloud", percentile(t["voxel-cloud/ours"], 0.5),
+       percentile(t["voxel-cloud/pcl"], 0.5), percentile(t["voxel-cloud/open3d"], 0.5)},
+      {"ground", "plane of the voxels", percentile(t["ground/ours"], 0.5), percentile(t["ground/pcl"], 0.5),
+       0},
+      {"cluster", "12 cm, voxels above floor", percentile(t["cluster/ours"], 0.5),
+       percentile(t["cluster/pcl"], 0.5), percentile(t["cluster/open3d"], 0.5)},
+      {"match", "reciprocal NN, ours = grid", percentile(t["match/ours-grid"], 0.5),
+       percentile(t["match/pcl"], 0.5), percentile(t["match/open3d"], 0.5)},
       {"match-kdtree", "reciprocal NN, ours = k-d tree", percentile(t["match/ours-kdtree"], 0.5),
        percentile(t["match/pcl"], 0.5), percentile(t["match/open3d"], 0.5)},
   };
@@ -251,10 +309,10 @@ int bench_peers(const std::vector<std::string>& args) {
       "person %.0f points\n",
       people, frames, source->intrinsics().width, source->intrinsics().height, percentile(voxels_n, 0.5),
       percentile(above_n, 0.5), percentile(person_n, 0.5));
-  std::printf("%-13s %-30s %9s %9s %9s %8s %8s\n", "stage", "", "ours", "PCL", "Open3D", "PCL/us", "O3D/us");
+  std::printf("%-13s %-32s %9s %9s %9s %8s %8s\n", "stage", "", "ours", "PCL", "Open3D", "PCL/us", "O3D/us");
   nlohmann::json out;
   for (const Row& r : rows) {
-    std::printf("%-13s %-30s %9.3f %9.3f %9s %8.1f %8s\n", r.stage.c_str(), r.detail.c_str(), r.ours, r.pcl,
+    std::printf("%-13s %-32s %9.3f %9.3f %9s %8.1f %8s\n", r.stage.c_str(), r.detail.c_str(), r.ours, r.pcl,
                 r.o3d > 0 ? std::to_string(r.o3d).substr(0, 7).c_str() : "-", r.ours > 0 ? r.pcl / r.ours : 0,
                 r.o3d > 0 && r.ours > 0 ? std::to_string(r.o3d / r.ours).substr(0, 5).c_str() : "-");
     out["stages"][r.stage] = {{"ours_ms", r.ours},

@@ -1,13 +1,23 @@
 #pragma once
-// An open-addressing hash from integer grid cells (ix, iy, iz) to dense ids 0..n-1, reused from
-// frame to frame without clearing (a generation stamp marks the live entries). The hash grid
-// under VoxelFilter: O(1) per point, no allocation after warm-up. Key, id and stamp share one
-// 16-byte slot, so a probe touches one cache line.
+// Two ways from integer grid cells (ix, iy, iz) to voxel ids, both reused from frame to frame
+// without allocation after warm-up (the grids under VoxelFilter):
+// - CellIndex, an open-addressing hash for any cloud: key, id and stamp share one 16-byte slot,
+//   so a probe touches one cache line, and a generation stamp marks the live entries (no clear).
+// - FrustumCells, a dense table of the cells a depth camera can see, for depth images: a pixel
+//   finds its cell with a few multiplications, no hashing and no probing, and neighbouring
+//   pixels find theirs close together in memory.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 namespace actiond::perception {
+
+// floor() to int, exact for |v| < 2^31 (std::floor is a libm call or a long sequence without
+// SSE4.1, and this is the inner loop of every voxel grid).
+inline int32_t floor_to_int(float v) {
+  const int32_t i = int32_t(v);
+  return i - int32_t(v < float(i));
+}
 
 class CellIndex {
  public:
@@ -39,6 +49,44 @@ class CellIndex {
   uint32_t stamp_ = 0;
   size_t count_ = 0, mask_ = 0;
   int shift_ = 64;
+};
+
+// The cells of edge 1 / inv_leaf that rays with x / z in [rx_lo, rx_hi] and y / z in [ry_lo, ry_hi]
+// reach at depths z = raw * unit, raw in [raw_min, raw_max] (a camera's view frustum between
+// its depth limits). One slice of cells per iz, each just as wide and high as the frustum is
+// there, so the table holds about a third of the frustum's bounding box: ~1 M cells (4 MB) for
+// a VGA camera, 6 cm cells and 0.3-8 m. Each cell holds an id, -1 when empty; the user resets
+// the cells it set (VoxelFilter keeps the list), so nothing is cleared per frame.
+class FrustumCells {
+ public:
+  struct Config {
+    float inv_leaf = 0, rx_lo = 0, rx_hi = 0, ry_lo = 0, ry_hi = 0, unit = 0;
+    uint32_t raw_min = 0, raw_max = 0;
+    bool operator==(const Config&) const = default;
+  };
+  // Sizes the table for `c`; false (and empty) when it would need more than max_cells.
+  bool configure(const Config& c, size_t max_cells);
+  const Config& config() const { return config_; }
+  bool empty() const { return ids_.empty(); }
+
+  // The cell of the point (x, y, raw * unit), x and y from rays within the configured ones;
+  // its iz is looked up by raw (the same floor(raw * unit * inv_leaf) as everywhere else).
+  uint32_t cell(uint32_t raw, float x, float y) const {
+    const Slice& s = slices_[slice_of_raw_[raw - config_.raw_min]];
+    return uint32_t(s.base + (floor_to_int(y * inv_leaf_) - s.oy) * s.nx +
+                    (floor_to_int(x * inv_leaf_) - s.ox));
+  }
+  int32_t& id(uint32_t cell) { return ids_[cell]; }
+
+ private:
+  struct Slice {
+    int32_t base = 0, ox = 0, oy = 0, nx = 0;  // first cell; lowest ix, iy; cells per row
+  };
+  Config config_;
+  float inv_leaf_ = 0;
+  std::vector<uint16_t> slice_of_raw_;
+  std::vector<Slice> slices_;
+  std::vector<int32_t> ids_;
 };
 
 }  // namespace actiond::perception

@@ -6,6 +6,8 @@
 #include "actiond/core/point_cloud.hpp"
 #include "actiond/perception/params.hpp"
 
+#include <cstdint>
+#include <span>
 #include <vector>
 
 namespace actiond::perception {
@@ -24,6 +26,22 @@ class CloudBuilder {
   int pixel_col(size_t i) const { return x0_ + int(i % cloud_.width) * stride_; }
   int pixel_row(size_t i) const { return y0_ + int(i / cloud_.width) * stride_; }
   const CameraIntrinsics& intrinsics() const { return intrinsics_; }
+
+  // How build() unprojects, for code that reads the depth image itself (VoxelFilter's depth
+  // path): point (row, col) of the cloud is pixel (first_row() + row * stride(), first_col() +
+  // col * stride()), z = raw * unit, x = ray_x()[col] * z, y = ray_y()[row] * z, valid when
+  // raw_min <= raw <= raw_max of raw_range(unit).
+  struct RawRange {
+    uint32_t min = 1, max = 0;
+  };
+  RawRange raw_range(float unit) const;
+  std::span<const float> ray_x() const { return ray_x_; }
+  std::span<const float> ray_y() const { return ray_y_; }
+  int first_col() const { return x0_; }
+  int first_row() const { return y0_; }
+  int stride() const { return stride_; }
+  // Throws InputError when the frame does not fit the intrinsics (build() checks it too).
+  void check(const Frame& frame) const;
 
  private:
   CameraIntrinsics intrinsics_;

@@ -29,13 +29,15 @@ class Clusterer {
   Clusterer(const ClusterParams& params, double leaf);
 
   // `points` in the ground frame (z = height above the floor); points at or below
-  // params.min_height or above params.max_height are skipped. Clusters outside [min_points, max_points] are dropped.
+  // params.min_height or above params.max_height are skipped. Clusters outside [min_points, max_points] are
+  // dropped.
   const Clusters& cluster(const PointCloud& points);
   const Clusters& clusters() const { return clusters_; }
 
  private:
   uint32_t root(uint32_t i);
   void unite(uint32_t a, uint32_t b);
+  bool join_within(uint32_t c);
   void join_cells(uint32_t a, uint32_t b, bool whole);
 
   ClusterParams params_;

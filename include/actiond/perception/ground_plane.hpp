@@ -59,7 +59,7 @@ class GroundPlane {
 
  private:
   bool plausible(const Plane& p) const;
-  bool ransac(const PointCloud& points, Plane& best, int& best_inliers);
+  bool ransac(const PointCloud& points, size_t valid, Plane& best, int& best_inliers);
   int gather_inliers(const PointCloud& points, const Plane& p, float dist);
 
   GroundParams params_;
@@ -73,7 +73,7 @@ class GroundPlane {
   int inliers_ = 0;
   int frames_since_search_ = 0;
   std::mt19937 rng_;
-  std::vector<uint32_t> candidates_;
+  std::vector<float> sample_x_, sample_y_, sample_z_;  // RANSAC's subsample of the points
   std::vector<Eigen::Vector3f> inlier_points_;
 };
 

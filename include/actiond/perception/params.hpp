@@ -35,7 +35,7 @@ struct GroundParams {
   double max_angle_deg = 45.0;  // plane normal at most this far from the expected up
   double min_camera_height = 0.3, max_camera_height = 4.0;  // plausible camera heights, metres
   double inlier_distance = 0.04;                            // metres from the plane
-  int ransac_iterations = 120;
+  int ransac_iterations = 120;  // at most; the adaptive stopping rule (99.9 %) may stop earlier
   int min_inliers = 150;  // voxels; fewer = no floor in view
   double min_inlier_fraction =
       0.15;                      // of the voxels offered (an oblique plane cutting a strip of floor has less)

@@ -2,8 +2,10 @@
 // Hash-grid voxel downsampling: one point per occupied voxel at the centroid of its points, with
 // their mean colour, in O(n). Each voxel keeps the range of its source points (CSR layout), so
 // that a person's full-resolution points can be found again from its voxels.
+#include "actiond/core/frame.hpp"
 #include "actiond/core/point_cloud.hpp"
 #include "actiond/perception/cell_index.hpp"
+#include "actiond/perception/cloud_builder.hpp"
 
 #include <cstdint>
 #include <span>
@@ -32,6 +34,14 @@ class VoxelFilter {
   const VoxelGrid& filter(const PointCloud& in, int stride = 1);
   // Only the listed points of `in`.
   const VoxelGrid& filter(const PointCloud& in, std::span<const uint32_t> subset);
+  // The grid of filter(builder.build(frame), stride), computed straight from the depth image
+  // (the detection path; the cloud need not be built): the same voxels in the same order, the
+  // same sources (indices into the builder's cloud), centroids and colours. The cells come from
+  // a dense table of the camera's view frustum (FrustumCells) instead of the hash, which is what
+  // makes it fast; a frustum too large for the table (depth limits far beyond 8 m at 6 cm, tiny
+  // leaves) uses the hash.
+  // Throws InputError when the frame does not fit the builder's intrinsics.
+  const VoxelGrid& filter(const Frame& frame, const CloudBuilder& builder, int stride = 1);
   const VoxelGrid& grid() const { return grid_; }
   double leaf() const { return leaf_; }
 
@@ -40,20 +50,26 @@ class VoxelFilter {
     int32_t ix, iy, iz, id;
     bool same_cell(const Key& o) const { return ix == o.ix && iy == o.iy && iz == o.iz; }
   };
-  struct Sum {  // one voxel's running sums: one cache line per point added
+  struct Sum {  // one voxel's running sums, half a cache line
     float x = 0, y = 0, z = 0;
     uint32_t r = 0, g = 0, b = 0, count = 0;
+    uint32_t cell = 0;  // its FrustumCells cell (depth path), reset after the frame
   };
   void start(size_t n);
   bool key_of(const PointCloud& in, uint32_t i, Key& k) const;
   int32_t new_or_found(const Key& k);
   void accumulate(const PointCloud& in, uint32_t i, int32_t id);
   void add(const PointCloud& in, uint32_t i, Key k, Key& last);
+  template <class CellId>
+  void scan_depth(const Frame& frame, const CloudBuilder& builder, int stride, CellId&& cell_id);
+  bool frustum_ready(const Frame& frame, const CloudBuilder& builder);
   void finish();
 
   double leaf_;
   float inv_leaf_;
   CellIndex cells_;
+  FrustumCells frustum_;
+  bool frustum_too_large_ = false;  // for frustum_.config()
   std::vector<Sum> sums_;
   std::vector<uint32_t> src_, voxel_of_;  // per point added: its index and its voxel
   size_t used_ = 0;
