@@ -1,6 +1,6 @@
 // actiond-evalcues: frame accuracy per class of the global-cues recogniser (thesis chapter 4) on
 // labelled clips, e.g. `actiond-synth dataset --actions globalcues`.
-//   actiond-evalcues --manifest DATA/manifest.json [--masks] [--every N] [--config FILE] [--json FILE]
+//   actiond-evalcues --manifest DATA/manifest.json [--masks] [--every N] [--config FILE] [--json FILE] [--trace ACTION]
 // Every clip goes through the real pipeline (app::run_clip: detection, tracking; --masks takes the
 // person from the instance ids); per frame, the clip's truth person's track feeds a GlobalCues and
 // its reported label is compared with the frame's truth label, mapped to the rule it should give:
@@ -31,7 +31,8 @@ namespace {
 using namespace actiond;
 
 const char* kUsage =
-    "usage: actiond-evalcues --manifest DATA/manifest.json [--masks] [--every N] [--config FILE] [--json FILE]\n";
+    "usage: actiond-evalcues --manifest DATA/manifest.json [--masks] [--every N] [--config FILE] [--json FILE]\n"
+    "                        [--trace ACTION]   (one line per frame of that action's clips: box, speed, rule, label)\n";
 
 // The rule label a frame with this truth action should get ("" = the cues have no rule for it).
 std::string expected_cue(const std::string& action) {
@@ -45,7 +46,7 @@ struct Counts {
   std::map<std::string, std::map<std::string, long>> confusion;  // expected -> reported -> frames
 };
 
-void run(const std::string& manifest, bool masks, int every, const app::Config& config, Counts& counts,
+void run(const std::string& manifest, bool masks, int every, const std::string& trace, const app::Config& config, Counts& counts,
          long& clips_used, long& clips_skipped) {
   for (const auto& clip : recognition::read_manifest(manifest)) {
     const std::string expected = expected_cue(clip.action);
@@ -72,6 +73,9 @@ void run(const std::string& manifest, bool masks, int every, const app::Config& 
         auto& g = cues[p.track];
         if (!g) g = std::make_unique<recognition::GlobalCues>(config.recognition.global_cues);
         const std::string& label = g->update(f.t, p.centroid, p.box);
+        if (!trace.empty() && clip.action == trace)
+          std::printf("trace %s %zu t=%.2f box=%.2f,%.2f,%.2f kmh=%.2f vz=%.2f raw=%s label=%s\n", clip.path.c_str(), n, f.t,
+                      p.box.x(), p.box.y(), p.box.z(), g->speed_kmh(), g->velocity().z(), g->rule_label().c_str(), label.c_str());
         // The truth person: with masks the track is the instance id; with the detector, the
         // detection that mostly covers an instance.
         if (p.truth != 0 || masks) got = label.empty() ? "none (no velocity yet)" : label;
@@ -82,7 +86,7 @@ void run(const std::string& manifest, bool masks, int every, const app::Config& 
 }
 
 int main_impl(int argc, char** argv) {
-  std::string manifest, config_path, json_path;
+  std::string manifest, config_path, json_path, trace;
   bool masks = false;
   int every = 1;
   for (int i = 1; i < argc; ++i) {
@@ -96,6 +100,7 @@ int main_impl(int argc, char** argv) {
     else if (a == "--every") every = std::atoi(value().c_str());
     else if (a == "--config") config_path = value();
     else if (a == "--json") json_path = value();
+    else if (a == "--trace") trace = value();
     else if (a == "--help" || a == "-h") return std::printf("%s", kUsage), 0;
     else throw InputError("unknown option '" + a + "'\n" + kUsage);
   }
@@ -106,7 +111,7 @@ int main_impl(int argc, char** argv) {
 
   Counts counts;
   long used = 0, skipped = 0;
-  run(manifest, masks, every, config, counts, used, skipped);
+  run(manifest, masks, every, trace, config, counts, used, skipped);
 
   std::set<std::string> reported;
   for (const auto& [want, row] : counts.confusion)

@@ -68,7 +68,11 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("jogging_max_kmh", g.jogging_max_kmh, 0.0, 100.0, "below: jogging, above: running (thesis 8 km/h)");
   t.add("vertical_rate", g.vertical_rate, 0.0, 10.0, "m/s of centroid height change that is lowering or rising");
   t.add("sit_height_fraction", g.sit_height_fraction, 0.0, 1.0, "box height below this fraction of the standing height: seated");
-  t.add("sit_aspect", g.sit_aspect, 0.0, 10.0, "or box height / max(width, depth) below this: seated");
+  t.add("sit_aspect", g.sit_aspect, 0.0, 10.0,
+        "or box height / max(width, depth) below this: seated (only until the track was seen standing)");
+  t.add("known_standing_m", g.known_standing_m, 0.0, 3.0,
+        "a track whose tallest box reached this height (m) has been seen standing: the aspect rule is off");
+  t.add("sit_max_kmh", g.sit_max_kmh, 0.0, 100.0, "horizontal speed above which a person is never taken as seated");
   t.add("hold_s", g.hold_s, 0.0, 10.0, "a new label must hold this long before it is reported (hysteresis)");
 }
 

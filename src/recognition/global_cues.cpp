@@ -38,9 +38,15 @@ const std::string& GlobalCues::update(double t, const Eigen::Vector3f& centroid,
 
   // Rules (thesis 4.2) with per-second thresholds.
   const float vz = velocity_.z(), kmh = speed_kmh();
+  // Seated (thesis: "sitting down", box proportions), with two physical limits the plain rule
+  // lacks: nobody seated moves across the floor (a runner's wide stride gave a seated aspect),
+  // and the aspect only decides while the track has never been seen standing (a standing person
+  // with an arm out is wide, not seated; once the standing height is known, the height decides).
   const float wide = std::max(box.x(), box.y());
-  const bool seated = box.z() < params_.sit_height_fraction * standing_height_ ||
-                      (wide > 0 && box.z() / wide < params_.sit_aspect);
+  const bool seen_standing = standing_height_ >= params_.known_standing_m;
+  const bool low = box.z() < params_.sit_height_fraction * standing_height_ ||
+                   (!seen_standing && wide > 0 && box.z() / wide < params_.sit_aspect);
+  const bool seated = low && kmh < params_.sit_max_kmh;
   if (vz > params_.vertical_rate)
     raw_ = "standing_up";
   else if (seated)

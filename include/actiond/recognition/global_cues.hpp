@@ -7,8 +7,10 @@
 // seconds back (the newest stored observation at least that old); none until the history is
 // long enough. Rules (thesis 4.2), in this order:
 //   rising faster than vertical_rate                    -> standing_up
-//   seated (box height < sit_height_fraction x the track's standing height, or
-//           height / max(width, depth) < sit_aspect)    -> sitting  (the thesis's "sitting down")
+//   seated (box height < sit_height_fraction x the track's standing height, or, while the
+//           track has not been seen standing (tallest box < known_standing_m),
+//           height / max(width, depth) < sit_aspect; and horizontal speed < sit_max_kmh)
+//                                                       -> sitting  (the thesis's "sitting down")
 //   lowering faster than vertical_rate                  -> crouching
 //   horizontal speed < standing_max_kmh                 -> standing
 //                    < walking_max_kmh                  -> walking

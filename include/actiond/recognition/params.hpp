@@ -65,8 +65,14 @@ struct GlobalCuesParams {
   double walking_max_kmh = 6.0;
   double jogging_max_kmh = 8.0;
   double vertical_rate = 0.15;     // m/s of centroid height change that counts as lowering / rising
-  double sit_height_fraction = 0.78;  // box height below this fraction of the standing height: seated
-  double sit_aspect = 2.2;         // ... or box height / max(width, depth) below this
+  // Box height below this fraction of the standing height: seated. Seated on a 0.45 m chair the
+  // head is at about 0.77 of the stature (sitting height ~0.52 + seat ~0.25), so 0.78 sat on the
+  // mean and missed half the seated frames; a walking or running box stays above 0.9.
+  double sit_height_fraction = 0.85;
+  double sit_aspect = 2.2;         // ... or box height / max(width, depth) below this, while the
+                                   // standing height is not known yet (tallest box < known_standing_m)
+  double known_standing_m = 1.35;  // a track whose tallest box reached this has been seen standing
+  double sit_max_kmh = 1.5;        // nobody seated moves faster than this: above it, not seated
   double hold_s = 0.3;             // a new label must persist this long before it is reported
 };
 
