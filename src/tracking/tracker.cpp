@@ -40,7 +40,8 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
   const AssociationParams& ap = params_.association;
   const int nt = int(tracks_.size()), nd = int(detections.size());
   constexpr double kForbidden = 1e9;
-  Eigen::MatrixXd cost(nt, nd);
+  cost_.resize(size_t(nt) * size_t(nd));
+  Eigen::Map<Eigen::MatrixXd> cost(cost_.data(), nt, nd);
   for (int i = 0; i < nt; ++i) {
     const Track& tr = tracks_[i];
     for (int j = 0; j < nd; ++j) {
@@ -53,7 +54,8 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
       cost(i, j) = gated ? kForbidden : m2 + ap.appearance_weight * app;
     }
   }
-  std::vector<int> match = solve_assignment(cost);
+  std::vector<int>& match = match_;
+  solver_.solve(cost, match);
   for (int i = 0; i < nt; ++i)
     if (match[i] >= 0 && cost(i, match[i]) >= kForbidden) match[i] = -1;
   revive(detections, t, match);
@@ -152,17 +154,20 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
 // that grows with the time since, plus the colour distance.
 void Tracker::revive(const std::vector<perception::Detection>& detections, double t, std::vector<int>& match) {
   const AssociationParams& ap = params_.association;
-  std::vector<char> taken(detections.size(), 0);
+  std::vector<char>& taken = taken_;
+  taken.assign(detections.size(), 0);
   for (int j : match)
     if (j >= 0) taken[size_t(j)] = 1;
-  std::vector<int> rows, cols;
+  std::vector<int>&rows = revive_rows_, &cols = revive_cols_;
+  rows.clear(), cols.clear();
   for (size_t i = 0; i < tracks_.size(); ++i)
     if (match[i] < 0 && tracks_[i].active() && !tracks_[i].history.empty()) rows.push_back(int(i));
   for (size_t j = 0; j < detections.size(); ++j)
     if (!taken[j]) cols.push_back(int(j));
   if (rows.empty() || cols.empty()) return;
   constexpr double kForbidden = 1e9;
-  Eigen::MatrixXd cost(rows.size(), cols.size());
+  revive_cost_.resize(rows.size() * cols.size());
+  Eigen::Map<Eigen::MatrixXd> cost(revive_cost_.data(), Eigen::Index(rows.size()), Eigen::Index(cols.size()));
   for (size_t r = 0; r < rows.size(); ++r) {
     const Track& tr = tracks_[size_t(rows[r])];
     const Eigen::Vector2f last = tr.history.back().centroid.head<2>();
@@ -176,7 +181,8 @@ void Tracker::revive(const std::vector<perception::Detection>& detections, doubl
       cost(Eigen::Index(r), Eigen::Index(c)) = gated ? kForbidden : dist / radius + app;
     }
   }
-  const std::vector<int> m = solve_assignment(cost);
+  std::vector<int>& m = revive_match_;
+  solver_.solve(cost, m);
   for (size_t r = 0; r < rows.size(); ++r)
     if (m[r] >= 0 && cost(Eigen::Index(r), m[r]) < kForbidden) match[size_t(rows[r])] = cols[size_t(m[r])];
 }

@@ -56,12 +56,17 @@ TEST_CASE("Hungarian matches brute force on random small matrices") {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 10);
   std::uniform_int_distribution<int> dim(1, 6);
+  AssignmentSolver reused;
+  std::vector<int> again;
   for (int trial = 0; trial < 300; ++trial) {
     const int r = dim(rng), k = dim(rng);
     Eigen::MatrixXd c(r, k);
     for (int i = 0; i < r; ++i)
       for (int j = 0; j < k; ++j) c(i, j) = trial % 3 == 0 ? std::floor(u(rng)) : u(rng);  // ties too
     const auto a = solve_assignment(c);
+    // One solver reused across shapes (as the tracker does) gives the same answer.
+    reused.solve(c, again);
+    CHECK(again == a);
     // A valid matching of min(r, k) pairs with distinct columns.
     std::vector<int> used;
     for (int x : a)

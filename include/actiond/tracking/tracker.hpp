@@ -5,6 +5,7 @@
 // matched tracks, starts tentative tracks from unmatched detections and retires tracks that are
 // lost too long. Ids are stable and never reused.
 #include "actiond/perception/detection.hpp"
+#include "actiond/tracking/hungarian.hpp"
 #include "actiond/tracking/params.hpp"
 #include "actiond/tracking/track.hpp"
 
@@ -35,6 +36,11 @@ class Tracker {
   std::vector<Track> tracks_;
   std::vector<Eigen::Vector2f> hints_;
   std::vector<int> det_track_;
+  // Work space of update() and revive(), kept so that a steady frame allocates nothing.
+  AssignmentSolver solver_;
+  std::vector<double> cost_, revive_cost_;
+  std::vector<int> match_, revive_match_, revive_rows_, revive_cols_;
+  std::vector<char> taken_;
   uint64_t next_id_ = 1;
   double last_t_ = 0;
   bool started_ = false;
