@@ -67,20 +67,20 @@ const PointCloud& CloudBuilder::build(const Frame& frame) {
     uint8_t* pg = cloud_.g.data() + base;
     uint8_t* pb = cloud_.b.data() + base;
     const float ry = ray_y_[r];
-    // No branch per pixel: an invalid reading becomes z = NaN, and x, y follow (NaN * ray).
     for (int c = 0; c < cols; ++c) {
-      const uint32_t d = drow[x0_ + c * stride_];
-      const float z = d >= raw.min && d <= raw.max ? float(d) * unit : nan;
-      px[c] = ray_x_[c] * z, py[c] = ry * z, pz[c] = z;
-    }
-    if (crow) {
-      for (int c = 0; c < cols; ++c) {
-        const uint8_t* p = crow + (x0_ + c * stride_) * 3;
-        pr[c] = p[0], pg[c] = p[1], pb[c] = p[2];
+      const int u = x0_ + c * stride_;
+      const uint32_t d = drow[u];
+      if (d < raw.min || d > raw.max) {
+        px[c] = py[c] = pz[c] = nan;
+      } else {
+        const float z = float(d) * unit;
+        px[c] = ray_x_[c] * z, py[c] = ry * z, pz[c] = z;
       }
-    } else {
-      std::fill_n(pr, cols, uint8_t(128)), std::fill_n(pg, cols, uint8_t(128)),
-          std::fill_n(pb, cols, uint8_t(128));
+      if (crow) {
+        pr[c] = crow[u * 3], pg[c] = crow[u * 3 + 1], pb[c] = crow[u * 3 + 2];
+      } else {
+        pr[c] = pg[c] = pb[c] = 128;
+      }
     }
   }
   return cloud_;
