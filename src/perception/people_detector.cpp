@@ -17,6 +17,10 @@ constexpr float kBin = 0.1f;  // metres per height bin of the vertical coverage
 // Cells around a head that must be lower by head_drop (a person seen from any side shows at
 // least this much shoulder; the back corner of a cupboard shows fewer).
 constexpr int kMinShoulderCells = 5;
+// A person's highest 10 cm is a head (or a raised hand): at most ~0.06 m^2 from above, twice that
+// for two heads in one merged segment. A furniture top (a cupboard's 2.1 m flat top looks like a
+// head to the height rules) is far larger; such a segment is no person.
+constexpr float kTopBand = 0.10f, kMaxTopArea = 0.15f;
 constexpr uint8_t kTop = 1, kBottom = 2;  // edge_ flags
 }  // namespace
 
@@ -62,7 +66,12 @@ void PeopleDetector::measure(const PointCloud& ground, Segment& s,
   }
   const int total = std::clamp(int(std::ceil((s.top - base) / kBin)), 1, 32);
   s.coverage = float(std::popcount(bins & (total == 32 ? ~0u : ((1u << total) - 1)))) / float(total);
-  s.person = size_ok && s.top >= min_height_at(s.head, hints) && s.coverage >= dp.min_vertical_coverage;
+  size_t top_cells = 0;
+  for (uint32_t i : s.members) top_cells += ground.z[i] >= s.top - kTopBand;
+  const float leaf = float(params_.voxel.detection_leaf);
+  const bool head_sized_top = float(top_cells) * leaf * leaf <= kMaxTopArea;
+  s.person = size_ok && head_sized_top && s.top >= min_height_at(s.head, hints) &&
+             s.coverage >= dp.min_vertical_coverage;
 }
 
 // Pseudo-heads of people cut by the top of the image: the cluster's voxels seen in the top rows,
