@@ -92,6 +92,9 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
       tr.history.push({t, d.centroid, d.box, d.height});
       std::swap(tr.cloud, tr.previous_cloud);
       tr.previous_cloud_time = tr.cloud_time;
+      // Headroom: the two buffers take turns, and a person cloud a little larger than the one two
+      // frames ago would otherwise reallocate all six channels (steady state: no allocation).
+      if (tr.cloud.x.capacity() < d.cloud.size()) tr.cloud.reserve(d.cloud.size() + d.cloud.size() / 2);
       tr.cloud = d.cloud;
       tr.cloud_time = t;
     } else {

@@ -252,9 +252,8 @@ int bench_pipeline(const std::vector<std::string>& args) {
     out["cases"].push_back(j);
     if (r.name == "synth-3") out["fps"] = fps;  // the headline figure of issue #9
     if (r.name.rfind("synth-", 0) == 0) {
-      const double k = std::atof(r.name.c_str() + 6);
       const std::vector<double>* v[] = {&r.perception, &r.tracking, &r.flow, &r.recognition, &r.total};
-      for (size_t s = 0; s < plot.size(); ++s) plot[s].points.push_back({k, ms(*v[s], .5)});
+      for (size_t s = 0; s < plot.size(); ++s) plot[s].points.push_back({r.people, ms(*v[s], .5)});
     }
     std::fflush(stdout);
   }
@@ -264,7 +263,7 @@ int bench_pipeline(const std::vector<std::string>& args) {
   if (!svg_path.empty()) {
     PlotOptions po;
     po.title = "actiond pipeline per VGA frame, one core (median wall ms), people wholly in view";
-    po.x_label = "people in view";
+    po.x_label = "people in view (mean over the frames of synth-1 .. synth-K)";
     po.y_label = "ms per frame";
     write_svg_plot(svg_path, plot, po);
     std::printf("-> %s\n", svg_path.c_str());
