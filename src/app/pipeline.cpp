@@ -54,9 +54,6 @@ struct Pipeline::Impl {
   std::vector<recognition::ActionEvent> action_events;
   std::set<uint64_t> confirmed;  // tracks announced with track_new and not yet lost
   std::map<uint64_t, Eigen::Vector3f> last_position;
-  // This frame's detection index per track (detector only); a vector, not a map, so that a
-  // steady frame allocates nothing here (a few tracks: a linear search is cheaper anyway).
-  std::vector<std::pair<uint32_t, int>> detection_of;
   uint64_t people_seen = 0;
   StageTimes times;
 
@@ -134,7 +131,6 @@ struct Pipeline::Impl {
       if (!confirmed.count(tr.id)) track_born(tr.id, tr.centroid, tr.first_seen);
       last_position[tr.id] = tr.centroid;
       const flow::FlowCloud* f = nullptr;
-      if (tr.detection >= 0) detection_of.emplace_back(uint32_t(tr.id), tr.detection);
       if (tr.detection >= 0 && !tr.cloud.empty()) {
         flow.compute(uint32_t(tr.id), tr.cloud, tr.cloud_time);
         f = flow.flow(uint32_t(tr.id));
@@ -222,7 +218,6 @@ struct Pipeline::Impl {
     people.clear();
     events.clear();
     inputs.clear();
-    detection_of.clear();
     if (options.use_masks) take_from_masks(frame);
     else detect_and_track(frame);
 
@@ -280,14 +275,17 @@ const flow::FlowCloud* Pipeline::flow_of(uint32_t track) const {
 }
 
 void Pipeline::detection_pixels(uint32_t track, std::vector<uint32_t>& out) const {
-  const auto& of = impl_->detection_of;
-  const auto it = std::find_if(of.begin(), of.end(), [&](const auto& d) { return d.first == track; });
+  // The tracker knows each track's detection of this frame; with masks it has no tracks.
+  const auto& tracks = impl_->tracker.tracks();
+  const auto it = std::find_if(tracks.begin(), tracks.end(), [&](const tracking::Track& tr) {
+    return tr.id == track && tr.state == tracking::TrackState::Confirmed;
+  });
   const auto& detections = impl_->perception.detections();
-  if (it == impl_->detection_of.end() || it->second >= int(detections.size())) return;
+  if (it == tracks.end() || it->detection < 0 || it->detection >= int(detections.size())) return;
   // Detection pixels index the organised cloud, which covers the region of interest at stride 1.
   const auto& roi = impl_->config.perception.cloud;
   const uint32_t cw = impl_->perception.cloud().width, iw = uint32_t(impl_->intrinsics.width);
-  for (uint32_t i : detections[size_t(it->second)].pixels)
+  for (uint32_t i : detections[size_t(it->detection)].pixels)
     out.push_back((uint32_t(roi.roi_top) + i / cw) * iw + uint32_t(roi.roi_left) + i % cw);
 }
 
