@@ -26,6 +26,10 @@ CloudBuilder::CloudBuilder(const CameraIntrinsics& intrinsics, const CloudParams
   cloud_.resize(size_t(cols) * rows);
   cloud_.width = cols;
   cloud_.height = rows;
+  const float nan = std::numeric_limits<float>::quiet_NaN();  // nothing built yet
+  std::fill(cloud_.x.begin(), cloud_.x.end(), nan);
+  std::fill(cloud_.y.begin(), cloud_.y.end(), nan);
+  std::fill(cloud_.z.begin(), cloud_.z.end(), nan);
 }
 
 CloudBuilder::RawRange CloudBuilder::raw_range(float unit) const {
@@ -49,13 +53,41 @@ void CloudBuilder::check(const Frame& frame) const {
 
 const PointCloud& CloudBuilder::build(const Frame& frame) {
   check(frame);
+  const ImageBox all{0, 0, cloud_.width - 1, cloud_.height - 1};
+  build_rows(frame, all);
+  built_.assign(1, all);
+  return cloud_;
+}
+
+const PointCloud& CloudBuilder::build(const Frame& frame, std::span<const ImageBox> boxes) {
+  check(frame);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (const ImageBox& b : built_)
+    for (int r = b.r0; r <= b.r1; ++r) {
+      const size_t base = size_t(r) * size_t(cloud_.width);
+      std::fill(cloud_.x.begin() + base + b.c0, cloud_.x.begin() + base + b.c1 + 1, nan);
+      std::fill(cloud_.y.begin() + base + b.c0, cloud_.y.begin() + base + b.c1 + 1, nan);
+      std::fill(cloud_.z.begin() + base + b.c0, cloud_.z.begin() + base + b.c1 + 1, nan);
+    }
+  built_.clear();
+  for (ImageBox b : boxes) {
+    b.c0 = std::max(b.c0, 0), b.r0 = std::max(b.r0, 0);
+    b.c1 = std::min(b.c1, cloud_.width - 1), b.r1 = std::min(b.r1, cloud_.height - 1);
+    if (b.c0 > b.c1 || b.r0 > b.r1) continue;
+    build_rows(frame, b);
+    built_.push_back(b);  // grows to the most boxes seen, then allocates no more
+  }
+  return cloud_;
+}
+
+void CloudBuilder::build_rows(const Frame& frame, const ImageBox& box) {
   const DepthImage& depth = frame.depth;
   const bool has_color = !frame.color.empty();
   const float unit = depth.unit_m;
   const RawRange raw = raw_range(unit);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const int cols = cloud_.width, rows = cloud_.height;
-  for (int r = 0; r < rows; ++r) {
+  const int cols = cloud_.width;
+  for (int r = box.r0; r <= box.r1; ++r) {
     const int v = y0_ + r * stride_;
     const uint16_t* drow = depth.data.data() + size_t(v) * depth.width;
     const uint8_t* crow = has_color ? frame.color.data.data() + size_t(v) * depth.width * 3 : nullptr;
@@ -67,7 +99,7 @@ const PointCloud& CloudBuilder::build(const Frame& frame) {
     uint8_t* pg = cloud_.g.data() + base;
     uint8_t* pb = cloud_.b.data() + base;
     const float ry = ray_y_[r];
-    for (int c = 0; c < cols; ++c) {
+    for (int c = box.c0; c <= box.c1; ++c) {
       const int u = x0_ + c * stride_;
       const uint32_t d = drow[u];
       if (d < raw.min || d > raw.max) {
@@ -83,7 +115,6 @@ const PointCloud& CloudBuilder::build(const Frame& frame) {
       }
     }
   }
-  return cloud_;
 }
 
 }  // namespace actiond::perception

@@ -1,5 +1,8 @@
 #include "actiond/perception/perception_stage.hpp"
 
+#include <algorithm>
+#include <cstdint>
+
 namespace actiond::perception {
 
 namespace {
@@ -20,6 +23,23 @@ void transform_cloud(const PointCloud& in, const Eigen::Isometry3f& t, PointClou
   }
 }
 
+void cluster_image_boxes(const VoxelGrid& voxels, const Clusters& clusters, int cloud_width, int stride,
+                         std::vector<ImageBox>& out) {
+  out.resize(clusters.size());
+  const uint32_t width = uint32_t(std::max(1, cloud_width));
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    ImageBox b{INT32_MAX, INT32_MAX, -1, -1};
+    for (uint32_t v : clusters[c])
+      for (uint32_t src : voxels.sources(v)) {
+        const int row = int(src / width), col = int(src % width);
+        b.c0 = std::min(b.c0, col), b.r0 = std::min(b.r0, row);
+        b.c1 = std::max(b.c1, col), b.r1 = std::max(b.r1, row);
+      }
+    b.c1 += stride - 1, b.r1 += stride - 1;  // CloudBuilder clamps to the cloud
+    out[c] = b;
+  }
+}
+
 PerceptionStage::PerceptionStage(const CameraIntrinsics& intrinsics, const PerceptionParams& params)
     : params_(params),
       builder_(intrinsics, full_resolution(params.cloud)),
@@ -30,8 +50,7 @@ PerceptionStage::PerceptionStage(const CameraIntrinsics& intrinsics, const Perce
 
 const std::vector<Detection>& PerceptionStage::process(const Frame& frame,
                                                        std::span<const Eigen::Vector2f> track_hints) {
-  const PointCloud& cloud = builder_.build(frame);
-  // The detection grid straight from the depth image (the same grid as from `cloud`, faster).
+  // The detection grid straight from the depth image (the same grid as from the cloud, faster).
   const VoxelGrid& grid = voxel_filter_.filter(frame, builder_, params_.voxel.detection_stride);
   ground_.update(grid.cloud);
   frame_ = ground_.frame();
@@ -39,6 +58,8 @@ const std::vector<Detection>& PerceptionStage::process(const Frame& frame,
   if (!ground_.found()) return none_;
   transform_cloud(grid.cloud, frame_.camera_to_ground, ground_voxels_);
   const Clusters& clusters = clusterer_.cluster(ground_voxels_);
+  cluster_image_boxes(grid, clusters, builder_.cloud().width, params_.voxel.detection_stride, boxes_);
+  const PointCloud& cloud = builder_.build(frame, boxes_);
   last_ = &detector_.detect(cloud, grid, ground_voxels_, clusters, frame_.camera_to_ground,
                             params_.voxel.detection_stride, track_hints);
   return *last_;

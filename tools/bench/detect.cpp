@@ -3,8 +3,9 @@
 // (--stride: the detection grid's pixel stride instead of the default perception.voxel.detection_stride)
 // Without --input it renders its own VGA scenes (a room: floor, back wall, a table; K people
 // walking, Kinect-like noise; tests/perception/depth_scene.hpp) and times every stage:
-// cloud (depth to organised cloud), voxel (6 cm grid at stride 2, from the depth image as
-// PerceptionStage does it), ground (plane update and transform), cluster, people (head
+// cloud (depth to the organised cloud at full resolution, inside the clusters' image boxes only,
+// after clustering, as PerceptionStage does it), voxel (6 cm grid at stride 2, straight from the
+// depth image), ground (plane update and transform), cluster, people (head
 // sub-clustering, merging, person clouds at 2 cm), track.
 // Figures: median and p99 of the thread's CPU time per frame and per stage (what the code costs,
 // also on a loaded machine), and of the wall time for the total; allocations per frame and per
@@ -101,6 +102,7 @@ Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k, int str
   perception::PeopleDetector detector(pp);
   tracking::Tracker tracker;
   PointCloud gv;
+  std::vector<perception::ImageBox> boxes;
   Timings t;
   auto ms = [](Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
@@ -118,24 +120,39 @@ Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k, int str
       const perception::Clusters* cl = nullptr;
       {
         AllocCount count;
-        c[0] = thread_cpu_s();
+        c[0] = thread_cpu_s(), allocs[0] = count.count();
         w0 = Clock::now();
-        const PointCloud& cloud = builder.build(f);
-        c[1] = thread_cpu_s(), allocs[1] = count.count();
+        // In the order PerceptionStage runs them: the cloud (full resolution) is built after
+        // clustering, only inside the clusters' image boxes. c[] and allocs[] stay in stage order.
+        const double v0 = thread_cpu_s();
+        const long a0 = count.count();
         grid = &voxel.filter(f, builder, pp.voxel.detection_stride);
-        c[2] = thread_cpu_s(), allocs[2] = count.count();
+        const double v1 = thread_cpu_s();
+        const long a1 = count.count();
         ground.update(grid->cloud);
         const perception::GroundFrame gf = ground.frame();
         perception::transform_cloud(grid->cloud, gf.camera_to_ground, gv);
-        c[3] = thread_cpu_s(), allocs[3] = count.count();
+        const double g1 = thread_cpu_s();
+        const long ag = count.count();
         cl = &clusterer.cluster(gv);
-        c[4] = thread_cpu_s(), allocs[4] = count.count();
+        const double k1 = thread_cpu_s();
+        const long ak = count.count();
+        perception::cluster_image_boxes(*grid, *cl, builder.cloud().width, pp.voxel.detection_stride, boxes);
+        const PointCloud& cloud = builder.build(f, boxes);
+        const double b1 = thread_cpu_s();
+        const long ab = count.count();
+        c[1] = c[0] + (b1 - k1), allocs[1] = allocs[0] + (ab - ak);     // cloud
+        c[2] = c[1] + (v1 - v0), allocs[2] = allocs[1] + (a1 - a0);     // voxel
+        c[3] = c[2] + (g1 - v1), allocs[3] = allocs[2] + (ag - a1);     // ground
+        c[4] = c[3] + (k1 - g1), allocs[4] = allocs[3] + (ak - ag);     // cluster
         dets = ground.found() ? &detector.detect(cloud, *grid, gv, *cl, gf.camera_to_ground,
                                                  pp.voxel.detection_stride, tracker.hints())
                               : &detector.detections();
-        c[5] = thread_cpu_s(), allocs[5] = count.count();
+        const double p1 = thread_cpu_s();
+        const long ap = count.count();
+        c[5] = c[4] + (p1 - b1), allocs[5] = allocs[4] + (ap - ab);
         tracker.update(*dets, f.seconds());
-        c[6] = thread_cpu_s(), allocs[6] = count.count();
+        c[6] = c[5] + (thread_cpu_s() - p1), allocs[6] = allocs[5] + (count.count() - ap);
         w1 = Clock::now();
       }
       if (pass == 0) continue;

@@ -178,9 +178,9 @@ int bench_peers(const std::vector<std::string>& args) {
   Frame f;
   PointCloud prev_person;
   for (int n = 0; n < frames + 30 && source->next(f) == io::ReadStatus::Frame; ++n) {
-    stage.process(f);      // builds the cloud, the 6 cm voxels, the ground frame and the person clouds
+    stage.process(f);      // the 6 cm voxels, the ground frame and the person clouds
     if (n < 30) continue;  // let the ground plane and the tracks settle
-    const PointCloud& cloud = stage.cloud();
+    const PointCloud& cloud = builder.build(f);  // the whole frame (the stage builds people's boxes only)
     // voxel, from the depth frame: every library builds its points inside the timed call
     const float leaf = float(pp.voxel.detection_leaf);
     t["voxel/ours"].push_back(time_ms([&] { ours_voxel.filter(f, builder, 1); }));

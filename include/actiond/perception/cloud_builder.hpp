@@ -12,6 +12,11 @@
 
 namespace actiond::perception {
 
+// A rectangle of cloud points: columns c0..c1 and rows r0..r1, inclusive.
+struct ImageBox {
+  int c0 = 0, r0 = 0, c1 = -1, r1 = -1;
+};
+
 class CloudBuilder {
  public:
   // `intrinsics` describe the depth image at its full resolution.
@@ -21,6 +26,12 @@ class CloudBuilder {
   // frame without colour gives grey points. Throws InputError when the depth size does not
   // match the intrinsics or colour does not match depth (a wrong file, not a hot-loop case).
   const PointCloud& build(const Frame& frame);
+  // The same cloud, but only the points inside `boxes` are computed; every other point is NaN.
+  // The detector needs full-resolution points only where people may be (the clusters' image
+  // boxes, a few percent of the image), so the stage builds those: the cost follows the people,
+  // not the image. Only the boxes of the previous call are reset, so the call costs nothing
+  // outside the boxes either.
+  const PointCloud& build(const Frame& frame, std::span<const ImageBox> boxes);
   const PointCloud& cloud() const { return cloud_; }
   // Pixel (column, row) in the full image of point i of the cloud.
   int pixel_col(size_t i) const { return x0_ + int(i % cloud_.width) * stride_; }
@@ -48,7 +59,9 @@ class CloudBuilder {
   CloudParams params_;
   int x0_ = 0, y0_ = 0, stride_ = 1;
   std::vector<float> ray_x_, ray_y_;  // (u - cx) / fx per column, (v - cy) / fy per row
+  void build_rows(const Frame& frame, const ImageBox& box);
   PointCloud cloud_;
+  std::vector<ImageBox> built_;  // the points computed by the last call (build(): the whole cloud)
 };
 
 }  // namespace actiond::perception

@@ -27,6 +27,8 @@ class PerceptionStage {
   const std::vector<Detection>& process(const Frame& frame,
                                         std::span<const Eigen::Vector2f> track_hints = {});
 
+  // Full resolution, but computed only inside the clusters' image boxes (NaN elsewhere): the
+  // points the person clouds are cut from.
   const PointCloud& cloud() const { return builder_.cloud(); }
   const VoxelGrid& voxels() const { return voxel_filter_.grid(); }
   const PointCloud& ground_voxels() const { return ground_voxels_; }
@@ -44,9 +46,15 @@ class PerceptionStage {
   PointCloud ground_voxels_;
   Clusterer clusterer_;
   PeopleDetector detector_;
+  std::vector<ImageBox> boxes_;
   std::vector<Detection> none_;
   const std::vector<Detection>* last_ = &none_;
 };
+
+// The cloud rectangle of each cluster: the bounding box of its voxels' sources, each source
+// standing for the stride x stride block of points it starts (as the detector reads them).
+void cluster_image_boxes(const VoxelGrid& voxels, const Clusters& clusters, int cloud_width, int stride,
+                         std::vector<ImageBox>& out);
 
 // Rigid transform of every point (NaN stays NaN); `out` keeps its capacity.
 void transform_cloud(const PointCloud& in, const Eigen::Isometry3f& t, PointCloud& out);
