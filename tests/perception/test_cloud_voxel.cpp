@@ -51,6 +51,37 @@ TEST_CASE("CloudBuilder unprojects depth with the intrinsics, NaN where depth is
   CHECK_THROWS_AS(b.build(bad), InputError);
 }
 
+TEST_CASE("CloudBuilder inside image boxes: the full cloud's points there, NaN everywhere else") {
+  CameraIntrinsics k{64, 48, 50.0, 60.0, 31.5, 23.5};
+  Frame f;
+  f.depth.resize(64, 48);
+  f.depth.unit_m = 0.001f;
+  for (size_t i = 0; i < f.depth.data.size(); ++i) f.depth.data[i] = uint16_t(1500 + i % 97);
+  CloudBuilder full(k), part(k);
+  const PointCloud& all = full.build(f);
+  auto inside = [](const ImageBox& b, int r, int c) { return c >= b.c0 && c <= b.c1 && r >= b.r0 && r <= b.r1; };
+  auto check = [&](std::span<const ImageBox> boxes) {
+    const PointCloud& pc = part.build(f, boxes);
+    int wrong = 0;
+    for (int r = 0; r < 48; ++r)
+      for (int c = 0; c < 64; ++c) {
+        const size_t i = pc.index(r, c);
+        bool in = false;
+        for (const ImageBox& b : boxes) in = in || inside(b, r, c);
+        if (in ? !(pc.z[i] == all.z[i] && pc.x[i] == all.x[i] && pc.y[i] == all.y[i]) : !std::isnan(pc.z[i]))
+          ++wrong;
+      }
+    CHECK(wrong == 0);
+  };
+  const ImageBox a[] = {{3, 4, 20, 30}, {15, 10, 40, 12}};  // overlapping
+  check(a);
+  const ImageBox b[] = {{50, 40, 70, 60}};  // the first ones are reset; clamped to the cloud
+  check(b);
+  check({});
+  part.build(f);  // the whole cloud, then boxes again: all else reset
+  check(a);
+}
+
 TEST_CASE("VoxelFilter: centroid and mean colour per voxel, source ranges, O(n) over a grid") {
   PointCloud in;
   // Two points in voxel [0, 0.1)^3, one in [0.1, 0.2) x [0,0.1)^2, one NaN.
