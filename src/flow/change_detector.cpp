@@ -1,8 +1,11 @@
 #include "actiond/flow/change_detector.hpp"
 
+#include "headroom.hpp"
+
 namespace actiond::flow {
 
 size_t detect_changes(const VoxelHash& prev_occupancy, const PointCloud& cur, std::vector<uint8_t>& changed) {
+  reserve_headroom(changed, cur.size());
   changed.resize(cur.size());
   size_t n = 0;
   for (size_t i = 0; i < cur.size(); ++i) {

@@ -1,5 +1,7 @@
 #include "actiond/flow/color_point_grid.hpp"
 
+#include "headroom.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -15,6 +17,7 @@ constexpr float kNaNFeature[ColorPointGrid::kDim] = {kNaN, kNaN, kNaN, kNaN, kNa
 
 void ColorPointGrid::build(const PointCloud& cloud, ColorSpace space, float color_weight) {
   const size_t n = cloud.size();
+  reserve_headroom(slot_of_, n), reserve_headroom(cell_of_, n);
   slot_of_.assign(n, kNone);
   cell_of_.assign(n, kNone);
   float lo[3] = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
@@ -27,6 +30,7 @@ void ColorPointGrid::build(const PointCloud& cloud, ColorSpace space, float colo
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
     ++valid;
   }
+  reserve_headroom(features_, valid * kDim), reserve_headroom(index_of_, valid);
   features_.resize(valid * kDim);
   index_of_.resize(valid);
   if (valid == 0) {
@@ -47,7 +51,9 @@ void ColorPointGrid::build(const PointCloud& cloud, ColorSpace space, float colo
     dims_[a] = int64_t(std::floor((hi[a] - lo[a]) * inv)) + 1;
   }
   // Counting sort of the points by cell: start_[c + 1] counts, then prefix sums.
-  start_.assign(size_t(dims_[0] * dims_[1] * dims_[2]) + 1, 0);
+  const size_t cells = size_t(dims_[0] * dims_[1] * dims_[2]);
+  reserve_headroom(start_, cells + 1);  // the box, and so the cell count, changes every frame
+  start_.assign(cells + 1, 0);
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(cloud.x[i]) || !std::isfinite(cloud.y[i]) || !std::isfinite(cloud.z[i])) continue;
     const float p[3] = {cloud.x[i], cloud.y[i], cloud.z[i]};
@@ -72,6 +78,12 @@ void ColorPointGrid::build(const PointCloud& cloud, ColorSpace space, float colo
   }
   for (size_t c = start_.size() - 1; c > 0; --c) start_[c] = start_[c - 1];
   start_[0] = 0;
+}
+
+void ColorPointGrid::reserve(size_t points, size_t cells) {
+  slot_of_.reserve(points), cell_of_.reserve(points), index_of_.reserve(points);
+  features_.reserve(points * kDim);
+  start_.reserve(std::min(cells, kMaxCells) + 1);
 }
 
 const float* ColorPointGrid::feature(size_t i) const {

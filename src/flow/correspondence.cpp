@@ -1,6 +1,7 @@
 #include "actiond/flow/correspondence.hpp"
 
 #include "actiond/core/error.hpp"
+#include "headroom.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -24,9 +25,10 @@ void estimate_correspondences(const Index& prev, const Index& cur, MatchMode mod
   // Reciprocal: the backward match (previous -> current) of each previous point is computed once,
   // lazily, only for the previous points that some current point chose (-2 = not computed yet).
   std::vector<int32_t>& back = scratch.back;
-  if (mode == MatchMode::Reciprocal) back.assign(prev.size(), -2);
+  if (mode == MatchMode::Reciprocal) reserve_headroom(back, prev.size()), back.assign(prev.size(), -2);
   // The current points are queried in the index's spatial order (consecutive queries then look at
   // the same cells, which stay in cache) and written out in cloud order.
+  reserve_headroom(scratch.match, cur.size()), reserve_headroom(scratch.dist2, cur.size());
   scratch.match.assign(cur.size(), -1);
   scratch.dist2.resize(cur.size());
   for (const uint32_t i : cur.order()) {

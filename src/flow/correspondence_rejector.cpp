@@ -1,5 +1,7 @@
 #include "actiond/flow/correspondence_rejector.hpp"
 
+#include "headroom.hpp"
+
 #include <algorithm>
 
 namespace actiond::flow {
@@ -11,6 +13,7 @@ void CorrespondenceRejector::reject_absolute(const RejectionParams& p, std::vect
     // CorrespondenceRejectorOneToOne): keep the closest current point per previous point.
     uint32_t max_prev = 0;
     for (const auto& c : corr) max_prev = std::max(max_prev, c.prev);
+    reserve_headroom(best_of_prev_, size_t(max_prev) + 1);
     best_of_prev_.assign(size_t(max_prev) + 1, -1);
     for (size_t k = 0; k < corr.size(); ++k) {
       int32_t& b = best_of_prev_[corr[k].prev];
@@ -29,6 +32,11 @@ void CorrespondenceRejector::reject_absolute(const RejectionParams& p, std::vect
   stats.after_speed_limit = corr.size();
 }
 
+void CorrespondenceRejector::reserve(size_t n) {
+  best_of_prev_.reserve(n), kx_.reserve(n), ky_.reserve(n), kz_.reserve(n), keep_.reserve(n);
+  support_hash_.reserve(n);
+}
+
 void CorrespondenceRejector::reject_relative(const RejectionParams& p, const PointCloud& cur,
                                              std::vector<Correspondence>& corr, FlowStats& stats) {
   if (p.enabled && p.min_speed > 0) {
@@ -40,6 +48,8 @@ void CorrespondenceRejector::reject_relative(const RejectionParams& p, const Poi
     // Support: moving points come in patches (a hand, an arm); an isolated fast vector is a
     // wrong match or depth noise at an edge.
     const size_t n = corr.size();
+    for (auto* v : {&kx_, &ky_, &kz_}) reserve_headroom(*v, n);
+    reserve_headroom(keep_, n);
     kx_.resize(n), ky_.resize(n), kz_.resize(n), keep_.resize(n);
     for (size_t k = 0; k < n; ++k) kx_[k] = cur.x[corr[k].cur], ky_[k] = cur.y[corr[k].cur], kz_[k] = cur.z[corr[k].cur];
     const float r = float(p.support_radius), r2 = r * r;

@@ -1,5 +1,7 @@
 #include "actiond/flow/flow_calculator.hpp"
 
+#include "headroom.hpp"
+
 #include <cmath>
 
 namespace actiond::flow {
@@ -15,7 +17,9 @@ void compute_velocities(const PointCloud& prev, const PointCloud& cur, float dt,
 
 void annotate(const std::vector<Correspondence>& corr, const FlowCloud* prev_flow, float dt, FlowCloud& out) {
   const size_t n = out.points.size();
-  for (auto* v : {&out.vx, &out.vy, &out.vz, &out.pvx, &out.pvy, &out.pvz, &out.norm}) v->assign(n, 0.f);
+  for (auto* v : {&out.vx, &out.vy, &out.vz, &out.pvx, &out.pvy, &out.pvz, &out.norm})
+    reserve_headroom(*v, n), v->assign(n, 0.f);
+  reserve_headroom(out.defined, n);
   out.defined.assign(n, 0);
   out.dt = dt;
   for (const auto& c : corr) {

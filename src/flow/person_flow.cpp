@@ -2,6 +2,7 @@
 
 #include "actiond/core/error.hpp"
 #include "actiond/flow/flow_calculator.hpp"
+#include "headroom.hpp"
 
 #include <algorithm>
 
@@ -41,13 +42,25 @@ Eigen::Vector3d centroid(const PointCloud& c) {
 }
 }  // namespace
 
+void PersonFlow::reserve(size_t points, size_t cells) {
+  for (auto& f : flows_) f.reserve(points);
+  if (grid_)
+    for (auto& g : grids_) g.reserve(points, cells);
+  if (params_.change.enabled)
+    for (auto& o : occupancy_) o.reserve(points);
+  corr_.reserve(points), changed_.reserve(points), scratch_.reserve(points);
+  match_scratch_.back.reserve(points), match_scratch_.match.reserve(points), match_scratch_.dist2.reserve(points);
+  rejector_.reserve(points);
+}
+
 FlowStats PersonFlow::compute(const PointCloud& cloud, double t) {
   FlowStats stats;
   const int prev = cur_;
   cur_ = 1 - cur_;
   FlowCloud& out = flows_[cur_];
   // Copy the cloud in (the caller's buffer is reused by the next frame; this one becomes the
-  // previous cloud). Vector assignment keeps our capacity.
+  // previous cloud). Vector assignment keeps our capacity, which grows with headroom.
+  if (out.points.x.capacity() < cloud.size()) out.points.reserve(cloud.size() + cloud.size() / 2);
   out.points.x = cloud.x, out.points.y = cloud.y, out.points.z = cloud.z;
   out.points.r = cloud.r, out.points.g = cloud.g, out.points.b = cloud.b;
   out.points.width = int(cloud.size()), out.points.height = 1;
@@ -98,6 +111,7 @@ FlowStats PersonFlow::compute(const PointCloud& cloud, double t) {
       ref = (c_cur - c_prev) / dt;
     } else if (reference_ == FlowReference::Median && !corr_.empty()) {
       for (int axis = 0; axis < 3; ++axis) {
+        reserve_headroom(scratch_, corr_.size());
         scratch_.resize(corr_.size());
         for (size_t k = 0; k < corr_.size(); ++k)
           scratch_[k] = axis == 0 ? corr_[k].vx : axis == 1 ? corr_[k].vy : corr_[k].vz;

@@ -1,26 +1,45 @@
 #include "actiond/flow/scene_flow.hpp"
 
+#include <algorithm>
+
 namespace actiond::flow {
 
 SceneFlow::SceneFlow(const FlowParams& params) : params_(params) {
   PersonFlow check(params_);  // unknown option names fail here, not at the first person
   (void)check;
+  spare_.reserve(16);  // the pool's own list: room for 16 people who left
+}
+
+void SceneFlow::reserve_all(size_t points, size_t cells) {
+  reserved_ = std::max(reserved_, points), reserved_cells_ = std::max(reserved_cells_, cells);
+  for (auto& [id, pf] : tracks_) pf->reserve(reserved_, reserved_cells_);
+  for (auto& node : spare_) node.mapped()->reserve(reserved_, reserved_cells_);
 }
 
 FlowStats SceneFlow::compute(uint32_t id, const PointCloud& cloud, double t) {
+  // Every track's buffers are kept at the largest cloud (and search grid) any track has had, plus
+  // headroom: any person may be the next to reach it (one walking up to the camera has 2-3 times
+  // the points of one at the back of the room, two people the detector merged for a moment
+  // more), and growing each track's buffers on its own would allocate again at every track's new
+  // largest cloud.
+  if (cloud.size() > reserved_) reserve_all(cloud.size() + cloud.size() / 2, 0);
   auto it = tracks_.find(id);
   if (it == tracks_.end()) {
-    std::unique_ptr<PersonFlow> pf;
     if (!spare_.empty()) {
-      pf = std::move(spare_.back());
+      Tracks::node_type node = std::move(spare_.back());
       spare_.pop_back();
-      pf->reset();
+      node.key() = id;
+      node.mapped()->reset();
+      it = tracks_.insert(std::move(node)).position;
     } else {
-      pf = std::make_unique<PersonFlow>(params_);
+      it = tracks_.emplace(id, std::make_unique<PersonFlow>(params_)).first;
+      it->second->reserve(reserved_, reserved_cells_);
     }
-    it = tracks_.emplace(id, std::move(pf)).first;
   }
-  return it->second->compute(cloud, t);
+  const FlowStats stats = it->second->compute(cloud, t);
+  const size_t cells = it->second->grid_cells();
+  if (cells > reserved_cells_) reserve_all(0, cells + cells / 2);
+  return stats;
 }
 
 const FlowCloud* SceneFlow::flow(uint32_t id) const {
@@ -36,8 +55,7 @@ const PersonFlow* SceneFlow::person(uint32_t id) const {
 void SceneFlow::forget_stale(double t) {
   for (auto it = tracks_.begin(); it != tracks_.end();) {
     if (t - it->second->last_time() > params_.forget_after) {
-      spare_.push_back(std::move(it->second));
-      it = tracks_.erase(it);
+      spare_.push_back(tracks_.extract(it++));
     } else {
       ++it;
     }

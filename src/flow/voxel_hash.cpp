@@ -1,5 +1,7 @@
 #include "actiond/flow/voxel_hash.hpp"
 
+#include "headroom.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -33,6 +35,7 @@ const VoxelHash::Slot* VoxelHash::find(uint64_t k) const {
 void VoxelHash::build(const float* x, const float* y, const float* z, size_t n, float cell) {
   cell_ = cell, inv_cell_ = 1.f / cell;
   keyed_.clear();
+  reserve_headroom(keyed_, n), reserve_headroom(order_, n);
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(z[i])) continue;
     keyed_.emplace_back(key(coord(x[i]), coord(y[i]), coord(z[i])), uint32_t(i));
@@ -45,7 +48,9 @@ void VoxelHash::build(const float* x, const float* y, const float* z, size_t n, 
     cells += (k == 0 || keyed_[k].first != keyed_[k - 1].first);
   }
   // Load factor <= 0.5 keeps probe chains short.
-  table_.assign(std::bit_ceil(std::max<size_t>(2 * cells, 16)), Slot{kEmpty, 0, 0});
+  const size_t slots = std::bit_ceil(std::max<size_t>(2 * cells, 16));
+  if (slots > table_.capacity()) table_.reserve(2 * slots);  // one size ahead: no regrowth at each new size
+  table_.assign(slots, Slot{kEmpty, 0, 0});
   const size_t m = table_.size() - 1;
   for (size_t k = 0; k < keyed_.size();) {
     size_t e = k + 1;
@@ -56,6 +61,8 @@ void VoxelHash::build(const float* x, const float* y, const float* z, size_t n, 
     k = e;
   }
 }
+
+void VoxelHash::reserve(size_t n) { keyed_.reserve(n), order_.reserve(n); }
 
 bool VoxelHash::occupied(float x, float y, float z) const {
   if (order_.empty()) return false;

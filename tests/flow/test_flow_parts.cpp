@@ -4,6 +4,7 @@
 #include "actiond/flow/masked_cloud.hpp"
 #include "actiond/flow/person_flow.hpp"
 #include "actiond/flow/rigid_motion_fit.hpp"
+#include "actiond/flow/scene_flow.hpp"
 #include "actiond/flow/voxel_hash.hpp"
 #include "flow_test_clouds.hpp"
 
@@ -29,8 +30,9 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// Not inlined: GCC would otherwise see new's pointer reach free() and warn (-Wmismatched-new-delete).
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 TEST_CASE("VoxelHash visits every point within one cell and finds occupancy") {
   std::mt19937 rng(1);
@@ -221,4 +223,40 @@ TEST_CASE("PersonFlow allocates nothing per frame in steady state") {
   for (int i = 4; i < 10; ++i) pf.compute(i % 2 ? b : a, 0.1 * i);
   g_counting = false;
   CHECK(g_allocations == 0);
+}
+
+TEST_CASE("SceneFlow allocates nothing once grown, while cloud sizes vary and people come and go") {
+  // Person clouds of 600 to 1,600 points (sizes in no order, as a person turns and walks), each
+  // frame's moved a little; made before counting (the test's own clouds allocate).
+  constexpr int kFrames = 150;
+  std::vector<PointCloud> a, b;
+  std::mt19937 rng(5);
+  for (int i = 0; i < kFrames; ++i) {
+    const int w1 = 20 + int(rng() % 21), w2 = 20 + int(rng() % 21);
+    a.push_back(actiond::flow::test::moved(actiond::flow::test::textured_patch(w1, 40, 0.01f, 7), {0.005f * i, 0, 0}));
+    b.push_back(actiond::flow::test::moved(actiond::flow::test::textured_patch(w2, 40, 0.01f, 8, {1, 3, 0}),
+                                           {0, 0.004f * i, 0}));
+  }
+  // The largest clouds first, so that the counted frames stay within the sizes seen (as after a
+  // warm-up); the cell tables are bounded by the boxes of the same frames.
+  a[0] = actiond::flow::test::textured_patch(40, 40, 0.01f, 7), b[0] = actiond::flow::test::textured_patch(40, 40, 0.01f, 8, {1, 3, 0});
+  SceneFlow sf;
+  long counted = 0;
+  // Frames 0-59: people 1 and 2. 60-124: person 2 has left (forgotten forget_after = 2 s after
+  // frame 59); 125-149: person 3 arrives and takes the pooled storage of person 2.
+  for (int i = 0; i < kFrames; ++i) {
+    const double t = i / 30.0;
+    const bool count = i >= 30;
+    g_allocations = 0;
+    g_counting = count;
+    sf.compute(1, a[size_t(i)], t);
+    if (i < 60) sf.compute(2, b[size_t(i)], t);
+    if (i >= 125) sf.compute(3, b[size_t(i)], t);
+    sf.forget_stale(t);
+    g_counting = false;
+    if (count) counted += g_allocations;
+    if (i == 124) CHECK(sf.tracks() == 1);
+  }
+  CHECK(sf.tracks() == 2);
+  CHECK(counted == 0);
 }

@@ -29,6 +29,9 @@ class ColorPointGrid {
 
   // Builds the 6-D points (in cell order) and the cell table. NaN points are not indexed.
   void build(const PointCloud& cloud, ColorSpace space, float color_weight);
+  // Room for clouds of up to `points` points and boxes of up to `cells` cells.
+  void reserve(size_t points, size_t cells);
+  size_t cells() const { return start_.empty() ? 0 : start_.size() - 1; }  // of the last build
 
   size_t size() const { return slot_of_.size(); }
   // The cloud indices of the valid points, grouped by cell (a good order for queries).

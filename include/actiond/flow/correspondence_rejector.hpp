@@ -20,6 +20,8 @@ class CorrespondenceRejector {
   // Stage 3 and 4 (on the velocities as finally expressed). `cur` is the current cloud.
   void reject_relative(const RejectionParams& p, const PointCloud& cur, std::vector<Correspondence>& corr,
                        FlowStats& stats);
+  // Room for up to n correspondences.
+  void reserve(size_t n);
 
  private:
   std::vector<int32_t> best_of_prev_;  // one-to-one: the best correspondence per previous point

@@ -22,6 +22,11 @@ struct FlowCloud {
     for (auto* v : {&vx, &vy, &vz, &pvx, &pvy, &pvz, &norm}) v->assign(n, 0.f);
     defined.assign(n, 0);
   }
+  void reserve(size_t n) {
+    points.reserve(n);
+    for (auto* v : {&vx, &vy, &vz, &pvx, &pvy, &pvz, &norm}) v->reserve(n);
+    defined.reserve(n);
+  }
   Eigen::Vector3f velocity(size_t i) const { return {vx[i], vy[i], vz[i]}; }
   // The thesis's "final point": where point i is after one dt at its velocity (for drawing).
   Eigen::Vector3f final_point(size_t i) const { return points.point(i) + dt * velocity(i); }

@@ -38,6 +38,11 @@ class PersonFlow {
   const PointCloud& previous_cloud() const { return flows_[1 - cur_].points; }
   double last_time() const { return t_prev_; }
   void reset() { has_prev_ = false; }
+  // Room in every buffer for clouds of up to `points` points and search grids of up to `cells`
+  // cells (SceneFlow keeps all its tracks at the largest cloud and box seen, so that none of
+  // them allocates when it reaches that size).
+  void reserve(size_t points, size_t cells);
+  size_t grid_cells() const { return grids_[cur_].cells(); }  // of the last compute
 
  private:
   FlowParams params_;

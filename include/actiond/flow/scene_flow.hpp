@@ -1,6 +1,7 @@
 #pragma once
 // The flow of every tracked person: one PersonFlow per track id, forgotten when the track has
-// not been seen for `forget_after` seconds (its storage is kept for the next new track).
+// not been seen for `forget_after` seconds (its storage, map node included, is kept for the next
+// new track: people who come and go cost no allocation once the pool has grown).
 #include "actiond/flow/person_flow.hpp"
 
 #include <cstdint>
@@ -24,9 +25,13 @@ class SceneFlow {
   size_t tracks() const { return tracks_.size(); }
 
  private:
+  void reserve_all(size_t points, size_t cells);
+
   FlowParams params_;
-  std::unordered_map<uint32_t, std::unique_ptr<PersonFlow>> tracks_;
-  std::vector<std::unique_ptr<PersonFlow>> spare_;
+  using Tracks = std::unordered_map<uint32_t, std::unique_ptr<PersonFlow>>;
+  Tracks tracks_;
+  std::vector<Tracks::node_type> spare_;  // forgotten tracks, buffers kept
+  size_t reserved_ = 0, reserved_cells_ = 0;  // points and grid cells every PersonFlow has room for
 };
 
 }  // namespace actiond::flow

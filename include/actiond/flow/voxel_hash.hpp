@@ -14,6 +14,8 @@ class VoxelHash {
  public:
   // Indexes the n points (x[i], y[i], z[i]); NaN points are skipped. `cell` > 0, metres.
   void build(const float* x, const float* y, const float* z, size_t n, float cell);
+  // Room for up to n points (the cell table, a power of two, grows on its own).
+  void reserve(size_t n);
   float cell() const { return cell_; }
   bool empty() const { return order_.empty(); }
 
