@@ -102,6 +102,11 @@ void VoxelDescriptor::cell_kinematics(int first, int last, const Eigen::Vector3f
   }
 }
 
+void VoxelDescriptor::reserve(size_t points) {
+  p_.reserve(points), v_.reserve(points), def_.reserve(points), cell_.reserve(points), order_.reserve(points);
+  oct_idx_.reserve(points), oct_code_.reserve(points), scratch_.reserve(points);
+}
+
 bool VoxelDescriptor::compute(const flow::FlowCloud& cloud, float* out) {
   const int nc = cells(), vpc = values_per_cell(), total = size();
   std::fill(out, out + total, 0.f);
@@ -109,6 +114,9 @@ bool VoxelDescriptor::compute(const flow::FlowCloud& cloud, float* out) {
   const size_t n_all = cloud.size();
   const bool has_v = cloud.vx.size() == n_all && cloud.defined.size() == n_all;
 
+  // A person's cloud grows as they walk up to the camera: growing to each new size would
+  // allocate at every new largest cloud (issue #9).
+  if (p_.capacity() < n_all) reserve(n_all + n_all / 2);
   // Valid points and the horizontal centroid.
   p_.clear(), v_.clear(), def_.clear();
   double sx = 0, sy = 0;

@@ -44,6 +44,8 @@ class VoxelDescriptor {
     out.resize(size());
     return compute(cloud, out.data());
   }
+  // Room for clouds of up to `points` points (compute grows its buffers with headroom itself).
+  void reserve(size_t points);
   // Facing of the last computed cloud: angle of the forward axis from ground x, radians.
   float facing_yaw() const { return yaw_; }
 
