@@ -103,4 +103,18 @@ bool FrustumCells::configure(const Config& c, size_t max_cells) {
   return true;
 }
 
+bool BoxCells::configure(const int32_t lo[3], const int32_t hi[3], size_t max_cells) {
+  int64_t n[3];
+  for (int a = 0; a < 3; ++a) {
+    n[a] = int64_t(hi[a]) - int64_t(lo[a]) + 1;
+    if (n[a] <= 0 || n[a] > int64_t(max_cells)) return false;
+  }
+  if (n[0] * n[1] > int64_t(max_cells) || n[0] * n[1] * n[2] > int64_t(max_cells)) return false;
+  const size_t cells = size_t(n[0] * n[1] * n[2]);
+  if (ids_.size() < cells) ids_.assign(cells, -1);  // all -1 between uses
+  for (int a = 0; a < 3; ++a) lo_[a] = lo[a];
+  nx_ = int32_t(n[0]), nxy_ = int32_t(n[0] * n[1]);
+  return true;
+}
+
 }  // namespace actiond::perception

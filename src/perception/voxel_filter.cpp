@@ -11,6 +11,23 @@ namespace {
 // Largest frustum table of the depth path (cells of 4 bytes): 16 MB. VGA, 6 cm, 0.3-8 m takes
 // about 1 M cells; depth limits of 20 m would take 15 M, and get the hash instead.
 constexpr size_t kMaxFrustumCells = size_t(1) << 22;
+// Largest box table of the cloud paths (16 MB): a room seen by a VGA camera at 6 cm takes ~2 M
+// cells, a person at 2 cm ~0.2 M; a cloud with points much farther apart gets the hash.
+constexpr size_t kMaxBoxCells = size_t(1) << 22;
+
+// Calls f(i) for the points filter() takes from `in`, in its order: the listed ones (subset), or
+// every stride-th row and column of an organised cloud, or all.
+template <class F>
+void each_point(const PointCloud& in, int stride, const uint32_t* subset, size_t n, F&& f) {
+  if (subset) {
+    for (size_t j = 0; j < n; ++j) f(subset[j]);
+  } else if (!in.organised()) {
+    for (uint32_t i = 0; i < uint32_t(in.size()); ++i) f(i);
+  } else {
+    for (int r = 0; r < in.height; r += stride)
+      for (int c = 0; c < in.width; c += stride) f(uint32_t(in.index(r, c)));
+  }
+}
 }  // namespace
 
 VoxelFilter::VoxelFilter(double leaf) : leaf_(leaf), inv_leaf_(float(1.0 / leaf)) {
@@ -47,8 +64,55 @@ inline bool VoxelFilter::key_of(const PointCloud& in, uint32_t i, Key& k) const 
   return true;
 }
 
+// The cloud paths through the box table: one pass for the box of the points' cells, one to add
+// them. False (nothing done) when the box is too large for the table.
+bool VoxelFilter::filter_box(const PointCloud& in, int stride, const uint32_t* subset, size_t n) {
+  int32_t lo[3] = {INT32_MAX, INT32_MAX, INT32_MAX}, hi[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
+  size_t valid = 0;
+  Key k;
+  each_point(in, stride, subset, n, [&](uint32_t i) {
+    if (!key_of(in, i, k)) return;
+    lo[0] = std::min(lo[0], k.ix), hi[0] = std::max(hi[0], k.ix);
+    lo[1] = std::min(lo[1], k.iy), hi[1] = std::max(hi[1], k.iy);
+    lo[2] = std::min(lo[2], k.iz), hi[2] = std::max(hi[2], k.iz);
+    ++valid;
+  });
+  if (valid > 0 && !box_.configure(lo, hi, kMaxBoxCells)) return false;
+  start(valid);
+  sums_.reserve(valid);  // a new voxel never moves the sums
+  if (valid > 0) {
+    // Plain local pointers, as in scan_depth (kept in registers across the stores).
+    const BoxCells::Lookup cells = box_.lookup();
+    const float *px = in.x.data(), *py = in.y.data(), *pz = in.z.data(), inv = inv_leaf_;
+    const uint8_t *pr = in.r.data(), *pg = in.g.data(), *pb = in.b.data();
+    uint32_t* src = src_.data();
+    uint32_t* voxel_of = voxel_of_.data();
+    size_t used = 0;
+    each_point(in, stride, subset, n, [&](uint32_t i) {
+      const float x = px[i], y = py[i], z = pz[i];
+      if (!std::isfinite(z) || !std::isfinite(x) || !std::isfinite(y)) return;
+      const uint32_t cell = cells.cell(floor_to_int(x * inv), floor_to_int(y * inv), floor_to_int(z * inv));
+      int32_t& id = cells.ids[cell];
+      if (id < 0) {
+        id = int32_t(sums_.size());
+        sums_.emplace_back().cell = cell;
+      }
+      src[used] = i, voxel_of[used++] = uint32_t(id);
+      Sum& s = sums_.data()[id];
+      s.x += x, s.y += y, s.z += z;
+      s.r += pr[i], s.g += pg[i], s.b += pb[i];
+      ++s.count;
+    });
+    used_ = used;
+    for (const Sum& s : sums_) box_.id(s.cell) = -1;  // empty again for the next call
+  }
+  finish();
+  return true;
+}
+
 const VoxelGrid& VoxelFilter::filter(const PointCloud& in, int stride) {
   stride = std::max(1, stride);
+  if (filter_box(in, stride, nullptr, in.size())) return grid_;
   if (!in.organised()) {
     start(in.size());
     Key last{0, 0, 0, -1}, k;
@@ -91,6 +155,7 @@ inline void VoxelFilter::add(const PointCloud& in, uint32_t i, Key k, Key& last)
 }
 
 const VoxelGrid& VoxelFilter::filter(const PointCloud& in, std::span<const uint32_t> subset) {
+  if (filter_box(in, 1, subset.data(), subset.size())) return grid_;
   start(subset.size());
   Key last{0, 0, 0, -1}, k;
   for (uint32_t i : subset)
@@ -101,6 +166,8 @@ const VoxelGrid& VoxelFilter::filter(const PointCloud& in, std::span<const uint3
 
 // The depth path: every stride-th point of the builder's cloud, unprojected as build() does it
 // (so the sums match the cloud path's to the bit), its voxel id from `cell_id(raw, x, y, z)`.
+// The buffers are used through local pointers (kept in registers; see FrustumCells::Lookup), and
+// sums_ has room for a voxel per point, so that a new voxel never moves it.
 template <class CellId>
 void VoxelFilter::scan_depth(const Frame& frame, const CloudBuilder& builder, int stride, CellId&& cell_id) {
   const DepthImage& depth = frame.depth;
@@ -108,31 +175,35 @@ void VoxelFilter::scan_depth(const Frame& frame, const CloudBuilder& builder, in
   const float unit = depth.unit_m;
   const std::span<const float> ray_x = builder.ray_x(), ray_y = builder.ray_y();
   const int cols = int(ray_x.size()), rows = int(ray_y.size()), step = builder.stride();
+  const size_t n = size_t((cols + stride - 1) / stride) * size_t((rows + stride - 1) / stride);
+  start(n);
+  sums_.reserve(n);
+  // Without colour every point reads the same grey pixel (no branch in the loop).
+  static constexpr uint8_t grey[3] = {128, 128, 128};
   const bool has_color = !frame.color.empty();
-  start(size_t((cols + stride - 1) / stride) * size_t((rows + stride - 1) / stride));
+  const int color_step = has_color ? 3 * step : 0;
+  uint32_t* src = src_.data();
+  uint32_t* voxel_of = voxel_of_.data();
+  size_t used = 0;
   for (int r = 0; r < rows; r += stride) {
     const size_t row = size_t(builder.first_row() + r * step) * size_t(depth.width);
-    const uint16_t* drow = depth.data.data() + row;
-    const uint8_t* crow = has_color ? frame.color.data.data() + row * 3 : nullptr;
+    const uint16_t* drow = depth.data.data() + row + builder.first_col();
+    const uint8_t* crow = has_color ? frame.color.data.data() + (row + size_t(builder.first_col())) * 3 : grey;
     const float ry = ray_y[size_t(r)];
     for (int c = 0; c < cols; c += stride) {
-      const int u = builder.first_col() + c * step;
-      const uint32_t d = drow[u];
+      const uint32_t d = drow[c * step];
       if (d < raw.min || d > raw.max) continue;
       const float z = float(d) * unit, x = ray_x[size_t(c)] * z, y = ry * z;
       const int32_t id = cell_id(d, x, y, z);
-      src_[used_] = uint32_t(r * cols + c), voxel_of_[used_++] = uint32_t(id);
-      Sum& s = sums_[size_t(id)];
+      src[used] = uint32_t(r * cols + c), voxel_of[used++] = uint32_t(id);
+      Sum& s = sums_.data()[id];
       s.x += x, s.y += y, s.z += z;
-      if (crow) {
-        const uint8_t* p = crow + u * 3;
-        s.r += p[0], s.g += p[1], s.b += p[2];
-      } else {
-        s.r += 128, s.g += 128, s.b += 128;
-      }
+      const uint8_t* p = crow + c * color_step;
+      s.r += p[0], s.g += p[1], s.b += p[2];
       ++s.count;
     }
   }
+  used_ = used;
 }
 
 // Sizes the frustum table for this builder and depth unit, once; false when it would be too large.
@@ -151,12 +222,13 @@ const VoxelGrid& VoxelFilter::filter(const Frame& frame, const CloudBuilder& bui
   builder.check(frame);
   stride = std::max(1, stride);
   if (frustum_ready(frame, builder)) {
-    scan_depth(frame, builder, stride, [&](uint32_t raw, float x, float y, float) {
-      const uint32_t cell = frustum_.cell(raw, x, y);
-      int32_t& id = frustum_.id(cell);
+    const FrustumCells::Lookup cells = frustum_.lookup();
+    scan_depth(frame, builder, stride, [&, cells](uint32_t raw, float x, float y, float) {
+      const uint32_t cell = cells.cell(raw, x, y);
+      int32_t& id = cells.ids[cell];
       if (id < 0) {
         id = int32_t(sums_.size());
-        sums_.emplace_back().cell = cell;
+        sums_.emplace_back().cell = cell;  // within the reserved room
       }
       return id;
     });
@@ -184,10 +256,13 @@ void VoxelFilter::finish() {
                     uint8_t(s.b / s.count));
     grid_.offsets[v + 1] = grid_.offsets[v] + s.count;
   }
-  // Counting sort of the sources by voxel (the counts become the write cursors).
+  // Counting sort of the sources by voxel, the write cursors in a compact array of their own
+  // (4 bytes a voxel: it stays in cache, where the sums would not).
   grid_.indices.resize(used_);
-  for (size_t v = 0; v < nv; ++v) sums_[v].count = grid_.offsets[v];
-  for (size_t k = 0; k < used_; ++k) grid_.indices[sums_[voxel_of_[k]].count++] = src_[k];
+  cursor_.assign(grid_.offsets.begin(), grid_.offsets.end() - 1);
+  uint32_t* cursor = cursor_.data();
+  uint32_t* out = grid_.indices.data();
+  for (size_t k = 0; k < used_; ++k) out[cursor[voxel_of_[k]]++] = src_[k];
 }
 
 }  // namespace actiond::perception

@@ -5,7 +5,9 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 using namespace actiond;
 using namespace actiond::perception;
@@ -123,6 +125,38 @@ TEST_CASE("VoxelFilter: centroid and mean colour per voxel, source ranges, O(n) 
   CHECK(g3.indices.size() == 2500);
   const uint32_t subset[] = {0, 1, 2, 9999};
   CHECK(vf.filter(grid, subset).size() == 2);
+}
+
+TEST_CASE("VoxelFilter on clouds: the box table and the hash (a box too large) give the same voxels") {
+  // A person-like blob at 2 cm, unorganised; then the same with one far point at the end, which
+  // makes the cells' box too large for the table (the hash is used): the same voxels, plus one.
+  PointCloud blob;
+  uint32_t seed = 7;
+  auto rnd = [&] { return float((seed = seed * 1664525u + 1013904223u) >> 8) / float(1 << 24); };
+  for (int i = 0; i < 5000; ++i)
+    blob.push_back(rnd() * 0.5f - 0.25f, rnd() * 0.3f, 1.0f + rnd() * 1.8f, uint8_t(i), uint8_t(i / 3), 9);
+  PointCloud far = blob;
+  far.push_back(4.0e4f, 0.0f, 1.0f, 1, 2, 3);
+  VoxelFilter a(0.02), b(0.02);
+  const VoxelGrid& ga = a.filter(blob);
+  const VoxelGrid& gb = b.filter(far);
+  const size_t all = ga.size();  // ga and gb are the filters' own grids: the next call replaces them
+  REQUIRE(gb.size() == all + 1);
+  CHECK(std::equal(ga.cloud.x.begin(), ga.cloud.x.end(), gb.cloud.x.begin()));
+  CHECK(std::equal(ga.cloud.z.begin(), ga.cloud.z.end(), gb.cloud.z.begin()));
+  CHECK(std::equal(ga.cloud.g.begin(), ga.cloud.g.end(), gb.cloud.g.begin()));
+  CHECK(std::equal(ga.offsets.begin(), ga.offsets.end(), gb.offsets.begin()));
+  CHECK(std::equal(ga.indices.begin(), ga.indices.end(), gb.indices.begin()));
+  CHECK(gb.sources(gb.size() - 1)[0] == 5000);
+  // Subsets the same way; and the table is clean after each call (the same call twice agrees).
+  std::vector<uint32_t> odd, odd_far;
+  for (uint32_t i = 1; i < 5000; i += 2) odd.push_back(i);
+  odd_far = odd;
+  odd_far.push_back(5000);
+  const size_t na = a.filter(blob, odd).size();
+  CHECK(b.filter(far, odd_far).size() == na + 1);
+  CHECK(a.filter(blob, odd).size() == na);
+  CHECK(a.filter(blob).size() == all);
 }
 
 namespace {

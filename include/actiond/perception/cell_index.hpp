@@ -1,6 +1,8 @@
 #pragma once
-// Two ways from integer grid cells (ix, iy, iz) to voxel ids, both reused from frame to frame
+// Three ways from integer grid cells (ix, iy, iz) to voxel ids, all reused from frame to frame
 // without allocation after warm-up (the grids under VoxelFilter):
+// - BoxCells, a dense table over the bounding box of a cloud's cells, for clouds whose box is not
+//   too large (a room at 6 cm, a person at 2 cm): an index computation instead of a hash probe.
 // - CellIndex, an open-addressing hash for any cloud: key, id and stamp share one 16-byte slot,
 //   so a probe touches one cache line, and a generation stamp marks the live entries (no clear).
 // - FrustumCells, a dense table of the cells a depth camera can see, for depth images: a pixel
@@ -78,14 +80,53 @@ class FrustumCells {
   }
   int32_t& id(uint32_t cell) { return ids_[cell]; }
 
- private:
   struct Slice {
     int32_t base = 0, ox = 0, oy = 0, nx = 0;  // first cell; lowest ix, iy; cells per row
   };
+  // cell() and id() through plain pointers, for inner loops: a local copy of this stays in
+  // registers, where the members would be reloaded after every store the compiler cannot rule
+  // out as aliasing them.
+  struct Lookup {
+    const uint16_t* slice_of_raw;
+    const Slice* slices;
+    int32_t* ids;
+    uint32_t raw_min;
+    float inv_leaf;
+    uint32_t cell(uint32_t raw, float x, float y) const {
+      const Slice& s = slices[slice_of_raw[raw - raw_min]];
+      return uint32_t(s.base + (floor_to_int(y * inv_leaf) - s.oy) * s.nx + (floor_to_int(x * inv_leaf) - s.ox));
+    }
+  };
+  Lookup lookup() { return {slice_of_raw_.data(), slices_.data(), ids_.data(), config_.raw_min, inv_leaf_}; }
+
+ private:
   Config config_;
   float inv_leaf_ = 0;
   std::vector<uint16_t> slice_of_raw_;
   std::vector<Slice> slices_;
+  std::vector<int32_t> ids_;
+};
+
+// The cells of a box [lo, hi] (inclusive, per axis), densely, x fastest. Each holds an id, -1 when
+// empty; as with FrustumCells the user resets the cells it set. The table grows to the largest
+// box asked for and never shrinks.
+class BoxCells {
+ public:
+  // Sizes the table for the box; false when it would need more than max_cells.
+  bool configure(const int32_t lo[3], const int32_t hi[3], size_t max_cells);
+  struct Lookup {  // as FrustumCells::Lookup: plain values for inner loops
+    int32_t* ids;
+    int32_t x0, y0, z0, nx, nxy;
+    uint32_t cell(int32_t ix, int32_t iy, int32_t iz) const {
+      return uint32_t((iz - z0) * nxy + (iy - y0) * nx + (ix - x0));
+    }
+  };
+  Lookup lookup() { return {ids_.data(), lo_[0], lo_[1], lo_[2], nx_, nxy_}; }
+  int32_t& id(uint32_t cell) { return ids_[cell]; }
+
+ private:
+  int32_t lo_[3] = {0, 0, 0};
+  int32_t nx_ = 0, nxy_ = 0;
   std::vector<int32_t> ids_;
 };
 

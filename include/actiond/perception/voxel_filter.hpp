@@ -1,6 +1,8 @@
 #pragma once
-// Hash-grid voxel downsampling: one point per occupied voxel at the centroid of its points, with
-// their mean colour, in O(n). Each voxel keeps the range of its source points (CSR layout), so
+// Voxel-grid downsampling: one point per occupied voxel at the centroid of its points, with
+// their mean colour, in O(n). The voxel of a point is found in a dense table (of the camera's view
+// frustum for depth images, of the cloud's bounding box for clouds; cell_index.hpp) and, where
+// that table would be too large, in a hash. Each voxel keeps the range of its source points (CSR layout), so
 // that a person's full-resolution points can be found again from its voxels.
 #include "actiond/core/frame.hpp"
 #include "actiond/core/point_cloud.hpp"
@@ -53,7 +55,7 @@ class VoxelFilter {
   struct Sum {  // one voxel's running sums, half a cache line
     float x = 0, y = 0, z = 0;
     uint32_t r = 0, g = 0, b = 0, count = 0;
-    uint32_t cell = 0;  // its FrustumCells cell (depth path), reset after the frame
+    uint32_t cell = 0;  // its FrustumCells or BoxCells cell, reset after the call
   };
   void start(size_t n);
   bool key_of(const PointCloud& in, uint32_t i, Key& k) const;
@@ -63,15 +65,18 @@ class VoxelFilter {
   template <class CellId>
   void scan_depth(const Frame& frame, const CloudBuilder& builder, int stride, CellId&& cell_id);
   bool frustum_ready(const Frame& frame, const CloudBuilder& builder);
+  bool filter_box(const PointCloud& in, int stride, const uint32_t* subset, size_t n);
   void finish();
 
   double leaf_;
   float inv_leaf_;
   CellIndex cells_;
   FrustumCells frustum_;
+  BoxCells box_;
   bool frustum_too_large_ = false;  // for frustum_.config()
   std::vector<Sum> sums_;
   std::vector<uint32_t> src_, voxel_of_;  // per point added: its index and its voxel
+  std::vector<uint32_t> cursor_;          // finish(): per voxel, where its next source goes
   size_t used_ = 0;
   std::vector<Key> above_;  // organised input: the voxel of each column in the row above
   VoxelGrid grid_;
