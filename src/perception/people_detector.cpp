@@ -22,6 +22,25 @@ constexpr int kMinShoulderCells = 5;
 // head to the height rules) is far larger; such a segment is no person.
 constexpr float kTopBand = 0.10f, kMaxTopArea = 0.15f;
 constexpr uint8_t kTop = 1, kBottom = 2;  // edge_ flags
+
+// Buffers grow with headroom: the sizes change a little every frame (people walk, turn, come
+// closer), and an exact fit would reallocate whenever one is a little larger than ever before.
+template <class V>
+void reserve_headroom(V& v, size_t n) {
+  if (v.capacity() < n) v.reserve(n + n / 2);
+}
+// A detection's buffers serve whichever person comes in its place next frame: one that must
+// grow grows to 1.5 x the largest seen so far (`largest`), so after warm-up none allocates.
+template <class V>
+void reserve_largest(V& v, size_t n, size_t& largest) {
+  largest = std::max(largest, n);
+  if (v.capacity() < n) v.reserve(largest + largest / 2);
+}
+void copy_cloud(const PointCloud& from, PointCloud& to, size_t& largest) {
+  largest = std::max(largest, from.size());
+  if (to.x.capacity() < from.size()) to.reserve(largest + largest / 2);
+  to = from;
+}
 }  // namespace
 
 PeopleDetector::PeopleDetector(const PerceptionParams& params)
@@ -84,6 +103,7 @@ void PeopleDetector::add_cut_heads(const PointCloud& ground, std::span<const uin
     if (edge_[i] & kTop) top_.push_back(i);
   if (top_.size() < 3) return;
   const float link2 = float(4 * params_.voxel.detection_leaf * params_.voxel.detection_leaf);
+  reserve_headroom(group_, top_.size());
   group_.assign(top_.size(), -1);
   int groups = 0;
   for (size_t a = 0; a < top_.size(); ++a) {
@@ -128,6 +148,7 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
   }
   const int w = std::min(400, int((x1 - x0) / cell) + 1), h = std::min(400, int((y1 - y0) / cell) + 1);
   const float ninf = -std::numeric_limits<float>::infinity();
+  reserve_headroom(height_map_, size_t(w) * h);
   height_map_.assign(size_t(w) * h, ninf);
   auto cell_of = [&](float x, float y) {
     const int cx = std::clamp(int((x - x0) / cell), 0, w - 1),
@@ -187,7 +208,10 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
   const size_t first = used_segments_;
   const size_t count = heads_.size() + 1;
   if (segments_.size() < first + count) segments_.resize(first + count);
-  for (size_t k = 0; k < count; ++k) segments_[first + k].members.clear();
+  for (size_t k = 0; k < count; ++k) {
+    segments_[first + k].members.clear();
+    reserve_largest(segments_[first + k].members, cluster.size(), largest_cluster_);  // none holds more
+  }
   used_segments_ += count;
   const float reach2 = float(dp.person_radius * dp.person_radius);
   for (uint32_t i : cluster) {
@@ -218,6 +242,7 @@ const std::vector<Detection>& PeopleDetector::detect(const PointCloud& cloud, co
                                                      std::span<const Eigen::Vector2f> track_hints) {
   const DetectorParams& dp = params_.detector;
   // Which cluster voxels are seen in the top or bottom rows of the image (cut by the view).
+  reserve_headroom(edge_, ground.size());
   edge_.assign(ground.size(), 0);
   const int margin = std::max(2, 2 * source_stride);
   const uint32_t width = uint32_t(std::max(1, cloud.width));
@@ -242,6 +267,7 @@ const std::vector<Detection>& PeopleDetector::detect(const PointCloud& cloud, co
     for (size_t b = a + 1; b < used_segments_; ++b) {
       Segment& sb = segments_[b];
       if (!sb.person || (sa.head - sb.head).norm() >= dmin) continue;
+      reserve_headroom(sa.members, sa.members.size() + sb.members.size());
       sa.members.insert(sa.members.end(), sb.members.begin(), sb.members.end());
       sb.members.clear(), sb.person = false;
       measure(ground, sa, track_hints);
@@ -266,6 +292,7 @@ const std::vector<Detection>& PeopleDetector::detect(const PointCloud& cloud, co
     Eigen::AlignedBox3f merged = sp.box;
     merged.extend(sf.box);
     if (std::max(merged.sizes().x(), merged.sizes().y()) > dp.max_width) continue;
+    reserve_headroom(sp.members, sp.members.size() + sf.members.size());
     sp.members.insert(sp.members.end(), sf.members.begin(), sf.members.end());
     sf.members.clear();
     const Eigen::Vector2f head = sp.head;
@@ -275,13 +302,22 @@ const std::vector<Detection>& PeopleDetector::detect(const PointCloud& cloud, co
     sp.top = top, sp.head = head;  // a fragment has no head: a raised hand is not the height
   }
 
+  // Detections beyond this frame's count wait in spare_ with their buffers (pixels, cloud), so a
+  // person who comes back (or a frame with one detection more) allocates nothing.
   size_t n = 0;
   for (size_t s = 0; s < used_segments_; ++s) {
     if (!segments_[s].person) continue;
-    if (detections_.size() <= n) detections_.emplace_back();
+    if (detections_.size() <= n) {
+      if (spare_.empty()) spare_.emplace_back();
+      detections_.push_back(std::move(spare_.back()));
+      spare_.pop_back();
+    }
     fill_detection(cloud, voxels, ground, segments_[s], to_ground, source_stride, detections_[n++]);
   }
-  detections_.resize(n);  // keeps the buffers of the remaining ones
+  while (detections_.size() > n) {
+    spare_.push_back(std::move(detections_.back()));
+    detections_.pop_back();
+  }
   return detections_;
 }
 
@@ -306,6 +342,9 @@ void PeopleDetector::fill_detection(const PointCloud& cloud, const VoxelGrid& vo
   // Full-resolution pixels: each source of a voxel stands for its stride x stride block; a
   // block pixel belongs to the person when its depth is within a leaf of the source's.
   d.pixels.clear();
+  size_t sources = 0;
+  for (uint32_t v : s.members) sources += voxels.sources(v).size();
+  reserve_largest(d.pixels, sources * size_t(stride * stride), largest_pixels_);  // at most this many
   const float tol = float(params_.voxel.detection_leaf);
   const int width = cloud.width, height = cloud.height;
   int c0 = width, r0 = height, c1 = -1, r1 = -1;
@@ -325,6 +364,8 @@ void PeopleDetector::fill_detection(const PointCloud& cloud, const VoxelGrid& vo
   d.image_box[0] = c0, d.image_box[1] = r0, d.image_box[2] = c1, d.image_box[3] = r1;
 
   // The person's points in the ground frame, then the flow resolution grid.
+  reserve_headroom(person_points_.x, d.pixels.size());
+  person_points_.reserve(person_points_.x.capacity());
   person_points_.resize(d.pixels.size());
   person_points_.width = int(d.pixels.size()), person_points_.height = 1;
   const Eigen::Matrix3f R = to_ground.linear();
@@ -334,7 +375,7 @@ void PeopleDetector::fill_detection(const PointCloud& cloud, const VoxelGrid& vo
     const Eigen::Vector3f p = R * Eigen::Vector3f(cloud.x[j], cloud.y[j], cloud.z[j]) + t;
     person_points_.set(k, p.x(), p.y(), p.z(), cloud.r[j], cloud.g[j], cloud.b[j]);
   }
-  d.cloud = flow_filter_.filter(person_points_).cloud;
+  copy_cloud(flow_filter_.filter(person_points_).cloud, d.cloud, largest_cloud_);
 }
 
 }  // namespace actiond::perception

@@ -21,18 +21,83 @@ const char* to_string(TrackState s) {
   return "?";
 }
 
+namespace {
+// A person cloud copied into a track's buffer with headroom: the two buffers of a track take
+// turns, people come closer (more points) and tracks are reused for other people, so a buffer
+// that must grow grows to 1.5 x the largest cloud seen so far; after warm-up nothing allocates.
+void copy_cloud(const PointCloud& from, PointCloud& to, size_t& largest) {
+  largest = std::max(largest, from.size());
+  if (to.x.capacity() < from.size()) to.reserve(largest + largest / 2);
+  to = from;
+}
+}  // namespace
+
 Tracker::Tracker(const TrackingParams& params) : params_(params) {}
 
 void Tracker::reset() {
+  // Every track goes back to the pool, and the pool's person-cloud buffers are made ready for
+  // the largest person seen: a restarted stream then allocates nothing for its tracks (a
+  // running one gets there as each buffer grows once to 1.5 x the largest cloud).
+  for (Track& tr : tracks_) spare_.push_back(std::move(tr));
+  const size_t room = largest_cloud_ + largest_cloud_ / 2;
+  for (Track& tr : spare_) {
+    if (tr.cloud.x.capacity() < largest_cloud_) tr.cloud.reserve(room);
+    if (tr.previous_cloud.x.capacity() < largest_cloud_) tr.previous_cloud.reserve(room);
+  }
   tracks_.clear(), hints_.clear(), det_track_.clear();
   started_ = false;
+}
+
+// Deleted tracks leave the list, their buffers (history, person clouds) kept for new tracks.
+void Tracker::retire_deleted() {
+  size_t kept = 0;
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    if (tracks_[i].state == TrackState::Deleted)
+      spare_.push_back(std::move(tracks_[i]));
+    else if (kept++ != i)
+      tracks_[kept - 1] = std::move(tracks_[i]);  // into a moved-from slot: nothing is freed
+  }
+  tracks_.erase(tracks_.begin() + std::ptrdiff_t(kept), tracks_.end());
+}
+
+// A new tentative track for detection j, in the buffers of a retired track when there is one.
+void Tracker::start_track(const perception::Detection& d, int j, double t) {
+  Track tr;
+  if (!spare_.empty()) {
+    // The one with the largest buffers: a short-lived track (a tentative one) left small ones.
+    auto room = [](const Track& k) { return std::min(k.cloud.x.capacity(), k.previous_cloud.x.capacity()); };
+    auto old = std::max_element(spare_.begin(), spare_.end(),
+                                [&](const Track& a, const Track& b) { return room(a) < room(b); });
+    tr.history = std::move(old->history);
+    tr.cloud = std::move(old->cloud), tr.previous_cloud = std::move(old->previous_cloud);
+    if (old != spare_.end() - 1) *old = std::move(spare_.back());
+    spare_.pop_back();
+  }
+  tr.id = next_id_++;
+  tr.filter = ConstantVelocityFilter(params_.kalman);
+  tr.filter.init(d.centroid.head<2>().cast<double>(), d.height);
+  tr.state = params_.confirm_hits <= 1 ? TrackState::Confirmed : TrackState::Tentative;
+  tr.centroid = d.centroid;
+  tr.box = d.box;
+  tr.height = d.height;
+  tr.confidence = d.confidence;
+  tr.histogram = d.histogram;
+  tr.hits = tr.total_hits = 1;
+  tr.first_seen = tr.last_seen = t;
+  tr.detection = j;
+  tr.history.reset(size_t(std::max(1, params_.history_length)));
+  tr.history.push({t, d.centroid, d.box, d.height});
+  tr.previous_cloud.clear();
+  copy_cloud(d.cloud, tr.cloud, largest_cloud_);
+  tr.cloud_time = t;
+  tracks_.push_back(std::move(tr));
 }
 
 const std::vector<Track>& Tracker::update(const std::vector<perception::Detection>& detections, double t) {
   const double dt = started_ ? std::max(0.0, t - last_t_) : 0.0;
   last_t_ = started_ ? std::max(last_t_, t) : t;
   started_ = true;
-  std::erase_if(tracks_, [](const Track& tr) { return tr.state == TrackState::Deleted; });
+  retire_deleted();
   for (Track& tr : tracks_) tr.filter.predict(dt), tr.detection = -1;
 
   // Cost of each pair: squared Mahalanobis distance on the floor plus the appearance term; pairs
@@ -92,10 +157,7 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
       tr.history.push({t, d.centroid, d.box, d.height});
       std::swap(tr.cloud, tr.previous_cloud);
       tr.previous_cloud_time = tr.cloud_time;
-      // Headroom: the two buffers take turns, and a person cloud a little larger than the one two
-      // frames ago would otherwise reallocate all six channels (steady state: no allocation).
-      if (tr.cloud.x.capacity() < d.cloud.size()) tr.cloud.reserve(d.cloud.size() + d.cloud.size() / 2);
-      tr.cloud = d.cloud;
+      copy_cloud(d.cloud, tr.cloud, largest_cloud_);
       tr.cloud_time = t;
     } else {
       tr.hits = 0, ++tr.misses;
@@ -123,25 +185,8 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
     for (const Track& tr : tracks_)
       crowded |= tr.state != TrackState::Deleted && (tr.filter.position() - z).squaredNorm() < sep2;
     if (crowded) continue;
-    Track tr;
-    tr.id = next_id_++;
-    tr.filter = ConstantVelocityFilter(params_.kalman);
-    tr.filter.init(z, d.height);
-    tr.state = params_.confirm_hits <= 1 ? TrackState::Confirmed : TrackState::Tentative;
-    tr.centroid = d.centroid;
-    tr.box = d.box;
-    tr.height = d.height;
-    tr.confidence = d.confidence;
-    tr.histogram = d.histogram;
-    tr.hits = tr.total_hits = 1;
-    tr.first_seen = tr.last_seen = t;
-    tr.detection = j;
-    tr.history = RingBuffer<TrackSample>(size_t(std::max(1, params_.history_length)));
-    tr.history.push({t, d.centroid, d.box, d.height});
-    tr.cloud = d.cloud;
-    tr.cloud_time = t;
     det_track_[j] = int(tracks_.size());
-    tracks_.push_back(std::move(tr));
+    start_track(d, j, t);
   }
 
   merge_duplicates();
@@ -163,6 +208,7 @@ void Tracker::revive(const std::vector<perception::Detection>& detections, doubl
     if (j >= 0) taken[size_t(j)] = 1;
   std::vector<int>&rows = revive_rows_, &cols = revive_cols_;
   rows.clear(), cols.clear();
+  rows.reserve(tracks_.size()), cols.reserve(detections.size());  // the first time, once
   for (size_t i = 0; i < tracks_.size(); ++i)
     if (match[i] < 0 && tracks_[i].active() && !tracks_[i].history.empty()) rows.push_back(int(i));
   for (size_t j = 0; j < detections.size(); ++j)

@@ -208,3 +208,45 @@ TEST_CASE("A person close to the camera with the head above the image is detecte
   PerceptionStage ws(w.intrinsics(), p);
   CHECK(ws.process(w.render(4)).empty());
 }
+
+TEST_CASE("PeopleDetector reuses its detections' buffers: 2 -> 1 -> 2 people as a fresh detector sees them") {
+  // The detections not needed in a frame wait in a pool with their buffers (pixels, cloud); a
+  // frame with more people takes them back. What they hold must be this frame's, nothing older.
+  test::DepthScene two(CameraIntrinsics{}, 2.2f, 20.0f), one(CameraIntrinsics{}, 2.2f, 20.0f);
+  two.add_person(-0.6f, 3.2f, 1.75f, 0.0f, kRed, kDark, 1);
+  two.add_person(0.6f, 3.6f, 1.85f, 0.0f, kBlue, kDark, 2);
+  one.add_person(0.1f, 3.0f, 1.70f, 0.0f, kGreen, kDark, 1);
+  const PerceptionParams p;
+  struct Inputs {  // one frame's detector inputs, copied out of a stage
+    PointCloud cloud, ground;
+    VoxelGrid voxels;
+    Clusters clusters;
+    Eigen::Isometry3f to_ground;
+  };
+  auto inputs = [&](const test::DepthScene& s, uint32_t seed) {
+    PerceptionStage stage(s.intrinsics(), p);
+    stage.process(s.render(seed));
+    return Inputs{stage.cloud(), stage.ground_voxels(), stage.voxels(), stage.clusters(),
+                  stage.ground_frame().camera_to_ground};
+  };
+  const Inputs a = inputs(two, 3), b = inputs(one, 4);
+  auto detect = [&](PeopleDetector& d, const Inputs& in) -> const std::vector<Detection>& {
+    return d.detect(in.cloud, in.voxels, in.ground, in.clusters, in.to_ground, p.voxel.detection_stride);
+  };
+  PeopleDetector reused(p), fresh(p);
+  detect(reused, a);
+  REQUIRE(detect(reused, b).size() == 1);
+  const auto& again = detect(reused, a);
+  const auto& want = detect(fresh, a);
+  REQUIRE(want.size() == 2);
+  REQUIRE(again.size() == 2);
+  for (size_t k = 0; k < 2; ++k) {
+    CHECK(again[k].pixels == want[k].pixels);
+    CHECK(again[k].cloud.x == want[k].cloud.x);
+    CHECK(again[k].cloud.r == want[k].cloud.r);
+    CHECK(again[k].voxels == want[k].voxels);
+    CHECK(again[k].height == want[k].height);
+    CHECK(again[k].centroid == want[k].centroid);
+    CHECK(histogram_distance(again[k].histogram, want[k].histogram) < 1e-3f);
+  }
+}

@@ -195,3 +195,41 @@ TEST_CASE("Tracker merges two tracks that follow one person") {
   CHECK(kept);
   CHECK(merged);  // confirmed after 3 frames, deleted after 10 more next to track 1
 }
+
+TEST_CASE("Tracker: a track made from a retired one's buffers starts clean") {
+  // Deleted tracks (and all tracks on reset) go to a pool; a new track reuses their history and
+  // person-cloud buffers, but nothing of what they held.
+  Tracker tr;
+  const ColorHistogram red = colour(200, 30, 30), blue = colour(30, 60, 200);
+  double t = 0;
+  for (int i = 0; i < 10; ++i) tr.update({det(0, 3, 1.8f, red)}, t += 1.0 / 30);
+  REQUIRE(tr.tracks().size() == 1);
+  const uint64_t first = tr.tracks()[0].id;
+  for (int i = 0; i < 80 && !tr.tracks().empty(); ++i) tr.update({}, t += 1.0 / 30);  // deleted, retired
+  REQUIRE(tr.tracks().empty());
+  Detection d = det(2, 4, 1.6f, blue);
+  d.cloud.push_back(2.1f, 4, 1.1f, 4, 5, 6);
+  const auto& ts = tr.update({d}, t += 1.0 / 30);
+  REQUIRE(ts.size() == 1);
+  CHECK(ts[0].id > first);
+  CHECK(ts[0].state == TrackState::Tentative);
+  CHECK(ts[0].history.size() == 1);
+  CHECK(ts[0].history.capacity() == size_t(TrackingParams{}.history_length));
+  CHECK(ts[0].history.back().height == doctest::Approx(1.6f));
+  CHECK(ts[0].cloud.size() == 2);
+  CHECK(ts[0].previous_cloud.empty());
+  CHECK(ts[0].hits == 1);
+  CHECK(ts[0].misses == 0);
+  CHECK(ts[0].close_frames == 0);
+  CHECK(ts[0].first_seen == doctest::Approx(t));
+  CHECK(histogram_distance(ts[0].histogram, blue) < 1e-4f);
+  // After reset every track is in the pool; the next ones still get new ids and empty pasts.
+  tr.reset();
+  const auto& after = tr.update({det(0, 3, 1.8f, red), det(1, 3, 1.7f, blue)}, t += 1.0 / 30);
+  REQUIRE(after.size() == 2);
+  CHECK(after[0].id != after[1].id);
+  for (const Track& k : after) {
+    CHECK(k.history.size() == 1);
+    CHECK(k.previous_cloud.empty());
+  }
+}

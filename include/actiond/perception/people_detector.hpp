@@ -74,6 +74,9 @@ class PeopleDetector {
   std::vector<uint32_t> head_of_;
   PointCloud person_points_;
   std::vector<Detection> detections_;
+  std::vector<Detection> spare_;  // detections not used this frame, buffers kept
+  // The largest person (pixels, flow cloud) and cluster so far: buffer headroom.
+  size_t largest_pixels_ = 0, largest_cloud_ = 0, largest_cluster_ = 0;
   int candidates_ = 0;
 };
 

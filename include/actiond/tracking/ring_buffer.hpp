@@ -8,8 +8,17 @@ namespace actiond::tracking {
 template <class T>
 class RingBuffer {
  public:
-  explicit RingBuffer(size_t capacity = 1) : data_(capacity ? capacity : 1) {}
+  // Default-constructed it holds nothing and allocates nothing (a pooled track gets its
+  // capacity from reset()); the first push of an unsized ring gives it capacity 1.
+  RingBuffer() = default;
+  explicit RingBuffer(size_t capacity) : data_(capacity ? capacity : 1) {}
+  // Empties the ring and sets its capacity, keeping the buffer when the capacity is unchanged.
+  void reset(size_t capacity) {
+    data_.resize(capacity ? capacity : 1);
+    start_ = size_ = 0;
+  }
   void push(const T& v) {
+    if (data_.empty()) data_.resize(1);
     data_[(start_ + size_) % data_.size()] = v;
     if (size_ < data_.size())
       ++size_;

@@ -31,9 +31,12 @@ class Tracker {
  private:
   void revive(const std::vector<perception::Detection>& detections, double t, std::vector<int>& match);
   void merge_duplicates();
+  void retire_deleted();
+  void start_track(const perception::Detection& d, int j, double t);
 
   TrackingParams params_;
   std::vector<Track> tracks_;
+  std::vector<Track> spare_;  // retired tracks: their buffers serve the next new tracks
   std::vector<Eigen::Vector2f> hints_;
   std::vector<int> det_track_;
   // Work space of update() and revive(), kept so that a steady frame allocates nothing.
@@ -41,6 +44,7 @@ class Tracker {
   std::vector<double> cost_, revive_cost_;
   std::vector<int> match_, revive_match_, revive_rows_, revive_cols_;
   std::vector<char> taken_;
+  size_t largest_cloud_ = 0;  // points of the largest person cloud so far (buffer headroom)
   uint64_t next_id_ = 1;
   double last_t_ = 0;
   bool started_ = false;
