@@ -34,6 +34,37 @@ ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_
     labels_ = kCueLabels;
   }
   transition_ = label_index(kTransitionClass);
+  VoxelDescriptor d(params_.descriptor);
+  const int dim = d.size();
+  spare_.reserve(16);  // the pool's own list: room for 16 people who left
+  fresh_ = std::make_unique<Track>(Track{std::move(d), RollingWindow(params_.window.length, dim),
+                                         GlobalCues(params_.global_cues), ActionSegmenter(params_.segmenter), {},
+                                         Eigen::VectorXf(dim), {}, {}, false, 0.0, 0});
+}
+
+ActionRecognizer::Tracks::iterator ActionRecognizer::add_track(uint32_t id) {
+  if (spare_.empty()) {
+    auto it = tracks_.emplace(id, *fresh_).first;  // a copy has no spare capacity: reserve it
+    it->second.status.track = id;
+    it->second.descriptor.reserve(reserved_points_);
+    return it;
+  }
+  Tracks::node_type node = std::move(spare_.back());
+  spare_.pop_back();
+  node.key() = id;
+  // A recycled track starts from the fresh state. Copy-assignment keeps each member's storage
+  // (vectors, strings), so this allocates nothing; frame and sequence are scratch, overwritten
+  // before they are read, and smoothed is unused until has_smoothed. (A member added to Track
+  // must be reset here too.)
+  Track& tr = node.mapped();
+  tr.descriptor = fresh_->descriptor;
+  tr.window = fresh_->window;
+  tr.cues = fresh_->cues;
+  tr.segmenter = fresh_->segmenter;
+  tr.status = fresh_->status;
+  tr.status.track = id;
+  tr.has_smoothed = false, tr.smoothed_t = 0, tr.moved = 0;
+  return tracks_.insert(std::move(node)).position;
 }
 
 int ActionRecognizer::label_index(const std::string& name) const {
@@ -45,8 +76,9 @@ int ActionRecognizer::label_index(const std::string& name) const {
 void ActionRecognizer::smooth(Track& tr, double t, Prediction& p) const {
   const double tau = params_.segmenter.smoothing_s;
   if (tau <= 0 || p.scores.size() == 0) return;
-  if (tr.smoothed.size() != p.scores.size() || t - tr.smoothed_t > 4 * tau) {
+  if (!tr.has_smoothed || tr.smoothed.size() != p.scores.size() || t - tr.smoothed_t > 4 * tau) {
     tr.smoothed = p.scores;  // first prediction, or after a long gap: start afresh
+    tr.has_smoothed = true;
   } else {
     const float a = float(1.0 - std::exp(-(t - tr.smoothed_t) / tau));
     tr.smoothed += a * (p.scores - tr.smoothed);
@@ -92,9 +124,9 @@ void ActionRecognizer::fuse(Track& tr, Prediction& p) const {
   // clear walking speed overrides the classifier (whose own locomotion classes still count).
   if (GlobalCues::is_locomotion(cue) && cues.speed_kmh() >= params_.segmenter.locomotion_min_kmh) {
     // The class of that name, else the next slower locomotion class the model knows.
-    static const std::vector<std::string> order = {"running", "jogging", "walking"};
-    auto it = std::find(order.begin(), order.end(), cue);
-    for (; it != order.end(); ++it) {
+    static constexpr const char* order[] = {"running", "jogging", "walking"};
+    auto it = std::find(std::begin(order), std::end(order), cue);
+    for (; it != std::end(order); ++it) {
       int c = label_index(*it);
       if (c >= 0) {
         p.label = c;
@@ -131,16 +163,13 @@ void ActionRecognizer::emit(uint32_t track, const std::vector<SegmentEvent>& seg
 void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, std::vector<ActionEvent>& events) {
   for (const TrackInput& in : inputs) {
     auto it = tracks_.find(in.track);
-    if (it == tracks_.end()) {
-      VoxelDescriptor d(params_.descriptor);
-      const int dim = d.size();
-      it = tracks_
-               .emplace(in.track, Track{std::move(d), RollingWindow(params_.window.length, dim),
-                                        GlobalCues(params_.global_cues), ActionSegmenter(params_.segmenter), {}, {}, {},
-                                        {}, 0.0})
-               .first;
-      it->second.status.track = in.track;
-      it->second.frame.resize(dim);
+    if (it == tracks_.end()) it = add_track(in.track);
+    if (in.flow && in.flow->size() > reserved_points_) {
+      // All tracks' descriptors are kept at the largest cloud seen, plus headroom (as the flow's
+      // buffers are, flow::SceneFlow): any person may be the next to have it.
+      reserved_points_ = in.flow->size() + in.flow->size() / 2;
+      for (auto& [id, other] : tracks_) other.descriptor.reserve(reserved_points_);
+      for (auto& node : spare_) node.mapped().descriptor.reserve(reserved_points_);
     }
     Track& tr = it->second;
     tr.status.last_seen = t;
@@ -182,7 +211,7 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
       seg_events_.clear();
       it->second.segmenter.finish(t, seg_events_);
       emit(it->first, seg_events_, events);
-      it = tracks_.erase(it);
+      spare_.push_back(tracks_.extract(it++));
     } else {
       ++it;
     }
@@ -196,6 +225,11 @@ void ActionRecognizer::finish(double t, std::vector<ActionEvent>& events) {
     emit(id, seg_events_, events);
     tr.status.action.clear();
   }
+}
+
+const TrackStatus* ActionRecognizer::status_of(uint32_t track) const {
+  auto it = tracks_.find(track);
+  return it == tracks_.end() ? nullptr : &it->second.status;
 }
 
 std::vector<TrackStatus> ActionRecognizer::status() const {

@@ -5,7 +5,7 @@
 namespace actiond::recognition {
 
 void GlobalCues::reset() {
-  history_.clear();
+  history_.clear(), first_ = 0;
   velocity_.setZero();
   has_velocity_ = false, lowered_ = false;
   standing_height_ = 0;
@@ -13,6 +13,8 @@ void GlobalCues::reset() {
 }
 
 const std::string& GlobalCues::update(double t, const Eigen::Vector3f& centroid, const Eigen::Vector3f& box) {
+  if (first_ > 0 && history_.size() == history_.capacity())
+    history_.erase(history_.begin(), history_.begin() + ptrdiff_t(first_)), first_ = 0;
   history_.push_back({t, centroid});
   standing_height_ = std::max(standing_height_, box.z());
   lowered_ = box.z() < params_.sit_height_fraction * standing_height_;
@@ -22,15 +24,15 @@ const std::string& GlobalCues::update(double t, const Eigen::Vector3f& centroid,
   const bool by_frames = params_.velocity_search == "frames";
   if (by_frames) {
     const size_t back = size_t(std::max(1, params_.back_frames));
-    while (history_.size() > back + 1) history_.pop_front();
-    if (history_.size() == back + 1) {
-      const Observation& o = history_.front();
+    while (stored() > back + 1) ++first_;
+    if (stored() == back + 1) {
+      const Observation& o = stored(0);
       if (t > o.t) velocity_ = (centroid - o.centroid) / float(t - o.t), has_velocity_ = true;
     }
   } else {
     // Keep exactly one observation at least back_seconds old (the one the search returns).
-    while (history_.size() > 2 && history_[1].t <= t - params_.back_seconds) history_.pop_front();
-    const Observation& o = history_.front();
+    while (stored() > 2 && stored(1).t <= t - params_.back_seconds) ++first_;
+    const Observation& o = stored(0);
     if (o.t <= t - params_.back_seconds && t > o.t)
       velocity_ = (centroid - o.centroid) / float(t - o.t), has_velocity_ = true;
   }

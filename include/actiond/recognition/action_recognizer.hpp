@@ -81,6 +81,8 @@ class ActionRecognizer {
   void finish(double t, std::vector<ActionEvent>& events);
   // Current state of each live track, by track id.
   std::vector<TrackStatus> status() const;
+  // One live track's state (null when unknown); unlike status(), copies and allocates nothing.
+  const TrackStatus* status_of(uint32_t track) const;
   const std::vector<std::string>& labels() const { return labels_; }
 
  private:
@@ -91,10 +93,13 @@ class ActionRecognizer {
     ActionSegmenter segmenter;
     TrackStatus status;
     Eigen::VectorXf frame, sequence;
-    Eigen::VectorXf smoothed;  // class scores averaged over time (empty until the first prediction)
+    Eigen::VectorXf smoothed;  // class scores averaged over time (valid once has_smoothed)
+    bool has_smoothed = false;
     double smoothed_t = 0;
     int moved = 0;  // the last clear vertical motion of the centroid: -1 down, +1 up, 0 none yet
   };
+  using Tracks = std::map<uint32_t, Track>;
+  Tracks::iterator add_track(uint32_t id);
   void smooth(Track& tr, double t, Prediction& p) const;
   void fuse(Track& tr, Prediction& p) const;
   void emit(uint32_t track, const std::vector<SegmentEvent>& seg, std::vector<ActionEvent>& events) const;
@@ -104,7 +109,13 @@ class ActionRecognizer {
   std::shared_ptr<const ActionModel> model_;
   std::vector<std::string> labels_;  // model classes, then global-cue labels without a model
   int transition_ = -1;              // the model's transition class (kTransitionClass), if any
-  std::map<uint32_t, Track> tracks_;
+  Tracks tracks_;
+  // Forgotten tracks' map nodes, kept with their buffers for the next new track (a person who
+  // leaves and another who enters cost no allocation once the pool has grown), and the state a
+  // new track starts from.
+  std::vector<Tracks::node_type> spare_;
+  std::unique_ptr<Track> fresh_;
+  size_t reserved_points_ = 0;  // every track's descriptor has room for clouds this large
   Prediction prediction_;
   std::vector<SegmentEvent> seg_events_;
 };

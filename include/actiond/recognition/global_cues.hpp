@@ -23,8 +23,8 @@
 
 #include <Eigen/Core>
 
-#include <deque>
 #include <string>
+#include <vector>
 
 namespace actiond::recognition {
 
@@ -53,8 +53,15 @@ class GlobalCues {
     double t;
     Eigen::Vector3f centroid;
   };
+  size_t stored() const { return history_.size() - first_; }
+  const Observation& stored(size_t k) const { return history_[first_ + k]; }  // 0 = the oldest
+
   GlobalCuesParams params_;
-  std::deque<Observation> history_;
+  // The stored observations are history_[first_ ..]; the older ones are dropped in bulk just
+  // before the vector would grow, so that the history keeps its storage (a deque allocates a
+  // block every few frames; issue #9: no allocation per frame).
+  std::vector<Observation> history_;
+  size_t first_ = 0;
   Eigen::Vector3f velocity_ = Eigen::Vector3f::Zero();
   bool has_velocity_ = false, lowered_ = false;
   float standing_height_ = 0;

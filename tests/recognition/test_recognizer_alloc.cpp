@@ -1,0 +1,143 @@
+// ActionRecognizer in steady state (issue #9): no allocation per frame once its buffers and its
+// pool of track states have grown, and a track state taken from the pool behaves as a new one.
+#include "actiond/recognition/action_recognizer.hpp"
+#include "actiond/recognition/sequence_window.hpp"
+
+#include "synthetic_flow.hpp"
+#include "test_support.hpp"
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+// Counts global operator new calls while g_counting is set (this test binary's only replacement).
+static std::atomic<bool> g_counting{false};
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+// Not inlined: GCC would otherwise see new's pointer reach free() and warn (-Wmismatched-new-delete).
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace actiond;
+using namespace actiond::recognition;
+
+namespace {
+
+// A small model: 2 "actors" x 3 motions.
+std::shared_ptr<ActionModel> small_model(const RecognitionParams& params) {
+  auto m = std::make_shared<ActionModel>();
+  m->descriptor = params.descriptor;
+  m->window = params.window;
+  m->classifier_params = params.classifier;
+  m->classes = {"standing", "hand_waving", "walking"};
+  const test::Motion motions[] = {test::Motion::still, test::Motion::wave, test::Motion::walk};
+  std::vector<Eigen::VectorXf> seqs;
+  std::vector<int> labels;
+  for (int actor = 0; actor < 2; ++actor)
+    for (int c = 0; c < 3; ++c) {
+      VoxelDescriptor d(params.descriptor);
+      FrameDescriptors clip;
+      for (int f = 0; f < 40; ++f) {
+        test::PersonPose pose;
+        pose.motion = motions[c];
+        pose.yaw = 0.9f * float(actor);
+        pose.phase = float(f) / 30.f;
+        pose.noise = 0.05f;
+        pose.points = 600;
+        Eigen::VectorXf v;
+        if (d.compute(test::make_person(pose, uint64_t(100 * actor + f)), v)) clip.push_back(v);
+      }
+      for (auto& s : training_sequences(clip, params.window)) seqs.push_back(s), labels.push_back(c);
+    }
+  m->train(seqs, labels);
+  return m;
+}
+
+// The flow cloud of a waving person at frame f (400 to 900 points, varying).
+flow::FlowCloud waving(int f, uint64_t seed) {
+  test::PersonPose pose;
+  pose.motion = test::Motion::wave, pose.yaw = 1.3f, pose.phase = float(f) / 30.f, pose.noise = 0.05f;
+  pose.points = 400 + int((f * 37) % 500);
+  return test::make_person(pose, seed + uint64_t(f));
+}
+
+}  // namespace
+
+TEST_CASE("ActionRecognizer: no allocation per frame once grown, as people come and go") {
+  RecognitionParams params;
+  auto model = small_model(params);
+  ActionRecognizer rec(params, model);
+  constexpr int kFrames = 200;
+  std::vector<flow::FlowCloud> a, b;  // made before counting
+  for (int f = 0; f < kFrames; ++f) a.push_back(waving(f, 1000)), b.push_back(waving(f + 11, 5000));
+  std::vector<TrackInput> in;
+  in.reserve(4);
+  std::vector<ActionEvent> events;
+  events.reserve(16);
+  long counted = 0, counted_frames = 0;
+  // Frames 0-79: tracks 1 and 2; 80-149: track 2 has left (ended after track_timeout_s); from
+  // 150: track 3 arrives and takes track 2's pooled state.
+  for (int f = 0; f < kFrames; ++f) {
+    const double t = f / 30.0;
+    in.clear();
+    in.push_back({1, {0, 0, 0.9f}, {0.6f, 0.3f, 1.75f}, &a[size_t(f)]});
+    if (f < 80) in.push_back({2, {2, 1, 0.9f}, {0.6f, 0.3f, 1.75f}, &b[size_t(f)]});
+    if (f >= 150) in.push_back({3, {2, 1, 0.9f}, {0.6f, 0.3f, 1.75f}, &b[size_t(f)]});
+    events.clear();
+    g_allocations = 0;
+    g_counting = f >= 30;
+    rec.update(t, in, events);
+    g_counting = false;
+    // Events may allocate (rare); the frames without one must not.
+    if (f >= 30 && events.empty()) counted += g_allocations, ++counted_frames;
+  }
+  CHECK(counted_frames > 100);
+  CHECK(counted == 0);
+  CHECK(rec.status_of(3) != nullptr);
+  CHECK(rec.status_of(2) == nullptr);
+}
+
+TEST_CASE("ActionRecognizer: a track state from the pool behaves as a new one") {
+  RecognitionParams params;
+  auto model = small_model(params);
+  ActionRecognizer reused(params, model), fresh(params, model);
+  std::vector<ActionEvent> ev_reused, ev_fresh;
+  for (int f = 0; f < 200; ++f) {
+    const double t = f / 30.0;
+    const flow::FlowCloud c1 = waving(f, 1000), c2 = waving(f + 5, 7000);
+    std::vector<TrackInput> in;
+    // `reused` sees track 1 until frame 60 (it is ended and pooled after track_timeout_s), then
+    // track 2 from frame 100; `fresh` sees only track 2.
+    if (f < 60) in.push_back({1, {0, 0, 0.9f}, {0.6f, 0.3f, 1.75f}, &c1});
+    if (f >= 100) in.push_back({2, {0.01f * f, 1, 0.9f}, {0.6f, 0.3f, 1.7f}, &c2});
+    reused.update(t, in, ev_reused);
+    if (f >= 100) {
+      fresh.update(t, in, ev_fresh);
+      const TrackStatus* r = reused.status_of(2);
+      const TrackStatus* n = fresh.status_of(2);
+      REQUIRE(r);
+      REQUIRE(n);
+      CHECK(r->frame_label == n->frame_label);
+      CHECK(r->frame_confidence == n->frame_confidence);
+      CHECK(r->classifier_label == n->classifier_label);
+      CHECK(r->cue_label == n->cue_label);
+      CHECK(r->action == n->action);
+      CHECK(r->action_start == n->action_start);
+    }
+  }
+  std::vector<ActionEvent> of2;
+  for (const auto& e : ev_reused)
+    if (e.track == 2) of2.push_back(e);
+  REQUIRE(of2.size() == ev_fresh.size());
+  CHECK(!ev_fresh.empty());
+  for (size_t i = 0; i < of2.size(); ++i) {
+    CHECK(of2[i].type == ev_fresh[i].type);
+    CHECK(of2[i].action == ev_fresh[i].action);
+    CHECK(of2[i].t == ev_fresh[i].t);
+    CHECK(of2[i].confidence == ev_fresh[i].confidence);
+  }
+}
