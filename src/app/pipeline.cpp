@@ -9,8 +9,8 @@
 #include "actiond/tracking/tracker.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <map>
-#include <set>
 
 namespace actiond::app {
 namespace {
@@ -43,6 +43,8 @@ struct Pipeline::Impl {
   flow::MaskedCloudBuilder masked;
   PointCloud camera_cloud;
   std::vector<uint8_t> mask;
+  std::vector<uint8_t> id_seen;  // by instance id, all zero between frames
+  std::vector<uint32_t> ids;     // this frame's instance ids, ascending
   std::map<uint32_t, MaskPerson> mask_people;
 
   bool have_first = false;
@@ -52,10 +54,17 @@ struct Pipeline::Impl {
   std::vector<service::Event> events;
   std::vector<recognition::TrackInput> inputs;
   std::vector<recognition::ActionEvent> action_events;
-  std::set<uint64_t> confirmed;  // tracks announced with track_new and not yet lost
-  std::map<uint64_t, Eigen::Vector3f> last_position;
+  // The tracks announced with track_new and not yet lost, by id, with their last position: a few
+  // people, so a sorted vector (it keeps its storage as people come and go; a set and a map
+  // allocated a node per new track).
+  struct Announced {
+    uint64_t id = 0;
+    Eigen::Vector3f position = Eigen::Vector3f::Zero();
+  };
+  std::vector<Announced> confirmed;
   uint64_t people_seen = 0;
   StageTimes times;
+  StageCounts counts;
 
   Impl(const Config& c, const CameraIntrinsics& k, std::shared_ptr<const recognition::ActionModel> model,
        double base, PipelineOptions opts)
@@ -68,6 +77,18 @@ struct Pipeline::Impl {
         flow(c.flow),
         recognizer(c.recognition, std::move(model)) {}
 
+  // Wall time and probe count at the start of a stage; stage_end() writes the stage's share.
+  struct StageStart {
+    int64_t ns = 0;
+    long count = 0;
+  };
+  long probe() const { return options.probe ? options.probe() : 0; }
+  StageStart stage_start() const { return {monotonic_ns(), probe()}; }
+  void stage_end(const StageStart& s, double& seconds, long& count) const {
+    count = probe() - s.count;
+    seconds = seconds_since(s.ns);
+  }
+
   service::Event make_event(service::EventType type, uint64_t track, const Eigen::Vector3f& pos) const {
     service::Event e;
     e.type = type;
@@ -77,22 +98,33 @@ struct Pipeline::Impl {
     return e;
   }
 
-  void track_born(uint64_t id, const Eigen::Vector3f& pos, double first_seen) {
-    confirmed.insert(id);
+  std::vector<Announced>::iterator lower_bound(uint64_t id) {
+    return std::lower_bound(confirmed.begin(), confirmed.end(), id,
+                            [](const Announced& a, uint64_t v) { return a.id < v; });
+  }
+  Announced* find_confirmed(uint64_t id) {
+    auto it = lower_bound(id);
+    return it != confirmed.end() && it->id == id ? &*it : nullptr;
+  }
+
+  Announced& track_born(uint64_t id, const Eigen::Vector3f& pos, double first_seen) {
+    Announced& a = *confirmed.insert(lower_bound(id), Announced{id, pos});
     ++people_seen;
     auto e = make_event(service::EventType::track_new, id, pos);
     e.start_time = time_base + first_seen;
     e.confidence = 1.0;
     events.push_back(e);
     log::get("app")->info("track {} born at ({:.2f}, {:.2f})", id, pos.x(), pos.y());
+    return a;
   }
   void track_gone(uint64_t id, double first_seen) {
-    if (!confirmed.erase(id)) return;
-    auto e = make_event(service::EventType::track_lost, id, last_position[id]);
+    const auto it = lower_bound(id);
+    if (it == confirmed.end() || it->id != id) return;
+    auto e = make_event(service::EventType::track_lost, id, it->position);
+    confirmed.erase(it);
     e.start_time = time_base + first_seen;
     e.end_time = time_base + t;
     events.push_back(e);
-    last_position.erase(id);
     log::get("app")->info("track {} lost", id);
   }
 
@@ -114,22 +146,23 @@ struct Pipeline::Impl {
 
   // People from the detector and the tracker (the daemon's way).
   void detect_and_track(const Frame& frame) {
-    int64_t t0 = monotonic_ns();
+    StageStart s = stage_start();
     const auto& detections = perception.process(frame, tracker.hints());
-    times.perception = seconds_since(t0);
-    t0 = monotonic_ns();
+    stage_end(s, times.perception, counts.perception);
+    s = stage_start();
     const auto& tracks = tracker.update(detections, t);
-    times.tracking = seconds_since(t0);
+    stage_end(s, times.tracking, counts.tracking);
 
-    t0 = monotonic_ns();
+    s = stage_start();
     for (const auto& tr : tracks) {
       if (tr.state == tracking::TrackState::Deleted) {
         track_gone(tr.id, tr.first_seen);
         continue;
       }
       if (tr.state != tracking::TrackState::Confirmed) continue;
-      if (!confirmed.count(tr.id)) track_born(tr.id, tr.centroid, tr.first_seen);
-      last_position[tr.id] = tr.centroid;
+      Announced* a = find_confirmed(tr.id);
+      if (!a) a = &track_born(tr.id, tr.centroid, tr.first_seen);
+      a->position = tr.centroid;
       const flow::FlowCloud* f = nullptr;
       if (tr.detection >= 0 && !tr.cloud.empty()) {
         flow.compute(uint32_t(tr.id), tr.cloud, tr.cloud_time);
@@ -139,22 +172,26 @@ struct Pipeline::Impl {
                  tr.height, tr.first_seen, f);
     }
     flow.forget_stale(t);
-    times.flow = seconds_since(t0);
+    stage_end(s, times.flow, counts.flow);
   }
 
   // People from the instance ids (--masks).
   void take_from_masks(const Frame& frame) {
-    int64_t t0 = monotonic_ns();
+    StageStart s = stage_start();
     perception.process(frame);  // the floor, when one is in view
     const perception::GroundFrame ground =
         perception.ground().found() ? perception.ground_frame() : perception::image_up_frame();
-    times.perception = seconds_since(t0);
+    stage_end(s, times.perception, counts.perception);
 
-    t0 = monotonic_ns();
+    s = stage_start();
     const auto& inst = frame.truth.instance;
-    std::set<uint32_t> ids;
+    // The frame's instance ids (a std::set here allocated a node per id and frame).
+    id_seen.resize(size_t(std::numeric_limits<uint16_t>::max()) + 1);
+    ids.clear();
     for (uint16_t v : inst)
-      if (v) ids.insert(v);
+      if (v && !id_seen[v]) id_seen[v] = 1, ids.push_back(v);
+    std::sort(ids.begin(), ids.end());
+    for (uint32_t id : ids) id_seen[id] = 0;
     mask.resize(inst.size());
     for (uint32_t id : ids) {
       for (size_t i = 0; i < inst.size(); ++i) mask[i] = inst[i] == id;
@@ -175,9 +212,9 @@ struct Pipeline::Impl {
       mp.centroid = c;
       mp.last_seen = t;
     }
-    times.tracking = seconds_since(t0);
+    stage_end(s, times.tracking, counts.tracking);
 
-    t0 = monotonic_ns();
+    s = stage_start();
     for (auto it = mask_people.begin(); it != mask_people.end();) {
       MaskPerson& mp = it->second;
       if (t - mp.last_seen > config.flow.forget_after) {  // gone from view
@@ -187,20 +224,21 @@ struct Pipeline::Impl {
       }
       if (mp.last_seen == t) {
         if (!mp.reported) track_born(mp.id, mp.centroid, mp.first_seen), mp.reported = true;
-        last_position[mp.id] = mp.centroid;
+        if (Announced* a = find_confirmed(mp.id)) a->position = mp.centroid;
         flow.compute(mp.id, mp.cloud, t);
         add_person(mp.id, mp.centroid, mp.velocity, mp.box, mp.box.max().z(), mp.first_seen, flow.flow(mp.id));
       }
       ++it;
     }
     flow.forget_stale(t);
-    times.flow = seconds_since(t0);
+    stage_end(s, times.flow, counts.flow);
   }
 
   void publish_actions() {
     for (const auto& a : action_events) {
       auto type = a.type == "action_started" ? service::EventType::action_started : service::EventType::action_ended;
-      auto pos = last_position.count(a.track) ? last_position[a.track] : Eigen::Vector3f::Zero();
+      const Announced* known = find_confirmed(a.track);
+      const Eigen::Vector3f pos = known ? known->position : Eigen::Vector3f::Zero();
       service::Event e = make_event(type, a.track, pos);
       e.action = a.action;
       e.confidence = a.confidence;
@@ -212,7 +250,7 @@ struct Pipeline::Impl {
   }
 
   void process(const Frame& frame) {
-    const int64_t start = monotonic_ns();
+    const StageStart start = stage_start();
     if (!have_first) have_first = true, first_ns = frame.timestamp_ns;
     t = std::max(0.0, (frame.timestamp_ns - first_ns) * 1e-9);
     people.clear();
@@ -221,22 +259,20 @@ struct Pipeline::Impl {
     if (options.use_masks) take_from_masks(frame);
     else detect_and_track(frame);
 
-    int64_t t0 = monotonic_ns();
+    const StageStart s = stage_start();
     if (config.recognition.enabled) {
       recognizer.update(t, inputs, action_events);
       publish_actions();
-      auto status = recognizer.status();
       for (auto& p : people) {
-        for (auto& s : status) {
-          if (s.track != p.track || s.action.empty()) continue;
-          p.action = s.action;
-          p.confidence = s.action_confidence;
-          p.since = time_base + s.action_start;
-        }
+        const recognition::TrackStatus* st = recognizer.status_of(p.track);
+        if (!st || st->action.empty()) continue;
+        p.action = st->action;
+        p.confidence = st->action_confidence;
+        p.since = time_base + st->action_start;
       }
     }
-    times.recognition = seconds_since(t0);
-    times.total = seconds_since(start);
+    stage_end(s, times.recognition, counts.recognition);
+    stage_end(start, times.total, counts.total);
   }
 
   void finish() {
@@ -244,7 +280,8 @@ struct Pipeline::Impl {
     people.clear();  // nobody is tracked once the input has ended
     recognizer.finish(t, action_events);
     publish_actions();
-    std::vector<uint64_t> open(confirmed.begin(), confirmed.end());
+    std::vector<uint64_t> open;
+    for (const Announced& a : confirmed) open.push_back(a.id);
     for (uint64_t id : open) {
       double first = 0;
       for (auto& tr : tracker.tracks())
@@ -264,6 +301,7 @@ void Pipeline::process(const Frame& frame) { impl_->process(frame); }
 const std::vector<PersonReport>& Pipeline::people() const { return impl_->people; }
 const std::vector<service::Event>& Pipeline::events() const { return impl_->events; }
 const StageTimes& Pipeline::times() const { return impl_->times; }
+const StageCounts& Pipeline::counts() const { return impl_->counts; }
 double Pipeline::stream_time() const { return impl_->t; }
 uint64_t Pipeline::people_seen() const { return impl_->people_seen; }
 bool Pipeline::ground_found() const { return impl_->perception.ground().found(); }

@@ -13,8 +13,16 @@ inline void count_allocation() {
 }
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kCountsMalloc = false;
+#else
+constexpr bool kCountsMalloc = true;
+#endif
+
 void* operator new(std::size_t n) {
-  count_allocation();
+  // When malloc is counted, the std::malloc below counts this allocation (counting it here too
+  // counted every operator new twice).
+  if (!kCountsMalloc) count_allocation();
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
@@ -22,10 +30,7 @@ void* operator new(std::size_t n) {
 [[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
 [[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kCountsMalloc = false;
-#else
-constexpr bool kCountsMalloc = true;
+#if !defined(__SANITIZE_ADDRESS__)
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* malloc(std::size_t n) {
   count_allocation();

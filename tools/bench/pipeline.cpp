@@ -14,7 +14,9 @@
 // wall time per frame (StageTimes of the pipeline); for the whole frame also the thread's CPU
 // time; frames/s = frames / summed wall time (one core: the pipeline is one thread); points per
 // person = the flow cloud's size; allocations per frame = operator new / malloc calls inside
-// Pipeline::process (alloc_counter.hpp); peak memory = VmHWM of this process during each case
+// Pipeline::process (alloc_counter.hpp), in total and per stage (perception, tracking, flow,
+// recognition: Pipeline's StageCounts; the total also has the wiring between stages and the
+// events); peak memory = VmHWM of this process during each case
 // (reset before it through /proc/self/clear_refs).
 // The first second of each case is a warm-up and not counted (buffers and trees grow there).
 // --svg FILE draws the per-stage median cost against the number of people (synth-1..6).
@@ -62,6 +64,7 @@ struct Result {
   std::string name;
   int frames = 0;
   double people = 0, points_per_person = 0, allocs_per_frame = 0;
+  app::StageCounts allocs;  // summed over the counted frames
   long peak_kb = 0;
   std::vector<double> perception, tracking, flow, recognition, total, cpu;
 };
@@ -96,6 +99,9 @@ Result run_case(const Case& c, const app::Config& config,
   const double fps = source->nominal_fps() > 0 ? source->nominal_fps() : 30.0;
   app::PipelineOptions po;
   po.use_masks = c.masks;
+  // The pipeline reads the live counter at its stage boundaries (allocations per stage).
+  const AllocCount* live = nullptr;
+  po.probe = [&live] { return live ? live->count() : 0L; };
   app::Pipeline pipeline(config, source->intrinsics(), model, 0.0, po);
   Result r;
   r.name = c.name;
@@ -119,8 +125,10 @@ Result run_case(const Case& c, const app::Config& config,
     long allocs = 0;
     {
       AllocCount count;
+      live = &count;
       pipeline.process(f);
       allocs = count.count();
+      live = nullptr;
     }
     const double cpu = thread_cpu_s() - c0;
     if (i < warmup) continue;
@@ -128,6 +136,9 @@ Result run_case(const Case& c, const app::Config& config,
     r.perception.push_back(t.perception), r.tracking.push_back(t.tracking), r.flow.push_back(t.flow);
     r.recognition.push_back(t.recognition), r.total.push_back(t.total), r.cpu.push_back(cpu);
     allocations += allocs;
+    const app::StageCounts& sc = pipeline.counts();
+    r.allocs.perception += sc.perception, r.allocs.tracking += sc.tracking, r.allocs.flow += sc.flow;
+    r.allocs.recognition += sc.recognition, r.allocs.total += sc.total;
     people += double(pipeline.people().size());
     for (const auto& p : pipeline.people())
       if (const flow::FlowCloud* fc = pipeline.flow_of(p.track)) points += double(fc->size()), ++with_flow;
@@ -219,10 +230,12 @@ int bench_pipeline(const std::vector<std::string>& args) {
 
   nlohmann::json out;
   out["cases"] = nlohmann::json::array();
-  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s %7s %7s\n", "case", "frames", "people",
-              "pts/p", "perception", "tracking", "flow", "recognition", "total ms", "fps", "allocs", "VmHWM");
-  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s %7s %7s\n", "", "", "", "", "med / p99",
-              "med / p99", "med / p99", "med / p99", "med / p99", "", "/frame", "MB");
+  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s %7s | %s\n", "case", "frames", "people",
+              "pts/p", "perception", "tracking", "flow", "recognition", "total ms", "fps", "VmHWM",
+              "allocations / frame");
+  std::printf("%-15s %6s %6s %6s | %-13s %-13s %-13s %-13s | %-13s %7s %7s | %6s %6s %6s %6s %6s\n", "", "", "", "",
+              "med / p99", "med / p99", "med / p99", "med / p99", "med / p99", "", "MB", "perc", "track", "flow",
+              "recog", "total");
   std::vector<PlotSeries> plot{{"perception", {}}, {"tracking", {}}, {"flow", {}}, {"recognition", {}}, {"total", {}}};
   for (const Case& c : list) {
     const Result r = run_case(c, config, model);
@@ -230,18 +243,28 @@ int bench_pipeline(const std::vector<std::string>& args) {
     for (double t : r.total) sum += t;
     const double fps = sum > 0 ? double(r.total.size()) / sum : 0;
     auto ms = [](const std::vector<double>& v, double q) { return 1e3 * percentile(v, q); };
+    auto per_frame = [&](long n) { return r.frames > 0 ? double(n) / r.frames : 0.0; };
     std::printf(
         "%-15s %6d %6.2f %6.0f | %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f %5.2f / %5.2f | %5.2f / %5.2f "
-        "%7.1f %7.1f %7.0f\n",
+        "%7.1f %7.0f | %6.2f %6.2f %6.2f %6.2f %6.2f\n",
         r.name.c_str(), r.frames, r.people, r.points_per_person, ms(r.perception, .5), ms(r.perception, .99),
         ms(r.tracking, .5), ms(r.tracking, .99), ms(r.flow, .5), ms(r.flow, .99), ms(r.recognition, .5),
-        ms(r.recognition, .99), ms(r.total, .5), ms(r.total, .99), fps, r.allocs_per_frame,
-        double(r.peak_kb) / 1024.0);
+        ms(r.recognition, .99), ms(r.total, .5), ms(r.total, .99), fps, double(r.peak_kb) / 1024.0,
+        per_frame(r.allocs.perception), per_frame(r.allocs.tracking), per_frame(r.allocs.flow),
+        per_frame(r.allocs.recognition), r.allocs_per_frame);
     nlohmann::json j;
     j["case"] = r.name, j["frames"] = r.frames, j["people"] = r.people,
     j["points_per_person"] = r.points_per_person;
     j["fps"] = fps;
     j["allocs_per_frame"] = r.allocs_per_frame, j["peak_memory_kb"] = r.peak_kb;
+    // Per stage; "other" = the rest of Pipeline::process (wiring, reports, events).
+    j["allocs_per_frame_by_stage"] = {
+        {"perception", per_frame(r.allocs.perception)},
+        {"tracking", per_frame(r.allocs.tracking)},
+        {"flow", per_frame(r.allocs.flow)},
+        {"recognition", per_frame(r.allocs.recognition)},
+        {"other", per_frame(r.allocs.total - r.allocs.perception - r.allocs.tracking - r.allocs.flow -
+                            r.allocs.recognition)}};
     for (auto [key, v] : {std::pair{"perception", &r.perception},
                           {"tracking", &r.tracking},
                           {"flow", &r.flow},
@@ -257,7 +280,8 @@ int bench_pipeline(const std::vector<std::string>& args) {
     }
     std::fflush(stdout);
   }
-  std::printf("VmHWM: peak resident memory of this process during each case (one frame held at a time); allocs/frame: operator new%s\n",
+  std::printf("VmHWM: peak resident memory of this process during each case (one frame held at a time); allocations: "
+              "operator new%s inside Pipeline::process, per stage and in total (total - stages = wiring, reports, events)\n",
               alloc_counter_counts_malloc() ? " and malloc" : " (malloc not counted under ASan)");
   out["counts_malloc"] = alloc_counter_counts_malloc();
   if (!svg_path.empty()) {

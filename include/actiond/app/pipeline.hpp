@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,8 +42,17 @@ struct StageTimes {
   double perception = 0, tracking = 0, flow = 0, recognition = 0, total = 0;
 };
 
+// What a counter (PipelineOptions::probe) advanced by in each stage of the last frame; `total`
+// covers the whole of process(), so total minus the stages is the wiring between them.
+struct StageCounts {
+  long perception = 0, tracking = 0, flow = 0, recognition = 0, total = 0;
+};
+
 struct PipelineOptions {
   bool use_masks = false;  // people from the frame's instance ids instead of the detector
+  // Read at the start and end of every stage (actiond-bench passes its allocation counter, so
+  // that allocations are told per stage); empty: counts() stays zero.
+  std::function<long()> probe;
 };
 
 class Pipeline {
@@ -59,6 +69,7 @@ class Pipeline {
   const std::vector<PersonReport>& people() const;      // confirmed tracks now
   const std::vector<service::Event>& events() const;    // what this frame started or ended
   const StageTimes& times() const;
+  const StageCounts& counts() const;                    // zero without options.probe
   double stream_time() const;                           // seconds since the first frame
   uint64_t people_seen() const;                         // distinct confirmed tracks so far
   bool ground_found() const;
