@@ -67,20 +67,32 @@ inline bool VoxelFilter::key_of(const PointCloud& in, uint32_t i, Key& k) const 
 // The cloud paths through the box table: one pass for the box of the points' cells, one to add
 // them. False (nothing done) when the box is too large for the table.
 bool VoxelFilter::filter_box(const PointCloud& in, int stride, const uint32_t* subset, size_t n) {
-  int32_t lo[3] = {INT32_MAX, INT32_MAX, INT32_MAX}, hi[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
-  size_t valid = 0;
-  Key k;
-  each_point(in, stride, subset, n, [&](uint32_t i) {
-    if (!key_of(in, i, k)) return;
-    lo[0] = std::min(lo[0], k.ix), hi[0] = std::max(hi[0], k.ix);
-    lo[1] = std::min(lo[1], k.iy), hi[1] = std::max(hi[1], k.iy);
-    lo[2] = std::min(lo[2], k.iz), hi[2] = std::max(hi[2], k.iz);
-    ++valid;
-  });
-  if (valid > 0 && !box_.configure(lo, hi, kMaxBoxCells)) return false;
-  start(valid);
-  sums_.reserve(valid);  // a new voxel never moves the sums
-  if (valid > 0) {
+  // The box in metres first (floor(v / leaf) is monotonic, so the extreme cells are those of the
+  // extreme coordinates). A NaN fails both comparisons and leaves the box as it is; over a whole
+  // cloud the loop is contiguous and vectorises.
+  float lo_m[3] = {INFINITY, INFINITY, INFINITY}, hi_m[3] = {-INFINITY, -INFINITY, -INFINITY};
+  const auto extend = [&](uint32_t i) {
+    const float v[3] = {in.x[i], in.y[i], in.z[i]};
+    for (int a = 0; a < 3; ++a) {
+      lo_m[a] = v[a] < lo_m[a] ? v[a] : lo_m[a];
+      hi_m[a] = v[a] > hi_m[a] ? v[a] : hi_m[a];
+    }
+  };
+  if (!subset && (stride == 1 || !in.organised()))
+    for (uint32_t i = 0; i < uint32_t(in.size()); ++i) extend(i);
+  else
+    each_point(in, stride, subset, n, extend);
+  const bool any = lo_m[0] <= hi_m[0];
+  int32_t lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    // Beyond +-2^30 cells (or infinite): not for the table; floor_to_int would not be exact.
+    if (any && !(std::abs(lo_m[a] * inv_leaf_) < 1e9f && std::abs(hi_m[a] * inv_leaf_) < 1e9f)) return false;
+    lo[a] = any ? floor_to_int(lo_m[a] * inv_leaf_) : 0, hi[a] = any ? floor_to_int(hi_m[a] * inv_leaf_) : 0;
+  }
+  if (any && !box_.configure(lo, hi, kMaxBoxCells)) return false;
+  start(n);
+  sums_.reserve(n);  // a new voxel never moves the sums
+  if (any) {
     // Plain local pointers, as in scan_depth (kept in registers across the stores).
     const BoxCells::Lookup cells = box_.lookup();
     const float *px = in.x.data(), *py = in.y.data(), *pz = in.z.data(), inv = inv_leaf_;
