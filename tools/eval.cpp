@@ -47,9 +47,10 @@ void usage() {
       "  --transition         with --scenes: windows over two actions form a transition class (actiond-train)\n"
       "  --model FILE         split: test this model instead of training one; continuous: required\n"
       "  --scene FILE.rgbd    continuous: a scene with per-frame truth (repeatable)\n"
-      "  --descriptors LIST   loao/split: descriptor variants FEATURES:NXxNYxNZ[:none][:noocc],\n"
+      "  --descriptors LIST   loao/split: descriptor variants FEATURES:NXxNYxNZ[:none][:noocc] (FEATURES: mean,\n"
+      "                       median, kinematic or dmm),\n"
       "                       e.g. mean:3x3x4,median:3x3x4,kinematic:2x2x2 (default: the config's)\n"
-      "  --classifiers LIST   nn, nn-maha, knn, knn-maha, gmm, gmm-full, lda; suffix -nopca (default: config's)\n"
+      "  --classifiers LIST   nn, nn-maha, knn, knn-maha, gmm, gmm-full, lda, crc; suffix -nopca (default: config's)\n"
       "  --actions A,B,...    only these actions\n"
       "  --config FILE / --set KEY=VALUE   configuration (see actiond-train)\n"
       "  --masks              people from the instance masks\n"
@@ -75,8 +76,8 @@ DescriptorParams parse_descriptor(const std::string& spec, DescriptorParams d) {
   auto parts = split(spec, ':');
   if (parts.empty()) throw InputError("--descriptors: empty variant");
   d.features = parts[0];
-  if (d.features != "mean" && d.features != "median" && d.features != "kinematic")
-    throw InputError("--descriptors " + spec + ": features must be mean, median or kinematic");
+  if (d.features != "mean" && d.features != "median" && d.features != "kinematic" && d.features != "dmm")
+    throw InputError("--descriptors " + spec + ": features must be mean, median, kinematic or dmm");
   for (size_t i = 1; i < parts.size(); ++i) {
     const std::string& p = parts[i];
     if (p == "none" || p == "cloud") d.facing = p;
@@ -101,6 +102,7 @@ ClassifierParams parse_classifier(const std::string& spec, ClassifierParams c) {
   else if (s == "gmm" || s == "gmm-diag") c.type = "gmm", c.gmm_covariance = "diagonal";
   else if (s == "gmm-full") c.type = "gmm", c.gmm_covariance = "full";
   else if (s == "lda") c.type = "lda";
+  else if (s == "crc") c.type = "crc";
   else throw InputError("--classifiers: unknown classifier " + spec);
   return c;
 }

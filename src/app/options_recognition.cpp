@@ -11,8 +11,9 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("nx", d.nx, 1, 16, "cells across the person (lateral axis)");
   t.add("ny", d.ny, 1, 16, "cells along the facing direction");
   t.add("nz", d.nz, 1, 16, "cells up the body");
-  t.add("features", d.features, "per cell: mean velocity (3), median velocity (3), or kinematic (15: mean velocity, min/max/mean divergence and curl)",
-        {"mean", "median", "kinematic"});
+  t.add("features", d.features, "per cell: mean velocity (3), median velocity (3), or kinematic (15: mean velocity, min/max/mean divergence and curl); "
+        "or dmm: depth motion maps (front nx x nz, side ny x nz, top nx x ny; with occupancy also the maps)",
+        {"mean", "median", "kinematic", "dmm"});
   t.add("occupancy", d.occupancy, "add per cell the fraction of the person's points in it");
   t.add("occupancy_weight", d.occupancy_weight, 0.0, 100.0, "weight of the occupancy values (m/s per unit fraction)");
   t.add("facing", d.facing, "grid axes: ground axes, or turned to the person's estimated facing (view invariance)",
@@ -28,10 +29,13 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("mixed_span", w.mixed_span, 1, 20, "mixed sampling: centred window of this many sequence lengths, sampled uniformly");
   t.add("sliding_stride", w.sliding_stride, 1, 100, "sliding sampling: frames between training windows");
   t.add("normalisation", w.normalisation, "normalisation of the whole sequence vector", {"none", "l2", "zscore"});
+  t.add("pooling", w.pooling, "the window's frames concatenated (thesis), or a temporal pyramid of their means", {"concat", "pyramid"});
+  t.add("pyramid_levels", w.pyramid_levels, 1, 6, "pyramid pooling: levels (1 + 2 + 4 parts for 3)");
 
   auto& c = p.classifier;
   t.section("recognition.classifier", "classifier fitted by actiond-train (the model file records what was used)");
-  t.add("type", c.type, "nearest neighbour, distance-weighted k-NN, a Gaussian mixture per class, or linear discriminants", {"nn", "knn", "gmm", "lda"});
+  t.add("type", c.type, "nearest neighbour, distance-weighted k-NN, a Gaussian mixture per class, linear discriminants, or collaborative representation",
+        {"nn", "knn", "gmm", "lda", "crc"});
   t.add("metric", c.metric, "nn/knn distance (Mahalanobis uses a shrunk covariance after PCA)", {"euclidean", "mahalanobis"});
   t.add("k", c.k, 1, 100, "knn: neighbours that vote");
   t.add("pca_variance", c.pca_variance, 0.0, 1.0, "PCA keeps this fraction of the variance (0 = no PCA)");
@@ -42,6 +46,7 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("gmm_regularisation", c.gmm_regularisation, 0.0, 10.0, "gmm: variance floor relative to the mean variance");
   t.add("gmm_iterations", c.gmm_iterations, 1, 1000, "gmm: EM iterations");
   t.add("seed", c.seed, 0, 1 << 30, "gmm: seed of the k-means++ initialisation");
+  t.add("crc_lambda", c.crc_lambda, 1e-6, 100.0, "crc: l2 regularisation of the collaborative code (a training sample has unit energy)");
 
   auto& s = p.segmenter;
   t.section("recognition.segmenter", "continuous recognition: per-frame predictions to action events");

@@ -1,6 +1,7 @@
 #include "actiond/recognition/action_model.hpp"
 
 #include "actiond/core/error.hpp"
+#include "actiond/recognition/temporal_pyramid.hpp"
 #include "actiond/recognition/voxel_descriptor.hpp"
 #include "json_matrix.hpp"
 
@@ -30,7 +31,9 @@ nlohmann::json window_json(const WindowParams& w) {
           {"train_sampling", w.train_sampling},
           {"mixed_span", w.mixed_span},
           {"sliding_stride", w.sliding_stride},
-          {"normalisation", w.normalisation}};
+          {"normalisation", w.normalisation},
+          {"pooling", w.pooling},
+          {"pyramid_levels", w.pyramid_levels}};
 }
 
 nlohmann::json classifier_params_json(const ClassifierParams& c) {
@@ -44,12 +47,14 @@ nlohmann::json classifier_params_json(const ClassifierParams& c) {
           {"gmm_covariance", c.gmm_covariance},
           {"gmm_regularisation", c.gmm_regularisation},
           {"gmm_iterations", c.gmm_iterations},
-          {"seed", c.seed}};
+          {"seed", c.seed},
+          {"crc_lambda", c.crc_lambda}};
 }
 
 }  // namespace
 
 int ActionModel::sequence_size() const { return VoxelDescriptor(descriptor).size() * window.length; }
+int ActionModel::feature_size() const { return pooled_size(window, VoxelDescriptor(descriptor).size()); }
 
 int ActionModel::class_index(const std::string& name) const {
   for (size_t i = 0; i < classes.size(); ++i)
@@ -58,15 +63,16 @@ int ActionModel::class_index(const std::string& name) const {
 }
 
 void ActionModel::train(const std::vector<Eigen::VectorXf>& seqs, const std::vector<int>& labels) {
-  const int d = sequence_size();
+  const int d = sequence_size(), frame_dim = VoxelDescriptor(descriptor).size();
   if (seqs.empty()) throw InputError("training: no sequences");
   if (seqs.size() != labels.size()) throw InputError("training: sequences and labels differ in number");
-  Eigen::MatrixXf X(Eigen::Index(seqs.size()), d);
+  Eigen::MatrixXf X(Eigen::Index(seqs.size()), feature_size());
   for (size_t i = 0; i < seqs.size(); ++i) {
     if (seqs[i].size() != d)
       throw InputError("training: sequence " + std::to_string(i) + " has " + std::to_string(seqs[i].size()) +
                        " values, expected " + std::to_string(d));
-    X.row(Eigen::Index(i)) = seqs[i].transpose();
+    pool_sequence(window, frame_dim, seqs[i], x_);
+    X.row(Eigen::Index(i)) = x_.transpose();
   }
   normaliser = SequenceNormaliser{};
   normaliser.kind = window.normalisation;
@@ -83,7 +89,7 @@ void ActionModel::train(const std::vector<Eigen::VectorXf>& seqs, const std::vec
 }
 
 void ActionModel::predict(const Eigen::VectorXf& sequence, Prediction& out) const {
-  x_ = sequence;
+  pool_sequence(window, int(sequence.size()) / std::max(1, window.length), sequence, x_);
   normaliser.apply(x_);
   if (pca.enabled()) {
     pca.project(x_, z_);
@@ -156,6 +162,13 @@ ActionModel ActionModel::load(const std::string& path) {
     m.window.mixed_span = get<int>(w, "mixed_span", "window");
     m.window.sliding_stride = get<int>(w, "sliding_stride", "window");
     m.window.normalisation = get<std::string>(w, "normalisation", "window");
+    // Models written before temporal pooling existed concatenate (the thesis window).
+    m.window.pooling = w.value("pooling", std::string("concat"));
+    m.window.pyramid_levels = w.value("pyramid_levels", m.window.pyramid_levels);
+    if (m.window.pooling != "concat" && m.window.pooling != "pyramid")
+      throw InputError("model file: window.pooling: expected concat or pyramid");
+    if (m.window.pyramid_levels < 1 || m.window.pyramid_levels > 6)
+      throw InputError("model file: window.pyramid_levels out of range");
     if (m.window.length < 1 || m.window.length > 1000) throw InputError("model file: window.length out of range");
     if (j.contains("classifier_params")) {
       const auto& c = j["classifier_params"];
@@ -167,10 +180,11 @@ ActionModel ActionModel::load(const std::string& path) {
       m.classifier_params.gmm_components = c.value("gmm_components", m.classifier_params.gmm_components);
       m.classifier_params.gmm_covariance = c.value("gmm_covariance", m.classifier_params.gmm_covariance);
       m.classifier_params.seed = c.value("seed", m.classifier_params.seed);
+      m.classifier_params.crc_lambda = c.value("crc_lambda", m.classifier_params.crc_lambda);
     }
     m.trained_on = j.value("trained_on", "");
     m.sequences = j.value("sequences", 0);
-    const int dim = m.sequence_size();
+    const int dim = m.feature_size();
     const auto& nj = json_io::field(j, "normaliser", "model");
     m.normaliser.kind = get<std::string>(nj, "kind", "normaliser");
     if (m.normaliser.kind != "none" && m.normaliser.kind != "l2" && m.normaliser.kind != "zscore")
@@ -222,6 +236,8 @@ void ActionModel::check_fits(const RecognitionParams& params, const std::string&
   cmp("descriptor.min_kinematic_points", descriptor.min_kinematic_points, d.min_kinematic_points);
   cmp("window.length", window.length, params.window.length);
   cmp("window.normalisation", window.normalisation, params.window.normalisation);
+  cmp("window.pooling", window.pooling, params.window.pooling);
+  if (window.pooling == "pyramid") cmp("window.pyramid_levels", window.pyramid_levels, params.window.pyramid_levels);
   const std::string s = diff.str();
   if (!s.empty())
     throw InputError(origin + ": the model does not fit the config (retrain it, or set these to the model's values):" + s);

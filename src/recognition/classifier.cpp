@@ -1,6 +1,7 @@
 #include "actiond/recognition/classifier.hpp"
 
 #include "actiond/core/error.hpp"
+#include "actiond/recognition/collaborative_representation.hpp"
 #include "actiond/recognition/gaussian_mixture.hpp"
 #include "actiond/recognition/linear_discriminant.hpp"
 #include "actiond/recognition/nearest_neighbour.hpp"
@@ -14,7 +15,8 @@ std::unique_ptr<Classifier> make_classifier(const ClassifierParams& p) {
   if (p.type == "knn") return std::make_unique<NearestNeighbourClassifier>(p.k, p.metric, p.mahalanobis_shrinkage);
   if (p.type == "gmm") return std::make_unique<GaussianMixtureClassifier>(p);
   if (p.type == "lda") return std::make_unique<LinearDiscriminantClassifier>(p.mahalanobis_shrinkage);
-  throw InputError("recognition.classifier.type: expected nn, knn, gmm or lda, got \"" + p.type + "\"");
+  if (p.type == "crc") return std::make_unique<CollaborativeRepresentationClassifier>(p.crc_lambda);
+  throw InputError("recognition.classifier.type: expected nn, knn, gmm, lda or crc, got \"" + p.type + "\"");
 }
 
 std::unique_ptr<Classifier> classifier_from_json(const nlohmann::json& j) {
@@ -28,8 +30,10 @@ std::unique_ptr<Classifier> classifier_from_json(const nlohmann::json& j) {
     c = std::make_unique<GaussianMixtureClassifier>();
   else if (kind == "lda")
     c = std::make_unique<LinearDiscriminantClassifier>();
+  else if (kind == "crc")
+    c = std::make_unique<CollaborativeRepresentationClassifier>();
   else
-    throw InputError("model file: classifier.kind: expected nn, knn, gmm or lda, got \"" + kind + "\"");
+    throw InputError("model file: classifier.kind: expected nn, knn, gmm, lda or crc, got \"" + kind + "\"");
   c->from_json(j);
   return c;
 }

@@ -8,7 +8,7 @@
 
 namespace actiond::recognition {
 
-VoxelDescriptor::VoxelDescriptor(const DescriptorParams& params) : params_(params) {
+VoxelDescriptor::VoxelDescriptor(const DescriptorParams& params) : params_(params), maps_(params) {
   params_.nx = std::max(1, params_.nx), params_.ny = std::max(1, params_.ny), params_.nz = std::max(1, params_.nz);
 }
 
@@ -170,6 +170,7 @@ bool VoxelDescriptor::compute(const flow::FlowCloud& cloud, float* out) {
   } else {
     yaw_ = float(M_PI / 2);
   }
+  if (params_.features == "dmm") return maps_.compute(cloud, fwd, out);
   // Person frame: x lateral = forward x up, y forward, z up.
   const Eigen::Vector2f lat(fwd.y(), -fwd.x());
   float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin, ax = 0, ay = 0;

@@ -46,7 +46,8 @@ flow::FlowCloud person(int points, int motion, float phase, SplitMix64& rng) {
 int bench_recognition(const std::vector<std::string>& args) {
   int train_n = 500, points = 2000, frames = 600;
   std::string json_path, features = "mean";
-  int nx = 3, ny = 3, nz = 4;
+  int nx = 3, ny = 3, nz = 4, window = 10;
+  std::string pooling = "concat";
   for (size_t i = 0; i < args.size(); ++i) {
     auto val = [&]() { return i + 1 < args.size() ? args[++i] : std::string(); };
     if (args[i] == "--train") train_n = std::stoi(val());
@@ -55,15 +56,18 @@ int bench_recognition(const std::vector<std::string>& args) {
     else if (args[i] == "--features") features = val();
     else if (args[i] == "--grid") std::sscanf(val().c_str(), "%dx%dx%d", &nx, &ny, &nz);
     else if (args[i] == "--json") json_path = val();
+    else if (args[i] == "--window") window = std::stoi(val());
+    else if (args[i] == "--pooling") pooling = val();
     else {
       std::printf("usage: actiond-bench recognition [--train N] [--points N] [--frames N] [--features mean|median|kinematic]\n"
-                  "                                 [--grid NXxNYxNZ] [--json FILE]\n");
+                  "                                 [--grid NXxNYxNZ] [--window N] [--pooling concat|pyramid] [--json FILE]\n");
       return 2;
     }
   }
   DescriptorParams dp;
   dp.nx = nx, dp.ny = ny, dp.nz = nz, dp.features = features;
   WindowParams wp;
+  wp.length = window, wp.pooling = pooling;
   SplitMix64 rng(1);
 
   // Training sequences: 3 motions, random phases.
@@ -89,6 +93,7 @@ int bench_recognition(const std::vector<std::string>& args) {
   nlohmann::json report;
   report["train_sequences"] = train_n, report["points"] = points, report["frames"] = frames;
   report["descriptor"] = features + ":" + std::to_string(nx) + "x" + std::to_string(ny) + "x" + std::to_string(nz);
+  report["window"] = window, report["pooling"] = pooling;
   std::printf("recognition: %d training sequences, %d points per cloud, %s %dx%dx%d grid, %d-frame window, %d frames\n",
               train_n, points, features.c_str(), nx, ny, nz, wp.length, frames);
   struct Variant {
@@ -97,7 +102,8 @@ int bench_recognition(const std::vector<std::string>& args) {
   };
   for (const Variant& v : {Variant{"nn", "nn", "euclidean", ""}, Variant{"knn", "knn", "euclidean", ""},
                            Variant{"knn-maha", "knn", "mahalanobis", ""}, Variant{"gmm", "gmm", "", "diagonal"},
-                           Variant{"gmm-full", "gmm", "", "full"}}) {
+                           Variant{"gmm-full", "gmm", "", "full"},
+                           Variant{"lda", "lda", "", ""}, Variant{"crc", "crc", "", ""}}) {
     ActionModel m;
     m.descriptor = dp, m.window = wp;
     m.classifier_params.type = v.type;

@@ -4,7 +4,8 @@
 //
 // File format (documented in the README): one JSON object,
 //   {"format": "actiond-action-model", "version": 1, "classes": [...],
-//    "descriptor": {DescriptorParams}, "window": {WindowParams}, "classifier_params": {...},
+//    "descriptor": {DescriptorParams}, "window": {WindowParams (pooling, pyramid_levels: since
+//    temporal pooling; absent = "concat")}, "classifier_params": {...},
 //    "normaliser": {"kind", "mean", "inv_std"}, "pca": {"mean", "components", "variances"},
 //    "classifier": {"kind": "nn"|"knn"|"gmm", ...}, "trained_on": "...", "sequences": N}
 // with matrices as {"rows", "cols", "data": [row-major]}. JSON keeps it inspectable and diffable;
@@ -38,8 +39,11 @@ class ActionModel {
   std::string trained_on;
   int sequences = 0;
 
-  // Descriptor size x window length.
+  // Descriptor size x window length: a raw sequence (the rolling window's concatenation).
   int sequence_size() const;
+  // What the normaliser, PCA and classifier see: the raw sequence after temporal pooling
+  // (WindowParams::pooling; the same as sequence_size() for "concat").
+  int feature_size() const;
   bool trained() const { return classifier != nullptr; }
   int class_index(const std::string& name) const;
 

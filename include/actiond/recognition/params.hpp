@@ -11,6 +11,7 @@ namespace actiond::recognition {
 struct DescriptorParams {
   int nx = 3, ny = 3, nz = 4;       // cells across (lateral), along (facing) and up
   std::string features = "mean";    // mean | median | kinematic (thesis 6.1.2, 3 or 15 values per cell)
+                                    // | dmm (depth motion maps, motion_maps.hpp: nx x nz, ny x nz, nx x ny maps)
   bool occupancy = true;            // one more value per cell: the fraction of the cloud's points in it
   double occupancy_weight = 0.5;    // m/s that a cell holding all points is worth beside velocities
   std::string facing = "cloud";     // none (ground axes) | cloud (turned to the estimated facing)
@@ -26,12 +27,14 @@ struct WindowParams {
   int mixed_span = 2;                    // mixed: centred window of mixed_span x length frames, sampled uniformly
   int sliding_stride = 2;                // sliding: frames between successive training windows
   std::string normalisation = "zscore";  // none | l2 (whole vector) | zscore (per dimension, from training)
+  std::string pooling = "concat";        // concat (thesis) | pyramid (temporal pyramid of means, temporal_pyramid.hpp)
+  int pyramid_levels = 3;                // pyramid: levels 0 .. n-1 (1 + 2 + 4 parts for 3)
   bool operator==(const WindowParams&) const = default;
 };
 
 // What actiond-train fits (recorded in the model; not checked against the config).
 struct ClassifierParams {
-  std::string type = "knn";            // nn | knn | gmm | lda
+  std::string type = "knn";            // nn | knn | gmm | lda | crc
   std::string metric = "euclidean";    // euclidean | mahalanobis (nn and knn)
   int k = 5;                           // knn: neighbours in the distance-weighted vote
   double pca_variance = 0.95;          // keep components up to this fraction of variance; 0 = no PCA
@@ -42,6 +45,7 @@ struct ClassifierParams {
   double gmm_regularisation = 1e-2;    // added to variances, relative to the mean variance
   int gmm_iterations = 50;
   int seed = 1;                        // k-means++ initialisation
+  double crc_lambda = 0.01;            // crc: l2 regularisation of the code, relative to the mean of diag(A'A) (= 1)
 };
 
 // Continuous recognition (thesis 6.2.2, left for later there): from per-frame predictions to

@@ -19,7 +19,9 @@
 // velocities. An empty cell, or one without defined points, has zeros (explicit: zero flow);
 // with occupancy on, one more value per cell (after all cells) is the fraction of the cloud's
 // points in it, times occupancy_weight, so an empty cell is told apart from a still one.
+// features = "dmm": the frame's depth-motion-map terms instead (MotionMapDescriptor, same axes).
 #include "actiond/flow/flow_cloud.hpp"
+#include "actiond/recognition/motion_maps.hpp"
 #include "actiond/recognition/params.hpp"
 
 #include <Eigen/Core>
@@ -34,7 +36,10 @@ class VoxelDescriptor {
 
   int cells() const { return params_.nx * params_.ny * params_.nz; }
   int values_per_cell() const { return params_.features == "kinematic" ? 15 : 3; }
-  int size() const { return cells() * values_per_cell() + (params_.occupancy ? cells() : 0); }
+  int size() const {
+    if (params_.features == "dmm") return maps_.size();
+    return cells() * values_per_cell() + (params_.occupancy ? cells() : 0);
+  }
   const DescriptorParams& params() const { return params_; }
 
   // Writes size() values to `out`. Returns false (and zeros) when the cloud has fewer than
@@ -54,6 +59,7 @@ class VoxelDescriptor {
                        float* out) const;
 
   DescriptorParams params_;
+  MotionMapDescriptor maps_;  // features = "dmm" only
   float yaw_ = 0.f;
   bool have_yaw_ = false;
   // Per valid point, in the person frame; sorted by cell through order_.
