@@ -22,7 +22,9 @@ FlowStats SceneFlow::compute(uint32_t id, const PointCloud& cloud, double t) {
   // the points of one at the back of the room, two people the detector merged for a moment
   // more), and growing each track's buffers on its own would allocate again at every track's new
   // largest cloud.
-  if (cloud.size() > reserved_) reserve_all(cloud.size() + cloud.size() / 2, 0);
+  // Twice the size: each step reallocates every track, so steps are few (a person's cloud grows
+  // 2-3 times from the back of the room to the camera).
+  if (cloud.size() > reserved_) reserve_all(2 * cloud.size(), 0);
   auto it = tracks_.find(id);
   if (it == tracks_.end()) {
     if (!spare_.empty()) {

@@ -167,7 +167,7 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
     if (in.flow && in.flow->size() > reserved_points_) {
       // All tracks' descriptors are kept at the largest cloud seen, plus headroom (as the flow's
       // buffers are, flow::SceneFlow): any person may be the next to have it.
-      reserved_points_ = in.flow->size() + in.flow->size() / 2;
+      reserved_points_ = 2 * in.flow->size();
       for (auto& [id, other] : tracks_) other.descriptor.reserve(reserved_points_);
       for (auto& node : spare_) node.mapped().descriptor.reserve(reserved_points_);
     }
