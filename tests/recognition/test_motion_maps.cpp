@@ -1,6 +1,7 @@
 // Depth motion maps, the temporal pyramid and the collaborative-representation classifier.
 #include "actiond/core/error.hpp"
 #include "actiond/recognition/action_model.hpp"
+#include "actiond/recognition/action_recognizer.hpp"
 #include "actiond/recognition/collaborative_representation.hpp"
 #include "actiond/recognition/random.hpp"
 #include "actiond/recognition/temporal_pyramid.hpp"
@@ -167,4 +168,45 @@ TEST_CASE("a pyramid-pooled dmm model with crc round-trips and checks pooling ag
   p.window.pooling = "concat";
   CHECK_THROWS_WITH_AS(m.check_fits(p, "dmm.model"), doctest::Contains("recognition.window.pooling: model pyramid, config concat"),
                        InputError);
+}
+
+TEST_CASE("the recogniser runs a dmm model with pyramid pooling on its rolling window (nothing else to change)") {
+  RecognitionParams params;
+  params.descriptor = dmm_params(true);
+  params.window.length = 20, params.window.pooling = "pyramid";
+  params.classifier.type = "crc";
+  params.segmenter.fusion = "off";
+  auto model = std::make_shared<ActionModel>();
+  model->descriptor = params.descriptor, model->window = params.window, model->classifier_params = params.classifier;
+  model->classes = {"standing", "hand_waving"};
+  std::vector<Eigen::VectorXf> seqs;
+  std::vector<int> labels;
+  for (int actor = 0; actor < 3; ++actor)
+    for (int c = 0; c < 2; ++c) {
+      VoxelDescriptor d(params.descriptor);
+      FrameDescriptors clip;
+      for (int f = 0; f < 60; ++f) {
+        test::PersonPose pose;
+        pose.motion = c ? test::Motion::wave : test::Motion::still;
+        pose.phase = float(f) / 30.f + 0.2f * float(actor), pose.points = 1500;
+        Eigen::VectorXf v;
+        if (d.compute(test::make_person(pose, uint64_t(100 * actor + f)), v)) clip.push_back(v);
+      }
+      for (auto& q : training_sequences(clip, params.window)) seqs.push_back(q), labels.push_back(c);
+    }
+  model->train(seqs, labels);
+  ActionRecognizer rec(params, model);
+  std::vector<ActionEvent> events;
+  int waving = 0, predicted = 0;
+  for (int f = 0; f < 60; ++f) {
+    test::PersonPose pose;
+    pose.motion = test::Motion::wave, pose.phase = float(f) / 30.f + 0.5f, pose.points = 1500;
+    auto cloud = test::make_person(pose, uint64_t(7000 + f));
+    rec.update(f / 30.0, {{1, {0, 0, 0.9f}, {0.6f, 0.3f, 1.75f}, &cloud}}, events);
+    const TrackStatus* st = rec.status_of(1);
+    REQUIRE(st);
+    if (!st->classifier_label.empty()) ++predicted, waving += st->classifier_label == "hand_waving";
+  }
+  CHECK(predicted >= 60 - params.window.length);
+  CHECK(waving >= predicted * 9 / 10);
 }
