@@ -15,8 +15,9 @@ void bind_perception_options(OptionTable& t, perception::PerceptionParams& p) {
   t.section("perception.voxel", "voxel grids (hash grid, centroid and mean colour per voxel)");
   t.add("detection_leaf", p.voxel.detection_leaf, 0.01, 0.3,
         "metres; voxel edge for ground, clustering and people (PCL people: 0.06)");
-  t.add("detection_stride", p.voxel.detection_stride, 1, 8,
-        "pixels; only every n-th row and column enters the detection grid");
+  t.add("detection_stride", p.voxel.detection_stride, 0, 8,
+        "pixels; only every n-th row and column enters the detection grid (0 = auto: the largest "
+        "stride that samples every voxel up to max_depth, 3 for a VGA Kinect at 8 m)");
   t.add("flow_leaf", p.voxel.flow_leaf, 0.005, 0.1,
         "metres; voxel edge of the person clouds given to the flow");
 

@@ -40,8 +40,16 @@ void cluster_image_boxes(const VoxelGrid& voxels, const Clusters& clusters, int 
   }
 }
 
+int detection_stride(const PerceptionParams& params, const CameraIntrinsics& intrinsics) {
+  if (params.voxel.detection_stride > 0) return params.voxel.detection_stride;
+  const double f = std::min(intrinsics.fx, intrinsics.fy);
+  const double s = params.voxel.detection_leaf * f / std::max(params.cloud.max_depth, 0.1);
+  return std::clamp(int(s), 1, 8);
+}
+
 PerceptionStage::PerceptionStage(const CameraIntrinsics& intrinsics, const PerceptionParams& params)
     : params_(params),
+      stride_(detection_stride(params, intrinsics)),
       builder_(intrinsics, full_resolution(params.cloud)),
       voxel_filter_(params.voxel.detection_leaf),
       ground_(params.ground),
@@ -51,17 +59,17 @@ PerceptionStage::PerceptionStage(const CameraIntrinsics& intrinsics, const Perce
 const std::vector<Detection>& PerceptionStage::process(const Frame& frame,
                                                        std::span<const Eigen::Vector2f> track_hints) {
   // The detection grid straight from the depth image (the same grid as from the cloud, faster).
-  const VoxelGrid& grid = voxel_filter_.filter(frame, builder_, params_.voxel.detection_stride);
+  const VoxelGrid& grid = voxel_filter_.filter(frame, builder_, stride_);
   ground_.update(grid.cloud);
   frame_ = ground_.frame();
   last_ = &none_;
   if (!ground_.found()) return none_;
   transform_cloud(grid.cloud, frame_.camera_to_ground, ground_voxels_);
   const Clusters& clusters = clusterer_.cluster(ground_voxels_);
-  cluster_image_boxes(grid, clusters, builder_.cloud().width, params_.voxel.detection_stride, boxes_);
+  cluster_image_boxes(grid, clusters, builder_.cloud().width, stride_, boxes_);
   const PointCloud& cloud = builder_.build(frame, boxes_);
-  last_ = &detector_.detect(cloud, grid, ground_voxels_, clusters, frame_.camera_to_ground,
-                            params_.voxel.detection_stride, track_hints);
+  last_ = &detector_.detect(cloud, grid, ground_voxels_, clusters, frame_.camera_to_ground, stride_,
+                            track_hints);
   return *last_;
 }
 

@@ -32,6 +32,7 @@ TEST_CASE("No person is detected in the real pcd-desk frames") {
   REQUIRE(files.size() == 3);
 
   const PerceptionParams p;
+  const int stride = detection_stride(p, CameraIntrinsics{});  // the Kinect's VGA intrinsics
   VoxelFilter voxels(p.voxel.detection_leaf);
   GroundPlane ground(p.ground);
   Clusterer clusterer(p.cluster, p.voxel.detection_leaf);
@@ -41,7 +42,7 @@ TEST_CASE("No person is detected in the real pcd-desk frames") {
     CAPTURE(f.string());
     const PointCloud cloud = io::read_pcd(f.string());
     REQUIRE(cloud.organised());
-    const VoxelGrid& grid = voxels.filter(cloud, p.voxel.detection_stride);
+    const VoxelGrid& grid = voxels.filter(cloud, stride);
     REQUIRE(grid.size() > 500);  // a real scene, not an empty read (the desk frames give ~750 voxels)
     ground.update(grid.cloud);
     REQUIRE(ground.found());
@@ -52,11 +53,11 @@ TEST_CASE("No person is detected in the real pcd-desk frames") {
     transform_cloud(grid.cloud, g.camera_to_ground, gv);
     const Clusters& cl = clusterer.cluster(gv);
     CHECK(cl.size() >= 1);  // the objects on the desk
-    const auto& d = detector.detect(cloud, grid, gv, cl, g.camera_to_ground, p.voxel.detection_stride);
+    const auto& d = detector.detect(cloud, grid, gv, cl, g.camera_to_ground, stride);
     CHECK(d.empty());
     // Also when every cluster counts as "near a tracked person" (the lowest height limit).
     std::vector<Eigen::Vector2f> hints;
     for (size_t c = 0; c < cl.size(); ++c) hints.push_back(gv.point(cl[c][0]).head<2>());
-    CHECK(detector.detect(cloud, grid, gv, cl, g.camera_to_ground, p.voxel.detection_stride, hints).empty());
+    CHECK(detector.detect(cloud, grid, gv, cl, g.camera_to_ground, stride, hints).empty());
   }
 }

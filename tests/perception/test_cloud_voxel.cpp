@@ -1,5 +1,6 @@
 #include "actiond/core/error.hpp"
 #include "actiond/perception/cloud_builder.hpp"
+#include "actiond/perception/perception_stage.hpp"
 #include "actiond/perception/voxel_filter.hpp"
 #include "perception/depth_scene.hpp"
 
@@ -82,6 +83,19 @@ TEST_CASE("CloudBuilder inside image boxes: the full cloud's points there, NaN e
   check({});
   part.build(f);  // the whole cloud, then boxes again: all else reset
   check(a);
+}
+
+TEST_CASE("detection_stride: as configured, or (0) the largest that samples every voxel in range") {
+  PerceptionParams p;
+  p.voxel.detection_stride = 2;
+  CHECK(detection_stride(p, CameraIntrinsics{}) == 2);
+  p.voxel.detection_stride = 0;
+  CHECK(detection_stride(p, CameraIntrinsics{}) == 3);  // 0.06 m * 525 px / 8 m = 3.9
+  CHECK(detection_stride(p, CameraIntrinsics{}.scaled(320, 240)) == 1);
+  p.cloud.max_depth = 4.0;
+  CHECK(detection_stride(p, CameraIntrinsics{}) == 7);
+  p.cloud.max_depth = 1.0;
+  CHECK(detection_stride(p, CameraIntrinsics{}) == 8);  // at most 8
 }
 
 TEST_CASE("VoxelFilter: centroid and mean colour per voxel, source ranges, O(n) over a grid") {

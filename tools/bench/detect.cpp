@@ -95,6 +95,7 @@ struct Timings {
 Timings run(const std::vector<Frame>& frames, const CameraIntrinsics& k, int stride) {
   perception::PerceptionParams pp;
   if (stride > 0) pp.voxel.detection_stride = stride;
+  pp.voxel.detection_stride = perception::detection_stride(pp, k);  // resolve auto (0)
   perception::CloudBuilder builder(k, pp.cloud);
   perception::VoxelFilter voxel(pp.voxel.detection_leaf);
   perception::GroundPlane ground(pp.ground);

@@ -19,9 +19,10 @@ struct CloudParams {
 // Hash-grid downsampling (VoxelFilter).
 struct VoxelParams {
   double detection_leaf = 0.06;  // voxel edge for ground, clustering and people (PCL people: 6 cm)
-  // Only every detection_stride-th row and column enters the detection grid: at 6 cm voxels a
-  // VGA image at stride 2 still has several pixels per voxel up to ~8 m. Person points at flow
-  // resolution are recovered at full resolution (every pixel of the strided blocks).
+  // Only every detection_stride-th row and column enters the detection grid. Person points at
+  // flow resolution are recovered at full resolution (every pixel of the strided blocks).
+  // 0 = auto (detection_stride() in perception_stage.hpp): the largest stride whose samples at
+  // the far depth limit are still less than a voxel apart, so that no voxel in range is skipped.
   int detection_stride = 2;
   double flow_leaf = 0.02;  // voxel edge of the person clouds handed to the flow (thesis 5.3)
 };

@@ -36,9 +36,11 @@ class PerceptionStage {
   const GroundPlane& ground() const { return ground_; }
   const GroundFrame& ground_frame() const { return frame_; }
   const std::vector<Detection>& detections() const { return *last_; }  // of the last process()
+  int stride() const { return stride_; }  // the detection stride in use
 
  private:
   PerceptionParams params_;
+  int stride_;  // detection_stride(params, intrinsics)
   CloudBuilder builder_;
   VoxelFilter voxel_filter_;
   GroundPlane ground_;
@@ -50,6 +52,12 @@ class PerceptionStage {
   std::vector<Detection> none_;
   const std::vector<Detection>* last_ = &none_;
 };
+
+// The detection stride in use: params.voxel.detection_stride, or for 0 (auto) the largest
+// stride s with s * max_depth / f <= detection_leaf (f the smaller focal length in pixels): the
+// samples of a surface at the far limit are then at most a voxel apart. A VGA Kinect (f 525) at
+// 8 m and 6 cm gets 3, a QVGA one 1.
+int detection_stride(const PerceptionParams& params, const CameraIntrinsics& intrinsics);
 
 // The cloud rectangle of each cluster: the bounding box of its voxels' sources, each source
 // standing for the stride x stride block of points it starts (as the detector reads them).
