@@ -1,6 +1,6 @@
 // actiond-evaltrack: people detection and tracking against the ground truth of a synthetic
 // recording (actiond-synth scene: per-pixel instance ids, per-person joints in Frame::truth).
-//   actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE] [--verbose]
+//   actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE] [--verbose] [--misses]
 //
 // What is counted (documented in README, "People detection and tracking"):
 // - A person is "visible" in a frame when at least half of it is seen. The full silhouette is
@@ -42,8 +42,11 @@ using namespace actiond;
 namespace {
 
 const char* kUsage =
-    "usage: actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE] [--verbose]\n"
-    "  --verbose: every id switch on stderr (frame, person, old and new track, swap or new track)\n";
+    "usage: actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE] [--verbose] [--misses]\n"
+    "  --verbose: every id switch on stderr (frame, person, old and new track, swap or new track)\n"
+    "  --misses: every missed visible person on stderr, with the cluster and the detections that hold\n"
+    "            its pixels (in no cluster, in a cluster but no detection, or in another's detection),\n"
+    "            and every false positive detection with the people (or background) of its pixels\n";
 
 struct PersonView {
   int pixels = 0;
@@ -81,6 +84,73 @@ uint16_t owner(const perception::Detection& d, const Frame& f) {
   return 0;
 }
 
+// Why each visible person of this frame has no detection (--misses): where its pixels went. The
+// grid's sources index the cloud, which covers the whole image when no region of interest is set.
+void explain_misses(const Frame& f, size_t frame, double t, const perception::PerceptionStage& stage,
+                    const std::vector<perception::Detection>& dets, const std::vector<uint16_t>& det_owner,
+                    const std::map<uint16_t, bool>& visible, const std::map<uint16_t, int>& found) {
+  const auto& inst = f.truth.instance;
+  if (size_t(stage.cloud().width) * size_t(stage.cloud().height) != inst.size()) return;
+  const auto& clusters = stage.clusters();
+  const auto& voxels = stage.voxels();
+  // Sampled pixels (the grid's sources) per cluster and person.
+  std::vector<std::map<uint16_t, int>> in_cluster(clusters.size());
+  for (size_t c = 0; c < clusters.size(); ++c)
+    for (uint32_t v : clusters[c])
+      for (uint32_t src : voxels.sources(v))
+        if (inst[src]) ++in_cluster[c][inst[src]];
+  for (auto [id, vis] : visible) {
+    if (!vis || found.count(id)) continue;
+    std::string action = "?";
+    for (const auto& p : f.truth.people)
+      if (p.id == id) action = p.action.empty() ? "(none)" : p.action;
+    int best_c = -1, best_n = 0;
+    for (size_t c = 0; c < clusters.size(); ++c)
+      if (auto it = in_cluster[c].find(id); it != in_cluster[c].end() && it->second > best_n)
+        best_n = it->second, best_c = int(c);
+    std::string where = "in no cluster";
+    if (best_c >= 0) {
+      where = "in cluster " + std::to_string(best_c) + " (" + std::to_string(clusters[size_t(best_c)].size()) +
+              " voxels; sampled pixels:";
+      for (auto [o, n] : in_cluster[size_t(best_c)]) where += " person " + std::to_string(o) + " " + std::to_string(n);
+      where += ")";
+    }
+    std::string held;
+    for (size_t j = 0; j < dets.size(); ++j) {
+      int n = 0;
+      for (uint32_t px : dets[j].pixels) n += px < inst.size() && inst[px] == id;
+      if (n == 0) continue;
+      held += " | detection " + std::to_string(j) + " of person " + std::to_string(det_owner[j]) + ": " +
+              std::to_string(n) + " of its " + std::to_string(dets[j].pixels.size()) + " pixels" +
+              (dets[j].truncated ? " (truncated)" : "") + ", height " + std::to_string(dets[j].height).substr(0, 4) +
+              " m, floor width " +
+              std::to_string(std::max(dets[j].box.sizes().x(), dets[j].box.sizes().y())).substr(0, 4) + " m";
+    }
+    std::fprintf(stderr, "miss frame %zu t %.2f: person %u (%s) %s%s\n", frame, t, unsigned(id), action.c_str(),
+                 where.c_str(), held.empty() ? " | in no detection" : held.c_str());
+  }
+  // False positives: detections of nobody (no person holds half of their pixels) and second
+  // detections of one person.
+  std::map<uint16_t, int> seen;
+  for (size_t j = 0; j < dets.size(); ++j) {
+    const uint16_t o = det_owner[j];
+    if (o != 0 && (!visible.count(o) || !visible.at(o))) continue;  // not counted either way
+    if (o != 0 && seen[o]++ == 0) continue;
+    std::map<uint16_t, int> votes;
+    for (uint32_t px : dets[j].pixels)
+      if (px < inst.size()) ++votes[inst[px]];
+    std::string mix;
+    for (auto [id, n] : votes) mix += " " + (id ? "person " + std::to_string(id) : std::string("background")) + " " + std::to_string(n);
+    const auto& d = dets[j];
+    std::fprintf(stderr,
+                 "fp frame %zu t %.2f: detection %zu (%s) at %.2f %.2f, height %.2f m, floor %.2f x %.2f m, "
+                 "%d voxels, confidence %.2f%s; pixels:%s\n",
+                 frame, t, j, o ? "a second one of a person" : "of nobody", d.centroid.x(), d.centroid.y(), d.height,
+                 d.box.sizes().x(), d.box.sizes().y(), d.voxels, d.confidence, d.truncated ? ", truncated" : "",
+                 mix.c_str());
+  }
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -92,7 +162,7 @@ double percentile(std::vector<double> v, double q) {
 int main(int argc, char** argv) {
   std::string input, config, json_out;
   long max_frames = -1;
-  bool verbose = false;
+  bool verbose = false, misses = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -110,6 +180,8 @@ int main(int argc, char** argv) {
         max_frames = std::stol(value());
       else if (a == "--verbose")
         verbose = true;
+      else if (a == "--misses")
+        misses = true;
       else if (a == "--help")
         return std::printf("%s", kUsage), 0;
       else
@@ -206,6 +278,7 @@ int main(int argc, char** argv) {
         }
       }
       for (auto [id, vis] : visible) fn += vis && !found.count(id);
+      if (misses) explain_misses(f, i, t - t0, stage, dets, det_owner, visible, found);
       for (const auto& p : f.truth.people) {
         const uint16_t id = uint16_t(p.id);
         if (!visible[id]) continue;
