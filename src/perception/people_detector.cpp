@@ -17,6 +17,12 @@ constexpr float kBin = 0.1f;  // metres per height bin of the vertical coverage
 // Cells around a head that must be lower by head_drop (a person seen from any side shows at
 // least this much shoulder; the back corner of a cupboard shows fewer).
 constexpr int kMinShoulderCells = 5;
+// A person seen from the side, close to the camera, has the shoulders under the head window
+// (0.15 m) and few cells beyond it: the head is then accepted when the whole disk up to the
+// ring's edge has at least this many cells lower by head_drop, half of its cells, and the
+// window at least this many cells (an arm or a fragment of an occluded person has fewer;
+// 6-person scene seed 1: recall 0.947 -> 0.984, most of the misses were such side views).
+constexpr int kSideViewCells = 12;
 // A person's highest 10 cm is a head (or a raised hand): at most ~0.06 m^2 from above, twice that
 // for two heads in one merged segment. A furniture top (a cupboard's 2.1 m flat top looks like a
 // head to the height rules) is far larger; such a segment is no person.
@@ -169,7 +175,7 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
       const Eigen::Vector2f xy(x0 + (cx + 0.5f) * cell, y0 + (cy + 0.5f) * cell);
       if (v < min_height_at(xy, hints) || v > dp.max_height + 0.3f) continue;
       bool is_max = true;
-      int around = 0, lower = 0;
+      int around = 0, lower = 0, near = 0, near_lower = 0;
       for (int dy = -ring; dy <= ring && is_max; ++dy)
         for (int dx = -ring; dx <= ring; ++dx) {
           const int nx = cx + dx, ny = cy + dy;
@@ -183,12 +189,17 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
               is_max = false;
               break;
             }
+            ++near;
+            near_lower += u <= v - dp.head_drop;
           } else if (d2 <= ring * ring) {
             ++around;
             lower += u <= v - dp.head_drop;
           }
         }
-      if (is_max && lower >= kMinShoulderCells && lower * 2 >= around) heads_.emplace_back(xy.x(), xy.y(), v, 0.0f);
+      const bool shoulders = lower >= kMinShoulderCells && lower * 2 >= around;
+      const bool side_view = near >= kSideViewCells && lower + near_lower >= kSideViewCells &&
+                             (lower + near_lower) * 2 >= around + near;
+      if (is_max && (shoulders || side_view)) heads_.emplace_back(xy.x(), xy.y(), v, 0.0f);
     }
   add_cut_heads(ground, cluster);
   // Real heads first, then the highest.

@@ -250,3 +250,19 @@ TEST_CASE("PeopleDetector reuses its detections' buffers: 2 -> 1 -> 2 people as 
     CHECK(histogram_distance(again[k].histogram, want[k].histogram) < 1e-3f);
   }
 }
+
+TEST_CASE("PeopleDetector finds people seen from the side close to the camera (shoulders under the head window)") {
+  // Close to a high camera, a person seen from the side shows little beyond 0.15 m of the head
+  // on the floor. A guard only: these cylinder people keep their arms in the ring and pass the
+  // shoulder rule too; the side-view rule is measured on actiond-synth scenes (README).
+  int found = 0, total = 0;
+  for (float y : {1.7f, 1.9f, 2.1f})
+    for (float facing : {0.0f, 3.1416f}) {
+      test::DepthScene s(CameraIntrinsics{}, 2.4f, 35.0f);
+      s.add_person(0.2f, y, 1.72f, facing, kRed, kDark, 1);
+      const auto d = run(s, PerceptionParams{}, 7);
+      ++total;
+      found += d.size() == 1 && std::abs(d[0].height - 1.72f) < 0.08f;
+    }
+  CHECK(found == total);
+}
