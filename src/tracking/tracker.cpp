@@ -116,7 +116,9 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
       const double dist = (z - tr.filter.position()).norm();
       const double app = perception::histogram_distance(tr.histogram, d.histogram);
       const bool gated = m2 > ap.gate_chi2 || dist > ap.max_distance || app > ap.max_appearance;
-      cost(i, j) = gated ? kForbidden : m2 + ap.appearance_weight * app;
+      // A track that had a detection last frame keeps it before a missed one takes it over.
+      const double keep = tr.misses == 0 && tr.total_hits > 1 ? ap.continuity_bonus : 0.0;
+      cost(i, j) = gated ? kForbidden : std::max(0.0, m2 + ap.appearance_weight * app - keep);
     }
   }
   std::vector<int>& match = match_;

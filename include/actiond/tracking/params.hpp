@@ -22,6 +22,10 @@ struct AssociationParams {
   // wrong person (6-person synthetic scene seed 1: 23 id switches in 30 s, 14 at 15).
   double appearance_weight = 15.0;
   double max_appearance = 0.8;     // histogram distance above which a pair is refused
+  // Cost taken off the pairs of a track that was matched in the last frame (0 = off): two tracks
+  // near one person (or one merged detection of two) otherwise take turns frame by frame. At 4
+  // the six synthetic scenes lost 9 of 64 id switches (3-person seed 1: 16 -> 8), none gained.
+  double continuity_bonus = 4.0;
   // Second round for the detections and tracks the first left unmatched: a track missed for a
   // while (its person hidden, or detected in pieces) is given back a detection within
   // revive_radius + revive_speed x (time since it was seen) of where it was last seen, and
