@@ -32,6 +32,9 @@ void bind_tracking_options(OptionTable& t, tracking::TrackingParams& p) {
         "histogram distance above which a pair is refused (1 = never)");
   t.add("continuity_bonus", p.association.continuity_bonus, 0.0, 1000.0,
         "cost taken off the pairs of a track matched in the last frame (0 = off)");
+  t.add("merged_margin", p.association.merged_margin, -1.0, 5.0,
+        "metres; a missed track predicted this close to another's detection box: that track's appearance "
+        "is not blended (negative = off)");
   t.add("revive_radius", p.association.revive_radius, 0.0, 10.0,
         "metres; second round: a missed track takes a detection this close to where it was last seen ...");
   t.add("revive_speed", p.association.revive_speed, 0.0, 10.0, "m/s; ... plus this much per second since then ...");

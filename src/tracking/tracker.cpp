@@ -127,6 +127,7 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
     if (match[i] >= 0 && cost(i, match[i]) >= kForbidden) match[i] = -1;
   revive(detections, t, match);
   det_track_.assign(nd, -1);
+  mark_merged(detections, match);
 
   const auto log = log::get("tracking");
   for (int i = 0; i < nt; ++i) {
@@ -155,7 +156,8 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
       tr.box = d.box;
       tr.height = float(tr.filter.height());
       tr.confidence = d.confidence;
-      tr.histogram.blend(d.histogram, 0.1f);
+      // A detection holding a missed partner shows both people's colours: keep this track's own.
+      if (!merged_[size_t(j)]) tr.histogram.blend(d.histogram, 0.1f);
       tr.history.push({t, d.centroid, d.box, d.height});
       std::swap(tr.cloud, tr.previous_cloud);
       tr.previous_cloud_time = tr.cloud_time;
@@ -236,6 +238,26 @@ void Tracker::revive(const std::vector<perception::Detection>& detections, doubl
   solver_.solve(cost, m);
   for (size_t r = 0; r < rows.size(); ++r)
     if (m[r] >= 0 && cost(Eigen::Index(r), m[r]) < kForbidden) match[size_t(rows[r])] = cols[size_t(m[r])];
+}
+
+// Merged detections: one that another track took while an active track left unmatched is
+// predicted inside its floor box (+ merged_margin): two people close together, detected as one.
+// Its track's appearance is not blended with the mixed colours, so that when the people
+// separate the appearance term gives each track its own person back.
+void Tracker::mark_merged(const std::vector<perception::Detection>& detections, const std::vector<int>& match) {
+  merged_.assign(detections.size(), 0);
+  const float m = float(params_.association.merged_margin);
+  if (m < 0) return;
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    if (match[i] >= 0 || !tracks_[i].active()) continue;
+    const Eigen::Vector2f p = tracks_[i].filter.position().cast<float>();
+    for (size_t k = 0; k < tracks_.size(); ++k) {
+      if (match[k] < 0) continue;
+      const Eigen::AlignedBox3f& b = detections[size_t(match[k])].box;
+      if (p.x() >= b.min().x() - m && p.x() <= b.max().x() + m && p.y() >= b.min().y() - m && p.y() <= b.max().y() + m)
+        merged_[size_t(match[k])] = 1;
+    }
+  }
 }
 
 // Two confirmed tracks on one spot for merge_frames frames follow one person: the younger goes.

@@ -26,6 +26,10 @@ struct AssociationParams {
   // near one person (or one merged detection of two) otherwise take turns frame by frame. At 4
   // the six synthetic scenes lost 9 of 64 id switches (3-person seed 1: 16 -> 8), none gained.
   double continuity_bonus = 4.0;
+  // A detection is "merged" when an unmatched active track is predicted within this margin
+  // (metres) of its floor box: its track's appearance is then not blended (negative = off).
+  // With continuity_bonus 4: six scenes 55 -> 49 id switches (6p seed 1 19 -> 13), none gained.
+  double merged_margin = 0.1;
   // Second round for the detections and tracks the first left unmatched: a track missed for a
   // while (its person hidden, or detected in pieces) is given back a detection within
   // revive_radius + revive_speed x (time since it was seen) of where it was last seen, and

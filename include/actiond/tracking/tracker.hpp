@@ -32,6 +32,7 @@ class Tracker {
   void revive(const std::vector<perception::Detection>& detections, double t, std::vector<int>& match);
   void merge_duplicates();
   void retire_deleted();
+  void mark_merged(const std::vector<perception::Detection>& detections, const std::vector<int>& match);
   void start_track(const perception::Detection& d, int j, double t);
 
   TrackingParams params_;
@@ -44,6 +45,7 @@ class Tracker {
   std::vector<double> cost_, revive_cost_;
   std::vector<int> match_, revive_match_, revive_rows_, revive_cols_;
   std::vector<char> taken_;
+  std::vector<char> merged_;  // per detection of this update: holds a missed partner (mark_merged)
   size_t largest_cloud_ = 0;  // points of the largest person cloud so far (buffer headroom)
   uint64_t next_id_ = 1;
   double last_t_ = 0;
