@@ -6,6 +6,7 @@
 #include "actiond/flow/rigid_motion_fit.hpp"
 #include "actiond/flow/scene_flow.hpp"
 #include "actiond/flow/voxel_hash.hpp"
+#include "alloc_count.hpp"  // this binary's counting operator new
 #include "flow_test_clouds.hpp"
 
 #include <doctest/doctest.h>
@@ -21,18 +22,6 @@
 
 using namespace actiond;
 using namespace actiond::flow;
-
-// Counts global operator new calls while `g_counting` is set (the steady-state allocation test).
-static std::atomic<bool> g_counting{false};
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-// Not inlined: GCC would otherwise see new's pointer reach free() and warn (-Wmismatched-new-delete).
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 TEST_CASE("VoxelHash visits every point within one cell and finds occupancy") {
   std::mt19937 rng(1);

@@ -3,24 +3,9 @@
 #include "actiond/recognition/action_recognizer.hpp"
 #include "actiond/recognition/sequence_window.hpp"
 
+#include "alloc_count.hpp"  // this binary's counting operator new
 #include "synthetic_flow.hpp"
 #include "test_support.hpp"
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
-// Counts global operator new calls while g_counting is set (this test binary's only replacement).
-static std::atomic<bool> g_counting{false};
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-// Not inlined: GCC would otherwise see new's pointer reach free() and warn (-Wmismatched-new-delete).
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace actiond;
 using namespace actiond::recognition;

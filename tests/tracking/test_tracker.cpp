@@ -233,3 +233,36 @@ TEST_CASE("Tracker: a track made from a retired one's buffers starts clean") {
     CHECK(k.previous_cloud.empty());
   }
 }
+
+TEST_CASE("Tracker: a merged detection does not blend into its track's appearance (merged_margin)") {
+  // Two people standing side by side, red and blue, then detected as one for a while (their
+  // pixels in one segment: the box spans both, the colours mix). The track that takes the merged
+  // detection keeps its own colours while the other, unmatched, is predicted inside that box.
+  const ColorHistogram red = colour(200, 30, 30), blue = colour(30, 30, 200);
+  ColorHistogram mixed;
+  mixed.add(200, 30, 30, 1), mixed.add(30, 30, 200, 1), mixed.add(40, 40, 50, 0.5f);
+  mixed.normalise();
+  auto run = [&](double margin) {
+    TrackingParams p;
+    p.association.merged_margin = margin;
+    Tracker tr(p);
+    double t = 0;
+    for (int i = 0; i < 10; ++i) tr.update({det(0, 3, 1.8f, red), det(0.5f, 3, 1.8f, blue)}, t += 1.0 / 30);
+    Detection merged = det(0.25f, 3, 1.8f, mixed);
+    merged.box = Eigen::AlignedBox3f(Eigen::Vector3f(-0.2f, 2.85f, 0), Eigen::Vector3f(0.7f, 3.15f, 1.8f));
+    std::vector<Track> ts;
+    for (int i = 0; i < 8; ++i) ts = tr.update({merged}, t += 1.0 / 30);
+    float drift = 0;  // how far the matched track's colours moved from its own
+    int matched = 0;
+    for (const Track& k : ts)
+      if (k.state == TrackState::Confirmed && k.misses == 0) {
+        ++matched;
+        drift = std::min(histogram_distance(k.histogram, red), histogram_distance(k.histogram, blue));
+      }
+    REQUIRE(matched == 1);
+    return drift;
+  };
+  const float kept = run(0.1), blended = run(-1.0);
+  CHECK(kept < 0.05f);
+  CHECK(blended > kept + 0.05f);
+}

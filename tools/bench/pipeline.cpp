@@ -1,6 +1,6 @@
 // actiond-bench pipeline: the whole per-frame path of the daemon (perception -> tracking -> flow
 // -> recognition -> events, app::Pipeline) on standard inputs, on one core.
-//   actiond-bench pipeline [--people 1,3,6] [--seconds 10] [--cases synth,roam,pcd-desk,person-turning]
+//   actiond-bench pipeline [--people 1,3,6] [--seconds 10] [--warmup 1] [--cases synth,roam,pcd-desk,person-turning]
 //                          [--config FILE.toml] [--model FILE] [--data DIR] [--json FILE] [--svg FILE]
 // Inputs:
 //   synth-K    a synthetic VGA scene with K people, all of them wholly in view all the time
@@ -9,7 +9,10 @@
 //   roam-K     the same without --in-view: people also walk out of the image (as in the demo);
 //   pcd-desk   the three real Kinect frames of ../shared/data/pcd-desk, looped (no person);
 //   person-turning  the real 100-frame sequence, people from its masks (no floor in view).
-// Frames are read from the file between timed calls (a short source is looped), so reading
+// The first --warmup seconds of frames run untimed and uncounted; a warm-up as long as the scene
+// (--warmup 11 for the 11 s scenes of --seconds 10) makes the measured frames the same scene a
+// second time, when every buffer and pool has reached the scene's high-water mark: the steady
+// state of issue #9. Frames are read from the file between timed calls (a short source is looped), so reading
 // costs nothing here and only one frame is held. Per stage: median and 99th percentile of the
 // wall time per frame (StageTimes of the pipeline); for the whole frame also the thread's CPU
 // time; frames/s = frames / summed wall time (one core: the pipeline is one thread); points per
@@ -90,7 +93,7 @@ std::string synth_scene(int people, double seconds, bool in_view) {
 }
 
 Result run_case(const Case& c, const app::Config& config,
-                const std::shared_ptr<const recognition::ActionModel>& model) {
+                const std::shared_ptr<const recognition::ActionModel>& model, double warmup_s) {
   // Reset this process's peak RSS (Linux >= 4.0), so VmHWM is the peak of this case alone and not
   // of the scene rendering or an earlier case.
   std::ofstream("/proc/self/clear_refs") << "5";
@@ -105,7 +108,7 @@ Result run_case(const Case& c, const app::Config& config,
   app::Pipeline pipeline(config, source->intrinsics(), model, 0.0, po);
   Result r;
   r.name = c.name;
-  const int warmup = int(fps);
+  const int warmup = int(warmup_s * fps);
   double people = 0, points = 0, with_flow = 0;
   long allocations = 0;
   int read = 0;
@@ -166,7 +169,7 @@ std::vector<int> parse_ints(const std::string& s) {
 
 int bench_pipeline(const std::vector<std::string>& args) {
   std::vector<int> people{1, 3, 6};
-  double seconds = 10;
+  double seconds = 10, warmup = 1;
   std::string cases = "synth,roam,pcd-desk,person-turning", json_path, svg_path, config_path, model_path, data_dir;
   for (size_t i = 0; i < args.size(); ++i) {
     auto value = [&] {
@@ -177,6 +180,8 @@ int bench_pipeline(const std::vector<std::string>& args) {
       people = parse_ints(value());
     else if (args[i] == "--seconds")
       seconds = std::atof(value().c_str());
+    else if (args[i] == "--warmup")
+      warmup = std::atof(value().c_str());
     else if (args[i] == "--cases")
       cases = value();
     else if (args[i] == "--config")
@@ -193,6 +198,7 @@ int bench_pipeline(const std::vector<std::string>& args) {
       throw InputError("pipeline: unknown option " + args[i]);
   }
   if (!(seconds >= 1 && seconds <= 600)) throw InputError("--seconds: expected 1..600");
+  if (!(warmup >= 0 && warmup <= 600)) throw InputError("--warmup: expected 0..600 seconds");
   app::Config config;
   if (!config_path.empty()) config = app::load_config(config_path);
   const std::string located = app::locate_model(model_path, "actiond-bench");
@@ -238,7 +244,7 @@ int bench_pipeline(const std::vector<std::string>& args) {
               "recog", "total");
   std::vector<PlotSeries> plot{{"perception", {}}, {"tracking", {}}, {"flow", {}}, {"recognition", {}}, {"total", {}}};
   for (const Case& c : list) {
-    const Result r = run_case(c, config, model);
+    const Result r = run_case(c, config, model, warmup);
     double sum = 0;
     for (double t : r.total) sum += t;
     const double fps = sum > 0 ? double(r.total.size()) / sum : 0;
