@@ -85,7 +85,10 @@ TEST_CASE("PeopleDetector finds one standing person with the right height, posit
     for (uint32_t px : d[0].pixels) own += f.truth.instance[px] == 1;
     CHECK(double(own) / double(d[0].pixels.size()) > 0.97);
     size_t visible = std::count(f.truth.instance.begin(), f.truth.instance.end(), uint16_t(1));
-    CHECK(double(d[0].pixels.size()) / double(visible) > 0.9);
+    // Each source pixel stands for its stride x stride block; at the silhouette a block whose
+    // source lies on the background is lost: over 90 % of the visible pixels at stride 2, 87 % at 3
+    // (the default, auto, for this VGA camera).
+    CHECK(double(d[0].pixels.size()) / double(visible) > 0.85);
   }
 }
 
@@ -231,7 +234,8 @@ TEST_CASE("PeopleDetector reuses its detections' buffers: 2 -> 1 -> 2 people as 
   };
   const Inputs a = inputs(two, 3), b = inputs(one, 4);
   auto detect = [&](PeopleDetector& d, const Inputs& in) -> const std::vector<Detection>& {
-    return d.detect(in.cloud, in.voxels, in.ground, in.clusters, in.to_ground, p.voxel.detection_stride);
+    return d.detect(in.cloud, in.voxels, in.ground, in.clusters, in.to_ground,
+                    detection_stride(p, CameraIntrinsics{}));
   };
   PeopleDetector reused(p), fresh(p);
   detect(reused, a);

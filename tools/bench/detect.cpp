@@ -1,10 +1,10 @@
 // actiond-bench detect: people detection and tracking per frame, on one core.
 //   actiond-bench detect [--people 1,2,3,4,5,6] [--frames N] [--stride S] [--input FILE.rgbd] [--json FILE]
-// (--stride: the detection grid's pixel stride instead of the default perception.voxel.detection_stride)
+// (--stride: the detection grid's pixel stride instead of the default perception.voxel.detection_stride, 0 = auto)
 // Without --input it renders its own VGA scenes (a room: floor, back wall, a table; K people
 // walking, Kinect-like noise; tests/perception/depth_scene.hpp) and times every stage:
 // cloud (depth to the organised cloud at full resolution, inside the clusters' image boxes only,
-// after clustering, as PerceptionStage does it), voxel (6 cm grid at stride 2, straight from the
+// after clustering, as PerceptionStage does it), voxel (6 cm grid at the detection stride, straight from the
 // depth image), ground (plane update and transform), cluster, people (head
 // sub-clustering, merging, person clouds at 2 cm), track.
 // Figures: median and p99 of the thread's CPU time per frame and per stage (what the code costs,

@@ -22,8 +22,10 @@ struct VoxelParams {
   // Only every detection_stride-th row and column enters the detection grid. Person points at
   // flow resolution are recovered at full resolution (every pixel of the strided blocks).
   // 0 = auto (detection_stride() in perception_stage.hpp): the largest stride whose samples at
-  // the far depth limit are still less than a voxel apart, so that no voxel in range is skipped.
-  int detection_stride = 2;
+  // the far depth limit are still less than a voxel apart, so that no voxel in range is skipped
+  // (3 for a VGA Kinect at 8 m). Six synthetic scenes, auto against 2: MOTA higher on 5 of 6,
+  // recall within -0.002..+0.002, id switches 45 against 49, the voxel stage about half the time.
+  int detection_stride = 0;
   double flow_leaf = 0.02;  // voxel edge of the person clouds handed to the flow (thesis 5.3)
 };
 
