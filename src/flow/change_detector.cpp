@@ -1,6 +1,6 @@
 #include "actiond/flow/change_detector.hpp"
 
-#include "headroom.hpp"
+#include "actiond/core/headroom.hpp"
 
 namespace actiond::flow {
 

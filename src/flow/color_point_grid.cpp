@@ -1,6 +1,6 @@
 #include "actiond/flow/color_point_grid.hpp"
 
-#include "headroom.hpp"
+#include "actiond/core/headroom.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include "actiond/flow/correspondence.hpp"
 
 #include "actiond/core/error.hpp"
-#include "headroom.hpp"
+#include "actiond/core/headroom.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "actiond/flow/correspondence_rejector.hpp"
 
-#include "headroom.hpp"
+#include "actiond/core/headroom.hpp"
 
 #include <algorithm>
 

@@ -1,6 +1,6 @@
 #include "actiond/flow/flow_calculator.hpp"
 
-#include "headroom.hpp"
+#include "actiond/core/headroom.hpp"
 
 #include <cmath>
 

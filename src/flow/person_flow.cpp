@@ -2,7 +2,7 @@
 
 #include "actiond/core/error.hpp"
 #include "actiond/flow/flow_calculator.hpp"
-#include "headroom.hpp"
+#include "actiond/core/headroom.hpp"
 
 #include <algorithm>
 

@@ -1,6 +1,6 @@
 #include "actiond/flow/voxel_hash.hpp"
 
-#include "headroom.hpp"
+#include "actiond/core/headroom.hpp"
 
 #include <algorithm>
 #include <bit>

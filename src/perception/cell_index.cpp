@@ -111,7 +111,8 @@ bool BoxCells::configure(const int32_t lo[3], const int32_t hi[3], size_t max_ce
   }
   if (n[0] * n[1] > int64_t(max_cells) || n[0] * n[1] * n[2] > int64_t(max_cells)) return false;
   const size_t cells = size_t(n[0] * n[1] * n[2]);
-  if (ids_.size() < cells) ids_.assign(cells, -1);  // all -1 between uses
+  // All -1 between uses; grown with headroom (a person's box grows as they come closer).
+  if (ids_.size() < cells) ids_.assign(std::min(max_cells, cells + cells / 2), -1);
   for (int a = 0; a < 3; ++a) lo_[a] = lo[a];
   nx_ = int32_t(n[0]), nxy_ = int32_t(n[0] * n[1]);
   return true;

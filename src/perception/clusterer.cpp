@@ -1,5 +1,7 @@
 #include "actiond/perception/clusterer.hpp"
 
+#include "actiond/core/headroom.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -95,6 +97,12 @@ const Clusters& Clusterer::cluster(const PointCloud& points) {
     lo[2] = std::min(lo[2], z), hi[2] = std::max(hi[2], z);
   }
   const size_t n = kept_.size();
+  // Per-point and per-cell buffers grow with headroom (the number of voxels above the floor
+  // changes every frame), so that they stop reallocating after warm-up.
+  for (auto* v : {&cell_of_, &order_, &parent_, &label_, &first_, &count_, &comp_, &occupied_, &cell_start_})
+    reserve_headroom(*v, n + 1);
+  for (auto* v : {&px_, &py_, &pz_}) reserve_headroom(*v, n);
+  reserve_headroom(whole_, n), reserve_headroom(clusters_.members, n);
   clusters_.offsets.assign(1, 0);
   clusters_.members.clear();
   if (n == 0) return clusters_;
@@ -110,7 +118,7 @@ const Clusters& Clusterer::cluster(const PointCloud& points) {
     cell *= 1.5f;
   }
   const size_t cells = dim[0] * dim[1] * dim[2];
-  if (grid_.size() < cells) grid_.assign(cells, -1);
+  if (grid_.size() < cells) grid_.assign(std::min(kMaxCells, cells + cells / 2), -1);
   const float inv = 1.0f / cell;
   const size_t sx = 1, sy = dim[0], sz = dim[0] * dim[1];
   cell_of_.resize(n);

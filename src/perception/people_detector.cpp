@@ -1,5 +1,7 @@
 #include "actiond/perception/people_detector.hpp"
 
+#include "actiond/core/headroom.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -29,13 +31,7 @@ constexpr int kSideViewCells = 12;
 constexpr float kTopBand = 0.10f, kMaxTopArea = 0.15f;
 constexpr uint8_t kTop = 1, kBottom = 2;  // edge_ flags
 
-// Buffers grow with headroom: the sizes change a little every frame (people walk, turn, come
-// closer), and an exact fit would reallocate whenever one is a little larger than ever before.
-template <class V>
-void reserve_headroom(V& v, size_t n) {
-  if (v.capacity() < n) v.reserve(n + n / 2);
-}
-// A detection's buffers serve whichever person comes in its place next frame: one that must
+// Buffers grow with headroom (reserve_headroom, core/headroom.hpp). A detection's buffers serve whichever person comes in its place next frame: one that must
 // grow grows to 1.5 x the largest seen so far (`largest`), so after warm-up none allocates.
 template <class V>
 void reserve_largest(V& v, size_t n, size_t& largest) {

@@ -1,6 +1,7 @@
 #include "actiond/perception/voxel_filter.hpp"
 
 #include "actiond/core/error.hpp"
+#include "actiond/core/headroom.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -38,9 +39,15 @@ VoxelFilter::VoxelFilter(double leaf) : leaf_(leaf), inv_leaf_(float(1.0 / leaf)
 void VoxelFilter::start(size_t n) {
   cells_.reset(n / 4 + 16);
   sums_.clear();
+  reserve_headroom(src_, n), reserve_headroom(voxel_of_, n);
   src_.resize(n), voxel_of_.resize(n);
   used_ = 0;
 }
+
+// Room for a voxel per point, so that a new voxel never moves the sums (the table paths keep
+// plain pointers into them); grown with headroom, so that a growing input (a person coming
+// closer) reallocates a few times, not at every new largest size.
+void VoxelFilter::reserve_sums(size_t n) { reserve_headroom(sums_, n); }
 
 inline int32_t VoxelFilter::new_or_found(const Key& k) {
   const int32_t id = cells_.insert(k.ix, k.iy, k.iz);
@@ -91,7 +98,7 @@ bool VoxelFilter::filter_box(const PointCloud& in, int stride, const uint32_t* s
   }
   if (any && !box_.configure(lo, hi, kMaxBoxCells)) return false;
   start(n);
-  sums_.reserve(n);  // a new voxel never moves the sums
+  reserve_sums(n);
   if (any) {
     // Plain local pointers, as in scan_depth (kept in registers across the stores).
     const BoxCells::Lookup cells = box_.lookup();
@@ -189,7 +196,7 @@ void VoxelFilter::scan_depth(const Frame& frame, const CloudBuilder& builder, in
   const int cols = int(ray_x.size()), rows = int(ray_y.size()), step = builder.stride();
   const size_t n = size_t((cols + stride - 1) / stride) * size_t((rows + stride - 1) / stride);
   start(n);
-  sums_.reserve(n);
+  reserve_sums(n);
   // Without colour every point reads the same grey pixel (no branch in the loop).
   static constexpr uint8_t grey[3] = {128, 128, 128};
   const bool has_color = !frame.color.empty();
@@ -257,6 +264,11 @@ const VoxelGrid& VoxelFilter::filter(const Frame& frame, const CloudBuilder& bui
 
 void VoxelFilter::finish() {
   const size_t nv = sums_.size();
+  // The outputs grow with headroom (voxel and point counts change every frame).
+  for (auto* v : {&grid_.cloud.x, &grid_.cloud.y, &grid_.cloud.z}) reserve_headroom(*v, nv);
+  for (auto* v : {&grid_.cloud.r, &grid_.cloud.g, &grid_.cloud.b}) reserve_headroom(*v, nv);
+  reserve_headroom(grid_.offsets, nv + 1), reserve_headroom(cursor_, nv);
+  reserve_headroom(grid_.indices, used_);
   grid_.cloud.resize(nv);
   grid_.cloud.width = int(nv), grid_.cloud.height = 1;
   grid_.offsets.resize(nv + 1);

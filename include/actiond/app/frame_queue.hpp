@@ -2,16 +2,17 @@
 // The small bounded queue between the capture thread and the pipeline thread (DESIGN.md:
 // Threads). When the pipeline falls behind, the oldest frame is dropped and counted, never
 // silently. A recording is never dropped from: it waits for room instead (back-pressure), so
-// --fast processes every frame. Frames are recycled through a free list so that steady state
-// allocates nothing.
+// --fast processes every frame. Frames are recycled through a free list, and the queue is a ring
+// of `capacity` slots (a std::deque allocates a block every few frames as it cycles), so that
+// steady state allocates nothing.
 #include "actiond/core/frame.hpp"
 
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <mutex>
 #include <optional>
+#include <vector>
 
 namespace actiond::app {
 
@@ -19,7 +20,9 @@ class FrameQueue {
  public:
   // `wait_when_full`: push() waits for room (recordings) instead of dropping (live cameras).
   explicit FrameQueue(size_t capacity, bool wait_when_full = false)
-      : capacity_(capacity ? capacity : 1), wait_when_full_(wait_when_full) {}
+      : capacity_(capacity ? capacity : 1), wait_when_full_(wait_when_full), ring_(capacity_) {
+    free_.reserve(capacity_ + 2);
+  }
 
   // A frame to fill (recycled when possible); give it back with push() or recycle().
   Frame take_free() {
@@ -31,7 +34,7 @@ class FrameQueue {
   }
   void recycle(Frame&& f) {
     std::lock_guard lock(mutex_);
-    if (free_.size() < capacity_ + 2) free_.push_back(std::move(f));
+    keep_free(std::move(f));
   }
 
   // Live: never blocks the producer, a full queue drops its oldest frame. Recording: waits for
@@ -39,14 +42,15 @@ class FrameQueue {
   void push(Frame&& f) {
     {
       std::unique_lock lock(mutex_);
-      if (wait_when_full_) room_.wait(lock, [&] { return queue_.size() < capacity_ || closed_; });
+      if (wait_when_full_) room_.wait(lock, [&] { return count_ < capacity_ || closed_; });
       if (closed_) return;
-      if (queue_.size() >= capacity_) {
-        free_.push_back(std::move(queue_.front()));
-        queue_.pop_front();
+      if (count_ >= capacity_) {
+        keep_free(std::move(ring_[head_]));
+        head_ = (head_ + 1) % capacity_, --count_;
         ++dropped_;
       }
-      queue_.push_back(std::move(f));
+      ring_[(head_ + count_) % capacity_] = std::move(f);
+      ++count_;
     }
     cv_.notify_one();
   }
@@ -54,10 +58,10 @@ class FrameQueue {
   // Waits up to `timeout` for a frame; nullopt on timeout or once closed and empty.
   std::optional<Frame> pop(std::chrono::milliseconds timeout) {
     std::unique_lock lock(mutex_);
-    cv_.wait_for(lock, timeout, [&] { return !queue_.empty() || closed_; });
-    if (queue_.empty()) return std::nullopt;
-    Frame f = std::move(queue_.front());
-    queue_.pop_front();
+    cv_.wait_for(lock, timeout, [&] { return count_ > 0 || closed_; });
+    if (count_ == 0) return std::nullopt;
+    Frame f = std::move(ring_[head_]);
+    head_ = (head_ + 1) % capacity_, --count_;
     room_.notify_one();
     return f;
   }
@@ -73,7 +77,7 @@ class FrameQueue {
   }
   bool closed_and_empty() const {
     std::lock_guard lock(mutex_);
-    return closed_ && queue_.empty();
+    return closed_ && count_ == 0;
   }
   uint64_t dropped() const {
     std::lock_guard lock(mutex_);
@@ -81,11 +85,17 @@ class FrameQueue {
   }
 
  private:
+  void keep_free(Frame&& f) {  // under the lock; a few spares are enough
+    if (free_.size() < capacity_ + 2) free_.push_back(std::move(f));
+  }
+
   size_t capacity_;
   bool wait_when_full_;
   mutable std::mutex mutex_;
   std::condition_variable cv_, room_;
-  std::deque<Frame> queue_, free_;
+  std::vector<Frame> ring_;  // capacity_ slots: the queue is ring_[head_ .. head_ + count_)
+  size_t head_ = 0, count_ = 0;
+  std::vector<Frame> free_;
   uint64_t dropped_ = 0;
   bool closed_ = false;
 };

@@ -58,6 +58,7 @@ class VoxelFilter {
     uint32_t cell = 0;  // its FrustumCells or BoxCells cell, reset after the call
   };
   void start(size_t n);
+  void reserve_sums(size_t n);
   bool key_of(const PointCloud& in, uint32_t i, Key& k) const;
   int32_t new_or_found(const Key& k);
   void accumulate(const PointCloud& in, uint32_t i, int32_t id);

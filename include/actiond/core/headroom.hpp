@@ -7,11 +7,11 @@
 #include <cstddef>
 #include <vector>
 
-namespace actiond::flow {
+namespace actiond {
 
 template <class T, class A>
 inline void reserve_headroom(std::vector<T, A>& v, size_t n) {
   if (n > v.capacity()) v.reserve(n + n / 2);
 }
 
-}  // namespace actiond::flow
+}  // namespace actiond
