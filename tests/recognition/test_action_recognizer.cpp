@@ -1,7 +1,7 @@
 #include "actiond/recognition/action_recognizer.hpp"
 #include "actiond/recognition/sequence_window.hpp"
 
-#include "synthetic_flow.hpp"
+#include "synthetic_model.hpp"
 #include "test_support.hpp"
 
 using namespace actiond;
@@ -9,36 +9,12 @@ using namespace actiond::recognition;
 
 namespace {
 
-const std::vector<test::Motion> kMotions = {test::Motion::still, test::Motion::wave, test::Motion::walk};
-
-// Trains on synthetic clips: 4 "actors" (yaw, position and noise vary) x 3 motions.
+// Trains on synthetic clips: 4 "actors" (yaw, phase and noise vary) x 3 motions.
 std::shared_ptr<ActionModel> train_model(const RecognitionParams& params,
                                          std::vector<std::string> classes = {"standing", "hand_waving", "walking"}) {
-  auto m = std::make_shared<ActionModel>();
-  m->descriptor = params.descriptor;
-  m->window = params.window;
-  m->classifier_params = params.classifier;
-  m->classes = std::move(classes);
-  std::vector<Eigen::VectorXf> seqs;
-  std::vector<int> labels;
-  for (int actor = 0; actor < 4; ++actor)
-    for (int c = 0; c < 3; ++c) {
-      VoxelDescriptor d(params.descriptor);
-      FrameDescriptors clip;
-      for (int f = 0; f < 66; ++f) {  // 2.2 s: a whole turn of the arm
-        test::PersonPose pose;
-        pose.motion = kMotions[size_t(c)];
-        pose.yaw = 0.7f * float(actor);
-        pose.phase = float(f) / 30.f + 0.13f * float(actor);
-        pose.noise = 0.05f;
-        pose.points = 800;
-        Eigen::VectorXf v;
-        if (d.compute(test::make_person(pose, uint64_t(100 * actor + f)), v)) clip.push_back(v);
-      }
-      for (auto& s : training_sequences(clip, params.window)) seqs.push_back(s), labels.push_back(c);
-    }
-  m->train(seqs, labels);
-  return m;
+  test::SyntheticModelSpec spec;
+  spec.classes = std::move(classes);
+  return test::synthetic_model(params, spec);
 }
 
 }  // namespace

@@ -4,7 +4,7 @@
 #include "actiond/recognition/sequence_window.hpp"
 
 #include "alloc_count.hpp"  // this binary's counting operator new
-#include "synthetic_flow.hpp"
+#include "synthetic_model.hpp"
 #include "test_support.hpp"
 
 using namespace actiond;
@@ -14,32 +14,9 @@ namespace {
 
 // A small model: 2 "actors" x 3 motions.
 std::shared_ptr<ActionModel> small_model(const RecognitionParams& params) {
-  auto m = std::make_shared<ActionModel>();
-  m->descriptor = params.descriptor;
-  m->window = params.window;
-  m->classifier_params = params.classifier;
-  m->classes = {"standing", "hand_waving", "walking"};
-  const test::Motion motions[] = {test::Motion::still, test::Motion::wave, test::Motion::walk};
-  std::vector<Eigen::VectorXf> seqs;
-  std::vector<int> labels;
-  for (int actor = 0; actor < 2; ++actor)
-    for (int c = 0; c < 3; ++c) {
-      VoxelDescriptor d(params.descriptor);
-      FrameDescriptors clip;
-      for (int f = 0; f < 40; ++f) {
-        test::PersonPose pose;
-        pose.motion = motions[c];
-        pose.yaw = 0.9f * float(actor);
-        pose.phase = float(f) / 30.f;
-        pose.noise = 0.05f;
-        pose.points = 600;
-        Eigen::VectorXf v;
-        if (d.compute(test::make_person(pose, uint64_t(100 * actor + f)), v)) clip.push_back(v);
-      }
-      for (auto& s : training_sequences(clip, params.window)) seqs.push_back(s), labels.push_back(c);
-    }
-  m->train(seqs, labels);
-  return m;
+  test::SyntheticModelSpec spec;
+  spec.actors = 2, spec.frames = 40, spec.points = 600, spec.yaw_step = 0.9f, spec.phase_step = 0.f;
+  return test::synthetic_model(params, spec);
 }
 
 // The flow cloud of a waving person at frame f (400 to 900 points, varying).
