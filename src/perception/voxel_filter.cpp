@@ -129,57 +129,29 @@ bool VoxelFilter::filter_box(const PointCloud& in, int stride, const uint32_t* s
   return true;
 }
 
+// The cloud paths through the hash, when the box is too large for the table (far outliers, huge
+// depth limits): the same voxels in the same order, only slower. Neighbouring points mostly fall
+// into the same voxel, so the last one is tried before the hash.
+void VoxelFilter::filter_hash(const PointCloud& in, int stride, const uint32_t* subset, size_t n) {
+  start(n);
+  Key last{0, 0, 0, -1}, k;
+  each_point(in, stride, subset, n, [&](uint32_t i) {
+    if (!key_of(in, i, k)) return;
+    k.id = last.id >= 0 && last.same_cell(k) ? last.id : new_or_found(k);
+    last = k;
+    accumulate(in, i, k.id);
+  });
+  finish();
+}
+
 const VoxelGrid& VoxelFilter::filter(const PointCloud& in, int stride) {
   stride = std::max(1, stride);
-  if (filter_box(in, stride, nullptr, in.size())) return grid_;
-  if (!in.organised()) {
-    start(in.size());
-    Key last{0, 0, 0, -1}, k;
-    for (uint32_t i = 0; i < in.size(); ++i)
-      if (key_of(in, i, k)) add(in, i, k, last);
-    finish();
-    return grid_;
-  }
-  // Image order: a pixel's voxel is most often its left or its upper neighbour's (a 6 cm voxel
-  // spans several pixels up to ~8 m), so both are tried before the hash.
-  const int cols = (in.width + stride - 1) / stride, rows = (in.height + stride - 1) / stride;
-  start(size_t(cols) * size_t(rows));
-  above_.assign(size_t(cols), Key{0, 0, 0, -1});
-  Key k;
-  for (int r = 0; r < in.height; r += stride) {
-    Key left{0, 0, 0, -1};
-    for (int c = 0, col = 0; c < in.width; c += stride, ++col) {
-      const uint32_t i = uint32_t(in.index(r, c));
-      Key& up = above_[size_t(col)];
-      if (!key_of(in, i, k)) {
-        left.id = up.id = -1;
-        continue;
-      }
-      k.id = left.id >= 0 && left.same_cell(k) ? left.id
-             : up.id >= 0 && up.same_cell(k)   ? up.id
-                                               : new_or_found(k);
-      left = up = k;
-      accumulate(in, i, k.id);
-    }
-  }
-  finish();
+  if (!filter_box(in, stride, nullptr, in.size())) filter_hash(in, stride, nullptr, in.size());
   return grid_;
 }
 
-inline void VoxelFilter::add(const PointCloud& in, uint32_t i, Key k, Key& last) {
-  // Neighbouring points mostly fall into the same voxel: skip the hash.
-  k.id = last.id >= 0 && last.same_cell(k) ? last.id : new_or_found(k);
-  last = k;
-  accumulate(in, i, k.id);
-}
-
 const VoxelGrid& VoxelFilter::filter(const PointCloud& in, std::span<const uint32_t> subset) {
-  if (filter_box(in, 1, subset.data(), subset.size())) return grid_;
-  start(subset.size());
-  Key last{0, 0, 0, -1}, k;
-  for (uint32_t i : subset)
-    if (key_of(in, i, k)) add(in, i, k, last);
-  finish();
+  if (!filter_box(in, 1, subset.data(), subset.size())) filter_hash(in, 1, subset.data(), subset.size());
   return grid_;
 }
 

@@ -171,6 +171,26 @@ TEST_CASE("VoxelFilter on clouds: the box table and the hash (a box too large) g
   CHECK(b.filter(far, odd_far).size() == na + 1);
   CHECK(a.filter(blob, odd).size() == na);
   CHECK(a.filter(blob).size() == all);
+
+  // Organised, at strides 1 and 2: the last pixel far away (the hash) or invalid (the table).
+  PointCloud img;
+  img.resize(60 * 40);
+  img.width = 60, img.height = 40;
+  for (int r = 0; r < 40; ++r)
+    for (int c = 0; c < 60; ++c) img.set(img.index(r, c), c * 0.01f, r * 0.01f, 2.0f + 0.002f * c, 5, 6, 7);
+  img.set(img.index(39, 59), NAN, NAN, NAN, 0, 0, 0);
+  PointCloud img_far = img;
+  img_far.set(img_far.index(39, 59), 4.0e4f, 0.0f, 1.0f, 1, 2, 3);
+  for (int stride : {1, 2}) {
+    CAPTURE(stride);
+    const VoxelGrid& gi = a.filter(img, stride);
+    const VoxelGrid& gf = b.filter(img_far, stride);
+    const size_t n = gi.size();
+    REQUIRE(gf.size() == n + (stride == 1 ? 1 : 0));  // stride 2 skips the last column
+    CHECK(std::equal(gi.cloud.x.begin(), gi.cloud.x.end(), gf.cloud.x.begin()));
+    CHECK(std::equal(gi.offsets.begin(), gi.offsets.end(), gf.offsets.begin()));
+    CHECK(std::equal(gi.indices.begin(), gi.indices.end(), gf.indices.begin()));
+  }
 }
 
 namespace {

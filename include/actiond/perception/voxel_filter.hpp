@@ -62,11 +62,11 @@ class VoxelFilter {
   bool key_of(const PointCloud& in, uint32_t i, Key& k) const;
   int32_t new_or_found(const Key& k);
   void accumulate(const PointCloud& in, uint32_t i, int32_t id);
-  void add(const PointCloud& in, uint32_t i, Key k, Key& last);
   template <class CellId>
   void scan_depth(const Frame& frame, const CloudBuilder& builder, int stride, CellId&& cell_id);
   bool frustum_ready(const Frame& frame, const CloudBuilder& builder);
   bool filter_box(const PointCloud& in, int stride, const uint32_t* subset, size_t n);
+  void filter_hash(const PointCloud& in, int stride, const uint32_t* subset, size_t n);
   void finish();
 
   double leaf_;
@@ -79,7 +79,6 @@ class VoxelFilter {
   std::vector<uint32_t> src_, voxel_of_;  // per point added: its index and its voxel
   std::vector<uint32_t> cursor_;          // finish(): per voxel, where its next source goes
   size_t used_ = 0;
-  std::vector<Key> above_;  // organised input: the voxel of each column in the row above
   VoxelGrid grid_;
 };
 
