@@ -1,6 +1,7 @@
 #include "actiond/app/pipeline.hpp"
 
 #include "actiond/core/clock.hpp"
+#include "actiond/core/headroom.hpp"
 #include "actiond/core/log.hpp"
 #include "actiond/flow/masked_cloud.hpp"
 #include "actiond/flow/scene_flow.hpp"
@@ -75,7 +76,12 @@ struct Pipeline::Impl {
         perception(k, c.perception),
         tracker(c.tracking),
         flow(c.flow),
-        recognizer(c.recognition, std::move(model)) {}
+        recognizer(c.recognition, std::move(model)) {
+    // Warm capacity (core/headroom.hpp) for the per-frame lists: people, their inputs, events.
+    const size_t n = 2 * kWarmPeople;
+    people.reserve(n), inputs.reserve(n), confirmed.reserve(n);
+    events.reserve(4 * n), action_events.reserve(4 * n);
+  }
 
   // Wall time and probe count at the start of a stage; stage_end() writes the stage's share.
   struct StageStart {

@@ -1,13 +1,25 @@
 #include "actiond/flow/scene_flow.hpp"
 
+#include "actiond/core/headroom.hpp"
+
 #include <algorithm>
+#include <cmath>
 
 namespace actiond::flow {
 
 SceneFlow::SceneFlow(const FlowParams& params) : params_(params) {
   PersonFlow check(params_);  // unknown option names fail here, not at the first person
   (void)check;
-  spare_.reserve(16);  // the pool's own list: room for 16 people who left
+  // Warm capacity (core/headroom.hpp): kWarmPeople flows in the pool, each with room for
+  // kWarmPoints points and the search grid of a person's box (2 x 2 x 2.2 m, arms out).
+  const double cell = params_.match.grid_cell;
+  reserved_ = kWarmPoints;
+  reserved_cells_ = size_t(std::ceil(2.0 / cell) * std::ceil(2.0 / cell) * std::ceil(2.2 / cell));
+  tracks_.reserve(2 * kWarmPeople);
+  spare_.reserve(2 * kWarmPeople + 16);  // the pool's own list
+  for (uint32_t i = 0; i < uint32_t(kWarmPeople); ++i)
+    tracks_.emplace(i, std::make_unique<PersonFlow>(params_)).first->second->reserve(reserved_, reserved_cells_);
+  while (!tracks_.empty()) spare_.push_back(tracks_.extract(tracks_.begin()));
 }
 
 void SceneFlow::reserve_all(size_t points, size_t cells) {

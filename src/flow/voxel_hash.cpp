@@ -62,7 +62,10 @@ void VoxelHash::build(const float* x, const float* y, const float* z, size_t n, 
   }
 }
 
-void VoxelHash::reserve(size_t n) { keyed_.reserve(n), order_.reserve(n); }
+void VoxelHash::reserve(size_t n) {
+  keyed_.reserve(n), order_.reserve(n);
+  table_.reserve(2 * std::bit_ceil(std::max<size_t>(2 * n, 16)));  // as build() would for n cells
+}
 
 bool VoxelHash::occupied(float x, float y, float z) const {
   if (order_.empty()) return false;

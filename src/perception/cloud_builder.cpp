@@ -21,6 +21,7 @@ CloudBuilder::CloudBuilder(const CameraIntrinsics& intrinsics, const CloudParams
   const int cols = (w + stride_ - 1) / stride_, rows = (h + stride_ - 1) / stride_;
   ray_x_.resize(cols);
   ray_y_.resize(rows);
+  built_.reserve(64);  // build(frame, boxes): one box per cluster
   for (int c = 0; c < cols; ++c) ray_x_[c] = float((x0_ + c * stride_ - intrinsics.cx) / intrinsics.fx);
   for (int r = 0; r < rows; ++r) ray_y_[r] = float((y0_ + r * stride_ - intrinsics.cy) / intrinsics.fy);
   cloud_.resize(size_t(cols) * rows);

@@ -15,7 +15,18 @@ constexpr size_t kMaxCells = size_t(1) << 21;
 }  // namespace
 
 Clusterer::Clusterer(const ClusterParams& params, double leaf)
-    : params_(params), tolerance_(float(params.tolerance_leaves * leaf)) {}
+    : params_(params), tolerance_(float(params.tolerance_leaves * leaf)) {
+  // Warm capacity (core/headroom.hpp): a frame's voxels above the floor (a VGA frame at 6 cm
+  // has 5,000-12,000 voxels in all) and the cells of a room's worth of grid.
+  constexpr size_t kWarmVoxels = size_t(1) << 14, kWarmCells = size_t(1) << 18;
+  kept_.reserve(kWarmVoxels);
+  for (auto* v : {&cell_of_, &order_, &parent_, &label_, &first_, &count_, &comp_, &occupied_, &cell_start_})
+    v->reserve(kWarmVoxels + 1);
+  for (auto* v : {&px_, &py_, &pz_}) v->reserve(kWarmVoxels);
+  whole_.reserve(kWarmVoxels), clusters_.members.reserve(kWarmVoxels), clusters_.offsets.reserve(kWarmVoxels + 1);
+  cursor_.reserve(kWarmVoxels + 1);
+  grid_.assign(kWarmCells, -1);
+}
 
 uint32_t Clusterer::root(uint32_t i) {
   while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];  // path halving

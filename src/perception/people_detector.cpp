@@ -46,7 +46,29 @@ void copy_cloud(const PointCloud& from, PointCloud& to, size_t& largest) {
 }  // namespace
 
 PeopleDetector::PeopleDetector(const PerceptionParams& params)
-    : params_(params), flow_filter_(params.voxel.flow_leaf) {}
+    : params_(params), flow_filter_(params.voxel.flow_leaf) {
+  // Warm capacity (core/headroom.hpp): kWarmPeople detections in the pool, each with room for
+  // kWarmPixels full-resolution pixels (a person 2 m from a VGA camera covers about 170 x 340)
+  // and a flow cloud of kWarmPoints points; the flow-resolution filter ready for such a person
+  // (a box of 2 x 2 x 2.2 m at the flow leaf: arms out, or two people merged for a moment).
+  constexpr size_t kWarmPixels = size_t(1) << 16;
+  const double leaf = params_.voxel.flow_leaf;
+  const size_t box_cells = size_t(std::ceil(2.0 / leaf) * std::ceil(2.0 / leaf) * std::ceil(2.2 / leaf));
+  largest_pixels_ = kWarmPixels, largest_cloud_ = kWarmPoints;
+  flow_filter_.reserve(kWarmPixels, box_cells);
+  person_points_.reserve(kWarmPixels);
+  detections_.reserve(2 * kWarmPeople), spare_.reserve(2 * kWarmPeople + 16);
+  spare_.resize(kWarmPeople);
+  for (Detection& d : spare_) d.pixels.reserve(kWarmPixels), d.cloud.reserve(kWarmPoints);
+  heads_.reserve(4 * kWarmPeople);
+  constexpr size_t kWarmVoxels = size_t(1) << 14;  // a VGA frame's 6 cm voxels, with room
+  edge_.reserve(kWarmVoxels), top_.reserve(kWarmVoxels), group_.reserve(kWarmVoxels), head_of_.reserve(kWarmVoxels);
+  height_map_.reserve(size_t(128) * 128);  // a cluster's floor plan at 6 cm: 7.7 m square
+  // Segments: one per head and one fragment per cluster (furniture makes clusters too).
+  largest_cluster_ = 2048;
+  segments_.resize(8 * kWarmPeople);
+  for (Segment& sg : segments_) sg.members.reserve(largest_cluster_ + largest_cluster_ / 2);
+}
 
 float PeopleDetector::min_height_at(const Eigen::Vector2f& xy, std::span<const Eigen::Vector2f> hints) const {
   const float r2 = float(params_.detector.track_radius * params_.detector.track_radius);

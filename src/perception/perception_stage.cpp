@@ -54,7 +54,9 @@ PerceptionStage::PerceptionStage(const CameraIntrinsics& intrinsics, const Perce
       voxel_filter_(params.voxel.detection_leaf),
       ground_(params.ground),
       clusterer_(params.cluster, params.voxel.detection_leaf),
-      detector_(params) {}
+      detector_(params) {
+  boxes_.reserve(64);  // one per cluster: people and furniture (warm capacity, core/headroom.hpp)
+}
 
 const std::vector<Detection>& PerceptionStage::process(const Frame& frame,
                                                        std::span<const Eigen::Vector2f> track_hints) {

@@ -36,8 +36,17 @@ VoxelFilter::VoxelFilter(double leaf) : leaf_(leaf), inv_leaf_(float(1.0 / leaf)
   grid_.leaf = leaf;
 }
 
+void VoxelFilter::reserve(size_t points, size_t box_cells) {
+  reserve_headroom(src_, points), reserve_headroom(voxel_of_, points);
+  reserve_sums(points);
+  for (auto* v : {&grid_.cloud.x, &grid_.cloud.y, &grid_.cloud.z}) reserve_headroom(*v, points);
+  for (auto* v : {&grid_.cloud.r, &grid_.cloud.g, &grid_.cloud.b}) reserve_headroom(*v, points);
+  reserve_headroom(grid_.offsets, points + 1), reserve_headroom(cursor_, points);
+  reserve_headroom(grid_.indices, points);
+  box_.reserve(std::min(box_cells, kMaxBoxCells));
+}
+
 void VoxelFilter::start(size_t n) {
-  cells_.reset(n / 4 + 16);
   sums_.clear();
   reserve_headroom(src_, n), reserve_headroom(voxel_of_, n);
   src_.resize(n), voxel_of_.resize(n);
@@ -134,6 +143,7 @@ bool VoxelFilter::filter_box(const PointCloud& in, int stride, const uint32_t* s
 // into the same voxel, so the last one is tried before the hash.
 void VoxelFilter::filter_hash(const PointCloud& in, int stride, const uint32_t* subset, size_t n) {
   start(n);
+  cells_.reset(n / 4 + 16);
   Key last{0, 0, 0, -1}, k;
   each_point(in, stride, subset, n, [&](uint32_t i) {
     if (!key_of(in, i, k)) return;
@@ -225,6 +235,7 @@ const VoxelGrid& VoxelFilter::filter(const Frame& frame, const CloudBuilder& bui
     });
     for (const Sum& s : sums_) frustum_.id(s.cell) = -1;  // empty again for the next frame
   } else {
+    cells_.reset(builder.ray_x().size() * builder.ray_y().size() / size_t(4 * stride * stride) + 16);
     scan_depth(frame, builder, stride, [&](uint32_t, float x, float y, float z) {
       return new_or_found(
           {floor_to_int(x * inv_leaf_), floor_to_int(y * inv_leaf_), floor_to_int(z * inv_leaf_), -1});

@@ -1,5 +1,7 @@
 #include "actiond/recognition/action_recognizer.hpp"
 
+#include "actiond/core/headroom.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -36,10 +38,23 @@ ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_
   transition_ = label_index(kTransitionClass);
   VoxelDescriptor d(params_.descriptor);
   const int dim = d.size();
-  spare_.reserve(16);  // the pool's own list: room for 16 people who left
+  spare_.reserve(2 * kWarmPeople + 16);  // the pool's own list
   fresh_ = std::make_unique<Track>(Track{std::move(d), RollingWindow(params_.window.length, dim),
                                          GlobalCues(params_.global_cues), ActionSegmenter(params_.segmenter), {},
                                          Eigen::VectorXf(dim), {}, {}, false, 0.0, 0});
+  // Warm capacity (core/headroom.hpp): kWarmPeople track states in the pool, each descriptor
+  // with room for kWarmPoints points.
+  reserved_points_ = kWarmPoints;
+  for (uint32_t i = 0; i < uint32_t(kWarmPeople); ++i) {
+    auto it = tracks_.emplace(i, *fresh_).first;
+    Track& tr = it->second;
+    tr.descriptor.reserve(reserved_points_);
+    tr.cues.reserve();
+    tr.sequence.resize(Eigen::Index(params_.window.length) * dim);
+    if (model_) tr.smoothed.resize(Eigen::Index(model_->classes.size()));
+    spare_.push_back(tracks_.extract(it));
+  }
+  seg_events_.reserve(8);
 }
 
 ActionRecognizer::Tracks::iterator ActionRecognizer::add_track(uint32_t id) {

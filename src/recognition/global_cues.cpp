@@ -13,9 +13,7 @@ void GlobalCues::reset() {
 }
 
 const std::string& GlobalCues::update(double t, const Eigen::Vector3f& centroid, const Eigen::Vector3f& box) {
-  // Room for 2 s at 30 frames/s at once (velocity_search "seconds" keeps back_seconds = 0.5 s of
-  // frames, "frames" back_frames + 1 = 11), instead of doubling over a new track's first frames.
-  if (history_.capacity() == 0) history_.reserve(64);
+  if (history_.capacity() == 0) reserve();
   if (first_ > 0 && history_.size() == history_.capacity())
     history_.erase(history_.begin(), history_.begin() + ptrdiff_t(first_)), first_ = 0;
   history_.push_back({t, centroid});

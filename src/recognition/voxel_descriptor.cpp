@@ -105,6 +105,8 @@ void VoxelDescriptor::cell_kinematics(int first, int last, const Eigen::Vector3f
 void VoxelDescriptor::reserve(size_t points) {
   p_.reserve(points), v_.reserve(points), def_.reserve(points), cell_.reserve(points), order_.reserve(points);
   oct_idx_.reserve(points), oct_code_.reserve(points), scratch_.reserve(points);
+  const size_t nc = size_t(params_.nx) * size_t(params_.ny) * size_t(params_.nz);
+  start_.reserve(nc + 1), fill_.reserve(nc + 1);
 }
 
 bool VoxelDescriptor::compute(const flow::FlowCloud& cloud, float* out) {

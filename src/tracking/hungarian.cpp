@@ -5,6 +5,11 @@
 
 namespace actiond::tracking {
 
+void AssignmentSolver::reserve(size_t n) {
+  for (auto* v : {&u_, &v_, &minv_}) v->reserve(n + 1);
+  p_.reserve(n + 1), way_.reserve(n + 1), used_.reserve(n + 1);
+}
+
 void AssignmentSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& cost, std::vector<int>& result) {
   const int rows = int(cost.rows()), cols = int(cost.cols());
   result.assign(size_t(rows), -1);

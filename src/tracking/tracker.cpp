@@ -1,5 +1,7 @@
 #include "actiond/tracking/tracker.hpp"
 
+#include "actiond/core/headroom.hpp"
+
 #include "actiond/core/log.hpp"
 #include "actiond/tracking/hungarian.hpp"
 
@@ -32,7 +34,23 @@ void copy_cloud(const PointCloud& from, PointCloud& to, size_t& largest) {
 }
 }  // namespace
 
-Tracker::Tracker(const TrackingParams& params) : params_(params) {}
+Tracker::Tracker(const TrackingParams& params) : params_(params) {
+  // Warm capacity (core/headroom.hpp): kWarmPeople tracks in the pool with room for person clouds
+  // of kWarmPoints points, and the per-update arrays for twice as many tracks and detections
+  // (tentative tracks and false detections come on top of the people).
+  const size_t n = 2 * kWarmPeople;
+  largest_cloud_ = kWarmPoints;
+  tracks_.reserve(n), spare_.reserve(n + 16), hints_.reserve(n), det_track_.reserve(n);
+  cost_.reserve(n * n), revive_cost_.reserve(n * n);
+  for (auto* v : {&match_, &revive_match_, &revive_rows_, &revive_cols_}) v->reserve(n);
+  taken_.reserve(n), merged_.reserve(n);
+  solver_.reserve(n);
+  spare_.resize(kWarmPeople);
+  for (Track& tr : spare_) {
+    tr.cloud.reserve(kWarmPoints), tr.previous_cloud.reserve(kWarmPoints);
+    tr.history.reset(size_t(std::max(1, params_.history_length)));
+  }
+}
 
 void Tracker::reset() {
   // Every track goes back to the pool, and the pool's person-cloud buffers are made ready for

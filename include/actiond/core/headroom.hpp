@@ -14,4 +14,15 @@ inline void reserve_headroom(std::vector<T, A>& v, size_t n) {
   if (n > v.capacity()) v.reserve(n + n / 2);
 }
 
+// Warm capacity. Growth on demand still allocates at every new high-water mark: a new largest
+// person cloud, a new largest number of people, a track id never seen. Those keep coming for
+// minutes (people come closer, tracks split and merge), so the per-person pools (the tracker's
+// tracks, the flow and recogniser states, the detector's detections) are filled when they are
+// built, for kWarmPeople people with room for kWarmPoints points each (person clouds at the
+// 2 cm flow leaf have 1,500-5,000 points; two people merged for a moment, up to twice that). A
+// scene within these bounds then allocates nothing once its first frames have run; beyond them
+// the buffers grow as above. The cost is memory reserved up front: about 2 MB a person.
+inline constexpr size_t kWarmPeople = 8;
+inline constexpr size_t kWarmPoints = 8192;
+
 }  // namespace actiond

@@ -114,6 +114,10 @@ class BoxCells {
  public:
   // Sizes the table for the box; false when it would need more than max_cells.
   bool configure(const int32_t lo[3], const int32_t hi[3], size_t max_cells);
+  // Room for boxes of up to `cells` cells without allocation.
+  void reserve(size_t cells) {
+    if (ids_.size() < cells) ids_.assign(cells, -1);
+  }
   struct Lookup {  // as FrustumCells::Lookup: plain values for inner loops
     int32_t* ids;
     int32_t x0, y0, z0, nx, nxy;

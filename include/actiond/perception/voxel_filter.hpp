@@ -46,6 +46,9 @@ class VoxelFilter {
   const VoxelGrid& filter(const Frame& frame, const CloudBuilder& builder, int stride = 1);
   const VoxelGrid& grid() const { return grid_; }
   double leaf() const { return leaf_; }
+  // Room for inputs of up to `points` points whose cells' box has up to `box_cells` cells, so
+  // that such calls allocate nothing (warm capacity, core/headroom.hpp).
+  void reserve(size_t points, size_t box_cells);
 
  private:
   struct Key {

@@ -43,12 +43,17 @@ class GlobalCues {
   const Eigen::Vector3f& velocity() const { return velocity_; }  // m/s, ground frame
   float speed_kmh() const { return velocity_.head<2>().norm() * 3.6f; }
   void reset();
+  // Room for the observations update() keeps, so that a new track's first frames allocate nothing.
+  void reserve() { history_.reserve(kHistoryRoom); }
 
   static bool is_locomotion(const std::string& label) {
     return label == "walking" || label == "jogging" || label == "running";
   }
 
  private:
+  // 2 s at 30 frames/s (velocity_search "seconds" keeps back_seconds = 0.5 s of frames, "frames"
+  // back_frames + 1 = 11), so a track's history does not double over its first frames.
+  static constexpr size_t kHistoryRoom = 64;
   struct Observation {
     double t;
     Eigen::Vector3f centroid;

@@ -14,6 +14,8 @@ namespace actiond::tracking {
 class AssignmentSolver {
  public:
   void solve(const Eigen::Ref<const Eigen::MatrixXd>& cost, std::vector<int>& assignment);
+  // Room for problems of up to n rows and columns without allocation.
+  void reserve(size_t n);
 
  private:
   std::vector<double> u_, v_, minv_;
