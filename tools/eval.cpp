@@ -47,10 +47,10 @@ void usage() {
       "  --transition         with --scenes: windows over two actions form a transition class (actiond-train)\n"
       "  --model FILE         split: test this model instead of training one; continuous: required\n"
       "  --scene FILE.rgbd    continuous: a scene with per-frame truth (repeatable)\n"
-      "  --descriptors LIST   loao/split: descriptor variants FEATURES:NXxNYxNZ[:none][:noocc] (FEATURES: mean,\n"
-      "                       median, kinematic or dmm),\n"
+      "  --descriptors LIST   loao/split: descriptor variants FEATURES:NXxNYxNZ[:none][:noocc][:tTHRESHOLD] (FEATURES:\n"
+      "                       mean, median, kinematic or dmm; tTHRESHOLD: dmm motion_threshold),\n"
       "                       e.g. mean:3x3x4,median:3x3x4,kinematic:2x2x2 (default: the config's)\n"
-      "  --classifiers LIST   nn, nn-maha, knn, knn-maha, gmm, gmm-full, lda, crc; suffix -nopca (default: config's)\n"
+      "  --classifiers LIST   nn, nn-maha, knn, knn-maha, gmm, gmm-full, lda, crc, svm; suffix -nopca (default: config's)\n"
       "  --actions A,B,...    only these actions\n"
       "  --config FILE / --set KEY=VALUE   configuration (see actiond-train)\n"
       "  --masks              people from the instance masks\n"
@@ -83,6 +83,7 @@ DescriptorParams parse_descriptor(const std::string& spec, DescriptorParams d) {
     if (p == "none" || p == "cloud") d.facing = p;
     else if (p == "noocc") d.occupancy = false;
     else if (p == "occ") d.occupancy = true;
+    else if (p[0] == 't' && std::sscanf(p.c_str() + 1, "%lf", &d.motion_threshold) == 1) continue;
     else if (std::sscanf(p.c_str(), "%dx%dx%d", &d.nx, &d.ny, &d.nz) != 3 || d.nx < 1 || d.ny < 1 || d.nz < 1)
       throw InputError("--descriptors " + spec + ": expected a grid NXxNYxNZ, none|cloud or noocc, got " + p);
   }
@@ -91,7 +92,8 @@ DescriptorParams parse_descriptor(const std::string& spec, DescriptorParams d) {
 
 std::string descriptor_name(const DescriptorParams& d) {
   return d.features + ":" + std::to_string(d.nx) + "x" + std::to_string(d.ny) + "x" + std::to_string(d.nz) +
-         (d.facing == "none" ? ":none" : "") + (d.occupancy ? "" : ":noocc");
+         (d.facing == "none" ? ":none" : "") + (d.occupancy ? "" : ":noocc") +
+         (d.motion_threshold > 0 ? ":t" + std::to_string(d.motion_threshold).substr(0, 5) : "");
 }
 
 ClassifierParams parse_classifier(const std::string& spec, ClassifierParams c) {
@@ -103,6 +105,7 @@ ClassifierParams parse_classifier(const std::string& spec, ClassifierParams c) {
   else if (s == "gmm-full") c.type = "gmm", c.gmm_covariance = "full";
   else if (s == "lda") c.type = "lda";
   else if (s == "crc") c.type = "crc";
+  else if (s == "svm") c.type = "svm";
   else throw InputError("--classifiers: unknown classifier " + spec);
   return c;
 }

@@ -8,9 +8,10 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
 
   auto& d = p.descriptor;
   t.section("recognition.descriptor", "voxel-grid flow descriptor (thesis 6.1); must match the model");
-  t.add("nx", d.nx, 1, 16, "cells across the person (lateral axis)");
-  t.add("ny", d.ny, 1, 16, "cells along the facing direction");
-  t.add("nz", d.nz, 1, 16, "cells up the body");
+  // Up to 96: the depth motion maps (features = dmm, pooling = hog) work on fine maps (2-5 cm cells).
+  t.add("nx", d.nx, 1, 96, "cells across the person (lateral axis)");
+  t.add("ny", d.ny, 1, 96, "cells along the facing direction");
+  t.add("nz", d.nz, 1, 96, "cells up the body");
   t.add("features", d.features, "per cell: mean velocity (3), median velocity (3), or kinematic (15: mean velocity, min/max/mean divergence and curl); "
         "or dmm: depth motion maps (front nx x nz, side ny x nz, top nx x ny; with occupancy also the maps)",
         {"mean", "median", "kinematic", "dmm"});
@@ -20,6 +21,7 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
         {"none", "cloud"});
   t.add("min_points", d.min_points, 1, 100000, "fewer valid points: no descriptor for that frame");
   t.add("min_kinematic_points", d.min_kinematic_points, 4, 1000, "points needed for a least-squares velocity gradient");
+  t.add("motion_threshold", d.motion_threshold, 0.0, 1.0, "dmm: a map cell's change below this (fraction of the box) is no motion (0 = off)");
 
   auto& w = p.window;
   t.section("recognition.window", "sequence of frame descriptors (thesis 6.2.2); must match the model");
@@ -29,13 +31,18 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("mixed_span", w.mixed_span, 1, 20, "mixed sampling: centred window of this many sequence lengths, sampled uniformly");
   t.add("sliding_stride", w.sliding_stride, 1, 100, "sliding sampling: frames between training windows");
   t.add("normalisation", w.normalisation, "normalisation of the whole sequence vector", {"none", "l2", "zscore"});
-  t.add("pooling", w.pooling, "the window's frames concatenated (thesis), or a temporal pyramid of their means", {"concat", "pyramid"});
-  t.add("pyramid_levels", w.pyramid_levels, 1, 6, "pyramid pooling: levels (1 + 2 + 4 parts for 3)");
+  t.add("pooling", w.pooling, "the window's frames concatenated (thesis), a temporal pyramid of their means, "
+        "or (features = dmm) gradient histograms of the window's depth motion maps (DMM-HOG)", {"concat", "pyramid", "hog"});
+  t.add("pyramid_levels", w.pyramid_levels, 1, 6, "pyramid and hog pooling: levels (1 + 2 + 4 parts for 3)");
+  t.add("hog_cells", w.hog_cells, 1, 64, "hog pooling: each map's crop is cut into this many x this many cells");
+  t.add("hog_bins", w.hog_bins, 0, 36, "hog pooling: orientation bins per cell (0 = the cells' mean motion, a resized map)");
+  t.add("hog_crop", w.hog_crop, "hog pooling: crop each view to its bounding box of motion over the window, or keep the box",
+        {"motion", "box"});
 
   auto& c = p.classifier;
   t.section("recognition.classifier", "classifier fitted by actiond-train (the model file records what was used)");
-  t.add("type", c.type, "nearest neighbour, distance-weighted k-NN, a Gaussian mixture per class, linear discriminants, or collaborative representation",
-        {"nn", "knn", "gmm", "lda", "crc"});
+  t.add("type", c.type, "nearest neighbour, distance-weighted k-NN, a Gaussian mixture per class, linear discriminants, collaborative representation, or one-vs-rest linear SVMs",
+        {"nn", "knn", "gmm", "lda", "crc", "svm"});
   t.add("metric", c.metric, "nn/knn distance (Mahalanobis uses a shrunk covariance after PCA)", {"euclidean", "mahalanobis"});
   t.add("k", c.k, 1, 100, "knn: neighbours that vote");
   t.add("pca_variance", c.pca_variance, 0.0, 1.0, "PCA keeps this fraction of the variance (0 = no PCA)");
@@ -47,6 +54,8 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("gmm_iterations", c.gmm_iterations, 1, 1000, "gmm: EM iterations");
   t.add("seed", c.seed, 0, 1 << 30, "gmm: seed of the k-means++ initialisation");
   t.add("crc_lambda", c.crc_lambda, 1e-6, 100.0, "crc: l2 regularisation of the collaborative code (a training sample has unit energy)");
+  t.add("svm_c", c.svm_c, 1e-6, 1e6, "svm: cost of a margin violation (larger: fits the training windows more closely)");
+  t.add("svm_iterations", c.svm_iterations, 1, 100000, "svm: at most this many passes of dual coordinate descent");
 
   auto& s = p.segmenter;
   t.section("recognition.segmenter", "continuous recognition: per-frame predictions to action events");

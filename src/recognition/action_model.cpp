@@ -1,6 +1,7 @@
 #include "actiond/recognition/action_model.hpp"
 
 #include "actiond/core/error.hpp"
+#include "actiond/recognition/motion_map_hog.hpp"
 #include "actiond/recognition/temporal_pyramid.hpp"
 #include "actiond/recognition/voxel_descriptor.hpp"
 #include "json_matrix.hpp"
@@ -23,7 +24,8 @@ nlohmann::json descriptor_json(const DescriptorParams& d) {
           {"occupancy_weight", d.occupancy_weight},
           {"facing", d.facing},
           {"min_points", d.min_points},
-          {"min_kinematic_points", d.min_kinematic_points}};
+          {"min_kinematic_points", d.min_kinematic_points},
+          {"motion_threshold", d.motion_threshold}};
 }
 
 nlohmann::json window_json(const WindowParams& w) {
@@ -33,7 +35,10 @@ nlohmann::json window_json(const WindowParams& w) {
           {"sliding_stride", w.sliding_stride},
           {"normalisation", w.normalisation},
           {"pooling", w.pooling},
-          {"pyramid_levels", w.pyramid_levels}};
+          {"pyramid_levels", w.pyramid_levels},
+          {"hog_cells", w.hog_cells},
+          {"hog_bins", w.hog_bins},
+          {"hog_crop", w.hog_crop}};
 }
 
 nlohmann::json classifier_params_json(const ClassifierParams& c) {
@@ -48,13 +53,24 @@ nlohmann::json classifier_params_json(const ClassifierParams& c) {
           {"gmm_regularisation", c.gmm_regularisation},
           {"gmm_iterations", c.gmm_iterations},
           {"seed", c.seed},
-          {"crc_lambda", c.crc_lambda}};
+          {"crc_lambda", c.crc_lambda},
+          {"svm_c", c.svm_c},
+          {"svm_iterations", c.svm_iterations}};
 }
 
 }  // namespace
 
 int ActionModel::sequence_size() const { return VoxelDescriptor(descriptor).size() * window.length; }
-int ActionModel::feature_size() const { return pooled_size(window, VoxelDescriptor(descriptor).size()); }
+int ActionModel::feature_size() const {
+  if (window.pooling == "hog") return MotionMapHog(descriptor, window).size();
+  return pooled_size(window, VoxelDescriptor(descriptor).size());
+}
+
+void ActionModel::pool(const Eigen::VectorXf& sequence, Eigen::VectorXf& out) const {
+  if (window.pooling != "hog") return pool_sequence(window, int(sequence.size()) / std::max(1, window.length), sequence, out);
+  if (!hog_) hog_ = std::make_unique<MotionMapHog>(descriptor, window);  // once: its buffers are reused
+  hog_->pool(sequence, out);
+}
 
 int ActionModel::class_index(const std::string& name) const {
   for (size_t i = 0; i < classes.size(); ++i)
@@ -63,7 +79,10 @@ int ActionModel::class_index(const std::string& name) const {
 }
 
 void ActionModel::train(const std::vector<Eigen::VectorXf>& seqs, const std::vector<int>& labels) {
-  const int d = sequence_size(), frame_dim = VoxelDescriptor(descriptor).size();
+  const int d = sequence_size();
+  if (window.pooling == "hog" && descriptor.features != "dmm")
+    throw InputError("training: window.pooling = \"hog\" needs descriptor.features = \"dmm\"");
+  hog_.reset();
   if (seqs.empty()) throw InputError("training: no sequences");
   if (seqs.size() != labels.size()) throw InputError("training: sequences and labels differ in number");
   Eigen::MatrixXf X(Eigen::Index(seqs.size()), feature_size());
@@ -71,7 +90,7 @@ void ActionModel::train(const std::vector<Eigen::VectorXf>& seqs, const std::vec
     if (seqs[i].size() != d)
       throw InputError("training: sequence " + std::to_string(i) + " has " + std::to_string(seqs[i].size()) +
                        " values, expected " + std::to_string(d));
-    pool_sequence(window, frame_dim, seqs[i], x_);
+    pool(seqs[i], x_);
     X.row(Eigen::Index(i)) = x_.transpose();
   }
   normaliser = SequenceNormaliser{};
@@ -89,7 +108,7 @@ void ActionModel::train(const std::vector<Eigen::VectorXf>& seqs, const std::vec
 }
 
 void ActionModel::predict(const Eigen::VectorXf& sequence, Prediction& out) const {
-  pool_sequence(window, int(sequence.size()) / std::max(1, window.length), sequence, x_);
+  pool(sequence, x_);
   normaliser.apply(x_);
   if (pca.enabled()) {
     pca.project(x_, z_);
@@ -154,8 +173,16 @@ ActionModel ActionModel::load(const std::string& path) {
     m.descriptor.facing = get<std::string>(d, "facing", "descriptor");
     m.descriptor.min_points = get<int>(d, "min_points", "descriptor");
     m.descriptor.min_kinematic_points = get<int>(d, "min_kinematic_points", "descriptor");
-    if (m.descriptor.nx < 1 || m.descriptor.ny < 1 || m.descriptor.nz < 1 || m.descriptor.nx * m.descriptor.ny * m.descriptor.nz > 4096)
-      throw InputError("model file: descriptor: grid size out of range");
+    // Models written before the motion threshold existed had none.
+    m.descriptor.motion_threshold = d.value("motion_threshold", 0.0);
+    {
+      // dmm has three maps of the grid's faces, not a grid of cells: its limit is on the maps.
+      const auto& g = m.descriptor;
+      const long cells = g.features == "dmm" ? long(g.nx) * g.nz + long(g.ny) * g.nz + long(g.nx) * g.ny
+                                             : long(g.nx) * g.ny * g.nz;
+      if (g.nx < 1 || g.ny < 1 || g.nz < 1 || g.nx > 4096 || g.ny > 4096 || g.nz > 4096 || cells > 16384)
+        throw InputError("model file: descriptor: grid size out of range");
+    }
     const auto& w = json_io::field(j, "window", "model");
     m.window.length = get<int>(w, "length", "window");
     m.window.train_sampling = get<std::string>(w, "train_sampling", "window");
@@ -165,8 +192,17 @@ ActionModel ActionModel::load(const std::string& path) {
     // Models written before temporal pooling existed concatenate (the thesis window).
     m.window.pooling = w.value("pooling", std::string("concat"));
     m.window.pyramid_levels = w.value("pyramid_levels", m.window.pyramid_levels);
-    if (m.window.pooling != "concat" && m.window.pooling != "pyramid")
-      throw InputError("model file: window.pooling: expected concat or pyramid");
+    m.window.hog_cells = w.value("hog_cells", m.window.hog_cells);
+    m.window.hog_bins = w.value("hog_bins", m.window.hog_bins);
+    m.window.hog_crop = w.value("hog_crop", m.window.hog_crop);
+    if (m.window.pooling != "concat" && m.window.pooling != "pyramid" && m.window.pooling != "hog")
+      throw InputError("model file: window.pooling: expected concat, pyramid or hog");
+    if (m.window.pooling == "hog" && m.descriptor.features != "dmm")
+      throw InputError("model file: window.pooling hog needs descriptor.features dmm");
+    if (m.window.hog_cells < 1 || m.window.hog_cells > 64 || m.window.hog_bins < 0 || m.window.hog_bins > 36)
+      throw InputError("model file: window.hog_cells or hog_bins out of range");
+    if (m.window.hog_crop != "motion" && m.window.hog_crop != "box")
+      throw InputError("model file: window.hog_crop: expected motion or box");
     if (m.window.pyramid_levels < 1 || m.window.pyramid_levels > 6)
       throw InputError("model file: window.pyramid_levels out of range");
     if (m.window.length < 1 || m.window.length > 1000) throw InputError("model file: window.length out of range");
@@ -181,6 +217,8 @@ ActionModel ActionModel::load(const std::string& path) {
       m.classifier_params.gmm_covariance = c.value("gmm_covariance", m.classifier_params.gmm_covariance);
       m.classifier_params.seed = c.value("seed", m.classifier_params.seed);
       m.classifier_params.crc_lambda = c.value("crc_lambda", m.classifier_params.crc_lambda);
+      m.classifier_params.svm_c = c.value("svm_c", m.classifier_params.svm_c);
+      m.classifier_params.svm_iterations = c.value("svm_iterations", m.classifier_params.svm_iterations);
     }
     m.trained_on = j.value("trained_on", "");
     m.sequences = j.value("sequences", 0);
@@ -234,10 +272,16 @@ void ActionModel::check_fits(const RecognitionParams& params, const std::string&
   cmp("descriptor.facing", descriptor.facing, d.facing);
   cmp("descriptor.min_points", descriptor.min_points, d.min_points);
   cmp("descriptor.min_kinematic_points", descriptor.min_kinematic_points, d.min_kinematic_points);
+  cmp("descriptor.motion_threshold", descriptor.motion_threshold, d.motion_threshold);
   cmp("window.length", window.length, params.window.length);
   cmp("window.normalisation", window.normalisation, params.window.normalisation);
   cmp("window.pooling", window.pooling, params.window.pooling);
-  if (window.pooling == "pyramid") cmp("window.pyramid_levels", window.pyramid_levels, params.window.pyramid_levels);
+  if (window.pooling != "concat") cmp("window.pyramid_levels", window.pyramid_levels, params.window.pyramid_levels);
+  if (window.pooling == "hog") {
+    cmp("window.hog_cells", window.hog_cells, params.window.hog_cells);
+    cmp("window.hog_bins", window.hog_bins, params.window.hog_bins);
+    cmp("window.hog_crop", window.hog_crop, params.window.hog_crop);
+  }
   const std::string s = diff.str();
   if (!s.empty())
     throw InputError(origin + ": the model does not fit the config (retrain it, or set these to the model's values):" + s);

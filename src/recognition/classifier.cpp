@@ -4,6 +4,7 @@
 #include "actiond/recognition/collaborative_representation.hpp"
 #include "actiond/recognition/gaussian_mixture.hpp"
 #include "actiond/recognition/linear_discriminant.hpp"
+#include "actiond/recognition/linear_svm.hpp"
 #include "actiond/recognition/nearest_neighbour.hpp"
 
 #include <nlohmann/json.hpp>
@@ -16,7 +17,8 @@ std::unique_ptr<Classifier> make_classifier(const ClassifierParams& p) {
   if (p.type == "gmm") return std::make_unique<GaussianMixtureClassifier>(p);
   if (p.type == "lda") return std::make_unique<LinearDiscriminantClassifier>(p.mahalanobis_shrinkage);
   if (p.type == "crc") return std::make_unique<CollaborativeRepresentationClassifier>(p.crc_lambda);
-  throw InputError("recognition.classifier.type: expected nn, knn, gmm, lda or crc, got \"" + p.type + "\"");
+  if (p.type == "svm") return std::make_unique<LinearSvmClassifier>(p.svm_c, p.svm_iterations, p.seed);
+  throw InputError("recognition.classifier.type: expected nn, knn, gmm, lda, crc or svm, got \"" + p.type + "\"");
 }
 
 std::unique_ptr<Classifier> classifier_from_json(const nlohmann::json& j) {
@@ -32,8 +34,10 @@ std::unique_ptr<Classifier> classifier_from_json(const nlohmann::json& j) {
     c = std::make_unique<LinearDiscriminantClassifier>();
   else if (kind == "crc")
     c = std::make_unique<CollaborativeRepresentationClassifier>();
+  else if (kind == "svm")
+    c = std::make_unique<LinearSvmClassifier>();
   else
-    throw InputError("model file: classifier.kind: expected nn, knn, gmm, lda or crc, got \"" + kind + "\"");
+    throw InputError("model file: classifier.kind: expected nn, knn, gmm, lda, crc or svm, got \"" + kind + "\"");
   c->from_json(j);
   return c;
 }

@@ -11,7 +11,8 @@ MotionMapDescriptor::MotionMapDescriptor(const DescriptorParams& p)
       nz_(std::max(1, p.nz)),
       min_points_(p.min_points),
       occupancy_(p.occupancy),
-      occupancy_weight_(float(p.occupancy_weight)) {}
+      occupancy_weight_(float(p.occupancy_weight)),
+      motion_threshold_(float(p.motion_threshold)) {}
 
 namespace {
 
@@ -65,7 +66,10 @@ bool MotionMapDescriptor::compute(const flow::FlowCloud& cloud, const Eigen::Vec
   }
 
   if (have_prev_)
-    for (int k = 0; k < nm; ++k) out[k] = std::abs(maps_[size_t(k)] - prev_[size_t(k)]);
+    for (int k = 0; k < nm; ++k) {
+      const float d = std::abs(maps_[size_t(k)] - prev_[size_t(k)]);
+      out[k] = d >= motion_threshold_ ? d : 0.f;
+    }
   if (occupancy_)
     for (int k = 0; k < nm; ++k) out[nm + k] = occupancy_weight_ * maps_[size_t(k)];
   prev_.swap(maps_);

@@ -132,7 +132,10 @@ std::string descriptor_key(const DescriptorParams& d) {
   char buf[200];
   std::snprintf(buf, sizeof buf, "%s %dx%dx%d occ %d %.3f facing %s min %d %d", d.features.c_str(), d.nx, d.ny, d.nz,
                 int(d.occupancy), d.occupancy_weight, d.facing.c_str(), d.min_points, d.min_kinematic_points);
-  return buf;
+  std::string key = buf;
+  // Only when set, so that features files written before the threshold existed still load.
+  if (d.motion_threshold != 0) std::snprintf(buf, sizeof buf, " thr %.4f", d.motion_threshold), key += buf;
+  return key;
 }
 
 }  // namespace

@@ -48,6 +48,8 @@ int bench_recognition(const std::vector<std::string>& args) {
   std::string json_path, features = "mean";
   int nx = 3, ny = 3, nz = 4, window = 10;
   std::string pooling = "concat";
+  int hog_cells = 6, hog_bins = 8;
+  bool occupancy = true;
   for (size_t i = 0; i < args.size(); ++i) {
     auto val = [&]() { return i + 1 < args.size() ? args[++i] : std::string(); };
     if (args[i] == "--train") train_n = std::stoi(val());
@@ -58,16 +60,19 @@ int bench_recognition(const std::vector<std::string>& args) {
     else if (args[i] == "--json") json_path = val();
     else if (args[i] == "--window") window = std::stoi(val());
     else if (args[i] == "--pooling") pooling = val();
+    else if (args[i] == "--hog") std::sscanf(val().c_str(), "%dx%d", &hog_cells, &hog_bins);
+    else if (args[i] == "--noocc") occupancy = false;
     else {
-      std::printf("usage: actiond-bench recognition [--train N] [--points N] [--frames N] [--features mean|median|kinematic]\n"
-                  "                                 [--grid NXxNYxNZ] [--window N] [--pooling concat|pyramid] [--json FILE]\n");
+      std::printf("usage: actiond-bench recognition [--train N] [--points N] [--frames N] [--features mean|median|kinematic|dmm]\n"
+                  "                                 [--grid NXxNYxNZ] [--window N] [--pooling concat|pyramid|hog]\n"
+                  "                                 [--hog CELLSxBINS] [--noocc] [--json FILE]\n");
       return 2;
     }
   }
   DescriptorParams dp;
-  dp.nx = nx, dp.ny = ny, dp.nz = nz, dp.features = features;
+  dp.nx = nx, dp.ny = ny, dp.nz = nz, dp.features = features, dp.occupancy = occupancy;
   WindowParams wp;
-  wp.length = window, wp.pooling = pooling;
+  wp.length = window, wp.pooling = pooling, wp.hog_cells = hog_cells, wp.hog_bins = hog_bins;
   SplitMix64 rng(1);
 
   // Training sequences: 3 motions, random phases.
@@ -94,6 +99,8 @@ int bench_recognition(const std::vector<std::string>& args) {
   report["train_sequences"] = train_n, report["points"] = points, report["frames"] = frames;
   report["descriptor"] = features + ":" + std::to_string(nx) + "x" + std::to_string(ny) + "x" + std::to_string(nz);
   report["window"] = window, report["pooling"] = pooling;
+  if (pooling == "hog") report["hog_cells"] = hog_cells, report["hog_bins"] = hog_bins;
+  report["occupancy"] = occupancy;
   std::printf("recognition: %d training sequences, %d points per cloud, %s %dx%dx%d grid, %d-frame window, %d frames\n",
               train_n, points, features.c_str(), nx, ny, nz, wp.length, frames);
   struct Variant {
@@ -103,7 +110,7 @@ int bench_recognition(const std::vector<std::string>& args) {
   for (const Variant& v : {Variant{"nn", "nn", "euclidean", ""}, Variant{"knn", "knn", "euclidean", ""},
                            Variant{"knn-maha", "knn", "mahalanobis", ""}, Variant{"gmm", "gmm", "", "diagonal"},
                            Variant{"gmm-full", "gmm", "", "full"},
-                           Variant{"lda", "lda", "", ""}, Variant{"crc", "crc", "", ""}}) {
+                           Variant{"lda", "lda", "", ""}, Variant{"crc", "crc", "", ""}, Variant{"svm", "svm", "", ""}}) {
     ActionModel m;
     m.descriptor = dp, m.window = wp;
     m.classifier_params.type = v.type;

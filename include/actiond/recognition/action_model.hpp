@@ -5,12 +5,13 @@
 // File format (documented in the README): one JSON object,
 //   {"format": "actiond-action-model", "version": 1, "classes": [...],
 //    "descriptor": {DescriptorParams}, "window": {WindowParams (pooling, pyramid_levels: since
-//    temporal pooling; absent = "concat")}, "classifier_params": {...},
+//    temporal pooling; absent = "concat"; hog_cells, hog_bins, hog_crop: since pooling "hog")}, "classifier_params": {...},
 //    "normaliser": {"kind", "mean", "inv_std"}, "pca": {"mean", "components", "variances"},
 //    "classifier": {"kind": "nn"|"knn"|"gmm", ...}, "trained_on": "...", "sequences": N}
 // with matrices as {"rows", "cols", "data": [row-major]}. JSON keeps it inspectable and diffable;
 // a model of 500 sequences is about 1-2 MB.
 #include "actiond/recognition/classifier.hpp"
+#include "actiond/recognition/motion_map_hog.hpp"
 #include "actiond/recognition/params.hpp"
 #include "actiond/recognition/pca.hpp"
 #include "actiond/recognition/sequence_normaliser.hpp"
@@ -60,7 +61,11 @@ class ActionModel {
   void check_fits(const RecognitionParams& params, const std::string& origin) const;
 
  private:
+  // Temporal pooling of a raw sequence into the feature vector (WindowParams::pooling).
+  void pool(const Eigen::VectorXf& sequence, Eigen::VectorXf& out) const;
+
   mutable Eigen::VectorXf x_, z_;
+  mutable std::unique_ptr<MotionMapHog> hog_;  // pooling = "hog": its scratch maps
 };
 
 }  // namespace actiond::recognition

@@ -8,7 +8,7 @@
 // a z-buffer value in [0, 1]: how far the nearest point along the projection ray is from the far
 // side of the box (front: towards the camera; side: towards +x; top: upwards); 0 = empty. This
 // is the coarse version of the papers' projected depth maps. The frame descriptor is
-// |map_t - map_{t-1}| for the three maps (the per-frame term of the DMM; summed over a window by
+// |map_t - map_{t-1}| for the three maps (0 below motion_threshold; the per-frame term of the DMM; summed over a window by
 // the temporal pyramid, see temporal_pyramid.hpp, it is the DMM of that window), followed, with
 // occupancy on, by the maps themselves x occupancy_weight (the posture, which the DMM lacks).
 //
@@ -46,6 +46,7 @@ class MotionMapDescriptor {
   int nx_, ny_, nz_, min_points_;
   bool occupancy_;
   float occupancy_weight_;
+  float motion_threshold_;  // smaller differences are sensor noise, as in Yang et al.'s thresholded DMM
   bool have_prev_ = false;
   std::vector<float> maps_, prev_;   // front | side | top
   std::vector<float> x_, y_, z_;     // valid points in the box frame

@@ -17,6 +17,7 @@ struct DescriptorParams {
   std::string facing = "cloud";     // none (ground axes) | cloud (turned to the estimated facing)
   int min_points = 20;              // fewer valid points: the frame has no descriptor
   int min_kinematic_points = 6;     // points for a least-squares velocity gradient in a (sub)cell
+  double motion_threshold = 0.0;    // dmm: a cell's |map_t - map_t-1| below this is no motion (0 = off)
   bool operator==(const DescriptorParams&) const = default;
 };
 
@@ -28,13 +29,17 @@ struct WindowParams {
   int sliding_stride = 2;                // sliding: frames between successive training windows
   std::string normalisation = "zscore";  // none | l2 (whole vector) | zscore (per dimension, from training)
   std::string pooling = "concat";        // concat (thesis) | pyramid (temporal pyramid of means, temporal_pyramid.hpp)
-  int pyramid_levels = 3;                // pyramid: levels 0 .. n-1 (1 + 2 + 4 parts for 3)
+                                         // | hog (dmm only: gradient histograms of the window's maps, motion_map_hog.hpp)
+  int pyramid_levels = 3;                // pyramid, hog: levels 0 .. n-1 (1 + 2 + 4 parts for 3)
+  int hog_cells = 6;                     // hog: each map's crop is cut into hog_cells x hog_cells cells
+  int hog_bins = 8;                      // hog: unsigned orientations per cell; 0 = the cells' mean (a resized map)
+  std::string hog_crop = "motion";       // hog: motion (each view's bounding box of motion over the window) | box
   bool operator==(const WindowParams&) const = default;
 };
 
 // What actiond-train fits (recorded in the model; not checked against the config).
 struct ClassifierParams {
-  std::string type = "knn";            // nn | knn | gmm | lda | crc
+  std::string type = "knn";            // nn | knn | gmm | lda | crc | svm
   std::string metric = "euclidean";    // euclidean | mahalanobis (nn and knn)
   int k = 5;                           // knn: neighbours in the distance-weighted vote
   double pca_variance = 0.95;          // keep components up to this fraction of variance; 0 = no PCA
@@ -46,6 +51,8 @@ struct ClassifierParams {
   int gmm_iterations = 50;
   int seed = 1;                        // k-means++ initialisation
   double crc_lambda = 0.01;            // crc: l2 regularisation of the code, relative to the mean of diag(A'A) (= 1)
+  double svm_c = 1.0;                  // svm: cost of a margin violation (one-vs-rest linear machines)
+  int svm_iterations = 200;            // svm: at most this many passes of dual coordinate descent
 };
 
 // Continuous recognition (thesis 6.2.2, left for later there): from per-frame predictions to

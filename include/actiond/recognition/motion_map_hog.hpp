@@ -1,0 +1,55 @@
+#pragma once
+// Window pooling "hog" (WindowParams::pooling) of per-frame depth-motion terms (features = "dmm",
+// motion_maps.hpp): the DMM-HOG of Yang, Zhang and Tian 2012 on the rolling window.
+//
+// The frames of the window are summed per map (front, side, top; with occupancy also the three
+// occupancy maps): the sum of |map_t - map_t-1| is the window's depth motion map. Like the
+// paper, each view is cropped to the bounding box of its motion over the whole window (hog_crop =
+// "motion"; "box" keeps the metric box), so that the person's size and position in the box do not
+// matter, and the crop is cut into hog_cells x hog_cells cells: a fixed number of cells whatever
+// the crop's size is the paper's "resize each DMM to a fixed size". Per cell a histogram of
+// unsigned gradient orientations (hog_bins bins, votes weighted by the gradient magnitude and
+// split linearly between the two nearest bins); hog_bins = 0 keeps the cells' mean value
+// instead (a resized DMM, as Chen, Liu and Kehtarnavaz 2013 feed to their classifier). Each map's
+// histograms are scaled to unit length, so that a fast and a slow performer of an action give the
+// same shape. With pyramid_levels > 1 the window's halves (quarters, ...) are summed and described
+// the same way (with the whole window's crop), which adds the order of the motion.
+#include "actiond/recognition/params.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace actiond::recognition {
+
+class MotionMapHog {
+ public:
+  MotionMapHog(const DescriptorParams& descriptor, const WindowParams& window);
+
+  // Values of one pooled window.
+  int size() const;
+  // `sequence`: window.length frames, oldest first, of the dmm descriptor's size. `out` is resized
+  // to size(); no allocation once it has that size.
+  void pool(const Eigen::VectorXf& sequence, Eigen::VectorXf& out);
+
+ private:
+  struct View {
+    int offset, width, height;  // a map inside a frame: row-major, width x height cells
+  };
+  struct Crop {
+    int x0, y0, x1, y1;  // cells [x0, x1) x [y0, y1)
+  };
+
+  void sum_frames(const Eigen::VectorXf& sequence, int first, int last, float* dst) const;
+  Crop motion_crop(const float* map, const View& view) const;
+  void describe(const float* map, const View& view, const Crop& crop, float* out) const;
+  int values_per_map() const { return cells_ * cells_ * (bins_ > 0 ? bins_ : 1); }
+
+  std::vector<View> maps_;  // front, side, top (motion), then the same for occupancy
+  int frame_dim_, length_, levels_, cells_, bins_;
+  bool crop_motion_;
+  std::vector<float> whole_, part_;  // summed frames of the window and of one part
+  std::vector<Crop> crops_;          // per view (3)
+};
+
+}  // namespace actiond::recognition

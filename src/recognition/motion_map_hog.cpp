@@ -1,0 +1,114 @@
+#include "actiond/recognition/motion_map_hog.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace actiond::recognition {
+
+namespace {
+
+// A view's crop keeps the cells holding at least this fraction of its largest summed motion:
+// flicker at the silhouette edges sums to a few small values, a moving limb to many large ones,
+// and a point clamped into a border cell would otherwise stretch the crop to the whole box.
+constexpr float kCropFraction = 0.1f;
+
+}  // namespace
+
+MotionMapHog::MotionMapHog(const DescriptorParams& d, const WindowParams& w)
+    : length_(std::max(1, w.length)),
+      levels_(std::max(1, w.pyramid_levels)),
+      cells_(std::max(1, w.hog_cells)),
+      bins_(std::max(0, w.hog_bins)),
+      crop_motion_(w.hog_crop == "motion") {
+  const int nx = std::max(1, d.nx), ny = std::max(1, d.ny), nz = std::max(1, d.nz);
+  const View views[3] = {{0, nx, nz}, {nx * nz, ny, nz}, {nx * nz + ny * nz, nx, ny}};
+  const int map_cells = nx * nz + ny * nz + nx * ny;
+  for (int copy = 0; copy < (d.occupancy ? 2 : 1); ++copy)
+    for (const View& v : views) maps_.push_back({v.offset + copy * map_cells, v.width, v.height});
+  frame_dim_ = map_cells * (d.occupancy ? 2 : 1);
+  whole_.resize(size_t(frame_dim_));
+  part_.resize(size_t(frame_dim_));
+  crops_.resize(3);
+}
+
+int MotionMapHog::size() const { return ((1 << levels_) - 1) * int(maps_.size()) * values_per_map(); }
+
+void MotionMapHog::sum_frames(const Eigen::VectorXf& seq, int first, int last, float* dst) const {
+  std::fill(dst, dst + frame_dim_, 0.f);
+  for (int f = first; f < last; ++f) {
+    const float* src = seq.data() + Eigen::Index(f) * frame_dim_;
+    for (int k = 0; k < frame_dim_; ++k) dst[k] += src[k];
+  }
+}
+
+MotionMapHog::Crop MotionMapHog::motion_crop(const float* map, const View& v) const {
+  const Crop box{0, 0, v.width, v.height};
+  if (!crop_motion_) return box;
+  float top = 0.f;
+  for (int k = 0; k < v.width * v.height; ++k) top = std::max(top, map[k]);
+  if (top <= 0.f) return box;  // no motion: the whole box
+  Crop c{v.width, v.height, 0, 0};
+  for (int y = 0; y < v.height; ++y)
+    for (int x = 0; x < v.width; ++x)
+      if (map[y * v.width + x] >= kCropFraction * top)
+        c.x0 = std::min(c.x0, x), c.y0 = std::min(c.y0, y), c.x1 = std::max(c.x1, x + 1), c.y1 = std::max(c.y1, y + 1);
+  return c;
+}
+
+void MotionMapHog::describe(const float* map, const View& v, const Crop& c, float* out) const {
+  const int per = values_per_map(), w = c.x1 - c.x0, h = c.y1 - c.y0;
+  std::fill(out, out + per, 0.f);
+  auto at = [&](int x, int y) { return map[std::clamp(y, 0, v.height - 1) * v.width + std::clamp(x, 0, v.width - 1)]; };
+  for (int y = c.y0; y < c.y1; ++y)
+    for (int x = c.x0; x < c.x1; ++x) {
+      const int cell = ((y - c.y0) * cells_ / h) * cells_ + (x - c.x0) * cells_ / w;
+      if (bins_ == 0) {
+        out[cell] += at(x, y);
+        continue;
+      }
+      const float gx = at(x + 1, y) - at(x - 1, y), gy = at(x, y + 1) - at(x, y - 1);
+      const float mag = std::sqrt(gx * gx + gy * gy);
+      if (mag <= 0.f) continue;  // most of a DMM is empty: no atan2 there
+      float a = std::atan2(gy, gx);
+      if (a < 0) a += float(M_PI);  // unsigned orientation in [0, pi)
+      const float pos = a / float(M_PI) * float(bins_) - 0.5f;
+      const float lo = std::floor(pos), t = pos - lo;
+      const int b0 = (int(lo) + bins_) % bins_, b1 = (b0 + 1) % bins_;
+      out[cell * bins_ + b0] += (1 - t) * mag;
+      out[cell * bins_ + b1] += t * mag;
+    }
+  if (bins_ == 0)  // cell means: a crop smaller than the grid leaves cells empty (zero)
+    for (int cy = 0; cy < cells_; ++cy)
+      for (int cx = 0; cx < cells_; ++cx) {
+        // Cells of the crop's columns [x, x+1) with x * cells / w == cx: count them back.
+        const int nxc = (w * (cx + 1) + cells_ - 1) / cells_ - (w * cx + cells_ - 1) / cells_;
+        const int nyc = (h * (cy + 1) + cells_ - 1) / cells_ - (h * cy + cells_ - 1) / cells_;
+        if (nxc > 0 && nyc > 0) out[cy * cells_ + cx] /= float(nxc * nyc);
+      }
+  float norm = 0.f;
+  for (int k = 0; k < per; ++k) norm += out[k] * out[k];
+  if (norm > 0.f)
+    for (int k = 0; k < per; ++k) out[k] /= std::sqrt(norm);
+}
+
+void MotionMapHog::pool(const Eigen::VectorXf& seq, Eigen::VectorXf& out) {
+  out.resize(size());
+  const int L = std::min<int>(length_, int(seq.size() / std::max(1, frame_dim_)));
+  sum_frames(seq, 0, L, whole_.data());
+  for (int v = 0; v < 3; ++v) crops_[size_t(v)] = motion_crop(whole_.data() + maps_[size_t(v)].offset, maps_[size_t(v)]);
+  float* o = out.data();
+  for (int l = 0; l < levels_; ++l) {
+    const int parts = 1 << l;
+    for (int p = 0; p < parts; ++p) {
+      // Frames [first, last) of part p, never empty (as in the temporal pyramid).
+      int first = p * L / parts, last = std::max(first + 1, (p + 1) * L / parts);
+      first = std::min(first, L - 1), last = std::min(last, L);
+      const float* sums = whole_.data();
+      if (l > 0) sum_frames(seq, first, last, part_.data()), sums = part_.data();
+      for (size_t m = 0; m < maps_.size(); ++m, o += values_per_map())
+        describe(sums + maps_[m].offset, maps_[m], crops_[m % 3], o);
+    }
+  }
+}
+
+}  // namespace actiond::recognition

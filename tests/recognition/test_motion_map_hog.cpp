@@ -1,0 +1,201 @@
+// DMM-HOG window pooling (motion_map_hog.hpp), the motion threshold and the linear SVM.
+#include "actiond/core/error.hpp"
+#include "actiond/recognition/action_model.hpp"
+#include "actiond/recognition/action_recognizer.hpp"
+#include "actiond/recognition/linear_svm.hpp"
+#include "actiond/recognition/motion_map_hog.hpp"
+#include "actiond/recognition/random.hpp"
+#include "actiond/recognition/sequence_window.hpp"
+#include "actiond/recognition/voxel_descriptor.hpp"
+
+#include "recognition/synthetic_flow.hpp"
+#include "test_support.hpp"
+
+#include <nlohmann/json.hpp>
+
+using namespace actiond;
+using namespace actiond::recognition;
+
+namespace {
+
+// Front 8 x 10, side 4 x 10, top 8 x 4: 80 + 40 + 32 = 152 values per frame.
+DescriptorParams small_dmm() {
+  DescriptorParams p;
+  p.features = "dmm", p.nx = 8, p.ny = 4, p.nz = 10, p.facing = "none", p.occupancy = false;
+  return p;
+}
+
+WindowParams hog_window(int length, int cells, int bins, const std::string& crop = "motion") {
+  WindowParams w;
+  w.length = length, w.pooling = "hog", w.pyramid_levels = 1, w.hog_cells = cells, w.hog_bins = bins, w.hog_crop = crop;
+  return w;
+}
+
+// A window whose front map has motion in the cells [x0, x0 + w) x [y0, y0 + h) on every frame.
+Eigen::VectorXf front_patch(int length, int x0, int y0, int w, int h) {
+  Eigen::VectorXf seq = Eigen::VectorXf::Zero(length * 152);
+  for (int f = 0; f < length; ++f)
+    for (int y = y0; y < y0 + h; ++y)
+      for (int x = x0; x < x0 + w; ++x) seq(f * 152 + y * 8 + x) = 0.5f;
+  return seq;
+}
+
+}  // namespace
+
+TEST_CASE("dmm-hog: size, unit-length maps, and the crop makes it invariant to where the motion is") {
+  MotionMapHog hog(small_dmm(), hog_window(5, 2, 4));
+  CHECK(hog.size() == 3 * 2 * 2 * 4);
+  Eigen::VectorXf a, b;
+  hog.pool(front_patch(5, 1, 2, 3, 4), a);
+  hog.pool(front_patch(5, 4, 5, 3, 4), b);  // the same patch elsewhere in the box
+  REQUIRE(a.size() == 48);
+  CHECK(a.head(16).norm() == doctest::Approx(1.f));
+  CHECK(a.tail(32).norm() == 0.f);  // no motion in the side and top maps
+  CHECK((a - b).norm() < 1e-5f);
+  // Without the crop the cells see the patch at another place.
+  MotionMapHog box(small_dmm(), hog_window(5, 2, 4, "box"));
+  box.pool(front_patch(5, 1, 2, 3, 4), a);
+  box.pool(front_patch(5, 4, 5, 3, 4), b);
+  CHECK((a - b).norm() > 0.1f);
+}
+
+TEST_CASE("dmm-hog: a vertical edge votes for the horizontal gradient; bins 0 keeps the cells' means") {
+  // Motion on the left half of the front map only: the gradient at the edge is along x.
+  WindowParams w = hog_window(2, 1, 4, "box");
+  MotionMapHog hog(small_dmm(), w);
+  Eigen::VectorXf seq = front_patch(2, 0, 0, 4, 10), out;
+  hog.pool(seq, out);
+  // One cell, 4 bins centred at 22.5, 67.5, 112.5 and 157.5 degrees: angle 0 (and 180) splits
+  // between the first and the last; nothing in the vertical bins.
+  CHECK(out(0) == doctest::Approx(out(3)));
+  CHECK(out(0) > 0.5f);
+  CHECK(out(1) == 0.f);
+  CHECK(out(2) == 0.f);
+  w.hog_bins = 0, w.hog_cells = 2;
+  MotionMapHog means(small_dmm(), w);
+  means.pool(seq, out);
+  REQUIRE(out.size() == 3 * 4);
+  // Front cells (2 x 2): left column 2 x 0.5 (summed over 2 frames) on every cell, right column 0.
+  CHECK(out(0) == doctest::Approx(out(2)));
+  CHECK(out(1) == 0.f);
+  CHECK(out(0) == doctest::Approx(1 / std::sqrt(2.f)));
+}
+
+TEST_CASE("dmm: the motion threshold drops small changes of the maps") {
+  DescriptorParams p = small_dmm();
+  test::PersonPose pose;
+  pose.motion = test::Motion::wave, pose.points = 3000;
+  auto moved = [&](double threshold) {
+    p.motion_threshold = threshold;
+    VoxelDescriptor d(p);
+    Eigen::VectorXf f;
+    pose.phase = 0.f;
+    d.compute(test::make_person(pose, 3), f);
+    pose.phase = 0.1f;
+    d.compute(test::make_person(pose, 3), f);
+    return std::pair{f.sum(), int((f.array() > 0).count())};
+  };
+  const auto [all, cells] = moved(0.0);
+  const auto [big, big_cells] = moved(0.2);
+  CHECK(cells > 0);
+  CHECK(big_cells < cells);
+  CHECK(big < all);
+}
+
+TEST_CASE("linear svm: one-vs-rest machines separate classes and round-trip") {
+  SplitMix64 rng(9);
+  const int d = 6, classes = 3;
+  auto sample = [&](int c) {
+    Eigen::VectorXf x = 0.3f * Eigen::VectorXf::NullaryExpr(d, [&] { return float(rng.normal()); });
+    x(c) += 2.f;
+    return x;
+  };
+  Eigen::MatrixXf X(90, d);
+  std::vector<int> y;
+  for (int i = 0; i < 90; ++i) X.row(i) = sample(i % classes).transpose(), y.push_back(i % classes);
+  LinearSvmClassifier svm(1.0, 200, 1);
+  svm.fit(X, y, classes);
+  CHECK(svm.dims() == d);
+  nlohmann::json j;
+  svm.to_json(j);
+  LinearSvmClassifier back;
+  back.from_json(j);
+  int ok = 0;
+  Prediction p, q;
+  for (int i = 0; i < 60; ++i) {
+    const Eigen::VectorXf x = sample(i % classes);
+    svm.predict(x, p), back.predict(x, q);
+    ok += p.label == i % classes;
+    CHECK(p.scores.sum() == doctest::Approx(1.0).epsilon(1e-4));
+    CHECK(q.label == p.label);
+  }
+  CHECK(ok >= 57);
+}
+
+TEST_CASE("a dmm-hog model with svm round-trips, checks the hog settings, and runs in the recogniser") {
+  auto dir = test::scratch_dir("motion_map_hog");
+  RecognitionParams params;
+  params.descriptor = small_dmm();
+  params.window = hog_window(16, 3, 6);
+  params.classifier.type = "svm";
+  params.segmenter.fusion = "off";
+  auto model = std::make_shared<ActionModel>();
+  model->descriptor = params.descriptor, model->window = params.window, model->classifier_params = params.classifier;
+  model->classes = {"standing", "hand_waving"};
+  CHECK(model->feature_size() == 3 * 9 * 6);
+  std::vector<Eigen::VectorXf> seqs;
+  std::vector<int> labels;
+  for (int actor = 0; actor < 3; ++actor)
+    for (int c = 0; c < 2; ++c) {
+      VoxelDescriptor d(params.descriptor);
+      FrameDescriptors clip;
+      for (int f = 0; f < 50; ++f) {
+        test::PersonPose pose;
+        pose.motion = c ? test::Motion::wave : test::Motion::still;
+        pose.phase = float(f) / 30.f + 0.2f * float(actor), pose.points = 1500;
+        Eigen::VectorXf v;
+        if (d.compute(test::make_person(pose, uint64_t(100 * actor + f)), v)) clip.push_back(v);
+      }
+      for (auto& q : training_sequences(clip, params.window)) seqs.push_back(q), labels.push_back(c);
+    }
+  model->train(seqs, labels);
+  const auto path = (dir / "hog.model").string();
+  model->save(path);
+  ActionModel back = ActionModel::load(path);
+  CHECK(back.window == model->window);
+  CHECK(back.classifier->kind() == "svm");
+  Prediction a, b;
+  for (size_t i = 0; i < seqs.size(); i += 7) {
+    model->predict(seqs[i], a), back.predict(seqs[i], b);
+    CHECK(b.label == a.label);
+    CHECK(b.confidence == doctest::Approx(a.confidence).epsilon(1e-3));
+  }
+  CHECK_NOTHROW(back.check_fits(params, "hog.model"));
+  RecognitionParams other = params;
+  other.window.hog_cells = 4;
+  CHECK_THROWS_WITH_AS(back.check_fits(other, "hog.model"), doctest::Contains("recognition.window.hog_cells: model 3, config 4"),
+                       InputError);
+
+  ActionRecognizer rec(params, model);
+  std::vector<ActionEvent> events;
+  int waving = 0, predicted = 0;
+  for (int f = 0; f < 50; ++f) {
+    test::PersonPose pose;
+    pose.motion = test::Motion::wave, pose.phase = float(f) / 30.f + 0.5f, pose.points = 1500;
+    auto cloud = test::make_person(pose, uint64_t(7000 + f));
+    rec.update(f / 30.0, {{1, {0, 0, 0.9f}, {0.6f, 0.3f, 1.75f}, &cloud}}, events);
+    const TrackStatus* st = rec.status_of(1);
+    REQUIRE(st);
+    if (!st->classifier_label.empty()) ++predicted, waving += st->classifier_label == "hand_waving";
+  }
+  CHECK(predicted >= 50 - params.window.length);
+  CHECK(waving >= predicted * 9 / 10);
+}
+
+TEST_CASE("hog pooling needs depth motion maps") {
+  ActionModel m;
+  m.window = hog_window(4, 2, 4);
+  m.classes = {"a"};
+  std::vector<Eigen::VectorXf> seqs{Eigen::VectorXf::Zero(m.sequence_size())};
+  CHECK_THROWS_AS(m.train(seqs, {0}), InputError);
+}
