@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 namespace actiond::recognition {
@@ -46,7 +47,10 @@ void LinearSvmClassifier::fit(const Eigen::MatrixXf& X, const std::vector<int>& 
   if (n == 0 || classes <= 0 || size_t(n) != y.size()) throw InputError("svm: no training samples");
   Eigen::MatrixXd Xb(n, d + 1);
   Xb.leftCols(d) = X.cast<double>();
-  Xb.col(d).setOnes();
+  // The bias feature at the samples' RMS norm: a constant 1 beside features of norm ~10 would
+  // make the (regularised) bias expensive, and with 1 class against 19 the bias matters.
+  const double bias_feature = std::max(1.0, std::sqrt(Xb.leftCols(d).rowwise().squaredNorm().mean()));
+  Xb.col(d).setConstant(bias_feature);
   const Eigen::VectorXd sq_norms = Xb.rowwise().squaredNorm();
   weights_.resize(d, classes);
   bias_.resize(classes);
@@ -61,7 +65,7 @@ void LinearSvmClassifier::fit(const Eigen::MatrixXf& X, const std::vector<int>& 
     }
     const Eigen::VectorXd w = fit_one(Xb, sq_norms, yc, c_, std::max(1, iterations_), rng);
     weights_.col(c) = w.head(d).cast<float>();
-    bias_(c) = float(w(d));
+    bias_(c) = float(w(d) * bias_feature);
   }
 }
 

@@ -4,8 +4,8 @@
 // |w|^2 / 2 + C sum_i max(0, 1 - y_i (w'x_i + b)) by dual coordinate descent (Hsieh et al. 2008,
 // the LIBLINEAR solver): one pass visits every sample in a shuffled order and moves its dual
 // variable alpha_i in [0, C] to the optimum of its coordinate, keeping w = sum_i alpha_i y_i x_i
-// up to date, so a pass costs one dot product per sample. The bias is a constant feature of 1
-// (regularised with w, as in LIBLINEAR). Passes stop when no dual variable moves by more than
+// up to date, so a pass costs one dot product per sample. The bias is a constant feature
+// (regularised with w, as in LIBLINEAR; at the samples' RMS norm rather than 1). Passes stop when no dual variable moves by more than
 // the tolerance, or after svm_iterations passes.
 //
 // Scores: the decision values w_c'x + b_c through a softmax (a margin of 1 is worth a factor e);
