@@ -12,6 +12,17 @@ namespace {
 // and a point clamped into a border cell would otherwise stretch the crop to the whole box.
 constexpr float kCropFraction = 0.1f;
 
+// atan2 folded to [0, pi) (unsigned orientation), to about 0.005 rad: a bin is pi / hog_bins
+// wide, and libm's atan2 was a fifth of the pooling time.
+float unsigned_angle(float y, float x) {
+  if (y < 0 || (y == 0 && x < 0)) y = -y, x = -x;  // the opposite direction: same orientation
+  const float ax = std::abs(x);
+  // atan(z) ~ z (pi/4 + 0.273 (1 - z)) on [0, 1] (Rajan et al. 2006).
+  auto atan01 = [](float z) { return z * (0.7853982f + 0.273f * (1.f - z)); };
+  const float a = ax >= y ? atan01(y / ax) : 1.5707963f - atan01(ax / y);
+  return x >= 0 ? a : 3.1415927f - a;
+}
+
 }  // namespace
 
 MotionMapHog::MotionMapHog(const DescriptorParams& d, const WindowParams& w)
@@ -29,6 +40,8 @@ MotionMapHog::MotionMapHog(const DescriptorParams& d, const WindowParams& w)
   whole_.resize(size_t(frame_dim_));
   part_.resize(size_t(frame_dim_));
   crops_.resize(3);
+  col_cell_.resize(size_t(std::max({nx, ny, nz})));
+  row_cell_.resize(col_cell_.size());
 }
 
 int MotionMapHog::size() const { return ((1 << levels_) - 1) * int(maps_.size()) * values_per_map(); }
@@ -58,25 +71,29 @@ MotionMapHog::Crop MotionMapHog::motion_crop(const float* map, const View& v) co
 void MotionMapHog::describe(const float* map, const View& v, const Crop& c, float* out) const {
   const int per = values_per_map(), w = c.x1 - c.x0, h = c.y1 - c.y0;
   std::fill(out, out + per, 0.f);
-  auto at = [&](int x, int y) { return map[std::clamp(y, 0, v.height - 1) * v.width + std::clamp(x, 0, v.width - 1)]; };
-  for (int y = c.y0; y < c.y1; ++y)
+  // Cell of each column and row of the crop, once (no division per cell of the map).
+  for (int x = 0; x < w; ++x) col_cell_[size_t(x)] = x * cells_ / w;
+  for (int y = 0; y < h; ++y) row_cell_[size_t(y)] = y * cells_ / h * cells_;
+  for (int y = c.y0; y < c.y1; ++y) {
+    const float* row = map + y * v.width;
+    const float* up = map + std::min(y + 1, v.height - 1) * v.width;
+    const float* down = map + std::max(y - 1, 0) * v.width;
     for (int x = c.x0; x < c.x1; ++x) {
-      const int cell = ((y - c.y0) * cells_ / h) * cells_ + (x - c.x0) * cells_ / w;
+      const int cell = row_cell_[size_t(y - c.y0)] + col_cell_[size_t(x - c.x0)];
       if (bins_ == 0) {
-        out[cell] += at(x, y);
+        out[cell] += row[x];
         continue;
       }
-      const float gx = at(x + 1, y) - at(x - 1, y), gy = at(x, y + 1) - at(x, y - 1);
+      const float gx = row[std::min(x + 1, v.width - 1)] - row[std::max(x - 1, 0)], gy = up[x] - down[x];
+      if (gx == 0.f && gy == 0.f) continue;  // most of a DMM is empty
       const float mag = std::sqrt(gx * gx + gy * gy);
-      if (mag <= 0.f) continue;  // most of a DMM is empty: no atan2 there
-      float a = std::atan2(gy, gx);
-      if (a < 0) a += float(M_PI);  // unsigned orientation in [0, pi)
-      const float pos = a / float(M_PI) * float(bins_) - 0.5f;
+      const float pos = unsigned_angle(gy, gx) / 3.1415927f * float(bins_) - 0.5f;
       const float lo = std::floor(pos), t = pos - lo;
       const int b0 = (int(lo) + bins_) % bins_, b1 = (b0 + 1) % bins_;
       out[cell * bins_ + b0] += (1 - t) * mag;
       out[cell * bins_ + b1] += t * mag;
     }
+  }
   if (bins_ == 0)  // cell means: a crop smaller than the grid leaves cells empty (zero)
     for (int cy = 0; cy < cells_; ++cy)
       for (int cx = 0; cx < cells_; ++cx) {

@@ -50,6 +50,7 @@ class MotionMapHog {
   bool crop_motion_;
   std::vector<float> whole_, part_;  // summed frames of the window and of one part
   std::vector<Crop> crops_;          // per view (3)
+  mutable std::vector<int> col_cell_, row_cell_;  // describe: cell of each crop column and row
 };
 
 }  // namespace actiond::recognition
