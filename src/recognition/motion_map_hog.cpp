@@ -106,6 +106,9 @@ void MotionMapHog::describe(const float* map, const View& v, const Crop& c, floa
   for (int k = 0; k < per; ++k) norm += out[k] * out[k];
   if (norm > 0.f)
     for (int k = 0; k < per; ++k) out[k] /= std::sqrt(norm);
+  // Square roots of the unit-length histograms (the Hellinger kernel of histograms, Perronnin et
+  // al. 2010): the few strong edges of a limb's path no longer drown the weaker ones.
+  for (int k = 0; k < per; ++k) out[k] = std::sqrt(out[k]);
 }
 
 void MotionMapHog::pool(const Eigen::VectorXf& seq, Eigen::VectorXf& out) {

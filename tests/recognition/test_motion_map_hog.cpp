@@ -42,14 +42,15 @@ Eigen::VectorXf front_patch(int length, int x0, int y0, int w, int h) {
 
 }  // namespace
 
-TEST_CASE("dmm-hog: size, unit-length maps, and the crop makes it invariant to where the motion is") {
+TEST_CASE("dmm-hog: size, normalised maps, and the crop makes it invariant to where the motion is") {
   MotionMapHog hog(small_dmm(), hog_window(5, 2, 4));
   CHECK(hog.size() == 3 * 2 * 2 * 4);
   Eigen::VectorXf a, b;
   hog.pool(front_patch(5, 1, 2, 3, 4), a);
   hog.pool(front_patch(5, 4, 5, 3, 4), b);  // the same patch elsewhere in the box
   REQUIRE(a.size() == 48);
-  CHECK(a.head(16).norm() == doctest::Approx(1.f));
+  // Square roots of a unit-length histogram: the fourth powers sum to 1.
+  CHECK(a.head(16).array().square().square().sum() == doctest::Approx(1.f));
   CHECK(a.tail(32).norm() == 0.f);  // no motion in the side and top maps
   CHECK((a - b).norm() < 1e-5f);
   // Without the crop the cells see the patch at another place.
@@ -78,7 +79,7 @@ TEST_CASE("dmm-hog: a vertical edge votes for the horizontal gradient; bins 0 ke
   // Front cells (2 x 2): left column 2 x 0.5 (summed over 2 frames) on every cell, right column 0.
   CHECK(out(0) == doctest::Approx(out(2)));
   CHECK(out(1) == 0.f);
-  CHECK(out(0) == doctest::Approx(1 / std::sqrt(2.f)));
+  CHECK(out(0) == doctest::Approx(std::sqrt(1 / std::sqrt(2.f))));  // unit length, then the square root
 }
 
 TEST_CASE("dmm: the motion threshold drops small changes of the maps") {

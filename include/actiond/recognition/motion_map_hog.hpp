@@ -12,7 +12,7 @@
 // split linearly between the two nearest bins); hog_bins = 0 keeps the cells' mean value
 // instead (a resized DMM, as Chen, Liu and Kehtarnavaz 2013 feed to their classifier). Each map's
 // histograms are scaled to unit length, so that a fast and a slow performer of an action give the
-// same shape. With pyramid_levels > 1 the window's halves (quarters, ...) are summed and described
+// same shape, then square-rooted (power normalisation: weak edges count beside strong ones). With pyramid_levels > 1 the window's halves (quarters, ...) are summed and described
 // the same way (with the whole window's crop), which adds the order of the motion.
 #include "actiond/recognition/params.hpp"
 
