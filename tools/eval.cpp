@@ -91,9 +91,10 @@ DescriptorParams parse_descriptor(const std::string& spec, DescriptorParams d) {
 }
 
 std::string descriptor_name(const DescriptorParams& d) {
+  char threshold[32] = "";
+  if (d.motion_threshold > 0) std::snprintf(threshold, sizeof threshold, ":t%g", d.motion_threshold);
   return d.features + ":" + std::to_string(d.nx) + "x" + std::to_string(d.ny) + "x" + std::to_string(d.nz) +
-         (d.facing == "none" ? ":none" : "") + (d.occupancy ? "" : ":noocc") +
-         (d.motion_threshold > 0 ? ":t" + std::to_string(d.motion_threshold).substr(0, 5) : "");
+         (d.facing == "none" ? ":none" : "") + (d.occupancy ? "" : ":noocc") + threshold;
 }
 
 ClassifierParams parse_classifier(const std::string& spec, ClassifierParams c) {
