@@ -180,7 +180,8 @@ ActionModel ActionModel::load(const std::string& path) {
       const auto& g = m.descriptor;
       const long cells = g.features == "dmm" ? long(g.nx) * g.nz + long(g.ny) * g.nz + long(g.nx) * g.ny
                                              : long(g.nx) * g.ny * g.nz;
-      if (g.nx < 1 || g.ny < 1 || g.nz < 1 || g.nx > 4096 || g.ny > 4096 || g.nz > 4096 || cells > 16384)
+      if (g.nx < 1 || g.ny < 1 || g.nz < 1 || g.nx > 4096 || g.ny > 4096 || g.nz > 4096 ||
+          cells > (g.features == "dmm" ? 16384 : 4096))
         throw InputError("model file: descriptor: grid size out of range");
     }
     const auto& w = json_io::field(j, "window", "model");
