@@ -48,8 +48,10 @@ void usage() {
       "  --model FILE         split: test this model instead of training one; continuous: required\n"
       "  --scene FILE.rgbd    continuous: a scene with per-frame truth (repeatable)\n"
       "  --descriptors LIST   loao/split: descriptor variants FEATURES:NXxNYxNZ[:none][:noocc][:tTHRESHOLD] (FEATURES:\n"
-      "                       mean, median, kinematic or dmm; tTHRESHOLD: dmm motion_threshold),\n"
+      "                       mean, median, kinematic or dmm; tTHRESHOLD: dmm motion_threshold), with\n"
+      "                       @POOLING/LENGTH/SAMPLING a window of its own (e.g. @concat/10/sliding)\n"
       "                       e.g. mean:3x3x4,median:3x3x4,kinematic:2x2x2 (default: the config's)\n"
+      "  --fuse W             loao: also score the first and the last result's clip scores fused, (1 - W) first + W last\n"
       "  --classifiers LIST   nn, nn-maha, knn, knn-maha, gmm, gmm-full, lda, crc, svm; suffix -nopca (default: config's)\n"
       "  --actions A,B,...    only these actions\n"
       "  --config FILE / --set KEY=VALUE   configuration (see actiond-train)\n"
@@ -153,6 +155,8 @@ struct Result {
   std::string descriptor, classifier;
   recognition::ConfusionMatrix confusion;
   double seconds = 0;
+  std::vector<Eigen::VectorXf> scores;  // loao: per test clip, in a fixed order (for --fuse)
+  std::vector<int> truth;
 };
 
 void print_result(const Result& r, bool full) {
@@ -400,6 +404,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> features_in;
   bool transition = false;
   int scene_stride = 0;
+  double fuse = 0;
   app::ClipOptions options;
   bool print_segments = false;
   for (int i = 1; i < argc; ++i) {
@@ -421,6 +426,11 @@ int main(int argc, char** argv) {
       else if (a == "--scene-stride") scene_stride = positive_int(a, next());
       else if (a == "--descriptors") descriptors = next();
       else if (a == "--classifiers") classifiers = next();
+      else if (a == "--fuse") {
+        const std::string v = next();
+        fuse = std::strtod(v.c_str(), nullptr);
+        if (!(fuse > 0 && fuse < 1)) throw InputError("--fuse: expected a weight in (0, 1), got '" + v + "'");
+      }
       else if (a == "--actions") actions = next();
       else if (a == "--config") config_path = next();
       else if (a == "--set") sets.push_back(next());
@@ -467,8 +477,17 @@ int main(int argc, char** argv) {
       report["in_view"] = vars[0].in_view.json(vars[0].name);
     } else if (protocol == "loao" || protocol == "split") {
       std::vector<DescriptorParams> dvars;
-      for (const auto& s : split(descriptors)) dvars.push_back(parse_descriptor(s, rp.descriptor));
-      if (dvars.empty()) dvars.push_back(rp.descriptor);
+      std::vector<recognition::WindowParams> dwins;  // per variant: the config's, or the spec's @POOLING/LENGTH/SAMPLING
+      for (const auto& s : split(descriptors)) {
+        const auto at = s.find('@');
+        dvars.push_back(parse_descriptor(s.substr(0, at), rp.descriptor));
+        dwins.push_back(rp.window);
+        if (at == std::string::npos) continue;
+        auto w = split(s.substr(at + 1), '/');
+        if (w.size() != 3) throw InputError("--descriptors " + s + ": expected @POOLING/LENGTH/SAMPLING");
+        dwins.back().pooling = w[0], dwins.back().length = positive_int("--descriptors", w[1]), dwins.back().train_sampling = w[2];
+      }
+      if (dvars.empty()) dvars.push_back(rp.descriptor), dwins.push_back(rp.window);
       std::vector<ClassifierParams> cvars;
       for (const auto& s : split(classifiers)) cvars.push_back(parse_classifier(s, rp.classifier));
       if (cvars.empty()) cvars.push_back(rp.classifier);
@@ -477,6 +496,7 @@ int main(int argc, char** argv) {
       if (!model_path.empty()) {
         given = std::make_unique<recognition::ActionModel>(recognition::ActionModel::load(model_path));
         dvars = {given->descriptor};
+        dwins = {given->window};
       }
       std::vector<std::string> classes = split(actions);
       std::vector<recognition::ManifestClip> train_m, test_m;
@@ -500,6 +520,7 @@ int main(int argc, char** argv) {
       if (!features_in.empty()) {
         // Saved descriptors (actiond-train --features-out): the config's descriptor only.
         dvars = {rp.descriptor};
+        dwins = {rp.window};
         for (const auto& file : features_in) {
           std::vector<std::string> saved;
           for (auto& lc : recognition::load_features(file, saved, rp.descriptor)) {
@@ -546,11 +567,12 @@ int main(int argc, char** argv) {
               for (const auto& l : lab)
                 if (l.actor != actor && !l.frames.empty()) tr.push_back(&l);
               for (const auto& l : scene_tracks[dv]) tr.push_back(&l);
-              auto m = recognition::train_model(tr, train_classes, dvars[dv], rp.window, cp, "", how);
+              auto m = recognition::train_model(tr, train_classes, dvars[dv], dwins[dv], cp, "", how);
               for (const auto& l : lab)
                 if (l.actor == actor) {
                   auto p = recognition::classify_clip(m, l.frames);
                   r.confusion.add(l.label, p.label < 0 ? (l.label + 1) % int(classes.size()) : p.label);
+                  r.scores.push_back(p.scores), r.truth.push_back(l.label);
                 }
             }
           } else {
@@ -561,7 +583,7 @@ int main(int argc, char** argv) {
               for (const auto& l : lab)
                 if (!l.frames.empty()) tr.push_back(&l);
               for (const auto& l : scene_tracks[dv]) tr.push_back(&l);
-              trained = recognition::train_model(tr, train_classes, dvars[dv], rp.window, cp, "", how);
+              trained = recognition::train_model(tr, train_classes, dvars[dv], dwins[dv], cp, "", how);
               m = &trained;
             }
             for (const auto& c : test_clips) {
@@ -575,6 +597,20 @@ int main(int argc, char** argv) {
           print_result(r, results.empty());
           results.push_back(std::move(r));
         }
+      // --fuse W: the first and the last result's clip scores, (1 - W) first + W last (an
+      // experiment: the daemon runs one model).
+      if (fuse > 0 && protocol == "loao" && results.size() >= 2 && results.front().truth == results.back().truth) {
+        const Result &a = results.front(), &b = results.back();
+        Result f{a.descriptor + "+" + b.descriptor, a.classifier + "+" + b.classifier, recognition::ConfusionMatrix(classes), 0};
+        for (size_t i = 0; i < a.scores.size(); ++i) {
+          Eigen::VectorXf s = (1 - float(fuse)) * a.scores[i] + float(fuse) * b.scores[i];
+          Eigen::Index best = 0;
+          s.maxCoeff(&best);
+          f.confusion.add(a.truth[i], int(best));
+        }
+        print_result(f, false);
+        results.push_back(std::move(f));
+      }
       auto& arr = report["results"] = nlohmann::json::array();
       for (const auto& r : results) {
         nlohmann::json j;
