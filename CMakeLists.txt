@@ -16,6 +16,10 @@ option(ACTIOND_TESTS "Build the tests" ON)
 option(ACTIOND_BENCH_PEERS "Build the PCL / Open3D peers into actiond-bench" OFF)
 
 add_compile_options(-Wall -Wextra)
+# Nothing here enables floating-point exceptions, so comparisons may be speculated: that lets GCC
+# turn the branchless float tests of inner loops (the voxel filter's box test) into vector code.
+# Results are unchanged (IEEE semantics stay; only traps are assumed off).
+add_compile_options(-fno-trapping-math)
 if(ACTIOND_WERROR)
   add_compile_options(-Werror)
 endif()

@@ -114,7 +114,7 @@ bool BoxCells::configure(const int32_t lo[3], const int32_t hi[3], size_t max_ce
   // All -1 between uses; grown with headroom (a person's box grows as they come closer).
   if (ids_.size() < cells) ids_.assign(std::min(max_cells, cells + cells / 2), -1);
   for (int a = 0; a < 3; ++a) lo_[a] = lo[a];
-  nx_ = int32_t(n[0]), nxy_ = int32_t(n[0] * n[1]);
+  nx_ = int32_t(n[0]), nxy_ = int32_t(n[0] * n[1]), ny_ = int32_t(n[1]), nz_ = int32_t(n[2]);
   return true;
 }
 

@@ -80,12 +80,13 @@ inline bool VoxelFilter::key_of(const PointCloud& in, uint32_t i, Key& k) const 
   return true;
 }
 
-// The cloud paths through the box table: one pass for the box of the points' cells, one to add
-// them. False (nothing done) when the box is too large for the table.
-bool VoxelFilter::filter_box(const PointCloud& in, int stride, const uint32_t* subset, size_t n) {
+// The box of the points' cells, for the table; false when it is too large for it. `widen` adds a
+// margin of an eighth of the box on each side (within the table's limit), so that the next
+// organised cloud of the same camera fits it too.
+bool VoxelFilter::measure_box(const PointCloud& in, int stride, const uint32_t* subset, size_t n, bool widen) {
   // The box in metres first (floor(v / leaf) is monotonic, so the extreme cells are those of the
   // extreme coordinates). A NaN fails both comparisons and leaves the box as it is; over a whole
-  // cloud the loop is contiguous and vectorises.
+  // cloud the loop is contiguous.
   float lo_m[3] = {INFINITY, INFINITY, INFINITY}, hi_m[3] = {-INFINITY, -INFINITY, -INFINITY};
   const auto extend = [&](uint32_t i) {
     const float v[3] = {in.x[i], in.y[i], in.z[i]};
@@ -98,41 +99,115 @@ bool VoxelFilter::filter_box(const PointCloud& in, int stride, const uint32_t* s
     for (uint32_t i = 0; i < uint32_t(in.size()); ++i) extend(i);
   else
     each_point(in, stride, subset, n, extend);
-  const bool any = lo_m[0] <= hi_m[0];
-  int32_t lo[3], hi[3];
+  if (!(lo_m[0] <= hi_m[0])) {  // no valid point: any box will do
+    const int32_t zero[3] = {0, 0, 0};
+    return box_.configure(zero, zero, kMaxBoxCells);
+  }
+  int32_t lo[3], hi[3], margin[3];
   for (int a = 0; a < 3; ++a) {
     // Beyond +-2^30 cells (or infinite): not for the table; floor_to_int would not be exact.
-    if (any && !(std::abs(lo_m[a] * inv_leaf_) < 1e9f && std::abs(hi_m[a] * inv_leaf_) < 1e9f)) return false;
-    lo[a] = any ? floor_to_int(lo_m[a] * inv_leaf_) : 0, hi[a] = any ? floor_to_int(hi_m[a] * inv_leaf_) : 0;
+    if (!(std::abs(lo_m[a] * inv_leaf_) < 1e9f && std::abs(hi_m[a] * inv_leaf_) < 1e9f)) return false;
+    lo[a] = floor_to_int(lo_m[a] * inv_leaf_), hi[a] = floor_to_int(hi_m[a] * inv_leaf_);
+    margin[a] = widen ? std::max(2, (hi[a] - lo[a]) / 8) : 0;
   }
-  if (any && !box_.configure(lo, hi, kMaxBoxCells)) return false;
+  if (widen) {
+    int32_t wlo[3], whi[3];
+    for (int a = 0; a < 3; ++a) wlo[a] = lo[a] - margin[a], whi[a] = hi[a] + margin[a];
+    if (box_.configure(wlo, whi, kMaxBoxCells)) return true;
+  }
+  return box_.configure(lo, hi, kMaxBoxCells);
+}
+
+// Adds the points to the configured box table; false (and nothing added) when a valid point falls
+// outside the box.
+bool VoxelFilter::scan_box(const PointCloud& in, int stride, const uint32_t* subset, size_t n) {
+  // Plain local pointers, as in scan_depth (kept in registers across the stores).
+  const BoxCells::Lookup cells = box_.lookup();
+  const float *px = in.x.data(), *py = in.y.data(), *pz = in.z.data(), inv = inv_leaf_;
+  const uint8_t *pr = in.r.data(), *pg = in.g.data(), *pb = in.b.data();
+  uint32_t* src = src_.data();
+  uint32_t* voxel_of = voxel_of_.data();
+  size_t used = 0;
+  const auto add = [&](uint32_t i, uint32_t cell) {
+    int32_t& id = cells.ids[cell];
+    if (id < 0) {
+      id = int32_t(sums_.size());
+      sums_.emplace_back().cell = cell;  // within the reserved room
+    }
+    src[used] = i, voxel_of[used++] = uint32_t(id);
+    Sum& s = sums_.data()[id];
+    s.x += px[i], s.y += py[i], s.z += pz[i];
+    s.r += pr[i], s.g += pg[i], s.b += pb[i];
+    ++s.count;
+  };
+  // The box in cell units as floats: floor(v) is in [x0, x0 + nx) exactly when v is (x0 is an
+  // integer), and a NaN is in no box.
+  const float fx0 = float(cells.x0), fy0 = float(cells.y0), fz0 = float(cells.z0);
+  const float fx1 = fx0 + float(cells.nx), fy1 = fy0 + float(cells.ny), fz1 = fz0 + float(cells.nz);
+  constexpr uint32_t kOut = UINT32_MAX;
+  bool inside = true;
+  if (!subset && (stride == 1 || !in.organised())) {
+    // Contiguous points in blocks: the cells of a block in a loop without branches (it
+    // vectorises: the floors, the box test and the cell arithmetic of 4 points at a time), then
+    // the table and the sums point by point.
+    constexpr size_t kBlock = 64;
+    uint32_t cell_of[kBlock];
+    const size_t total = in.size();
+    for (size_t b0 = 0; b0 < total && inside; b0 += kBlock) {
+      const size_t m = std::min(kBlock, total - b0);
+      const float *bx = px + b0, *by = py + b0, *bz = pz + b0;
+      for (size_t k = 0; k < m; ++k) {
+        const float vx = bx[k] * inv, vy = by[k] * inv, vz = bz[k] * inv;
+        // & rather than &&: no branch, so the loop vectorises.
+        const bool ok = (vx >= fx0) & (vx < fx1) & (vy >= fy0) & (vy < fy1) & (vz >= fz0) & (vz < fz1);
+        const int32_t ix = floor_to_int(ok ? vx : fx0), iy = floor_to_int(ok ? vy : fy0),
+                      iz = floor_to_int(ok ? vz : fz0);
+        const uint32_t c = cells.cell(ix, iy, iz);
+        cell_of[k] = ok ? c : kOut;
+      }
+      for (size_t k = 0; k < m; ++k) {
+        const uint32_t i = uint32_t(b0 + k);
+        if (cell_of[k] != kOut) {
+          add(i, cell_of[k]);
+        } else if (std::isfinite(px[i]) && std::isfinite(py[i]) && std::isfinite(pz[i])) {
+          inside = false;
+          break;
+        }
+      }
+    }
+  } else {
+    each_point(in, stride, subset, n, [&](uint32_t i) {
+      if (!inside) return;
+      const float vx = px[i] * inv, vy = py[i] * inv, vz = pz[i] * inv;
+      if (vx >= fx0 && vx < fx1 && vy >= fy0 && vy < fy1 && vz >= fz0 && vz < fz1)
+        add(i, cells.cell(floor_to_int(vx), floor_to_int(vy), floor_to_int(vz)));
+      else if (std::isfinite(px[i]) && std::isfinite(py[i]) && std::isfinite(pz[i]))
+        inside = false;
+    });
+  }
+  for (const Sum& s : sums_) box_.id(s.cell) = -1;  // empty again for the next call
+  if (!inside) {
+    sums_.clear();
+    return false;
+  }
+  used_ = used;
+  return true;
+}
+
+// The cloud paths through the box table. An organised cloud (a camera's frame) first tries the
+// box kept from the last one: the room stays where it is, and testing each point against the box
+// costs less than a pass to measure it; a point outside undoes the scan, and the box is measured
+// (widened, for the next frames). Other clouds (a person's points, which move) measure their box.
+// False (nothing done) when the box is too large for the table.
+bool VoxelFilter::filter_box(const PointCloud& in, int stride, const uint32_t* subset, size_t n) {
   start(n);
   reserve_sums(n);
-  if (any) {
-    // Plain local pointers, as in scan_depth (kept in registers across the stores).
-    const BoxCells::Lookup cells = box_.lookup();
-    const float *px = in.x.data(), *py = in.y.data(), *pz = in.z.data(), inv = inv_leaf_;
-    const uint8_t *pr = in.r.data(), *pg = in.g.data(), *pb = in.b.data();
-    uint32_t* src = src_.data();
-    uint32_t* voxel_of = voxel_of_.data();
-    size_t used = 0;
-    each_point(in, stride, subset, n, [&](uint32_t i) {
-      const float x = px[i], y = py[i], z = pz[i];
-      if (!std::isfinite(z) || !std::isfinite(x) || !std::isfinite(y)) return;
-      const uint32_t cell = cells.cell(floor_to_int(x * inv), floor_to_int(y * inv), floor_to_int(z * inv));
-      int32_t& id = cells.ids[cell];
-      if (id < 0) {
-        id = int32_t(sums_.size());
-        sums_.emplace_back().cell = cell;
-      }
-      src[used] = i, voxel_of[used++] = uint32_t(id);
-      Sum& s = sums_.data()[id];
-      s.x += x, s.y += y, s.z += z;
-      s.r += pr[i], s.g += pg[i], s.b += pb[i];
-      ++s.count;
-    });
-    used_ = used;
-    for (const Sum& s : sums_) box_.id(s.cell) = -1;  // empty again for the next call
+  const bool keep = !subset && in.organised();
+  if (!(keep && box_kept_ && scan_box(in, stride, subset, n))) {
+    box_kept_ = false;
+    if (!measure_box(in, stride, subset, n, keep)) return false;
+    box_kept_ = keep;
+    scan_box(in, stride, subset, n);  // every point is inside the measured box
   }
   finish();
   return true;

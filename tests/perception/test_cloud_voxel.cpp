@@ -249,3 +249,29 @@ TEST_CASE("VoxelFilter from the depth image = VoxelFilter on the built cloud (fr
   bad.depth.resize(320, 240);
   CHECK_THROWS_AS(b.filter(bad, builder, 2), InputError);
 }
+
+TEST_CASE("VoxelFilter on organised clouds keeps the box: frames inside it, beyond it, and empty") {
+  // Frames of one camera through one filter (which keeps the widened box of the first) against a
+  // fresh filter per frame (which measures each): the same grids, whether a frame lies inside the
+  // kept box, reaches beyond it (a person walking in, a far reading) or has no valid point.
+  const CameraIntrinsics k;
+  CloudBuilder builder(k);
+  VoxelFilter kept(0.06);
+  for (int frame = 0; frame < 5; ++frame) {
+    CAPTURE(frame);
+    test::DepthScene s(k, 2.2f, 20.0f);
+    s.add_box({-1.0f, 1.0f, 0}, {-0.4f, 1.6f, 0.8f}, {140, 90, 50});
+    if (frame != 1) s.add_person(0.5f - 0.4f * float(frame), 3.0f, 1.8f, 0.3f, {200, 30, 30}, {30, 30, 80}, 1);
+    if (frame == 3) s.add_box({-3.5f, 6.5f, 0}, {3.5f, 6.6f, 2.8f}, {200, 200, 190});  // far beyond the kept box
+    Frame f = s.render(uint64_t(5 + frame));
+    // The top row sees above the floor: a reading there at 7.9 m is high above everything before.
+    if (frame == 3) f.depth.data[size_t(k.width / 2)] = uint16_t(std::lround(7.9 / f.depth.unit_m));
+    if (frame == 4) std::fill(f.depth.data.begin(), f.depth.data.end(), uint16_t(0));  // nothing valid
+    const PointCloud& cloud = builder.build(f);
+    VoxelFilter fresh(0.06);
+    for (int stride : {1, 2}) {
+      CAPTURE(stride);
+      check_same_grid(kept.filter(cloud, stride), fresh.filter(cloud, stride));
+    }
+  }
+}

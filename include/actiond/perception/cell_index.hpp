@@ -121,16 +121,17 @@ class BoxCells {
   struct Lookup {  // as FrustumCells::Lookup: plain values for inner loops
     int32_t* ids;
     int32_t x0, y0, z0, nx, nxy;
+    int32_t ny, nz;  // the box's extent: a cell is inside when 0 <= ix - x0 < nx, and so on
     uint32_t cell(int32_t ix, int32_t iy, int32_t iz) const {
       return uint32_t((iz - z0) * nxy + (iy - y0) * nx + (ix - x0));
     }
   };
-  Lookup lookup() { return {ids_.data(), lo_[0], lo_[1], lo_[2], nx_, nxy_}; }
+  Lookup lookup() { return {ids_.data(), lo_[0], lo_[1], lo_[2], nx_, nxy_, ny_, nz_}; }
   int32_t& id(uint32_t cell) { return ids_[cell]; }
 
  private:
   int32_t lo_[3] = {0, 0, 0};
-  int32_t nx_ = 0, nxy_ = 0;
+  int32_t nx_ = 0, nxy_ = 0, ny_ = 0, nz_ = 0;
   std::vector<int32_t> ids_;
 };
 

@@ -69,6 +69,8 @@ class VoxelFilter {
   void scan_depth(const Frame& frame, const CloudBuilder& builder, int stride, CellId&& cell_id);
   bool frustum_ready(const Frame& frame, const CloudBuilder& builder);
   bool filter_box(const PointCloud& in, int stride, const uint32_t* subset, size_t n);
+  bool measure_box(const PointCloud& in, int stride, const uint32_t* subset, size_t n, bool widen);
+  bool scan_box(const PointCloud& in, int stride, const uint32_t* subset, size_t n);
   void filter_hash(const PointCloud& in, int stride, const uint32_t* subset, size_t n);
   void finish();
 
@@ -78,6 +80,7 @@ class VoxelFilter {
   FrustumCells frustum_;
   BoxCells box_;
   bool frustum_too_large_ = false;  // for frustum_.config()
+  bool box_kept_ = false;           // box_ holds the widened box of the last organised cloud
   std::vector<Sum> sums_;
   std::vector<uint32_t> src_, voxel_of_;  // per point added: its index and its voxel
   std::vector<uint32_t> cursor_;          // finish(): per voxel, where its next source goes
