@@ -56,6 +56,20 @@ pkg_check_modules(OPENSSL REQUIRED IMPORTED_TARGET openssl)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 
+# A unity build (CMAKE_UNITY_BUILD=ON, what tools/check uses to stay within CI's time) compiles
+# a target's files in batches, which parses Eigen, json and doctest once a batch and instantiates
+# their templates once. These files are compiled on their own: a second stb_image user; Impl
+# classes whose members use a type of the file's anonymous namespace (fine in one file, a
+# subobject-linkage warning once the file is included into another); small helpers of the same
+# name in the anonymous namespaces of sim's files (sq, rgb, kPi); the tests that replace operator
+# new (tests/alloc_count.hpp), whose inlined new would meet other files' deletes
+# (-Wmismatched-new-delete).
+set_source_files_properties(src/app/pipeline.cpp src/io/mat_file.cpp src/io/rgbd_file.cpp src/service/server.cpp
+                            src/sim/renderer.cpp src/sim/scene.cpp src/sim/scene_builder.cpp
+                            tests/app/test_pipeline_alloc.cpp tests/flow/test_flow_parts.cpp
+                            tests/recognition/test_recognizer_alloc.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/actiond/version.hpp @ONLY)
 
 # One static library per module, so that the layering of DESIGN.md is enforced by the linker:
@@ -104,6 +118,10 @@ foreach(src ${tool_srcs})
   target_sources(actiond-${name} PRIVATE ${parts})
   target_include_directories(actiond-${name} PRIVATE ${CMAKE_SOURCE_DIR}/tools)
 endforeach()
+
+# The bench's subcommands (tools/bench/*.cpp) each register themselves through the same names in
+# their anonymous namespaces: compiled one by one, also in a unity build.
+set_target_properties(actiond-bench PROPERTIES UNITY_BUILD OFF)
 
 # The PCL / Open3D peers of `actiond-bench peers` (tools/bench/peers.cpp compiles to nothing
 # without them). Only the bench links them; the daemon never does.

@@ -3,7 +3,9 @@
 // with a message when a real data set is absent (CI without ../shared must still pass).
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 namespace actiond::test {
@@ -19,6 +21,13 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;
+}
+
+// Writes a text fixture file.
+inline void write_text(const std::filesystem::path& p, const std::string& s) { std::ofstream(p) << s; }
+// Seconds elapsed since t0 on the steady clock.
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace actiond::test

@@ -13,7 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void write_text(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
 
 // A tiny sequence: frames 3, 5 and 10 of 4x2 pixels, depth 1000 + 100 * number + pixel, colour and
 // masks (the left half is the person).
@@ -111,7 +110,7 @@ TEST_CASE("image sequence kinect-person-turning: 100 frames with person masks") 
 
 TEST_CASE("image sequence: order by number, timestamps, masks, intrinsics, loop") {
   auto dir = make_sequence("seq-small");
-  write_text(dir / "intrinsics.json", R"({"width": 4, "height": 2, "intrinsic_matrix": [3, 0, 0, 0, 4, 0, 1.5, 0.5, 1]})");
+  test::write_text(dir / "intrinsics.json", R"({"width": 4, "height": 2, "intrinsic_matrix": [3, 0, 0, 0, 4, 0, 1.5, 0.5, 1]})");
   io::ImageSequenceParams p;
   p.fps = 10;
   io::SourceOptions o;
@@ -134,7 +133,7 @@ TEST_CASE("image sequence: order by number, timestamps, masks, intrinsics, loop"
   }
 
   // Numbers as times (microseconds), and the OpenCV intrinsics file wins over the JSON one.
-  write_text(dir / "000003_camera.xml",
+  test::write_text(dir / "000003_camera.xml",
              "<?xml version=\"1.0\"?>\n<opencv_storage>\n<intrinsic type_id=\"opencv-matrix\">\n<rows>3</rows>\n"
              "<cols>3</cols>\n<dt>f</dt>\n<data>\n 2. 0. 1.5 0. 2. 0.5 0. 0. 1.</data></intrinsic>\n"
              "</opencv_storage>\n");
@@ -199,18 +198,18 @@ TEST_CASE("image sequence errors name the folder and the file") {
   CHECK(error_of(dir).find("000003_depth.png' is not a 16-bit PNG") != std::string::npos);
 
   dir = make_sequence("seq-xml");
-  write_text(dir / "000003_camera.xml", "<opencv_storage><intrinsic><rows>3</rows><cols>3</cols><data>1 2 3</data>"
+  test::write_text(dir / "000003_camera.xml", "<opencv_storage><intrinsic><rows>3</rows><cols>3</cols><data>1 2 3</data>"
                                         "</intrinsic></opencv_storage>");
   CHECK(error_of(dir).find("000003_camera.xml': <intrinsic> data holds 3 numbers") != std::string::npos);
-  write_text(dir / "000003_camera.xml", "<opencv_storage><R></R></opencv_storage>");
+  test::write_text(dir / "000003_camera.xml", "<opencv_storage><R></R></opencv_storage>");
   CHECK(error_of(dir).find("no <intrinsic> matrix") != std::string::npos);
 
   dir = make_sequence("seq-json");
-  write_text(dir / "intrinsics.json", R"({"width": 640, "height": 480, "fx": 1, "fy": 1, "cx": 0, "cy": 0})");
+  test::write_text(dir / "intrinsics.json", R"({"width": 640, "height": 480, "fx": 1, "fy": 1, "cx": 0, "cy": 0})");
   CHECK(error_of(dir).find("is for 640x480 images, the depth images are 4x2") != std::string::npos);
-  write_text(dir / "intrinsics.json", R"({"width": 4, "height": 2, "intrinsic_matrix": [1, 2]})");
+  test::write_text(dir / "intrinsics.json", R"({"width": 4, "height": 2, "intrinsic_matrix": [1, 2]})");
   CHECK(error_of(dir).find("intrinsic_matrix has 2 values") != std::string::npos);
-  write_text(dir / "intrinsics.json", "{\"width\": 4,");
+  test::write_text(dir / "intrinsics.json", "{\"width\": 4,");
   CHECK(error_of(dir).find("not valid JSON") != std::string::npos);
 
   // A frame of another size is an Error from next(), naming the file; the source goes on after it.

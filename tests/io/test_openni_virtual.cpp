@@ -51,9 +51,6 @@ fs::path child_dir() { return std::getenv(kChildEnv); }
 
 const std::string kCameraUri = std::string("openni://") + vc::kUri;
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Frame `f` holds depth frame `nd` and colour frame `nc` of the pattern, at `w` x `h`.
 void check_pattern(const Frame& f, uint32_t nd, uint32_t nc, int w, int h) {
@@ -151,7 +148,7 @@ Played play_and_check(const std::string& path, const SourceOptions& opt) {
     ++p.frames;
     if (p.frames > n_file + 5) break;  // a player that does not stop
   }
-  p.wall_s = seconds_since(t0);
+  p.wall_s = test::seconds_since(t0);
   CHECK_MESSAGE(st == ReadStatus::End, src->error());
   if (opt.paced)
     CHECK(p.frames <= n_file);
@@ -225,7 +222,7 @@ TEST_CASE(
   int status = 0;
   const auto t0 = std::chrono::steady_clock::now();
   while (waitpid(pid, &status, WNOHANG) == 0) {
-    if (seconds_since(t0) > 300) {
+    if (test::seconds_since(t0) > 300) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
       FAIL("the child process hung; its output is in " << log);

@@ -10,7 +10,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void write_text(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
 
 std::string ascii_pcd(int width, int height, const std::string& points, bool color = true) {
   return std::string("FIELDS x y z") + (color ? " rgb" : "") + "\nSIZE 4 4 4" + (color ? " 4" : "") + "\nTYPE F F F" +
@@ -73,10 +72,10 @@ TEST_CASE("PCD source: unorganised clouds are projected with the default intrins
     std::snprintf(b, sizeof b, "%.7f %.7f %.7f", (col - 319.5) * z / 525, (row - 239.5) * z / 525, z);
     return std::string(b);
   };
-  write_text(dir / "b.pcd", ascii_pcd(5, 1,
+  test::write_text(dir / "b.pcd", ascii_pcd(5, 1,
                                       px(100, 50, 2) + " 16711680\n" + px(100, 50, 1) + " 65280\n" + px(600, 400, 3) +
                                           " 255\n0 0 -1 255\n" + px(-50, 10, 1) + " 255\n"));
-  write_text(dir / "a.pcd", ascii_pcd(1, 1, px(10, 10, 0.5) + " 0\n"));
+  test::write_text(dir / "a.pcd", ascii_pcd(1, 1, px(10, 10, 0.5) + " 0\n"));
   io::PcdSourceParams p;
   p.fps = 4;
   io::PcdSource src(dir.string(), {}, p);
@@ -104,7 +103,7 @@ TEST_CASE("PCD source: an organised cloud off a pinhole grid is projected; no co
   std::string pts;
   for (int i = 0; i < 200; ++i)  // 20 x 10 organised, but the points are scattered (not on their pixel rays)
     pts += std::to_string(((i * 37) % 101) * 0.01 - 0.5) + " " + std::to_string(((i * 53) % 89) * 0.01 - 0.4) + " 2\n";
-  write_text(dir / "scatter.pcd", ascii_pcd(20, 10, pts, false));
+  test::write_text(dir / "scatter.pcd", ascii_pcd(20, 10, pts, false));
   io::PcdSource src((dir / "scatter.pcd").string(), {});
   CHECK(!src.organised_grid());
   CHECK(src.fit_rms_px() > 0.5);
@@ -133,14 +132,14 @@ TEST_CASE("PCD source errors name the path and the file") {
   auto empty = test::scratch_dir("pcd-source-empty");
   CHECK_THROWS_WITH_AS(io::PcdSource(empty.string(), {}), doctest::Contains("no .pcd files"), InputError);
   auto dir = test::scratch_dir("pcd-source-bad");
-  write_text(dir / "bad.pcd", "FIELDS x y\n");
+  test::write_text(dir / "bad.pcd", "FIELDS x y\n");
   CHECK_THROWS_WITH_AS(io::PcdSource(dir.string(), {}), doctest::Contains("bad.pcd': line 1"), InputError);
 
   // A broken second file is an Error from next() naming it; the source goes on after it.
   dir = test::scratch_dir("pcd-source-second");
-  write_text(dir / "1.pcd", ascii_pcd(1, 1, "0 0 1 0\n"));
-  write_text(dir / "2.pcd", ascii_pcd(2, 1, "0 0 1 0\n"));
-  write_text(dir / "3.pcd", ascii_pcd(1, 1, "0 0 2 0\n"));
+  test::write_text(dir / "1.pcd", ascii_pcd(1, 1, "0 0 1 0\n"));
+  test::write_text(dir / "2.pcd", ascii_pcd(2, 1, "0 0 1 0\n"));
+  test::write_text(dir / "3.pcd", ascii_pcd(1, 1, "0 0 2 0\n"));
   io::PcdSource src(dir.string(), {});
   Frame f;
   CHECK(src.next(f) == io::ReadStatus::Frame);

@@ -1,6 +1,7 @@
 // ReconnectingSource against a fault-injecting fake source and a virtual clock: reporting, the
 // backoff schedule, resuming, stall detection, and interrupt() ending a wait.
 #include "actiond/io/reconnecting_source.hpp"
+#include "test_support.hpp"
 
 #include <doctest/doctest.h>
 
@@ -223,9 +224,6 @@ class BlockingSource : public FrameSource {
   bool woken_ = false;
 };
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 }  // namespace
 
 TEST_CASE("reconnecting source: interrupt() ends a backoff wait and reaches the inner source") {
@@ -242,7 +240,7 @@ TEST_CASE("reconnecting source: interrupt() ends a backoff wait and reaches the 
     });
     CHECK(src.next(f) == ReadStatus::Timeout);
     stopper.join();
-    CHECK(seconds_since(t0) < 5.0);
+    CHECK(test::seconds_since(t0) < 5.0);
   }
   SUBCASE("while the inner source blocks") {
     ReconnectingSource src("fake://cam", [] { return std::make_unique<BlockingSource>(); });
@@ -255,6 +253,6 @@ TEST_CASE("reconnecting source: interrupt() ends a backoff wait and reaches the 
     });
     CHECK(src.next(f) == ReadStatus::Timeout);
     stopper.join();
-    CHECK(seconds_since(t0) < 5.0);
+    CHECK(test::seconds_since(t0) < 5.0);
   }
 }

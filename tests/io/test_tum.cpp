@@ -11,7 +11,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void write_text(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
 
 std::vector<io::TumEntry> entries(std::initializer_list<double> ts) {
   std::vector<io::TumEntry> v;
@@ -33,8 +32,8 @@ fs::path make_tum(const std::string& name) {
     rgb += std::to_string(tr[k]) + " " + rn + "\n";
     depth += std::to_string(td[k]) + " " + dn + "\r\n";
   }
-  write_text(dir / "rgb.txt", rgb);
-  write_text(dir / "depth.txt", depth);
+  test::write_text(dir / "rgb.txt", rgb);
+  test::write_text(dir / "depth.txt", depth);
   return dir;
 }
 
@@ -123,22 +122,22 @@ TEST_CASE("TUM errors name the folder, the file and the line") {
   CHECK_THROWS_WITH_AS(io::TumSource("/nonexistent/tum", {}), doctest::Contains("not a folder"), InputError);
   auto empty = test::scratch_dir("tum-empty");
   CHECK_THROWS_WITH_AS(io::TumSource(empty.string(), {}), doctest::Contains("no depth.txt"), InputError);
-  write_text(empty / "depth.txt", "# nothing\n");
+  test::write_text(empty / "depth.txt", "# nothing\n");
   CHECK_THROWS_WITH_AS(io::TumSource(empty.string(), {}), doctest::Contains("depth.txt': no entries"), InputError);
 
   auto dir = make_tum("tum-badline");
-  write_text(dir / "rgb.txt", "# color\n0.0 rgb/0.png\n0.1x rgb/1.png\n");
+  test::write_text(dir / "rgb.txt", "# color\n0.0 rgb/0.png\n0.1x rgb/1.png\n");
   CHECK_THROWS_WITH_AS(io::TumSource(dir.string(), {}),
                        doctest::Contains("rgb.txt': line 3: expected 'timestamp filename', found '0.1x rgb/1.png'"),
                        InputError);
-  write_text(dir / "rgb.txt", "0.0 rgb/0.png extra\n");
+  test::write_text(dir / "rgb.txt", "0.0 rgb/0.png extra\n");
   CHECK_THROWS_WITH_AS(io::TumSource(dir.string(), {}), doctest::Contains("line 1: expected"), InputError);
-  write_text(dir / "rgb.txt", "5.0 rgb/0.png\n");
+  test::write_text(dir / "rgb.txt", "5.0 rgb/0.png\n");
   CHECK_THROWS_WITH_AS(io::TumSource(dir.string(), {}), doctest::Contains("no rgb and depth images within 0.02"),
                        InputError);
 
   dir = make_tum("tum-json");
-  write_text(dir / "camera.json", R"({"width": 640, "height": 480, "intrinsic_matrix": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]})");
+  test::write_text(dir / "camera.json", R"({"width": 640, "height": 480, "intrinsic_matrix": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]})");
   CHECK_THROWS_WITH_AS(io::TumSource(dir.string(), {}), doctest::Contains("camera.json is for 640x480 images"),
                        InputError);
 

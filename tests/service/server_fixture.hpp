@@ -11,6 +11,9 @@
 
 namespace actiond::test {
 
+// The webhook signing secret of the webhook tests (Standard Webhooks' example format).
+inline const std::string kWebhookSecret = "whsec_MfKQ9r8GKYqrTwjUPD8ILPZIo2LaLaSw";
+
 inline service::ServiceParams loopback_params(const std::string& scratch) {
   service::ServiceParams p;
   p.listen = "127.0.0.1:0";

@@ -19,7 +19,6 @@ using actiond::test::eventually;
 
 namespace {
 
-const std::string secret = "whsec_MfKQ9r8GKYqrTwjUPD8ILPZIo2LaLaSw";
 
 // A self-signed certificate (its own CA) for IP:127.0.0.1, and its key.
 struct SelfSigned {
@@ -147,7 +146,7 @@ WebhookParams https_hook(int port, const std::string& name) {
   WebhookParams w;
   w.name = name;
   w.url = "https://127.0.0.1:" + std::to_string(port) + "/hooks";
-  w.secret = secret;
+  w.secret = test::kWebhookSecret;
   return w;
 }
 
@@ -175,7 +174,7 @@ TEST_CASE("https webhooks: verified against ca_file, refused without it, unverif
   for (auto* rx : {&trusted, &unchecked}) {
     auto r = rx->requests().at(0);
     CHECK(r.headers["webhook-id"] == "evt_" + std::to_string(id1));
-    CHECK(verify_webhook(secret, r.headers["webhook-id"], r.headers["webhook-timestamp"], r.body,
+    CHECK(verify_webhook(test::kWebhookSecret, r.headers["webhook-id"], r.headers["webhook-timestamp"], r.body,
                          r.headers["webhook-signature"], int64_t(wall_seconds())));
   }
   // The unknown certificate fails verification on every attempt, and then for good.

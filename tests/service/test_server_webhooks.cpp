@@ -18,13 +18,12 @@ using actiond::test::eventually;
 using actiond::test::WebhookReceiver;
 
 namespace {
-const std::string secret = "whsec_MfKQ9r8GKYqrTwjUPD8ILPZIo2LaLaSw";
 
 WebhookParams hook(int port, const std::string& name) {
   WebhookParams w;
   w.name = name;
   w.url = "http://127.0.0.1:" + std::to_string(port) + "/hooks/actiond?k=1";
-  w.secret = secret;
+  w.secret = test::kWebhookSecret;
   return w;
 }
 
@@ -68,7 +67,7 @@ TEST_CASE("webhooks: filtered, signed deliveries that verify") {
     CHECK(r.headers.at("webhook-id") == "evt_" + std::to_string(expected[i]));
     const std::string ts = r.headers.at("webhook-timestamp");
     CHECK(std::abs(std::stoll(ts) - int64_t(wall_seconds())) < 10);
-    CHECK(verify_webhook(secret, r.headers.at("webhook-id"), ts, r.body, r.headers.at("webhook-signature"),
+    CHECK(verify_webhook(test::kWebhookSecret, r.headers.at("webhook-id"), ts, r.body, r.headers.at("webhook-signature"),
                          int64_t(wall_seconds())));
     CHECK_FALSE(verify_webhook("whsec_" + std::string("AAAAAAAAAAAAAAAAAAAAAAAA"), r.headers.at("webhook-id"),
                                ts, r.body, r.headers.at("webhook-signature"), int64_t(wall_seconds())));
