@@ -105,8 +105,10 @@ bool VoxelFilter::measure_box(const PointCloud& in, int stride, const uint32_t* 
   }
   int32_t lo[3], hi[3], margin[3];
   for (int a = 0; a < 3; ++a) {
-    // Beyond +-2^30 cells (or infinite): not for the table; floor_to_int would not be exact.
-    if (!(std::abs(lo_m[a] * inv_leaf_) < 1e9f && std::abs(hi_m[a] * inv_leaf_) < 1e9f)) return false;
+    // Beyond +-2^23 cells (170 km at 2 cm; or infinite): not for the table, whose box test
+    // (scan_box) needs cell numbers that are exact floats.
+    constexpr float kLimit = float(1 << 23);
+    if (!(std::abs(lo_m[a] * inv_leaf_) < kLimit && std::abs(hi_m[a] * inv_leaf_) < kLimit)) return false;
     lo[a] = floor_to_int(lo_m[a] * inv_leaf_), hi[a] = floor_to_int(hi_m[a] * inv_leaf_);
     margin[a] = widen ? std::max(2, (hi[a] - lo[a]) / 8) : 0;
   }
@@ -206,8 +208,9 @@ bool VoxelFilter::filter_box(const PointCloud& in, int stride, const uint32_t* s
   if (!(keep && box_kept_ && scan_box(in, stride, subset, n))) {
     box_kept_ = false;
     if (!measure_box(in, stride, subset, n, keep)) return false;
+    // Every point is inside the measured box; should one not be, the hash takes the cloud.
+    if (!scan_box(in, stride, subset, n)) return false;
     box_kept_ = keep;
-    scan_box(in, stride, subset, n);  // every point is inside the measured box
   }
   finish();
   return true;
