@@ -29,38 +29,24 @@ void LinearDiscriminantClassifier::fit(const Eigen::MatrixXf& X, const std::vect
   Eigen::LLT<Eigen::MatrixXd> llt(S);
   if (llt.info() != Eigen::Success) throw InputError("lda: the shared covariance is not positive definite");
   const Eigen::MatrixXd W = llt.solve(mean.transpose());  // d x classes
-  weights_ = W.cast<float>();
-  bias_.resize(classes);
+  linear_.weights = W.cast<float>();
+  linear_.bias.resize(classes);
   for (int c = 0; c < classes; ++c)
     // A class without samples can never win.
-    bias_(c) = count[size_t(c)] ? float(-0.5 * mean.row(c).dot(W.col(c))) : -1e30f;
+    linear_.bias(c) = count[size_t(c)] ? float(-0.5 * mean.row(c).dot(W.col(c))) : -1e30f;
 }
 
-void LinearDiscriminantClassifier::predict(const Eigen::VectorXf& x, Prediction& out) const {
-  g_.noalias() = weights_.transpose() * x;
-  g_ += bias_;
-  Eigen::Index best = 0;
-  const float top = g_.maxCoeff(&best);
-  out.scores = (g_.array() - top).exp();
-  out.scores /= out.scores.sum();
-  out.label = int(best);
-  out.confidence = out.scores(best);
-}
+void LinearDiscriminantClassifier::predict(const Eigen::VectorXf& x, Prediction& out) const { linear_.predict(x, out); }
 
 void LinearDiscriminantClassifier::to_json(nlohmann::json& j) const {
   j["kind"] = "lda";
   j["shrinkage"] = shrinkage_;
-  j["weights"] = json_io::matrix(weights_);
-  j["bias"] = json_io::matrix(bias_);
+  linear_.to_json(j);
 }
 
 void LinearDiscriminantClassifier::from_json(const nlohmann::json& j) {
-  const std::string w = "classifier";
-  shrinkage_ = json_io::get<double>(j, "shrinkage", w);
-  weights_ = json_io::read_matrix<Eigen::MatrixXf>(j, "weights", w);
-  bias_ = json_io::read_matrix<Eigen::VectorXf>(j, "bias", w);
-  if (bias_.size() != weights_.cols())
-    throw InputError("model file: classifier.bias: expected " + std::to_string(weights_.cols()) + " values");
+  shrinkage_ = json_io::get<double>(j, "shrinkage", "classifier");
+  linear_.from_json(j);
 }
 
 }  // namespace actiond::recognition

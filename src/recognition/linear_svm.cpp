@@ -52,50 +52,36 @@ void LinearSvmClassifier::fit(const Eigen::MatrixXf& X, const std::vector<int>& 
   const double bias_feature = std::max(1.0, std::sqrt(Xb.leftCols(d).rowwise().squaredNorm().mean()));
   Xb.col(d).setConstant(bias_feature);
   const Eigen::VectorXd sq_norms = Xb.rowwise().squaredNorm();
-  weights_.resize(d, classes);
-  bias_.resize(classes);
+  linear_.weights.resize(d, classes);
+  linear_.bias.resize(classes);
   SplitMix64 rng(static_cast<uint64_t>(seed_));
   std::vector<double> yc(static_cast<size_t>(n));
   for (int c = 0; c < classes; ++c) {
     bool any = false;
     for (Eigen::Index i = 0; i < n; ++i) yc[size_t(i)] = y[size_t(i)] == c ? 1.0 : -1.0, any = any || y[size_t(i)] == c;
     if (!any) {  // a class without samples can never win
-      weights_.col(c).setZero(), bias_(c) = -1e30f;
+      linear_.weights.col(c).setZero(), linear_.bias(c) = -1e30f;
       continue;
     }
     const Eigen::VectorXd w = fit_one(Xb, sq_norms, yc, c_, std::max(1, iterations_), rng);
-    weights_.col(c) = w.head(d).cast<float>();
-    bias_(c) = float(w(d) * bias_feature);
+    linear_.weights.col(c) = w.head(d).cast<float>();
+    linear_.bias(c) = float(w(d) * bias_feature);
   }
 }
 
-void LinearSvmClassifier::predict(const Eigen::VectorXf& x, Prediction& out) const {
-  g_.noalias() = weights_.transpose() * x;
-  g_ += bias_;
-  Eigen::Index best = 0;
-  const float top = g_.maxCoeff(&best);
-  out.scores = (g_.array() - top).exp();
-  out.scores /= out.scores.sum();
-  out.label = int(best);
-  out.confidence = out.scores(best);
-}
+void LinearSvmClassifier::predict(const Eigen::VectorXf& x, Prediction& out) const { linear_.predict(x, out); }
 
 void LinearSvmClassifier::to_json(nlohmann::json& j) const {
   j["kind"] = "svm";
   j["c"] = c_;
   j["iterations"] = iterations_;
-  j["weights"] = json_io::matrix(weights_);
-  j["bias"] = json_io::matrix(bias_);
+  linear_.to_json(j);
 }
 
 void LinearSvmClassifier::from_json(const nlohmann::json& j) {
-  const std::string w = "classifier";
-  c_ = json_io::get<double>(j, "c", w);
-  iterations_ = json_io::get<int>(j, "iterations", w);
-  weights_ = json_io::read_matrix<Eigen::MatrixXf>(j, "weights", w);
-  bias_ = json_io::read_matrix<Eigen::VectorXf>(j, "bias", w);
-  if (bias_.size() != weights_.cols())
-    throw InputError("model file: classifier.bias: expected " + std::to_string(weights_.cols()) + " values");
+  c_ = json_io::get<double>(j, "c", "classifier");
+  iterations_ = json_io::get<int>(j, "iterations", "classifier");
+  linear_.from_json(j);
 }
 
 }  // namespace actiond::recognition

@@ -8,6 +8,7 @@
 #include "actiond/recognition/voxel_descriptor.hpp"
 
 #include "recognition/synthetic_flow.hpp"
+#include "recognition/synthetic_model.hpp"
 #include "test_support.hpp"
 
 #include <nlohmann/json.hpp>
@@ -176,25 +177,12 @@ TEST_CASE("the recogniser runs a dmm model with pyramid pooling on its rolling w
   params.window.length = 20, params.window.pooling = "pyramid";
   params.classifier.type = "crc";
   params.segmenter.fusion = "off";
-  auto model = std::make_shared<ActionModel>();
-  model->descriptor = params.descriptor, model->window = params.window, model->classifier_params = params.classifier;
-  model->classes = {"standing", "hand_waving"};
-  std::vector<Eigen::VectorXf> seqs;
-  std::vector<int> labels;
-  for (int actor = 0; actor < 3; ++actor)
-    for (int c = 0; c < 2; ++c) {
-      VoxelDescriptor d(params.descriptor);
-      FrameDescriptors clip;
-      for (int f = 0; f < 60; ++f) {
-        test::PersonPose pose;
-        pose.motion = c ? test::Motion::wave : test::Motion::still;
-        pose.phase = float(f) / 30.f + 0.2f * float(actor), pose.points = 1500;
-        Eigen::VectorXf v;
-        if (d.compute(test::make_person(pose, uint64_t(100 * actor + f)), v)) clip.push_back(v);
-      }
-      for (auto& q : training_sequences(clip, params.window)) seqs.push_back(q), labels.push_back(c);
-    }
-  model->train(seqs, labels);
+  // 3 actors x still and wave (the shared trainer, facing and noise as PersonPose's defaults).
+  test::SyntheticModelSpec spec;
+  spec.classes = {"standing", "hand_waving"};
+  spec.actors = 3, spec.frames = 60, spec.points = 1500, spec.yaw_step = 0, spec.phase_step = 0.2f;
+  spec.yaw0 = test::PersonPose{}.yaw, spec.noise = test::PersonPose{}.noise;
+  auto model = test::synthetic_model(params, spec);
   ActionRecognizer rec(params, model);
   std::vector<ActionEvent> events;
   int waving = 0, predicted = 0;

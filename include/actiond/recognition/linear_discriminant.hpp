@@ -11,6 +11,7 @@
 // class log-likelihoods up to a common constant, through a softmax (the posterior under the
 // model).
 #include "actiond/recognition/classifier.hpp"
+#include "actiond/recognition/linear_scores.hpp"
 
 namespace actiond::recognition {
 
@@ -21,15 +22,13 @@ class LinearDiscriminantClassifier : public Classifier {
   std::string kind() const override { return "lda"; }
   void fit(const Eigen::MatrixXf& X, const std::vector<int>& y, int classes) override;
   void predict(const Eigen::VectorXf& x, Prediction& out) const override;
-  int dims() const override { return int(weights_.rows()); }
+  int dims() const override { return int(linear_.weights.rows()); }
   void to_json(nlohmann::json& j) const override;
   void from_json(const nlohmann::json& j) override;
 
  private:
   double shrinkage_;
-  Eigen::MatrixXf weights_;  // d x classes: S^-1 mu_c per column
-  Eigen::VectorXf bias_;     // per class: -mu_c' S^-1 mu_c / 2
-  mutable Eigen::VectorXf g_;
+  LinearScores linear_;  // weights S^-1 mu_c per class; bias -mu_c' S^-1 mu_c / 2
 };
 
 }  // namespace actiond::recognition

@@ -11,6 +11,7 @@
 // Scores: the decision values w_c'x + b_c through a softmax (a margin of 1 is worth a factor e);
 // the winner is the largest decision value.
 #include "actiond/recognition/classifier.hpp"
+#include "actiond/recognition/linear_scores.hpp"
 
 namespace actiond::recognition {
 
@@ -22,16 +23,14 @@ class LinearSvmClassifier : public Classifier {
   std::string kind() const override { return "svm"; }
   void fit(const Eigen::MatrixXf& X, const std::vector<int>& y, int classes) override;
   void predict(const Eigen::VectorXf& x, Prediction& out) const override;
-  int dims() const override { return int(weights_.rows()); }
+  int dims() const override { return int(linear_.weights.rows()); }
   void to_json(nlohmann::json& j) const override;
   void from_json(const nlohmann::json& j) override;
 
  private:
   double c_;
   int iterations_, seed_;
-  Eigen::MatrixXf weights_;  // d x classes
-  Eigen::VectorXf bias_;     // per class
-  mutable Eigen::VectorXf g_;
+  LinearScores linear_;  // w_c per class, b_c
 };
 
 }  // namespace actiond::recognition
