@@ -30,19 +30,6 @@ constexpr int kSideViewCells = 12;
 // head to the height rules) is far larger; such a segment is no person.
 constexpr float kTopBand = 0.10f, kMaxTopArea = 0.15f;
 constexpr uint8_t kTop = 1, kBottom = 2;  // edge_ flags
-
-// Buffers grow with headroom (reserve_headroom, core/headroom.hpp). A detection's buffers serve whichever person comes in its place next frame: one that must
-// grow grows to 1.5 x the largest seen so far (`largest`), so after warm-up none allocates.
-template <class V>
-void reserve_largest(V& v, size_t n, size_t& largest) {
-  largest = std::max(largest, n);
-  if (v.capacity() < n) v.reserve(largest + largest / 2);
-}
-void copy_cloud(const PointCloud& from, PointCloud& to, size_t& largest) {
-  largest = std::max(largest, from.size());
-  if (to.x.capacity() < from.size()) to.reserve(largest + largest / 2);
-  to = from;
-}
 }  // namespace
 
 PeopleDetector::PeopleDetector(const PerceptionParams& params)
@@ -404,7 +391,7 @@ void PeopleDetector::fill_detection(const PointCloud& cloud, const VoxelGrid& vo
     const Eigen::Vector3f p = R * Eigen::Vector3f(cloud.x[j], cloud.y[j], cloud.z[j]) + t;
     person_points_.set(k, p.x(), p.y(), p.z(), cloud.r[j], cloud.g[j], cloud.b[j]);
   }
-  copy_cloud(flow_filter_.filter(person_points_).cloud, d.cloud, largest_cloud_);
+  copy_largest(flow_filter_.filter(person_points_).cloud, d.cloud, largest_cloud_);
 }
 
 }  // namespace actiond::perception

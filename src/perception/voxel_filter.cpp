@@ -16,6 +16,12 @@ constexpr size_t kMaxFrustumCells = size_t(1) << 22;
 // cells, a person at 2 cm ~0.2 M; a cloud with points much farther apart gets the hash.
 constexpr size_t kMaxBoxCells = size_t(1) << 22;
 
+// The pixels the depth path samples: every stride-th row and column of the builder's cloud.
+size_t depth_samples(const CloudBuilder& builder, int stride) {
+  const size_t cols = builder.ray_x().size(), rows = builder.ray_y().size(), s = size_t(stride);
+  return ((cols + s - 1) / s) * ((rows + s - 1) / s);
+}
+
 // Calls f(i) for the points filter() takes from `in`, in its order: the listed ones (subset), or
 // every stride-th row and column of an organised cloud, or all.
 template <class F>
@@ -254,7 +260,7 @@ void VoxelFilter::scan_depth(const Frame& frame, const CloudBuilder& builder, in
   const float unit = depth.unit_m;
   const std::span<const float> ray_x = builder.ray_x(), ray_y = builder.ray_y();
   const int cols = int(ray_x.size()), rows = int(ray_y.size()), step = builder.stride();
-  const size_t n = size_t((cols + stride - 1) / stride) * size_t((rows + stride - 1) / stride);
+  const size_t n = depth_samples(builder, stride);
   start(n);
   reserve_sums(n);
   // Without colour every point reads the same grey pixel (no branch in the loop).
@@ -313,7 +319,7 @@ const VoxelGrid& VoxelFilter::filter(const Frame& frame, const CloudBuilder& bui
     });
     for (const Sum& s : sums_) frustum_.id(s.cell) = -1;  // empty again for the next frame
   } else {
-    cells_.reset(builder.ray_x().size() * builder.ray_y().size() / size_t(4 * stride * stride) + 16);
+    cells_.reset(depth_samples(builder, stride) / 4 + 16);
     scan_depth(frame, builder, stride, [&](uint32_t, float x, float y, float z) {
       return new_or_found(
           {floor_to_int(x * inv_leaf_), floor_to_int(y * inv_leaf_), floor_to_int(z * inv_leaf_), -1});

@@ -23,17 +23,6 @@ const char* to_string(TrackState s) {
   return "?";
 }
 
-namespace {
-// A person cloud copied into a track's buffer with headroom: the two buffers of a track take
-// turns, people come closer (more points) and tracks are reused for other people, so a buffer
-// that must grow grows to 1.5 x the largest cloud seen so far; after warm-up nothing allocates.
-void copy_cloud(const PointCloud& from, PointCloud& to, size_t& largest) {
-  largest = std::max(largest, from.size());
-  if (to.x.capacity() < from.size()) to.reserve(largest + largest / 2);
-  to = from;
-}
-}  // namespace
-
 Tracker::Tracker(const TrackingParams& params) : params_(params) {
   // Warm capacity (core/headroom.hpp): kWarmPeople tracks in the pool with room for person clouds
   // of kWarmPoints points, and the per-update arrays for twice as many tracks and detections
@@ -106,7 +95,7 @@ void Tracker::start_track(const perception::Detection& d, int j, double t) {
   tr.history.reset(size_t(std::max(1, params_.history_length)));
   tr.history.push({t, d.centroid, d.box, d.height});
   tr.previous_cloud.clear();
-  copy_cloud(d.cloud, tr.cloud, largest_cloud_);
+  copy_largest(d.cloud, tr.cloud, largest_cloud_);
   tr.cloud_time = t;
   tracks_.push_back(std::move(tr));
 }
@@ -179,7 +168,7 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
       tr.history.push({t, d.centroid, d.box, d.height});
       std::swap(tr.cloud, tr.previous_cloud);
       tr.previous_cloud_time = tr.cloud_time;
-      copy_cloud(d.cloud, tr.cloud, largest_cloud_);
+      copy_largest(d.cloud, tr.cloud, largest_cloud_);
       tr.cloud_time = t;
     } else {
       tr.hits = 0, ++tr.misses;

@@ -4,6 +4,7 @@
 // to exactly the new size, so every new largest cloud would reallocate it (and a person walking
 // towards the camera makes one nearly every frame). Reserving half as much again makes the
 // growth geometric: a buffer reallocates a few times while it warms up, then never.
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -12,6 +13,21 @@ namespace actiond {
 template <class T, class A>
 inline void reserve_headroom(std::vector<T, A>& v, size_t n) {
   if (n > v.capacity()) v.reserve(n + n / 2);
+}
+
+// Buffers of pooled items (detections, tracks) serve whichever person comes in their place next:
+// one that must grow grows to 1.5 x the largest size any of them has needed (`largest`, shared by
+// the pool), so after warm-up none allocates. V: a std::vector or a PointCloud.
+template <class V>
+inline void reserve_largest(V& v, size_t n, size_t& largest) {
+  largest = std::max(largest, n);
+  if (v.capacity() < n) v.reserve(largest + largest / 2);
+}
+// `to` = `from`, through reserve_largest (assignment keeps the capacity).
+template <class V>
+inline void copy_largest(const V& from, V& to, size_t& largest) {
+  reserve_largest(to, from.size(), largest);
+  to = from;
 }
 
 // Warm capacity. Growth on demand still allocates at every new high-water mark: a new largest

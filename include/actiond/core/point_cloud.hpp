@@ -34,6 +34,7 @@ struct PointCloud {
   void reserve(size_t n) {
     x.reserve(n), y.reserve(n), z.reserve(n), r.reserve(n), g.reserve(n), b.reserve(n);
   }
+  size_t capacity() const { return x.capacity(); }  // reserve() keeps the six equal
   void push_back(float px, float py, float pz, uint8_t pr, uint8_t pg, uint8_t pb) {
     x.push_back(px), y.push_back(py), z.push_back(pz);
     r.push_back(pr), g.push_back(pg), b.push_back(pb);
