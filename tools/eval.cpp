@@ -52,7 +52,7 @@ void usage() {
       "                       @POOLING/LENGTH/SAMPLING a window of its own (e.g. @concat/10/sliding)\n"
       "                       e.g. mean:3x3x4,median:3x3x4,kinematic:2x2x2 (default: the config's)\n"
       "  --fuse W             loao: also score the first and the last result's clip scores fused, (1 - W) first + W last\n"
-      "  --classifiers LIST   nn, nn-maha, knn, knn-maha, gmm, gmm-full, lda, crc, svm; suffix -nopca (default: config's)\n"
+      "  --classifiers LIST   nn, nn-maha, knn, knn-maha, gmm, gmm-full, lda, crc, svm, kelm; suffix -nopca (default: config's)\n"
       "  --actions A,B,...    only these actions\n"
       "  --config FILE / --set KEY=VALUE   configuration (see actiond-train)\n"
       "  --masks              people from the instance masks\n"
@@ -109,6 +109,7 @@ ClassifierParams parse_classifier(const std::string& spec, ClassifierParams c) {
   else if (s == "lda") c.type = "lda";
   else if (s == "crc") c.type = "crc";
   else if (s == "svm") c.type = "svm";
+  else if (s == "kelm") c.type = "kelm";
   else throw InputError("--classifiers: unknown classifier " + spec);
   return c;
 }
@@ -515,7 +516,15 @@ int main(int argc, char** argv) {
             if (std::find(classes.begin(), classes.end(), c.action) == classes.end()) classes.push_back(c.action);
 
       auto t0 = std::chrono::steady_clock::now();
-      std::vector<Clip> train_clips = extract(train_m, classes, dvars, config, options);
+      // After the variants, each variant's turned views (classifier.augment_turn_deg: training copies).
+      std::vector<DescriptorParams> xvars = dvars;
+      const size_t turns = recognition::training_views(rp.descriptor, rp.classifier).size() - 1;
+      for (const auto& d : dvars) {
+        auto views = recognition::training_views(d, rp.classifier);
+        xvars.insert(xvars.end(), views.begin() + 1, views.end());
+      }
+      auto turned = [&](size_t dv, size_t k) { return dvars.size() + dv * turns + k; };
+      std::vector<Clip> train_clips = extract(train_m, classes, xvars, config, options);
       std::vector<std::vector<recognition::LabelledClip>> scene_tracks(dvars.size());
       if (!features_in.empty()) {
         // Saved descriptors (actiond-train --features-out): the config's descriptor only.
@@ -556,16 +565,20 @@ int main(int argc, char** argv) {
                    recognition::ConfusionMatrix(classes), 0, {}, {}};
           auto t1 = std::chrono::steady_clock::now();
           auto as_labelled = [&](const Clip& c) {
-            recognition::LabelledClip l{c.label, c.actor, c.variants[dv], {}};
+            recognition::LabelledClip l{c.label, c.actor, false, c.variants[dv], {}};
             return l;
           };
-          std::vector<recognition::LabelledClip> lab;
+          std::vector<recognition::LabelledClip> lab, lab_turned;
           for (const auto& c : train_clips) lab.push_back(as_labelled(c));
+          for (const auto& c : train_clips)
+            for (size_t k = 0; k < turns && c.variants.size() > dvars.size(); ++k)
+              lab_turned.push_back({c.label, c.actor, true, c.variants[turned(dv, k)], {}});
           if (protocol == "loao") {
             for (const auto& actor : actors) {
               std::vector<const recognition::LabelledClip*> tr;
-              for (const auto& l : lab)
-                if (l.actor != actor && !l.frames.empty()) tr.push_back(&l);
+              for (const auto* ls : {&lab, &lab_turned})
+                for (const auto& l : *ls)
+                  if (l.actor != actor && !l.frames.empty()) tr.push_back(&l);
               for (const auto& l : scene_tracks[dv]) tr.push_back(&l);
               auto m = recognition::train_model(tr, train_classes, dvars[dv], dwins[dv], cp, "", how);
               for (const auto& l : lab)
@@ -580,8 +593,9 @@ int main(int argc, char** argv) {
             const recognition::ActionModel* m = given.get();
             if (!m) {
               std::vector<const recognition::LabelledClip*> tr;
-              for (const auto& l : lab)
-                if (!l.frames.empty()) tr.push_back(&l);
+              for (const auto* ls : {&lab, &lab_turned})
+                for (const auto& l : *ls)
+                  if (!l.frames.empty()) tr.push_back(&l);
               for (const auto& l : scene_tracks[dv]) tr.push_back(&l);
               trained = recognition::train_model(tr, train_classes, dvars[dv], dwins[dv], cp, "", how);
               m = &trained;

@@ -127,16 +127,20 @@ int main(int argc, char** argv) {
       for (const auto& clip : clips) {
         auto it = std::find(classes.begin(), classes.end(), clip.action);
         if (it == classes.end()) continue;
-        recognition::ClipFeatureCollector collector({rp.descriptor});
+        recognition::ClipFeatureCollector collector(recognition::training_views(rp.descriptor, rp.classifier));
         app::run_clip(clip.path, config, options, [&](const app::ClipFrame& f) {
           for (const auto& p : f.people) collector.add(p.track, p.flow);
         });
-        recognition::LabelledClip lc;
-        lc.label = int(it - classes.begin());
-        lc.actor = clip.actor;
-        lc.frames = collector.main_track()[0];
-        if (lc.frames.empty()) std::fprintf(stderr, "actiond-train: %s: no person with flow found, skipped\n", clip.path.c_str());
-        else data.push_back(std::move(lc));
+        auto views = collector.main_track();
+        if (views[0].empty()) std::fprintf(stderr, "actiond-train: %s: no person with flow found, skipped\n", clip.path.c_str());
+        for (size_t v = 0; v < views.size() && !views[0].empty(); ++v) {
+          recognition::LabelledClip lc;
+          lc.label = int(it - classes.begin());
+          lc.actor = clip.actor;
+          lc.frames = std::move(views[v]);
+          lc.augmented = v > 0;  // turned copies (augment_turn_deg)
+          data.push_back(std::move(lc));
+        }
         if (++done % 20 == 0) std::fprintf(stderr, "  %zu/%zu clips\n", done, clips.size());
       }
       if (!scenes.empty())
@@ -156,13 +160,14 @@ int main(int argc, char** argv) {
     }
     std::vector<const recognition::LabelledClip*> ptrs;
     size_t n_scene = 0;
-    for (const auto& d : data) ptrs.push_back(&d), n_scene += !d.frame_labels.empty();
+    size_t n_augmented = 0;
+    for (const auto& d : data) ptrs.push_back(&d), n_scene += !d.frame_labels.empty(), n_augmented += d.augmented;
     const std::string trained_on = !features_in.empty() ? "features " + features_in[0] + (features_in.size() > 1 ? " ..." : "")
                                    : manifest + (scenes.empty() ? "" : " + scenes " + scenes);
     auto model = recognition::train_model(ptrs, classes, rp.descriptor, rp.window, rp.classifier, trained_on, how);
     model.save(out);
-    std::printf("trained %s on %zu clips and %zu scene tracks (%d sequences, %zu classes, %d PCA dims) in %.1f s; wrote %s\n",
-                model.classifier->kind().c_str(), data.size() - n_scene, n_scene, model.sequences, classes.size(),
+    std::printf("trained %s on %zu clips (and %zu turned copies) and %zu scene tracks (%d sequences, %zu classes, %d PCA dims) in %.1f s; wrote %s\n",
+                model.classifier->kind().c_str(), data.size() - n_scene - n_augmented, n_augmented, n_scene, model.sequences, classes.size(),
                 model.pca.enabled() ? model.pca.dims() : model.sequence_size(), extract_s, out.c_str());
     return 0;
   } catch (const std::exception& e) {

@@ -38,11 +38,13 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("hog_bins", w.hog_bins, 0, 36, "hog pooling: orientation bins per cell (0 = the cells' mean motion, a resized map)");
   t.add("hog_crop", w.hog_crop, "hog pooling: crop each view to its bounding box of motion over the window, or keep the box",
         {"motion", "box"});
+  t.add("pyramid_split", w.pyramid_split, "hog pooling: a level's parts hold equal numbers of frames, or equal shares of the "
+        "window's motion (aligns the phases of an action done at another pace)", {"frames", "energy"});
 
   auto& c = p.classifier;
   t.section("recognition.classifier", "classifier fitted by actiond-train (the model file records what was used)");
-  t.add("type", c.type, "nearest neighbour, distance-weighted k-NN, a Gaussian mixture per class, linear discriminants, collaborative representation, or one-vs-rest linear SVMs",
-        {"nn", "knn", "gmm", "lda", "crc", "svm"});
+  t.add("type", c.type, "nearest neighbour, distance-weighted k-NN, a Gaussian mixture per class, linear discriminants, collaborative representation, one-vs-rest linear SVMs, or kernel ridge regression (kernel ELM)",
+        {"nn", "knn", "gmm", "lda", "crc", "svm", "kelm"});
   t.add("metric", c.metric, "nn/knn distance (Mahalanobis uses a shrunk covariance after PCA)", {"euclidean", "mahalanobis"});
   t.add("k", c.k, 1, 100, "knn: neighbours that vote");
   t.add("pca_variance", c.pca_variance, 0.0, 1.0, "PCA keeps this fraction of the variance (0 = no PCA)");
@@ -56,6 +58,10 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("crc_lambda", c.crc_lambda, 1e-6, 100.0, "crc: l2 regularisation of the collaborative code (a training sample has unit energy)");
   t.add("svm_c", c.svm_c, 1e-6, 1e6, "svm: cost of a margin violation (larger: fits the training windows more closely)");
   t.add("svm_iterations", c.svm_iterations, 1, 100000, "svm: at most this many passes of dual coordinate descent");
+  t.add("kelm_c", c.kelm_c, 1e-6, 1e9, "kelm: cost of the regression's errors (larger: fits the training windows more closely)");
+  t.add("augment_turn_deg", c.augment_turn_deg, 0.0, 60.0, "training: each clip also enters turned by +- this many degrees "
+        "about the vertical (views the camera did not see; 0 = off)");
+  t.add("kelm_gamma", c.kelm_gamma, 1e-6, 1e6, "kelm: Gaussian kernel width, relative to the mean squared distance between training samples");
 
   auto& s = p.segmenter;
   t.section("recognition.segmenter", "continuous recognition: per-frame predictions to action events");

@@ -38,7 +38,8 @@ nlohmann::json window_json(const WindowParams& w) {
           {"pyramid_levels", w.pyramid_levels},
           {"hog_cells", w.hog_cells},
           {"hog_bins", w.hog_bins},
-          {"hog_crop", w.hog_crop}};
+          {"hog_crop", w.hog_crop},
+          {"pyramid_split", w.pyramid_split}};
 }
 
 nlohmann::json classifier_params_json(const ClassifierParams& c) {
@@ -55,7 +56,10 @@ nlohmann::json classifier_params_json(const ClassifierParams& c) {
           {"seed", c.seed},
           {"crc_lambda", c.crc_lambda},
           {"svm_c", c.svm_c},
-          {"svm_iterations", c.svm_iterations}};
+          {"svm_iterations", c.svm_iterations},
+          {"kelm_c", c.kelm_c},
+          {"kelm_gamma", c.kelm_gamma},
+          {"augment_turn_deg", c.augment_turn_deg}};
 }
 
 }  // namespace
@@ -196,6 +200,9 @@ ActionModel ActionModel::load(const std::string& path) {
     m.window.hog_cells = w.value("hog_cells", m.window.hog_cells);
     m.window.hog_bins = w.value("hog_bins", m.window.hog_bins);
     m.window.hog_crop = w.value("hog_crop", m.window.hog_crop);
+    m.window.pyramid_split = w.value("pyramid_split", std::string("frames"));
+    if (m.window.pyramid_split != "frames" && m.window.pyramid_split != "energy")
+      throw InputError("model file: window.pyramid_split: expected frames or energy");
     if (m.window.pooling != "concat" && m.window.pooling != "pyramid" && m.window.pooling != "hog")
       throw InputError("model file: window.pooling: expected concat, pyramid or hog");
     if (m.window.pooling == "hog" && m.descriptor.features != "dmm")
@@ -220,6 +227,9 @@ ActionModel ActionModel::load(const std::string& path) {
       m.classifier_params.crc_lambda = c.value("crc_lambda", m.classifier_params.crc_lambda);
       m.classifier_params.svm_c = c.value("svm_c", m.classifier_params.svm_c);
       m.classifier_params.svm_iterations = c.value("svm_iterations", m.classifier_params.svm_iterations);
+      m.classifier_params.kelm_c = c.value("kelm_c", m.classifier_params.kelm_c);
+      m.classifier_params.kelm_gamma = c.value("kelm_gamma", m.classifier_params.kelm_gamma);
+      m.classifier_params.augment_turn_deg = c.value("augment_turn_deg", 0.0);
     }
     m.trained_on = j.value("trained_on", "");
     m.sequences = j.value("sequences", 0);
@@ -282,6 +292,7 @@ void ActionModel::check_fits(const RecognitionParams& params, const std::string&
     cmp("window.hog_cells", window.hog_cells, params.window.hog_cells);
     cmp("window.hog_bins", window.hog_bins, params.window.hog_bins);
     cmp("window.hog_crop", window.hog_crop, params.window.hog_crop);
+    cmp("window.pyramid_split", window.pyramid_split, params.window.pyramid_split);
   }
   const std::string s = diff.str();
   if (!s.empty())

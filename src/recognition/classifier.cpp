@@ -3,6 +3,7 @@
 #include "actiond/core/error.hpp"
 #include "actiond/recognition/collaborative_representation.hpp"
 #include "actiond/recognition/gaussian_mixture.hpp"
+#include "actiond/recognition/kernel_ridge.hpp"
 #include "actiond/recognition/linear_discriminant.hpp"
 #include "actiond/recognition/linear_svm.hpp"
 #include "actiond/recognition/nearest_neighbour.hpp"
@@ -18,7 +19,8 @@ std::unique_ptr<Classifier> make_classifier(const ClassifierParams& p) {
   if (p.type == "lda") return std::make_unique<LinearDiscriminantClassifier>(p.mahalanobis_shrinkage);
   if (p.type == "crc") return std::make_unique<CollaborativeRepresentationClassifier>(p.crc_lambda);
   if (p.type == "svm") return std::make_unique<LinearSvmClassifier>(p.svm_c, p.svm_iterations, p.seed);
-  throw InputError("recognition.classifier.type: expected nn, knn, gmm, lda, crc or svm, got \"" + p.type + "\"");
+  if (p.type == "kelm") return std::make_unique<KernelRidgeClassifier>(p.kelm_c, p.kelm_gamma);
+  throw InputError("recognition.classifier.type: expected nn, knn, gmm, lda, crc, svm or kelm, got \"" + p.type + "\"");
 }
 
 std::unique_ptr<Classifier> classifier_from_json(const nlohmann::json& j) {
@@ -36,8 +38,10 @@ std::unique_ptr<Classifier> classifier_from_json(const nlohmann::json& j) {
     c = std::make_unique<CollaborativeRepresentationClassifier>();
   else if (kind == "svm")
     c = std::make_unique<LinearSvmClassifier>();
+  else if (kind == "kelm")
+    c = std::make_unique<KernelRidgeClassifier>();
   else
-    throw InputError("model file: classifier.kind: expected nn, knn, gmm, lda, crc or svm, got \"" + kind + "\"");
+    throw InputError("model file: classifier.kind: expected nn, knn, gmm, lda, crc, svm or kelm, got \"" + kind + "\"");
   c->from_json(j);
   return c;
 }

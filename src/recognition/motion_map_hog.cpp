@@ -30,13 +30,16 @@ MotionMapHog::MotionMapHog(const DescriptorParams& d, const WindowParams& w)
       levels_(std::max(1, w.pyramid_levels)),
       cells_(std::max(1, w.hog_cells)),
       bins_(std::max(0, w.hog_bins)),
-      crop_motion_(w.hog_crop == "motion") {
+      crop_motion_(w.hog_crop == "motion"),
+      energy_split_(w.pyramid_split == "energy") {
   const int nx = std::max(1, d.nx), ny = std::max(1, d.ny), nz = std::max(1, d.nz);
   const View views[3] = {{0, nx, nz}, {nx * nz, ny, nz}, {nx * nz + ny * nz, nx, ny}};
   const int map_cells = nx * nz + ny * nz + nx * ny;
   for (int copy = 0; copy < (d.occupancy ? 2 : 1); ++copy)
     for (const View& v : views) maps_.push_back({v.offset + copy * map_cells, v.width, v.height});
   frame_dim_ = map_cells * (d.occupancy ? 2 : 1);
+  map_dim_ = map_cells;
+  cumulative_.reserve(size_t(length_) + 1);
   whole_.resize(size_t(frame_dim_));
   part_.resize(size_t(frame_dim_));
   crops_.resize(3);
@@ -52,6 +55,16 @@ void MotionMapHog::sum_frames(const Eigen::VectorXf& seq, int first, int last, f
     const float* src = seq.data() + Eigen::Index(f) * frame_dim_;
     for (int k = 0; k < frame_dim_; ++k) dst[k] += src[k];
   }
+}
+
+int MotionMapHog::energy_frame(int p, int parts, int L) const {
+  // The first frame f whose preceding frames hold p / parts of the window's motion; a window
+  // without motion falls back to equal frame counts.
+  const float total = cumulative_[size_t(L)];
+  if (!(total > 0.f)) return p * L / parts;
+  if (p >= parts) return L;
+  const float goal = total * float(p) / float(parts);
+  return int(std::lower_bound(cumulative_.begin(), cumulative_.end(), goal) - cumulative_.begin());
 }
 
 MotionMapHog::Crop MotionMapHog::motion_crop(const float* map, const View& v) const {
@@ -115,6 +128,16 @@ void MotionMapHog::pool(const Eigen::VectorXf& seq, Eigen::VectorXf& out) {
   out.resize(size());
   const int L = std::min<int>(length_, int(seq.size() / std::max(1, frame_dim_)));
   sum_frames(seq, 0, L, whole_.data());
+  if (energy_split_) {
+    // Cumulative motion of the window's frames (all views), for the parts' boundaries.
+    cumulative_.assign(size_t(L) + 1, 0.f);
+    for (int f = 0; f < L; ++f) {
+      const float* src = seq.data() + Eigen::Index(f) * frame_dim_;
+      float e = 0.f;
+      for (int k = 0; k < map_dim_; ++k) e += src[k];
+      cumulative_[size_t(f) + 1] = cumulative_[size_t(f)] + e;
+    }
+  }
   for (int v = 0; v < 3; ++v) crops_[size_t(v)] = motion_crop(whole_.data() + maps_[size_t(v)].offset, maps_[size_t(v)]);
   float* o = out.data();
   for (int l = 0; l < levels_; ++l) {
@@ -122,6 +145,7 @@ void MotionMapHog::pool(const Eigen::VectorXf& seq, Eigen::VectorXf& out) {
     for (int p = 0; p < parts; ++p) {
       // Frames [first, last) of part p, never empty (as in the temporal pyramid).
       int first = p * L / parts, last = std::max(first + 1, (p + 1) * L / parts);
+      if (energy_split_) first = energy_frame(p, parts, L), last = std::max(first + 1, energy_frame(p + 1, parts, L));
       first = std::min(first, L - 1), last = std::min(last, L);
       const float* sums = whole_.data();
       if (l > 0) sum_frames(seq, first, last, part_.data()), sums = part_.data();

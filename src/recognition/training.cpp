@@ -33,6 +33,13 @@ std::vector<FrameDescriptors> ClipFeatureCollector::main_track() const {
   return best->frames;
 }
 
+std::vector<DescriptorParams> training_views(const DescriptorParams& d, const ClassifierParams& c) {
+  std::vector<DescriptorParams> out{d};
+  if (c.augment_turn_deg > 0)
+    for (double sign : {1.0, -1.0}) out.push_back(d), out.back().turn_deg = d.turn_deg + sign * c.augment_turn_deg;
+  return out;
+}
+
 void scene_sequences(const LabelledClip& clip, const WindowParams& window, const SceneWindows& how,
                      std::vector<Eigen::VectorXf>& sequences, std::vector<int>& labels) {
   const int n = int(clip.frames.size()), len = window.length, stride = std::max(1, how.stride > 0 ? how.stride : window.sliding_stride);
@@ -145,8 +152,9 @@ void save_features(const std::string& path, const std::vector<std::string>& clas
   std::ofstream o(path, std::ios::binary);
   put_u32(o, kFeaturesMagic), put_str(o, descriptor_key(params)), put_u32(o, uint32_t(classes.size()));
   for (const auto& c : classes) put_str(o, c);
-  put_u32(o, uint32_t(data.size()));
+  put_u32(o, uint32_t(std::count_if(data.begin(), data.end(), [](const LabelledClip& c) { return !c.augmented; })));
   for (const auto& c : data) {
+    if (c.augmented) continue;  // recomputed from the flow only: not in the file
     put_u32(o, uint32_t(c.label)), put_str(o, c.actor), put_u32(o, uint32_t(c.frames.size()));
     put_u32(o, c.frames.empty() ? 0u : uint32_t(c.frames[0].size()));
     for (const auto& f : c.frames) o.write(reinterpret_cast<const char*>(f.data()), std::streamsize(f.size() * 4));

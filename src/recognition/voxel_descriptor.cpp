@@ -172,6 +172,10 @@ bool VoxelDescriptor::compute(const flow::FlowCloud& cloud, float* out) {
   } else {
     yaw_ = float(M_PI / 2);
   }
+  if (params_.turn_deg != 0) {
+    const float a = float(params_.turn_deg * M_PI / 180), c = std::cos(a), s = std::sin(a);
+    fwd = Eigen::Vector2f(c * fwd.x() - s * fwd.y(), s * fwd.x() + c * fwd.y());
+  }
   if (params_.features == "dmm") return maps_.compute(cloud, fwd, out);
   // Person frame: x lateral = forward x up, y forward, z up.
   const Eigen::Vector2f lat(fwd.y(), -fwd.x());

@@ -1,4 +1,5 @@
 #include "actiond/recognition/gaussian_mixture.hpp"
+#include "actiond/recognition/kernel_ridge.hpp"
 #include "actiond/recognition/linear_discriminant.hpp"
 #include "actiond/recognition/nearest_neighbour.hpp"
 #include "actiond/recognition/pca.hpp"
@@ -128,6 +129,42 @@ TEST_CASE("a mixture of two Gaussians per class models a two-cluster class; one 
     CHECK(accuracy(g2, test) >= 0.97);
     if (std::string(cov) == "diagonal") CHECK(accuracy(g1, test) < 0.8);
   }
+}
+
+TEST_CASE("kernel ridge (kelm) separates a two-cluster class that linear discriminants cannot; the model round-trips") {
+  // The mixture test's layout: each class in two opposite clusters, both means at the origin.
+  SplitMix64 rng(21);
+  auto make = [&](int n) {
+    Blobs b;
+    b.X.resize(4 * n, 2);
+    for (int i = 0; i < 4 * n; ++i) {
+      const int q = i % 4;
+      const float cx = q % 2 ? -2.f : 2.f, cy = q < 2 ? cx : -cx;
+      b.X(i, 0) = cx + 0.3f * float(rng.normal()), b.X(i, 1) = cy + 0.3f * float(rng.normal());
+      b.y.push_back(q < 2 ? 0 : 1);
+    }
+    return b;
+  };
+  Blobs train = make(40), test = make(50);
+  KernelRidgeClassifier kelm(100.0, 1.0);
+  kelm.fit(train.X, train.y, 2);
+  LinearDiscriminantClassifier lda(0.2);
+  lda.fit(train.X, train.y, 2);
+  CHECK(kelm.dims() == 2);
+  CHECK(accuracy(kelm, test) >= 0.97);
+  CHECK(accuracy(lda, test) < 0.8);
+  nlohmann::json j;
+  kelm.to_json(j);
+  auto back = classifier_from_json(j);
+  CHECK(back->kind() == "kelm");
+  Prediction p, q;
+  for (Eigen::Index i = 0; i < test.X.rows(); ++i) {
+    kelm.predict(test.X.row(i).transpose(), p), back->predict(test.X.row(i).transpose(), q);
+    CHECK(q.label == p.label);
+    CHECK(q.confidence == doctest::Approx(p.confidence).epsilon(1e-3));
+  }
+  j["alpha"]["rows"] = 3;
+  CHECK_THROWS_AS(classifier_from_json(j), actiond::InputError);
 }
 
 TEST_CASE("PCA finds a low-dimensional subspace") {

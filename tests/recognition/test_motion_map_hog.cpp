@@ -83,6 +83,34 @@ TEST_CASE("dmm-hog: a vertical edge votes for the horizontal gradient; bins 0 ke
   CHECK(out(0) == doctest::Approx(std::sqrt(1 / std::sqrt(2.f))));  // unit length, then the square root
 }
 
+TEST_CASE("dmm-hog: an energy split gives a level's parts equal shares of the motion, whatever the pauses") {
+  // A patch that moves on frames 8-11 only of a 12-frame window, and the same motion on frames
+  // 0-3 of another: by frame counts the halves differ, by motion they are the same.
+  auto late = [](int first) {
+    Eigen::VectorXf seq = Eigen::VectorXf::Zero(12 * 152);
+    for (int f = first; f < first + 4; ++f)
+      for (int y = 0; y < 10; ++y)
+        for (int x = 0; x < 8; ++x)
+          if (f - first < 2 ? x < 4 : y < 5) seq(f * 152 + y * 8 + x) = 0.5f;  // left half first, then the bottom
+    return seq;
+  };
+  WindowParams w = hog_window(12, 2, 4, "box");
+  w.pyramid_levels = 2;
+  MotionMapHog frames(small_dmm(), w);
+  w.pyramid_split = "energy";
+  MotionMapHog energy(small_dmm(), w);
+  Eigen::VectorXf a, b, c, d;
+  frames.pool(late(8), a), frames.pool(late(0), b);
+  energy.pool(late(8), c), energy.pool(late(0), d);
+  REQUIRE(c.size() == 3 * 3 * 16);
+  CHECK((a - b).norm() > 0.5f);   // the halves by frame counts: one empty, one with all the motion
+  CHECK((c - d).norm() < 1e-5f);  // by motion: the left half in the first part, the right in the second
+  CHECK((c.segment(48, 16) - c.segment(96, 16)).norm() > 0.1f);
+  // A window without motion falls back to frame counts (and gives zeros, not NaN).
+  energy.pool(Eigen::VectorXf::Zero(12 * 152), c);
+  CHECK(c.norm() == 0.f);
+}
+
 TEST_CASE("dmm: the motion threshold drops small changes of the maps") {
   DescriptorParams p = small_dmm();
   test::PersonPose pose;

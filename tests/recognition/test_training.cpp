@@ -1,6 +1,9 @@
 #include "actiond/recognition/training.hpp"
 
+#include "recognition/synthetic_flow.hpp"
 #include "test_support.hpp"
+
+#include <set>
 
 using namespace actiond::recognition;
 
@@ -71,4 +74,47 @@ TEST_CASE("training mixes isolated clips and scene tracks; a clip is never class
   auto p = classify_clip(model, clip);
   CHECK(p.label >= 0);
   CHECK(p.label != 2);
+}
+
+TEST_CASE("training views: the descriptor turned by + and - the augmentation angle sees the person from beside the camera") {
+  DescriptorParams d;
+  d.features = "dmm", d.nx = 12, d.ny = 8, d.nz = 16, d.facing = "none", d.occupancy = true;
+  ClassifierParams c;
+  CHECK(training_views(d, c).size() == 1);
+  c.augment_turn_deg = 15;
+  const auto views = training_views(d, c);
+  REQUIRE(views.size() == 3);
+  CHECK(views[0] == d);
+  CHECK(views[1].turn_deg == 15.0);
+  CHECK(views[2].turn_deg == -15.0);
+  // A person facing the camera (yaw pi/2 faces +y, away from it with ground axes): turning the box
+  // by a quarter turn puts the shoulders along the depth axis of the box; a full turn is no turn.
+  actiond::test::PersonPose pose;
+  pose.points = 3000;
+  const auto cloud = actiond::test::make_person(pose, 4);
+  auto maps = [&](double turn) {
+    DescriptorParams p = d;
+    p.turn_deg = turn;
+    VoxelDescriptor desc(p);
+    Eigen::VectorXf out;
+    REQUIRE(desc.compute(cloud, out));
+    return out;
+  };
+  const Eigen::VectorXf straight = maps(0), turned = maps(views[1].turn_deg), full = maps(360);
+  CHECK((straight - turned).norm() > 0.1f);
+  CHECK((straight - full).norm() < 1e-4f);
+  // Occupancy of the top map (lateral x depth): the shoulders span more lateral than depth cells
+  // straight on, the other way round after a quarter turn.
+  auto spread = [&](const Eigen::VectorXf& v, bool lateral) {
+    const int maps = 12 * 16 + 8 * 16 + 12 * 8;  // front, side, top
+    const int off = maps + 12 * 16 + 8 * 16;     // the motion maps, then the front and side occupancy
+    std::set<int> used;
+    for (int y = 0; y < 8; ++y)
+      for (int x = 0; x < 12; ++x)
+        if (v(off + y * 12 + x) > 0) used.insert(lateral ? x : y);
+    return used.size();
+  };
+  const Eigen::VectorXf quarter = maps(90);
+  CHECK(spread(straight, true) > spread(straight, false));
+  CHECK(spread(quarter, true) < spread(quarter, false));
 }

@@ -13,7 +13,10 @@
 // instead (a resized DMM, as Chen, Liu and Kehtarnavaz 2013 feed to their classifier). Each map's
 // histograms are scaled to unit length, so that a fast and a slow performer of an action give the
 // same shape, then square-rooted (power normalisation: weak edges count beside strong ones). With pyramid_levels > 1 the window's halves (quarters, ...) are summed and described
-// the same way (with the whole window's crop), which adds the order of the motion.
+// the same way (with the whole window's crop), which adds the order of the motion. The parts hold
+// equal numbers of frames, or (pyramid_split = "energy") equal shares of the window's motion (the
+// adaptive temporal pyramid of Yang and Tian 2014, "Super normal vector"): a person who waits
+// before the action or does it faster still has its first half in the first part.
 #include "actiond/recognition/params.hpp"
 
 #include <Eigen/Core>
@@ -42,12 +45,15 @@ class MotionMapHog {
 
   void sum_frames(const Eigen::VectorXf& sequence, int first, int last, float* dst) const;
   Crop motion_crop(const float* map, const View& view) const;
+  int energy_frame(int part, int parts, int length) const;  // pyramid_split = "energy": a part's first frame
   void describe(const float* map, const View& view, const Crop& crop, float* out) const;
   int values_per_map() const { return cells_ * cells_ * (bins_ > 0 ? bins_ : 1); }
 
   std::vector<View> maps_;  // front, side, top (motion), then the same for occupancy
-  int frame_dim_, length_, levels_, cells_, bins_;
+  int frame_dim_, map_dim_, length_, levels_, cells_, bins_;
   bool crop_motion_;
+  bool energy_split_;
+  std::vector<float> cumulative_;  // pyramid_split = "energy": motion of frames [0, f)
   std::vector<float> whole_, part_;  // summed frames of the window and of one part
   std::vector<Crop> crops_;          // per view (3)
   mutable std::vector<int> col_cell_, row_cell_;  // describe: cell of each crop column and row

@@ -18,6 +18,9 @@ struct DescriptorParams {
   int min_points = 20;              // fewer valid points: the frame has no descriptor
   int min_kinematic_points = 6;     // points for a least-squares velocity gradient in a (sub)cell
   double motion_threshold = 0.0;    // dmm: a cell's |map_t - map_t-1| below this is no motion (0 = off)
+  // The axes turned by this about the vertical (degrees, counter-clockwise seen from above): views
+  // the camera did not see, for training only (ClassifierParams::augment_turn_deg); 0 in a model.
+  double turn_deg = 0.0;
   bool operator==(const DescriptorParams&) const = default;
 };
 
@@ -34,12 +37,15 @@ struct WindowParams {
   int hog_cells = 6;                     // hog: each map's crop is cut into hog_cells x hog_cells cells
   int hog_bins = 8;                      // hog: unsigned orientations per cell; 0 = the cells' mean (a resized map)
   std::string hog_crop = "motion";       // hog: motion (each view's bounding box of motion over the window) | box
+  std::string pyramid_split = "frames";  // hog: the parts of a level hold equal numbers of frames | equal shares of
+                                         // the window's motion ("energy": aligns the phases of an action done at
+                                         // another pace or after a pause)
   bool operator==(const WindowParams&) const = default;
 };
 
 // What actiond-train fits (recorded in the model; not checked against the config).
 struct ClassifierParams {
-  std::string type = "knn";            // nn | knn | gmm | lda | crc | svm
+  std::string type = "knn";            // nn | knn | gmm | lda | crc | svm | kelm
   std::string metric = "euclidean";    // euclidean | mahalanobis (nn and knn)
   int k = 5;                           // knn: neighbours in the distance-weighted vote
   double pca_variance = 0.95;          // keep components up to this fraction of variance; 0 = no PCA
@@ -53,6 +59,9 @@ struct ClassifierParams {
   double crc_lambda = 0.01;            // crc: l2 regularisation of the code, relative to the mean of diag(A'A) (= 1)
   double svm_c = 1.0;                  // svm: cost of a margin violation (one-vs-rest linear machines)
   int svm_iterations = 200;            // svm: at most this many passes of dual coordinate descent
+  double kelm_c = 100.0;               // kelm: cost of the regression's errors (ridge 1 / C)
+  double kelm_gamma = 1.0;             // kelm: Gaussian kernel width, relative to the mean squared sample distance
+  double augment_turn_deg = 0.0;       // each training clip also seen turned by +- this about the vertical (0 = off)
 };
 
 // Continuous recognition (thesis 6.2.2, left for later there): from per-frame predictions to

@@ -42,9 +42,15 @@ class ClipFeatureCollector {
   std::map<uint32_t, Track> tracks_;
 };
 
+// The descriptors training computes per frame: `d` itself, then (augment_turn_deg > 0) `d` with the
+// axes turned by + and - that angle. More training views of each clip: the people in a training
+// set never face the camera in every way a new person does.
+std::vector<DescriptorParams> training_views(const DescriptorParams& d, const ClassifierParams& c);
+
 struct LabelledClip {
   int label = -1;  // the clip's class (isolated clips)
   std::string actor;
+  bool augmented = false;  // a turned copy (training_views): trains, is never tested, is not saved
   FrameDescriptors frames;
   // Continuous scenes: the class of each frame (-1 = unknown: no window over it is used); when
   // not empty, it replaces `label` and the windows follow SceneWindows.

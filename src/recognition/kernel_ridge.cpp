@@ -1,0 +1,66 @@
+#include "actiond/recognition/kernel_ridge.hpp"
+
+#include "actiond/core/error.hpp"
+#include "json_matrix.hpp"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+
+namespace actiond::recognition {
+
+void KernelRidgeClassifier::fit(const Eigen::MatrixXf& X, const std::vector<int>& y, int classes) {
+  const Eigen::Index n = X.rows();
+  if (n == 0 || classes <= 0 || size_t(n) != y.size()) throw InputError("kelm: no training samples");
+  samples_ = X;
+  sq_norms_ = X.rowwise().squaredNorm();
+  // Squared distances from the Gram matrix: |a - b|^2 = |a|^2 + |b|^2 - 2 a'b.
+  const Eigen::MatrixXd G = (X.cast<double>() * X.cast<double>().transpose());
+  Eigen::MatrixXd D = (-2 * G).colwise() + sq_norms_.cast<double>();
+  D.rowwise() += sq_norms_.cast<double>().transpose();
+  D = D.cwiseMax(0.0);
+  const double mean_d = n > 1 ? D.sum() / double(n * (n - 1)) : 1.0;
+  gamma_ = float(gamma_scale_ / std::max(mean_d, 1e-12));
+  Eigen::MatrixXd K = (-double(gamma_) * D).array().exp().matrix();
+  K.diagonal().array() += 1.0 / c_;
+  Eigen::MatrixXd T = Eigen::MatrixXd::Constant(n, classes, -1.0);
+  for (Eigen::Index i = 0; i < n; ++i) T(i, y[size_t(i)]) = 1.0;
+  Eigen::LLT<Eigen::MatrixXd> llt(K);
+  if (llt.info() != Eigen::Success) throw InputError("kelm: the regularised kernel matrix is not positive definite");
+  alpha_ = llt.solve(T).cast<float>();
+}
+
+void KernelRidgeClassifier::predict(const Eigen::VectorXf& x, Prediction& out) const {
+  k_.noalias() = samples_ * x;  // a'x, then the kernel in place
+  const float xx = x.squaredNorm();
+  for (Eigen::Index i = 0; i < k_.size(); ++i) k_(i) = std::exp(-gamma_ * std::max(0.f, xx + sq_norms_(i) - 2 * k_(i)));
+  g_.noalias() = alpha_.transpose() * k_;
+  Eigen::Index best = 0;
+  const float top = g_.maxCoeff(&best);
+  out.scores = ((g_.array() - top) / kTemperature).exp();
+  out.scores /= out.scores.sum();
+  out.label = int(best);
+  out.confidence = out.scores(best);
+}
+
+void KernelRidgeClassifier::to_json(nlohmann::json& j) const {
+  j["kind"] = "kelm";
+  j["c"] = c_, j["gamma_scale"] = gamma_scale_, j["gamma"] = gamma_;
+  j["samples"] = json_io::matrix(samples_);
+  j["alpha"] = json_io::matrix(alpha_);
+}
+
+void KernelRidgeClassifier::from_json(const nlohmann::json& j) {
+  const std::string w = "classifier";
+  c_ = json_io::get<double>(j, "c", w);
+  gamma_scale_ = json_io::get<double>(j, "gamma_scale", w);
+  gamma_ = json_io::get<float>(j, "gamma", w);
+  samples_ = json_io::read_matrix<Eigen::MatrixXf>(j, "samples", w);
+  alpha_ = json_io::read_matrix<Eigen::MatrixXf>(j, "alpha", w);
+  if (alpha_.rows() != samples_.rows() || alpha_.cols() < 1)
+    throw InputError("model file: classifier.alpha: expected " + std::to_string(samples_.rows()) + " rows");
+  if (!(gamma_ > 0)) throw InputError("model file: classifier.gamma: expected > 0");
+  sq_norms_ = samples_.rowwise().squaredNorm();
+}
+
+}  // namespace actiond::recognition
