@@ -158,12 +158,18 @@ struct Result {
   double seconds = 0;
   std::vector<Eigen::VectorXf> scores;  // loao: per test clip, in a fixed order (for --fuse)
   std::vector<int> truth;
+  std::map<std::string, std::pair<int, int>> per_actor;  // loao: correct and tested clips of each left-out actor
 };
 
 void print_result(const Result& r, bool full) {
   std::printf("%-28s %-14s accuracy %5.1f %%  mean precision %5.1f %%  (%d clips, %.1f s)\n", r.descriptor.c_str(),
               r.classifier.c_str(), 100 * r.confusion.accuracy(), 100 * r.confusion.mean_precision(),
               r.confusion.total(), r.seconds);
+  if (!r.per_actor.empty()) {
+    std::printf("  per left-out actor:");
+    for (const auto& [actor, n] : r.per_actor) std::printf(" %s %.1f %% (%d)", actor.c_str(), 100.0 * n.first / std::max(1, n.second), n.second);
+    std::printf("\n");
+  }
   if (full) std::printf("%s\n", r.confusion.text().c_str());
 }
 
@@ -586,6 +592,8 @@ int main(int argc, char** argv) {
                   auto p = recognition::classify_clip(m, l.frames);
                   r.confusion.add(l.label, p.label < 0 ? (l.label + 1) % int(classes.size()) : p.label);
                   r.scores.push_back(p.scores), r.truth.push_back(l.label);
+                  auto& n = r.per_actor[actor];
+                  n.first += p.label == l.label, ++n.second;
                 }
             }
           } else {
@@ -631,6 +639,7 @@ int main(int argc, char** argv) {
         j["descriptor"] = r.descriptor, j["classifier"] = r.classifier;
         r.confusion.to_json(j["confusion"]);
         j["accuracy"] = r.confusion.accuracy(), j["mean_precision"] = r.confusion.mean_precision();
+        for (const auto& [actor, n] : r.per_actor) j["per_actor_accuracy"][actor] = double(n.first) / std::max(1, n.second);
         arr.push_back(std::move(j));
       }
       report["accuracy"] = results.front().confusion.accuracy();

@@ -132,9 +132,8 @@ void MotionMapHog::pool(const Eigen::VectorXf& seq, Eigen::VectorXf& out) {
     // Cumulative motion of the window's frames (all views), for the parts' boundaries.
     cumulative_.assign(size_t(L) + 1, 0.f);
     for (int f = 0; f < L; ++f) {
-      const float* src = seq.data() + Eigen::Index(f) * frame_dim_;
-      float e = 0.f;
-      for (int k = 0; k < map_dim_; ++k) e += src[k];
+      // Eigen's sum runs in vector lanes; a plain loop's one chain of float adds cost a third of the pooling.
+      const float e = seq.segment(Eigen::Index(f) * frame_dim_, map_dim_).sum();
       cumulative_[size_t(f) + 1] = cumulative_[size_t(f)] + e;
     }
   }

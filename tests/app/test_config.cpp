@@ -36,6 +36,18 @@ TEST_CASE("the shipped config file loads and changes nothing") {
   CHECK(make_option_table(c).values() == make_option_table(d).values());
 }
 
+TEST_CASE("the MSR Action3D setting (config/msr3d.toml) loads and sets what the README measured") {
+  Config c = load_config((test::source_dir() / "config/msr3d.toml").string());
+  const auto& r = c.recognition;
+  CHECK(r.descriptor.features == "dmm");
+  CHECK(r.window.pooling == "hog");
+  CHECK(r.window.pyramid_split == "energy");
+  CHECK(r.classifier.type == "kelm");
+  CHECK(r.classifier.augment_turn_deg == 15.0);
+  CHECK(c.perception.voxel.flow_leaf == doctest::Approx(0.01));
+  CHECK(c.tracking.confirm_hits == Config{}.tracking.confirm_hits);  // the rest: defaults
+}
+
 TEST_CASE("a file may set a subset; the rest keep their defaults") {
   Config c;
   make_option_table(c).load_string("input = \"tum:/x\"\n[source]\nfps = 15\n", "t");

@@ -48,7 +48,8 @@ int bench_recognition(const std::vector<std::string>& args) {
   std::string json_path, features = "mean";
   int nx = 3, ny = 3, nz = 4, window = 10;
   std::string pooling = "concat";
-  int hog_cells = 6, hog_bins = 8;
+  int hog_cells = 6, hog_bins = 8, pca = 64;
+  std::string split = "frames";
   bool occupancy = true;
   for (size_t i = 0; i < args.size(); ++i) {
     auto val = [&]() { return i + 1 < args.size() ? args[++i] : std::string(); };
@@ -62,10 +63,13 @@ int bench_recognition(const std::vector<std::string>& args) {
     else if (args[i] == "--pooling") pooling = val();
     else if (args[i] == "--hog") std::sscanf(val().c_str(), "%dx%d", &hog_cells, &hog_bins);
     else if (args[i] == "--noocc") occupancy = false;
+    else if (args[i] == "--split") split = val();
+    else if (args[i] == "--pca") pca = std::stoi(val());
     else {
       std::printf("usage: actiond-bench recognition [--train N] [--points N] [--frames N] [--features mean|median|kinematic|dmm]\n"
                   "                                 [--grid NXxNYxNZ] [--window N] [--pooling concat|pyramid|hog]\n"
-                  "                                 [--hog CELLSxBINS] [--noocc] [--json FILE]\n");
+                  "                                 [--hog CELLSxBINS] [--split frames|energy] [--noocc] [--pca N]\n"
+                  "                                 [--json FILE]\n");
       return 2;
     }
   }
@@ -73,6 +77,7 @@ int bench_recognition(const std::vector<std::string>& args) {
   dp.nx = nx, dp.ny = ny, dp.nz = nz, dp.features = features, dp.occupancy = occupancy;
   WindowParams wp;
   wp.length = window, wp.pooling = pooling, wp.hog_cells = hog_cells, wp.hog_bins = hog_bins;
+  wp.pyramid_split = split;
   SplitMix64 rng(1);
 
   // Training sequences: 3 motions, random phases.
@@ -99,7 +104,9 @@ int bench_recognition(const std::vector<std::string>& args) {
   report["train_sequences"] = train_n, report["points"] = points, report["frames"] = frames;
   report["descriptor"] = features + ":" + std::to_string(nx) + "x" + std::to_string(ny) + "x" + std::to_string(nz);
   report["window"] = window, report["pooling"] = pooling;
-  if (pooling == "hog") report["hog_cells"] = hog_cells, report["hog_bins"] = hog_bins;
+  if (pooling == "hog")
+    report["hog_cells"] = hog_cells, report["hog_bins"] = hog_bins, report["pyramid_split"] = split;
+  report["pca_max_components"] = pca;
   report["occupancy"] = occupancy;
   std::printf("recognition: %d training sequences, %d points per cloud, %s %dx%dx%d grid, %d-frame window, %d frames\n",
               train_n, points, features.c_str(), nx, ny, nz, wp.length, frames);
@@ -110,10 +117,12 @@ int bench_recognition(const std::vector<std::string>& args) {
   for (const Variant& v : {Variant{"nn", "nn", "euclidean", ""}, Variant{"knn", "knn", "euclidean", ""},
                            Variant{"knn-maha", "knn", "mahalanobis", ""}, Variant{"gmm", "gmm", "", "diagonal"},
                            Variant{"gmm-full", "gmm", "", "full"},
-                           Variant{"lda", "lda", "", ""}, Variant{"crc", "crc", "", ""}, Variant{"svm", "svm", "", ""}}) {
+                           Variant{"lda", "lda", "", ""}, Variant{"crc", "crc", "", ""}, Variant{"svm", "svm", "", ""},
+                           Variant{"kelm", "kelm", "", ""}}) {
     ActionModel m;
     m.descriptor = dp, m.window = wp;
     m.classifier_params.type = v.type;
+    m.classifier_params.pca_max_components = pca;
     if (!v.metric.empty()) m.classifier_params.metric = v.metric;
     if (!v.cov.empty()) m.classifier_params.gmm_covariance = v.cov;
     m.classes = {"still", "wave", "walk"};
