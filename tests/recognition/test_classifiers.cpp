@@ -41,6 +41,20 @@ Blobs blobs(int classes, int per_class, int d, float spread, float stretch, uint
   return b;
 }
 
+// Class 0 at +-(2, 2), class 1 at +-(2, -2), n samples per cluster: both classes have their mean
+// at the origin and the same per-dimension variances (no line separates them either).
+Blobs two_cluster_classes(int n, SplitMix64& rng) {
+  Blobs b;
+  b.X.resize(4 * n, 2);
+  for (int i = 0; i < 4 * n; ++i) {
+    const int q = i % 4;
+    const float cx = q % 2 ? -2.f : 2.f, cy = q < 2 ? cx : -cx;
+    b.X(i, 0) = cx + 0.3f * float(rng.normal()), b.X(i, 1) = cy + 0.3f * float(rng.normal());
+    b.y.push_back(q < 2 ? 0 : 1);
+  }
+  return b;
+}
+
 double accuracy(const Classifier& clf, const Blobs& test) {
   Prediction p;
   int ok = 0;
@@ -104,21 +118,9 @@ TEST_CASE("linear discriminants: a shared covariance discounts the nuisance dime
 }
 
 TEST_CASE("a mixture of two Gaussians per class models a two-cluster class; one Gaussian cannot") {
-  // Class 0 at +-(2, 2), class 1 at +-(2, -2): both classes have their mean at the origin and
-  // the same per-dimension variances, so one diagonal Gaussian per class cannot tell them apart.
+  // One diagonal Gaussian per class cannot tell two_cluster_classes apart.
   SplitMix64 rng(7);
-  auto make = [&](int n) {
-    Blobs b;
-    b.X.resize(4 * n, 2);
-    for (int i = 0; i < 4 * n; ++i) {
-      int q = i % 4;
-      float cx = q % 2 ? -2.f : 2.f, cy = q < 2 ? cx : -cx;
-      b.X(i, 0) = cx + 0.3f * float(rng.normal()), b.X(i, 1) = cy + 0.3f * float(rng.normal());
-      b.y.push_back(q < 2 ? 0 : 1);
-    }
-    return b;
-  };
-  Blobs train = make(50), test = make(50);
+  Blobs train = two_cluster_classes(50, rng), test = two_cluster_classes(50, rng);
   for (const char* cov : {"diagonal", "full"}) {
     ClassifierParams p2, p1;
     p2.gmm_components = 2, p1.gmm_components = 1;
@@ -132,20 +134,8 @@ TEST_CASE("a mixture of two Gaussians per class models a two-cluster class; one 
 }
 
 TEST_CASE("kernel ridge (kelm) separates a two-cluster class that linear discriminants cannot; the model round-trips") {
-  // The mixture test's layout: each class in two opposite clusters, both means at the origin.
   SplitMix64 rng(21);
-  auto make = [&](int n) {
-    Blobs b;
-    b.X.resize(4 * n, 2);
-    for (int i = 0; i < 4 * n; ++i) {
-      const int q = i % 4;
-      const float cx = q % 2 ? -2.f : 2.f, cy = q < 2 ? cx : -cx;
-      b.X(i, 0) = cx + 0.3f * float(rng.normal()), b.X(i, 1) = cy + 0.3f * float(rng.normal());
-      b.y.push_back(q < 2 ? 0 : 1);
-    }
-    return b;
-  };
-  Blobs train = make(40), test = make(50);
+  Blobs train = two_cluster_classes(40, rng), test = two_cluster_classes(50, rng);
   KernelRidgeClassifier kelm(100.0, 1.0);
   kelm.fit(train.X, train.y, 2);
   LinearDiscriminantClassifier lda(0.2);
