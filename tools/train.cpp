@@ -132,8 +132,9 @@ int main(int argc, char** argv) {
           for (const auto& p : f.people) collector.add(p.track, p.flow);
         });
         auto views = collector.main_track();
-        if (views[0].empty()) std::fprintf(stderr, "actiond-train: %s: no person with flow found, skipped\n", clip.path.c_str());
-        for (size_t v = 0; v < views.size() && !views[0].empty(); ++v) {
+        const bool found = !views[0].empty();
+        if (!found) std::fprintf(stderr, "actiond-train: %s: no person with flow found, skipped\n", clip.path.c_str());
+        for (size_t v = 0; v < views.size() && found; ++v) {
           recognition::LabelledClip lc;
           lc.label = int(it - classes.begin());
           lc.actor = clip.actor;
