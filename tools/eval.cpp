@@ -568,7 +568,7 @@ int main(int argc, char** argv) {
       for (size_t dv = 0; dv < dvars.size(); ++dv)
         for (const auto& cp : given ? std::vector<ClassifierParams>{given->classifier_params} : cvars) {
           Result r{descriptor_name(dvars[dv]), given ? given->classifier->kind() : classifier_name(cp),
-                   recognition::ConfusionMatrix(classes), 0, {}, {}};
+                   recognition::ConfusionMatrix(classes), 0, {}, {}, {}};
           auto t1 = std::chrono::steady_clock::now();
           auto as_labelled = [&](const Clip& c) {
             recognition::LabelledClip l{c.label, c.actor, false, c.variants[dv], {}};
@@ -623,7 +623,7 @@ int main(int argc, char** argv) {
       // experiment: the daemon runs one model).
       if (fuse > 0 && protocol == "loao" && results.size() >= 2 && results.front().truth == results.back().truth) {
         const Result &a = results.front(), &b = results.back();
-        Result f{a.descriptor + "+" + b.descriptor, a.classifier + "+" + b.classifier, recognition::ConfusionMatrix(classes), 0, {}, {}};
+        Result f{a.descriptor + "+" + b.descriptor, a.classifier + "+" + b.classifier, recognition::ConfusionMatrix(classes), 0, {}, {}, {}};
         for (size_t i = 0; i < a.scores.size(); ++i) {
           Eigen::VectorXf s = (1 - float(fuse)) * a.scores[i] + float(fuse) * b.scores[i];
           Eigen::Index best = 0;
