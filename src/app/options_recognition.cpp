@@ -59,9 +59,9 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("svm_c", c.svm_c, 1e-6, 1e6, "svm: cost of a margin violation (larger: fits the training windows more closely)");
   t.add("svm_iterations", c.svm_iterations, 1, 100000, "svm: at most this many passes of dual coordinate descent");
   t.add("kelm_c", c.kelm_c, 1e-6, 1e9, "kelm: cost of the regression's errors (larger: fits the training windows more closely)");
+  t.add("kelm_gamma", c.kelm_gamma, 1e-6, 1e6, "kelm: Gaussian kernel width, relative to the mean squared distance between training samples");
   t.add("augment_turn_deg", c.augment_turn_deg, 0.0, 60.0, "training: each clip also enters turned by +- this many degrees "
         "about the vertical (views the camera did not see; 0 = off)");
-  t.add("kelm_gamma", c.kelm_gamma, 1e-6, 1e6, "kelm: Gaussian kernel width, relative to the mean squared distance between training samples");
 
   auto& s = p.segmenter;
   t.section("recognition.segmenter", "continuous recognition: per-frame predictions to action events");
