@@ -12,6 +12,15 @@
 
 namespace actiond::recognition {
 
+void softmax_prediction(const Eigen::VectorXf& g, float temperature, Prediction& out) {
+  Eigen::Index best = 0;
+  const float top = g.maxCoeff(&best);
+  out.scores = ((g.array() - top) / temperature).exp();
+  out.scores /= out.scores.sum();
+  out.label = int(best);
+  out.confidence = out.scores(best);
+}
+
 std::unique_ptr<Classifier> make_classifier(const ClassifierParams& p) {
   if (p.type == "nn") return std::make_unique<NearestNeighbourClassifier>(1, p.metric, p.mahalanobis_shrinkage);
   if (p.type == "knn") return std::make_unique<NearestNeighbourClassifier>(p.k, p.metric, p.mahalanobis_shrinkage);

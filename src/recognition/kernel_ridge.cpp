@@ -15,9 +15,11 @@ void KernelRidgeClassifier::fit(const Eigen::MatrixXf& X, const std::vector<int>
   samples_ = X;
   sq_norms_ = X.rowwise().squaredNorm();
   // Squared distances from the Gram matrix: |a - b|^2 = |a|^2 + |b|^2 - 2 a'b.
-  const Eigen::MatrixXd G = (X.cast<double>() * X.cast<double>().transpose());
-  Eigen::MatrixXd D = (-2 * G).colwise() + sq_norms_.cast<double>();
-  D.rowwise() += sq_norms_.cast<double>().transpose();
+  const Eigen::MatrixXd Xd = X.cast<double>();
+  const Eigen::VectorXd sq = sq_norms_.cast<double>();
+  Eigen::MatrixXd D = -2 * (Xd * Xd.transpose());
+  D.colwise() += sq;
+  D.rowwise() += sq.transpose();
   D = D.cwiseMax(0.0);
   const double mean_d = n > 1 ? D.sum() / double(n * (n - 1)) : 1.0;
   gamma_ = float(gamma_scale_ / std::max(mean_d, 1e-12));
@@ -35,12 +37,7 @@ void KernelRidgeClassifier::predict(const Eigen::VectorXf& x, Prediction& out) c
   const float xx = x.squaredNorm();
   for (Eigen::Index i = 0; i < k_.size(); ++i) k_(i) = std::exp(-gamma_ * std::max(0.f, xx + sq_norms_(i) - 2 * k_(i)));
   g_.noalias() = alpha_.transpose() * k_;
-  Eigen::Index best = 0;
-  const float top = g_.maxCoeff(&best);
-  out.scores = ((g_.array() - top) / kTemperature).exp();
-  out.scores /= out.scores.sum();
-  out.label = int(best);
-  out.confidence = out.scores(best);
+  softmax_prediction(g_, kTemperature, out);
 }
 
 void KernelRidgeClassifier::to_json(nlohmann::json& j) const {

@@ -9,12 +9,7 @@ namespace actiond::recognition {
 void LinearScores::predict(const Eigen::VectorXf& x, Prediction& out) const {
   g_.noalias() = weights.transpose() * x;
   g_ += bias;
-  Eigen::Index best = 0;
-  const float top = g_.maxCoeff(&best);
-  out.scores = (g_.array() - top).exp();
-  out.scores /= out.scores.sum();
-  out.label = int(best);
-  out.confidence = out.scores(best);
+  softmax_prediction(g_, 1.f, out);
 }
 
 void LinearScores::to_json(nlohmann::json& j) const {

@@ -8,7 +8,7 @@
 set -euo pipefail
 build_dir=$1
 source_dir=$2
-for p in actiond-synth actiond-train actiond-eval; do
+for p in actiond-synth actiond-train actiond-eval actiond; do
   [ -x "$build_dir/$p" ] || { echo "$build_dir/$p not built: skipped"; exit 77; }
 done
 tmp=$(mktemp -d)
@@ -21,10 +21,8 @@ out=$("$build_dir/actiond-train" --manifest "$tmp/data/manifest.json" --masks --
 echo "$out"
 # 6 clips, each with two turned copies: 18 training sequences.
 grep -q "on 6 clips (and 12 turned copies)" <<<"$out" || { echo "FAIL: expected 6 clips and 12 turned copies"; exit 1; }
-grep -q '"augment_turn_deg": 15.0' "$tmp/model.json" || grep -q '"augment_turn_deg":15.0' "$tmp/model.json" ||
-  { echo "FAIL: the model does not record augment_turn_deg"; exit 1; }
+grep -q '"augment_turn_deg":15.0' "$tmp/model.json" || { echo "FAIL: the model does not record augment_turn_deg"; exit 1; }
 # The daemon runs the model with the config it was trained with, and refuses it with the default one.
-for p in actiond; do [ -x "$build_dir/$p" ] || { echo "$build_dir/$p not built: skipped"; exit 77; }; done
 clip="$tmp/data/a01_hand_waving_r1.rgbd"
 if "$build_dir/actiond" --headless --fast --masks --model "$tmp/model.json" --input "$clip" >"$tmp/err.txt" 2>&1; then
   echo "FAIL: the daemon ran the model with the default config"; exit 1

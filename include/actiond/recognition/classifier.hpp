@@ -32,6 +32,10 @@ class Classifier {
   virtual void from_json(const nlohmann::json& j) = 0;
 };
 
+// The Prediction of per-class values g, the largest winning: scores are the softmax of
+// g / temperature. No allocation once out.scores has the size (lda, svm, kelm).
+void softmax_prediction(const Eigen::VectorXf& g, float temperature, Prediction& out);
+
 std::unique_ptr<Classifier> make_classifier(const ClassifierParams& params);
 // The classifier a model file's "classifier" object describes (by its "kind").
 std::unique_ptr<Classifier> classifier_from_json(const nlohmann::json& j);
