@@ -522,14 +522,24 @@ int main(int argc, char** argv) {
             if (std::find(classes.begin(), classes.end(), c.action) == classes.end()) classes.push_back(c.action);
 
       auto t0 = std::chrono::steady_clock::now();
-      // After the variants, each variant's turned views (classifier.augment_turn_deg: training copies).
+      // After the variants, each variant's turned views (classifier.augment_turn_deg: training
+      // copies; with test_turns also the test clips' other views).
+      const ClassifierParams& view_params = given ? given->classifier_params : rp.classifier;
       std::vector<DescriptorParams> xvars = dvars;
-      const size_t turns = recognition::training_views(rp.descriptor, rp.classifier).size() - 1;
+      const size_t turns = recognition::training_views(rp.descriptor, view_params).size() - 1;
       for (const auto& d : dvars) {
-        auto views = recognition::training_views(d, rp.classifier);
+        auto views = recognition::training_views(d, view_params);
         xvars.insert(xvars.end(), views.begin() + 1, views.end());
       }
       auto turned = [&](size_t dv, size_t k) { return dvars.size() + dv * turns + k; };
+      // A clip's other test views of variant dv (none without test_turns).
+      auto test_turned = [&](const Clip& c, size_t dv, bool test_turns) {
+        std::vector<const recognition::FrameDescriptors*> out;
+        for (size_t k = 0; test_turns && k < turns; ++k) out.push_back(&c.variants.at(turned(dv, k)));
+        return out;
+      };
+      if (view_params.test_turns && !features_in.empty())
+        throw InputError("test_turns: the turned views are not in features files (run the pipeline: --manifest)");
       std::vector<Clip> train_clips = extract(train_m, classes, xvars, config, options);
       std::vector<std::vector<recognition::LabelledClip>> scene_tracks(dvars.size());
       if (!features_in.empty()) {
@@ -546,7 +556,8 @@ int main(int argc, char** argv) {
           classes = saved;
         }
       }
-      std::vector<Clip> test_clips = protocol == "split" ? extract(test_m, classes, dvars, config, options) : std::vector<Clip>{};
+      std::vector<Clip> test_clips = protocol == "split" ? extract(test_m, classes, view_params.test_turns ? xvars : dvars, config, options)
+                                                         : std::vector<Clip>{};
       // Scene tracks join every fold's training set (their actors are not the clips' actors).
       if (!train_scenes.empty())
         for (const auto& sc : recognition::read_manifest(train_scenes)) {
@@ -587,9 +598,9 @@ int main(int argc, char** argv) {
                   if (l.actor != actor && !l.frames.empty()) tr.push_back(&l);
               for (const auto& l : scene_tracks[dv]) tr.push_back(&l);
               auto m = recognition::train_model(tr, train_classes, dvars[dv], dwins[dv], cp, "", how);
-              for (const auto& l : lab)
-                if (l.actor == actor) {
-                  auto p = recognition::classify_clip(m, l.frames);
+              for (size_t i = 0; i < lab.size(); ++i)
+                if (const auto& l = lab[i]; l.actor == actor) {
+                  auto p = recognition::classify_clip(m, l.frames, test_turned(train_clips[i], dv, cp.test_turns));
                   r.confusion.add(l.label, p.label < 0 ? (l.label + 1) % int(classes.size()) : p.label);
                   r.scores.push_back(p.scores), r.truth.push_back(l.label);
                   auto& n = r.per_actor[actor];
@@ -611,7 +622,7 @@ int main(int argc, char** argv) {
             for (const auto& c : test_clips) {
               int truth = m->class_index(c.action);
               if (truth < 0) continue;
-              auto p = recognition::classify_clip(*m, c.variants[dv]);
+              auto p = recognition::classify_clip(*m, c.variants[dv], test_turned(c, dv, m->classifier_params.test_turns));
               r.confusion.add(truth, p.label < 0 ? (truth + 1) % int(m->classes.size()) : p.label);
             }
           }

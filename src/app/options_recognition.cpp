@@ -62,6 +62,8 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("kelm_gamma", c.kelm_gamma, 1e-6, 1e6, "kelm: Gaussian kernel width, relative to the mean squared distance between training samples");
   t.add("augment_turn_deg", c.augment_turn_deg, 0.0, 60.0, "training: each clip also enters turned by +- this many degrees "
         "about the vertical (views the camera did not see; 0 = off)");
+  t.add("test_turns", c.test_turns, "recognition also classifies each window turned by +- augment_turn_deg and "
+        "averages the three views' scores (about three times the recognition time per person)");
 
   auto& s = p.segmenter;
   t.section("recognition.segmenter", "continuous recognition: per-frame predictions to action events");

@@ -59,7 +59,8 @@ nlohmann::json classifier_params_json(const ClassifierParams& c) {
           {"svm_iterations", c.svm_iterations},
           {"kelm_c", c.kelm_c},
           {"kelm_gamma", c.kelm_gamma},
-          {"augment_turn_deg", c.augment_turn_deg}};
+          {"augment_turn_deg", c.augment_turn_deg},
+          {"test_turns", c.test_turns}};
 }
 
 }  // namespace
@@ -120,6 +121,23 @@ void ActionModel::predict(const Eigen::VectorXf& sequence, Prediction& out) cons
   } else {
     classifier->predict(x_, out);
   }
+}
+
+void ActionModel::predict(std::span<const Eigen::VectorXf> views, Prediction& out) const {
+  if (views.empty()) {
+    out = Prediction{};
+    return;
+  }
+  predict(views[0], out);
+  if (views.size() == 1) return;
+  for (size_t v = 1; v < views.size(); ++v) {
+    predict(views[v], view_);
+    out.scores += view_.scores;
+  }
+  out.scores /= float(views.size());
+  Eigen::Index best = 0;
+  out.confidence = out.scores.maxCoeff(&best);
+  out.label = int(best);
 }
 
 void ActionModel::save(const std::string& path) const {
@@ -230,6 +248,7 @@ ActionModel ActionModel::load(const std::string& path) {
       m.classifier_params.kelm_c = c.value("kelm_c", m.classifier_params.kelm_c);
       m.classifier_params.kelm_gamma = c.value("kelm_gamma", m.classifier_params.kelm_gamma);
       m.classifier_params.augment_turn_deg = c.value("augment_turn_deg", 0.0);
+      m.classifier_params.test_turns = c.value("test_turns", false);  // absent before test_turns
     }
     m.trained_on = j.value("trained_on", "");
     m.sequences = j.value("sequences", 0);

@@ -1,6 +1,7 @@
 #include "actiond/recognition/action_recognizer.hpp"
 
 #include "actiond/core/headroom.hpp"
+#include "actiond/recognition/training.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -36,10 +37,14 @@ ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_
     labels_ = kCueLabels;
   }
   transition_ = label_index(kTransitionClass);
-  VoxelDescriptor d(params_.descriptor);
-  const int dim = d.size();
+  std::vector<VoxelDescriptor> views;
+  for (const DescriptorParams& d : model_ ? test_views(params_.descriptor, model_->classifier_params)
+                                          : std::vector<DescriptorParams>{params_.descriptor})
+    views.emplace_back(d);
+  const int dim = views[0].size();
+  std::vector<RollingWindow> windows(views.size(), RollingWindow(params_.window.length, dim));
   spare_.reserve(2 * kWarmPeople + 16);  // the pool's own list
-  fresh_ = std::make_unique<Track>(Track{std::move(d), RollingWindow(params_.window.length, dim),
+  fresh_ = std::make_unique<Track>(Track{std::move(views), std::move(windows),
                                          GlobalCues(params_.global_cues), ActionSegmenter(params_.segmenter), {},
                                          Eigen::VectorXf(dim), {}, {}, false, 0.0, 0});
   // Warm capacity (core/headroom.hpp): kWarmPeople track states in the pool, each descriptor
@@ -48,9 +53,9 @@ ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_
   for (uint32_t i = 0; i < uint32_t(kWarmPeople); ++i) {
     auto it = tracks_.emplace(i, *fresh_).first;
     Track& tr = it->second;
-    tr.descriptor.reserve(reserved_points_);
+    reserve_points(tr, reserved_points_);
     tr.cues.reserve();
-    tr.sequence.resize(Eigen::Index(params_.window.length) * dim);
+    tr.sequences.assign(tr.windows.size(), Eigen::VectorXf(Eigen::Index(params_.window.length) * dim));
     if (model_) tr.smoothed.resize(Eigen::Index(model_->classes.size()));
     spare_.push_back(tracks_.extract(it));
   }
@@ -61,7 +66,7 @@ ActionRecognizer::Tracks::iterator ActionRecognizer::add_track(uint32_t id) {
   if (spare_.empty()) {
     auto it = tracks_.emplace(id, *fresh_).first;  // a copy has no spare capacity: reserve it
     it->second.status.track = id;
-    it->second.descriptor.reserve(reserved_points_);
+    reserve_points(it->second, reserved_points_);
     return it;
   }
   Tracks::node_type node = std::move(spare_.back());
@@ -72,14 +77,18 @@ ActionRecognizer::Tracks::iterator ActionRecognizer::add_track(uint32_t id) {
   // before they are read, and smoothed is unused until has_smoothed. (A member added to Track
   // must be reset here too.)
   Track& tr = node.mapped();
-  tr.descriptor = fresh_->descriptor;
-  tr.window = fresh_->window;
+  tr.descriptors = fresh_->descriptors;
+  tr.windows = fresh_->windows;
   tr.cues = fresh_->cues;
   tr.segmenter = fresh_->segmenter;
   tr.status = fresh_->status;
   tr.status.track = id;
   tr.has_smoothed = false, tr.smoothed_t = 0, tr.moved = 0;
   return tracks_.insert(std::move(node)).position;
+}
+
+void ActionRecognizer::reserve_points(Track& tr, size_t points) {
+  for (VoxelDescriptor& d : tr.descriptors) d.reserve(points);
 }
 
 int ActionRecognizer::label_index(const std::string& name) const {
@@ -183,8 +192,8 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
       // All tracks' descriptors are kept at the largest cloud seen, plus headroom (as the flow's
       // buffers are, flow::SceneFlow): any person may be the next to have it.
       reserved_points_ = 2 * in.flow->size();
-      for (auto& [id, other] : tracks_) other.descriptor.reserve(reserved_points_);
-      for (auto& node : spare_) node.mapped().descriptor.reserve(reserved_points_);
+      for (auto& [id, other] : tracks_) reserve_points(other, reserved_points_);
+      for (auto& node : spare_) reserve_points(node.mapped(), reserved_points_);
     }
     Track& tr = it->second;
     tr.status.last_seen = t;
@@ -195,10 +204,14 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
     int label = -1;
     float conf = 0;
     if (model_) {
-      if (in.flow && in.flow->size() > 0 && tr.descriptor.compute(*in.flow, tr.frame.data())) tr.window.push(tr.frame.data());
-      if (tr.window.full()) {
-        tr.window.sequence(tr.sequence);
-        model_->predict(tr.sequence, prediction_);
+      // The views see the same points: all of them have a descriptor this frame, or none.
+      if (in.flow && in.flow->size() > 0)
+        for (size_t v = 0; v < tr.descriptors.size(); ++v)
+          if (tr.descriptors[v].compute(*in.flow, tr.frame.data())) tr.windows[v].push(tr.frame.data());
+      if (tr.windows[0].full()) {
+        tr.sequences.resize(tr.windows.size());
+        for (size_t v = 0; v < tr.windows.size(); ++v) tr.windows[v].sequence(tr.sequences[v]);
+        model_->predict(std::span<const Eigen::VectorXf>(tr.sequences), prediction_);
         tr.status.classifier_label = prediction_.label >= 0 ? labels_[size_t(prediction_.label)] : "";
         smooth(tr, t, prediction_);
         fuse(tr, prediction_);

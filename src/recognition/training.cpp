@@ -40,6 +40,10 @@ std::vector<DescriptorParams> training_views(const DescriptorParams& d, const Cl
   return out;
 }
 
+std::vector<DescriptorParams> test_views(const DescriptorParams& d, const ClassifierParams& c) {
+  return c.test_turns ? training_views(d, c) : std::vector<DescriptorParams>{d};
+}
+
 void scene_sequences(const LabelledClip& clip, const WindowParams& window, const SceneWindows& how,
                      std::vector<Eigen::VectorXf>& sequences, std::vector<int>& labels) {
   const int n = int(clip.frames.size()), len = window.length, stride = std::max(1, how.stride > 0 ? how.stride : window.sliding_stride);
@@ -83,23 +87,28 @@ ActionModel train_model(const std::vector<const LabelledClip*>& clips, const std
   return m;
 }
 
-Prediction classify_clip(const ActionModel& model, const FrameDescriptors& frames) {
+Prediction classify_clip(const ActionModel& model, const FrameDescriptors& frames,
+                         const std::vector<const FrameDescriptors*>& turned) {
   Prediction out;
   out.scores.setZero(int(model.classes.size()));
   if (frames.empty()) return out;
   const WindowParams& w = model.window;
+  std::vector<const FrameDescriptors*> views{&frames};
+  views.insert(views.end(), turned.begin(), turned.end());
   if (w.train_sampling == "sliding" && int(frames.size()) > w.length) {
-    WindowParams every = w;
     Prediction p;
     int n = 0;
-    for (const auto& s : training_sequences(frames, every)) {
-      model.predict(s, p);
-      out.scores += p.scores;
-      ++n;
-    }
+    for (const FrameDescriptors* v : views)
+      for (const auto& s : training_sequences(*v, w)) {
+        model.predict(s, p);
+        out.scores += p.scores;
+        ++n;
+      }
     out.scores /= float(n);
   } else {
-    model.predict(test_sequence(frames, w), out);
+    std::vector<Eigen::VectorXf> sequences;
+    for (const FrameDescriptors* v : views) sequences.push_back(test_sequence(*v, w));
+    model.predict(std::span<const Eigen::VectorXf>(sequences), out);
   }
   // A clip is one action: the transition class (if the model has one) cannot win.
   const int transition = model.class_index(kTransitionClass);

@@ -117,3 +117,31 @@ TEST_CASE("the shipped default model loads and fits the default config") {
   CHECK_NOTHROW(m.check_fits(RecognitionParams{}, path.string()));
   CHECK(std::filesystem::file_size(path) < 5u * 1024 * 1024);
 }
+
+TEST_CASE("test_turns: the model records it, and a prediction over views is the mean of the views' scores") {
+  ActionModel m = small_model("knn");
+  m.classifier_params.augment_turn_deg = 15, m.classifier_params.test_turns = true;
+  auto path = (test::scratch_dir("action_model") / "turns.model").string();
+  m.save(path);
+  CHECK(ActionModel::load(path).classifier_params.test_turns);
+  SplitMix64 rng(4);
+  std::vector<Eigen::VectorXf> views;
+  for (int v = 0; v < 3; ++v) {
+    views.emplace_back(48);
+    for (int k = 0; k < 48; ++k) views.back()(k) = float(rng.normal()) + ((k % 3) == v ? 1.f : 0.f);
+  }
+  Eigen::VectorXf mean = Eigen::VectorXf::Zero(3);
+  Prediction p;
+  for (const auto& v : views) m.predict(v, p), mean += p.scores / 3.f;
+  Prediction all;
+  m.predict(std::span<const Eigen::VectorXf>(views), all);
+  CHECK((all.scores - mean).norm() < 1e-5f);
+  Eigen::Index best;
+  CHECK(all.confidence == doctest::Approx(mean.maxCoeff(&best)));
+  CHECK(all.label == int(best));
+  // One view is the plain prediction.
+  m.predict(std::span<const Eigen::VectorXf>(views.data(), 1), all);
+  m.predict(views[0], p);
+  CHECK(all.label == p.label);
+  CHECK((all.scores - p.scores).norm() < 1e-6f);
+}

@@ -63,33 +63,38 @@ TEST_CASE("ActionRecognizer: no allocation per frame once grown, as people come 
   CHECK(rec.status_of(2) == nullptr);
 }
 
-TEST_CASE("ActionRecognizer: a dmm-hog model allocates nothing per frame either") {
-  RecognitionParams params;
-  params.descriptor.features = "dmm", params.descriptor.facing = "none", params.descriptor.occupancy = false;
-  params.descriptor.nx = 18, params.descriptor.ny = 12, params.descriptor.nz = 24;
-  params.window.pooling = "hog", params.window.pyramid_levels = 2;
-  params.classifier.type = "lda";
-  auto model = small_model(params);
-  ActionRecognizer rec(params, model);
+TEST_CASE("ActionRecognizer: a dmm-hog model allocates nothing per frame either, also with three test views") {
   std::vector<flow::FlowCloud> a;
   for (int f = 0; f < 120; ++f) a.push_back(waving(f, 1000));
-  std::vector<TrackInput> in;
-  in.reserve(2);
-  std::vector<ActionEvent> events;
-  events.reserve(16);
-  long counted = 0, counted_frames = 0;
-  for (int f = 0; f < 120; ++f) {
-    in.clear();
-    in.push_back({1, {0, 0, 0.9f}, {0.6f, 0.3f, 1.75f}, &a[size_t(f)]});
-    events.clear();
-    g_allocations = 0;
-    g_counting = f >= 30;  // after the first full window (the pooling's buffers are made then)
-    rec.update(f / 30.0, in, events);
-    g_counting = false;
-    if (f >= 30 && events.empty()) counted += g_allocations, ++counted_frames;
+  for (const bool turns : {false, true}) {
+    CAPTURE(turns);
+    RecognitionParams params;
+    params.descriptor.features = "dmm", params.descriptor.facing = "none", params.descriptor.occupancy = false;
+    params.descriptor.nx = 18, params.descriptor.ny = 12, params.descriptor.nz = 24;
+    params.window.pooling = "hog", params.window.pyramid_levels = 2;
+    params.classifier.type = "lda";
+    params.classifier.augment_turn_deg = turns ? 15.0 : 0.0, params.classifier.test_turns = turns;
+    auto model = small_model(params);
+    ActionRecognizer rec(params, model);
+    std::vector<TrackInput> in;
+    in.reserve(2);
+    std::vector<ActionEvent> events;
+    events.reserve(16);
+    long counted = 0, counted_frames = 0;
+    for (int f = 0; f < 120; ++f) {
+      in.clear();
+      in.push_back({1, {0, 0, 0.9f}, {0.6f, 0.3f, 1.75f}, &a[size_t(f)]});
+      events.clear();
+      g_allocations = 0;
+      g_counting = f >= 30;  // after the first full window (the pooling's buffers are made then)
+      rec.update(f / 30.0, in, events);
+      g_counting = false;
+      if (f >= 30 && events.empty()) counted += g_allocations, ++counted_frames;
+    }
+    CHECK(counted_frames > 60);
+    CHECK(counted == 0);
+    CHECK(!rec.status_of(1)->classifier_label.empty());
   }
-  CHECK(counted_frames > 60);
-  CHECK(counted == 0);
 }
 
 TEST_CASE("ActionRecognizer: a track state from the pool behaves as a new one") {

@@ -84,6 +84,10 @@ TEST_CASE("training views: the descriptor turned by + and - the augmentation ang
   c.augment_turn_deg = 15;
   const auto views = training_views(d, c);
   REQUIRE(views.size() == 3);
+  // Recognition sees the turned views too only with test_turns.
+  CHECK(test_views(d, c) == std::vector<DescriptorParams>{d});
+  c.test_turns = true;
+  CHECK(test_views(d, c) == views);
   CHECK(views[0] == d);
   CHECK(views[1].turn_deg == 15.0);
   CHECK(views[2].turn_deg == -15.0);

@@ -6,6 +6,7 @@
 #include "actiond/recognition/action_model.hpp"
 #include "actiond/recognition/random.hpp"
 #include "actiond/recognition/sequence_window.hpp"
+#include "actiond/recognition/training.hpp"
 #include "actiond/recognition/voxel_descriptor.hpp"
 
 #include <nlohmann/json.hpp>
@@ -51,6 +52,7 @@ int bench_recognition(const std::vector<std::string>& args) {
   int hog_cells = 6, hog_bins = 8, pca = 64;
   std::string split = "frames";
   bool occupancy = true;
+  double test_turns = 0;  // > 0: classifier test_turns with augment_turn_deg this
   for (size_t i = 0; i < args.size(); ++i) {
     auto val = [&]() { return i + 1 < args.size() ? args[++i] : std::string(); };
     if (args[i] == "--train") train_n = std::stoi(val());
@@ -65,11 +67,12 @@ int bench_recognition(const std::vector<std::string>& args) {
     else if (args[i] == "--noocc") occupancy = false;
     else if (args[i] == "--split") split = val();
     else if (args[i] == "--pca") pca = std::stoi(val());
+    else if (args[i] == "--test-turns") test_turns = std::stod(val());
     else {
       std::printf("usage: actiond-bench recognition [--train N] [--points N] [--frames N] [--features mean|median|kinematic|dmm]\n"
                   "                                 [--grid NXxNYxNZ] [--window N] [--pooling concat|pyramid|hog]\n"
                   "                                 [--hog CELLSxBINS] [--split frames|energy] [--noocc] [--pca N]\n"
-                  "                                 [--json FILE]\n");
+                  "                                 [--test-turns DEG] [--json FILE]\n");
       return 2;
     }
   }
@@ -108,6 +111,7 @@ int bench_recognition(const std::vector<std::string>& args) {
     report["hog_cells"] = hog_cells, report["hog_bins"] = hog_bins, report["pyramid_split"] = split;
   report["pca_max_components"] = pca;
   report["occupancy"] = occupancy;
+  report["test_turns_deg"] = test_turns;
   std::printf("recognition: %d training sequences, %d points per cloud, %s %dx%dx%d grid, %d-frame window, %d frames\n",
               train_n, points, features.c_str(), nx, ny, nz, wp.length, frames);
   struct Variant {
@@ -123,6 +127,7 @@ int bench_recognition(const std::vector<std::string>& args) {
     m.descriptor = dp, m.window = wp;
     m.classifier_params.type = v.type;
     m.classifier_params.pca_max_components = pca;
+    m.classifier_params.augment_turn_deg = test_turns, m.classifier_params.test_turns = test_turns > 0;
     if (!v.metric.empty()) m.classifier_params.metric = v.metric;
     if (!v.cov.empty()) m.classifier_params.gmm_covariance = v.cov;
     m.classes = {"still", "wave", "walk"};
@@ -130,20 +135,26 @@ int bench_recognition(const std::vector<std::string>& args) {
     m.train(seqs, labels);
     double train_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
-    VoxelDescriptor d(dp);
-    RollingWindow w(wp.length, d.size());
-    Eigen::VectorXf frame(d.size()), seq;
+    // As the daemon's recogniser does it (action_recognizer.cpp): a descriptor and a rolling
+    // window per test view.
+    std::vector<VoxelDescriptor> views;
+    for (const auto& vp : test_views(dp, m.classifier_params)) views.emplace_back(vp);
+    std::vector<RollingWindow> windows(views.size(), RollingWindow(wp.length, views[0].size()));
+    Eigen::VectorXf frame(views[0].size());
+    std::vector<Eigen::VectorXf> seqs_v(views.size());
     Prediction p;
     double desc_s = 0, cls_s = 0;
     int predictions = 0;
     for (int f = 0; f < frames; ++f) {
       auto a = std::chrono::steady_clock::now();
-      d.compute(clouds[size_t(f) % clouds.size()], frame.data());
-      w.push(frame.data());
+      for (size_t v = 0; v < views.size(); ++v) {
+        views[v].compute(clouds[size_t(f) % clouds.size()], frame.data());
+        windows[v].push(frame.data());
+      }
       auto b = std::chrono::steady_clock::now();
-      if (w.full()) {
-        w.sequence(seq);
-        m.predict(seq, p);
+      if (windows[0].full()) {
+        for (size_t v = 0; v < views.size(); ++v) windows[v].sequence(seqs_v[v]);
+        m.predict(std::span<const Eigen::VectorXf>(seqs_v), p);
         ++predictions;
       }
       auto c = std::chrono::steady_clock::now();

@@ -17,6 +17,7 @@
 #include "actiond/recognition/sequence_normaliser.hpp"
 
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,9 @@ class ActionModel {
   void train(const std::vector<Eigen::VectorXf>& sequences, const std::vector<int>& labels);
   // Classifies one raw sequence. Not thread-safe (reuses buffers).
   void predict(const Eigen::VectorXf& sequence, Prediction& out) const;
+  // Classifies the same window seen from several views (test_views(): the camera's, then the
+  // turned ones of ClassifierParams::test_turns): the mean of the views' class scores.
+  void predict(std::span<const Eigen::VectorXf> views, Prediction& out) const;
 
   void save(const std::string& path) const;
   // Throws InputError naming the file and what is wrong (format, version, fields, shapes).
@@ -65,6 +69,7 @@ class ActionModel {
   void pool(const Eigen::VectorXf& sequence, Eigen::VectorXf& out) const;
 
   mutable Eigen::VectorXf x_, z_;
+  mutable Prediction view_;
   mutable std::unique_ptr<MotionMapHog> hog_;  // pooling = "hog": its scratch maps
 };
 

@@ -21,7 +21,9 @@
 // sitting down if the last clear vertical motion was down and getting up if it was up, and a
 // person standing tall and still does neither (the best other class is taken). Before fusion, the class scores are smoothed over time per
 // track (exponential moving average with time constant segmenter.smoothing_s; 0 = off), so one
-// odd window does not flip the label. A model's transition class (windows between two actions,
+// odd window does not flip the label. With the model's test_turns, each window is also seen
+// turned by +- augment_turn_deg (a descriptor and a rolling window per view) and the views' class
+// scores are averaged. A model's transition class (windows between two actions,
 // actiond-train --transition) counts as no label. The fused per-frame label drives the
 // segmenter, which emits action_started / action_ended.
 #include "actiond/flow/flow_cloud.hpp"
@@ -87,12 +89,14 @@ class ActionRecognizer {
 
  private:
   struct Track {
-    VoxelDescriptor descriptor;
-    RollingWindow window;
+    // Per view (test_views(): the camera's, then with test_turns the two turned ones).
+    std::vector<VoxelDescriptor> descriptors;
+    std::vector<RollingWindow> windows;
     GlobalCues cues;
     ActionSegmenter segmenter;
     TrackStatus status;
-    Eigen::VectorXf frame, sequence;
+    Eigen::VectorXf frame;
+    std::vector<Eigen::VectorXf> sequences;  // per view
     Eigen::VectorXf smoothed;  // class scores averaged over time (valid once has_smoothed)
     bool has_smoothed = false;
     double smoothed_t = 0;
@@ -100,6 +104,7 @@ class ActionRecognizer {
   };
   using Tracks = std::map<uint32_t, Track>;
   Tracks::iterator add_track(uint32_t id);
+  static void reserve_points(Track& tr, size_t points);
   void smooth(Track& tr, double t, Prediction& p) const;
   void fuse(Track& tr, Prediction& p) const;
   void emit(uint32_t track, const std::vector<SegmentEvent>& seg, std::vector<ActionEvent>& events) const;

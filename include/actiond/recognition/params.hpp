@@ -19,7 +19,7 @@ struct DescriptorParams {
   int min_kinematic_points = 6;     // points for a least-squares velocity gradient in a (sub)cell
   double motion_threshold = 0.0;    // dmm: a cell's |map_t - map_t-1| below this is no motion (0 = off)
   // The axes turned by this about the vertical (degrees, counter-clockwise seen from above): views
-  // the camera did not see, for training only (ClassifierParams::augment_turn_deg); 0 in a model.
+  // the camera did not see, for training and test_turns (ClassifierParams::augment_turn_deg); 0 in a model.
   double turn_deg = 0.0;
   bool operator==(const DescriptorParams&) const = default;
 };
@@ -62,6 +62,7 @@ struct ClassifierParams {
   double kelm_c = 100.0;               // kelm: cost of the regression's errors (ridge 1 / C)
   double kelm_gamma = 1.0;             // kelm: Gaussian kernel width, relative to the mean squared sample distance
   double augment_turn_deg = 0.0;       // each training clip also seen turned by +- this about the vertical (0 = off)
+  bool test_turns = false;             // recognition also classifies those two turned views and averages the scores
 };
 
 // Continuous recognition (thesis 6.2.2, left for later there): from per-frame predictions to

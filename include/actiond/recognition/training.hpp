@@ -46,6 +46,9 @@ class ClipFeatureCollector {
 // axes turned by + and - that angle. More training views of each clip: the people in a training
 // set never face the camera in every way a new person does.
 std::vector<DescriptorParams> training_views(const DescriptorParams& d, const ClassifierParams& c);
+// The views recognition classifies (ActionModel::predict over views): the training views with
+// test_turns, else `d` alone.
+std::vector<DescriptorParams> test_views(const DescriptorParams& d, const ClassifierParams& c);
 
 struct LabelledClip {
   int label = -1;  // the clip's class (isolated clips)
@@ -84,7 +87,9 @@ std::vector<LabelledClip> load_features(const std::string& path, std::vector<std
 
 // Classifies a whole clip: with sliding training, the mean of the scores of every window of the
 // clip (sliding_stride apart); otherwise the one test sequence of thesis 6.2.2 (centred window,
-// uniform or mixed sampling; interpolation for short clips).
-Prediction classify_clip(const ActionModel& model, const FrameDescriptors& frames);
+// uniform or mixed sampling; interpolation for short clips). `turned`: the clip's descriptors in
+// its other test_views (test_turns), whose scores are averaged in.
+Prediction classify_clip(const ActionModel& model, const FrameDescriptors& frames,
+                         const std::vector<const FrameDescriptors*>& turned = {});
 
 }  // namespace actiond::recognition
