@@ -12,15 +12,32 @@ namespace {
 // and a point clamped into a border cell would otherwise stretch the crop to the whole box.
 constexpr float kCropFraction = 0.1f;
 
-// atan2 folded to [0, pi) (unsigned orientation), to about 0.005 rad: a bin is pi / hog_bins
-// wide, and libm's atan2 was a fifth of the pooling time.
-float unsigned_angle(float y, float x) {
-  if (y < 0 || (y == 0 && x < 0)) y = -y, x = -x;  // the opposite direction: same orientation
-  const float ax = std::abs(x);
-  // atan(z) ~ z (pi/4 + 0.273 (1 - z)) on [0, 1] (Rajan et al. 2006).
-  auto atan01 = [](float z) { return z * (0.7853982f + 0.273f * (1.f - z)); };
-  const float a = ax >= y ? atan01(y / ax) : 1.5707963f - atan01(ax / y);
-  return x >= 0 ? a : 3.1415927f - a;
+// One row of a map's gradients: squared magnitude and orientation bin position (unsigned
+// orientation in [0, pi) x bin_scale - 0.5) of columns [x0, x1), the central differences of `row`
+// across and of `up` - `down` along; a column without gradient gets 0. Branch-free so that it
+// runs in vector lanes (the square root, which may set errno, would be a branch: the caller takes
+// it of the few non-zero magnitudes); as one scalar loop with the votes it was most of the pooling time. atan2 is folded to [0, pi) and
+// approximated to about 0.005 rad (a bin is pi / hog_bins wide; libm's atan2 was a fifth of the
+// pooling time): atan(z) ~ z (pi/4 + 0.273 (1 - z)) on [0, 1] (Rajan et al. 2006).
+void row_gradients(const float* row, const float* up, const float* down, int x0, int x1, int width, float bin_scale,
+                   float* __restrict mag2, float* __restrict pos) {
+  auto one = [&](int x, float gx) {
+    float gy = up[x] - down[x];
+    mag2[x - x0] = gx * gx + gy * gy;
+    const float s = (gy < 0.f) | ((gy == 0.f) & (gx < 0.f)) ? -1.f : 1.f;  // the opposite direction: same orientation
+    gx *= s, gy *= s;
+    const float ax = std::abs(gx), lo = std::min(ax, gy), hi = std::max(ax, gy);
+    const float z = lo / std::max(hi, 1e-30f);  // 0 / 0 -> 0 (no gradient, no vote)
+    float a = z * (0.7853982f + 0.273f * (1.f - z));
+    a = ax >= gy ? a : 1.5707963f - a;
+    a = gx >= 0 ? a : 3.1415927f - a;
+    pos[x - x0] = a * bin_scale - 0.5f;
+  };
+  // The border columns repeat their edge value (a one-sided difference); the rest vectorises.
+  const int in0 = std::max(x0, 1), in1 = std::min(x1, width - 1);
+  for (int x = x0; x < std::min(in0, x1); ++x) one(x, row[std::min(x + 1, width - 1)] - row[std::max(x - 1, 0)]);
+  for (int x = in0; x < in1; ++x) one(x, row[x + 1] - row[x - 1]);
+  for (int x = std::max(in1, in0); x < x1; ++x) one(x, row[std::min(x + 1, width - 1)] - row[std::max(x - 1, 0)]);
 }
 
 }  // namespace
@@ -40,11 +57,13 @@ MotionMapHog::MotionMapHog(const DescriptorParams& d, const WindowParams& w)
   frame_dim_ = map_cells * (d.occupancy ? 2 : 1);
   map_dim_ = map_cells;
   cumulative_.reserve(size_t(length_) + 1);
-  whole_.resize(size_t(frame_dim_));
-  part_.resize(size_t(frame_dim_));
+  sums_.resize(size_t((1 << levels_) - 1) * size_t(frame_dim_));
+  ranges_.resize(size_t((1 << levels_) - 1));
   crops_.resize(3);
   col_cell_.resize(size_t(std::max({nx, ny, nz})));
   row_cell_.resize(col_cell_.size());
+  mag_.resize(col_cell_.size());
+  pos_.resize(col_cell_.size());
 }
 
 int MotionMapHog::size() const { return ((1 << levels_) - 1) * int(maps_.size()) * values_per_map(); }
@@ -83,28 +102,33 @@ MotionMapHog::Crop MotionMapHog::motion_crop(const float* map, const View& v) co
 
 void MotionMapHog::describe(const float* map, const View& v, const Crop& c, float* out) const {
   const int per = values_per_map(), w = c.x1 - c.x0, h = c.y1 - c.y0;
+  const float bin_scale = float(bins_) / 3.1415927f;
   std::fill(out, out + per, 0.f);
   // Cell of each column and row of the crop, once (no division per cell of the map).
   for (int x = 0; x < w; ++x) col_cell_[size_t(x)] = x * cells_ / w;
   for (int y = 0; y < h; ++y) row_cell_[size_t(y)] = y * cells_ / h * cells_;
   for (int y = c.y0; y < c.y1; ++y) {
     const float* row = map + y * v.width;
+    const int* row_cell = &row_cell_[size_t(y - c.y0)];
+    if (bins_ == 0) {
+      for (int x = c.x0; x < c.x1; ++x) out[*row_cell + col_cell_[size_t(x - c.x0)]] += row[x];
+      continue;
+    }
     const float* up = map + std::min(y + 1, v.height - 1) * v.width;
     const float* down = map + std::max(y - 1, 0) * v.width;
-    for (int x = c.x0; x < c.x1; ++x) {
-      const int cell = row_cell_[size_t(y - c.y0)] + col_cell_[size_t(x - c.x0)];
-      if (bins_ == 0) {
-        out[cell] += row[x];
-        continue;
-      }
-      const float gx = row[std::min(x + 1, v.width - 1)] - row[std::max(x - 1, 0)], gy = up[x] - down[x];
-      if (gx == 0.f && gy == 0.f) continue;  // most of a DMM is empty
-      const float mag = std::sqrt(gx * gx + gy * gy);
-      const float pos = unsigned_angle(gy, gx) / 3.1415927f * float(bins_) - 0.5f;
-      const float lo = std::floor(pos), t = pos - lo;
-      const int b0 = (int(lo) + bins_) % bins_, b1 = (b0 + 1) % bins_;
-      out[cell * bins_ + b0] += (1 - t) * mag;
-      out[cell * bins_ + b1] += t * mag;
+    row_gradients(row, up, down, c.x0, c.x1, v.width, bin_scale, mag_.data(), pos_.data());
+    for (int i = 0; i < w; ++i) {
+      if (mag_[size_t(i)] == 0.f) continue;  // most of a DMM is empty
+      const float m = std::sqrt(mag_[size_t(i)]);
+      // pos in [-0.5, bins - 0.5): its floor without libm's floor (the portable build has no
+      // rounding instruction) and the two bins without integer divisions.
+      const float p = pos_[size_t(i)];
+      const int lo = int(p + 1.f) - 1;
+      const float t = p - float(lo);
+      const int b0 = lo < 0 ? bins_ - 1 : lo, b1 = b0 + 1 == bins_ ? 0 : b0 + 1;
+      float* hist = out + (*row_cell + col_cell_[size_t(i)]) * bins_;
+      hist[b0] += (1 - t) * m;
+      hist[b1] += t * m;
     }
   }
   if (bins_ == 0)  // cell means: a crop smaller than the grid leaves cells empty (zero)
@@ -127,7 +151,6 @@ void MotionMapHog::describe(const float* map, const View& v, const Crop& c, floa
 void MotionMapHog::pool(const Eigen::VectorXf& seq, Eigen::VectorXf& out) {
   out.resize(size());
   const int L = std::min<int>(length_, int(seq.size() / std::max(1, frame_dim_)));
-  sum_frames(seq, 0, L, whole_.data());
   if (energy_split_) {
     // Cumulative motion of the window's frames (all views), for the parts' boundaries.
     cumulative_.assign(size_t(L) + 1, 0.f);
@@ -137,21 +160,37 @@ void MotionMapHog::pool(const Eigen::VectorXf& seq, Eigen::VectorXf& out) {
       cumulative_[size_t(f) + 1] = cumulative_[size_t(f)] + e;
     }
   }
-  for (int v = 0; v < 3; ++v) crops_[size_t(v)] = motion_crop(whole_.data() + maps_[size_t(v)].offset, maps_[size_t(v)]);
-  float* o = out.data();
+  // Frames [first, last) of each part, never empty (as in the temporal pyramid); part p of level
+  // l is number 2^l - 1 + p.
   for (int l = 0; l < levels_; ++l) {
     const int parts = 1 << l;
     for (int p = 0; p < parts; ++p) {
-      // Frames [first, last) of part p, never empty (as in the temporal pyramid).
       int first = p * L / parts, last = std::max(first + 1, (p + 1) * L / parts);
       if (energy_split_) first = energy_frame(p, parts, L), last = std::max(first + 1, energy_frame(p + 1, parts, L));
-      first = std::min(first, L - 1), last = std::min(last, L);
-      const float* sums = whole_.data();
-      if (l > 0) sum_frames(seq, first, last, part_.data()), sums = part_.data();
-      for (size_t m = 0; m < maps_.size(); ++m, o += values_per_map())
-        describe(sums + maps_[m].offset, maps_[m], crops_[m % 3], o);
+      ranges_[size_t(parts - 1 + p)] = {std::min(first, L - 1), std::min(last, L)};
     }
   }
+  // The parts' summed maps, finest level first: a part whose two halves on the next level cover
+  // exactly its frames is their sum, so the frames are summed once, not once per level.
+  for (int l = levels_ - 1; l >= 0; --l)
+    for (int p = 0; p < (1 << l); ++p) {
+      const int k = (1 << l) - 1 + p, a = 2 * k + 1, b = a + 1;
+      float* dst = sums_.data() + size_t(k) * size_t(frame_dim_);
+      if (l + 1 < levels_ && ranges_[size_t(a)].first == ranges_[size_t(k)].first &&
+          ranges_[size_t(a)].second == ranges_[size_t(b)].first && ranges_[size_t(b)].second == ranges_[size_t(k)].second) {
+        const float* x = sums_.data() + size_t(a) * size_t(frame_dim_);
+        const float* y = sums_.data() + size_t(b) * size_t(frame_dim_);
+        for (int i = 0; i < frame_dim_; ++i) dst[i] = x[i] + y[i];
+      } else {
+        sum_frames(seq, ranges_[size_t(k)].first, ranges_[size_t(k)].second, dst);
+      }
+    }
+  // Level 0 is the whole window: its motion gives each view's crop.
+  for (int v = 0; v < 3; ++v) crops_[size_t(v)] = motion_crop(sums_.data() + maps_[size_t(v)].offset, maps_[size_t(v)]);
+  float* o = out.data();
+  for (int k = 0; k < (1 << levels_) - 1; ++k)
+    for (size_t m = 0; m < maps_.size(); ++m, o += values_per_map())
+      describe(sums_.data() + size_t(k) * size_t(frame_dim_) + maps_[m].offset, maps_[m], crops_[m % 3], o);
 }
 
 }  // namespace actiond::recognition

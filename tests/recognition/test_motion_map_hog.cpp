@@ -83,6 +83,36 @@ TEST_CASE("dmm-hog: a vertical edge votes for the horizontal gradient; bins 0 ke
   CHECK(out(0) == doctest::Approx(std::sqrt(1 / std::sqrt(2.f))));  // unit length, then the square root
 }
 
+TEST_CASE("dmm-hog: each part describes the sum of its own frames, whether or not its halves share them") {
+  // Levels 0-2 (7 parts of 3 maps of 2 x 2 cells x 4 bins). A part's sum is taken from its two
+  // halves on the next level when they cover exactly its frames, else from the frames.
+  WindowParams w = hog_window(4, 2, 4);
+  w.pyramid_levels = 3;
+  const int per_part = 3 * 2 * 2 * 4;
+  auto part = [&](const Eigen::VectorXf& v, int k) { return v.segment(k * per_part, per_part); };
+  Eigen::VectorXf seq = front_patch(4, 1, 2, 3, 4), out;
+  // A second shape on frame 1 only, so that frames 0 and 1 differ.
+  for (int y = 5; y < 9; ++y) seq(152 + y * 8 + 6) = 0.9f;
+  seq.segment(2 * 152, 2 * 152).setZero();  // frames 2 and 3: no motion
+  MotionMapHog hog(small_dmm(), w);
+  hog.pool(seq, out);
+  // 4 frames nest: the window [0, 4) is its first half [0, 2) (the second half is still), which
+  // is not its first quarter [0, 1).
+  CHECK((part(out, 0) - part(out, 1)).norm() < 1e-6f);
+  CHECK((part(out, 1) - part(out, 3)).norm() > 0.1f);
+  CHECK(part(out, 2).norm() == 0.f);
+  // 3 frames do not nest: the first half and the first two quarters are all frame 0, the second
+  // half is frames 1 and 2 (still), the third quarter frame 1, the last frame 2.
+  w.length = 3;
+  MotionMapHog three(small_dmm(), w);
+  three.pool(Eigen::VectorXf(seq.head(3 * 152)), out);
+  CHECK((part(out, 1) - part(out, 3)).norm() < 1e-6f);
+  CHECK((part(out, 3) - part(out, 4)).norm() < 1e-6f);
+  CHECK((part(out, 1) - part(out, 5)).norm() > 0.1f);
+  CHECK(part(out, 6).norm() == 0.f);
+  CHECK((part(out, 2) - part(out, 5)).norm() < 1e-6f);
+}
+
 TEST_CASE("dmm-hog: an energy split gives a level's parts equal shares of the motion, whatever the pauses") {
   // A patch that moves on frames 8-11 only of a 12-frame window, and the same motion on frames
   // 0-3 of another: by frame counts the halves differ, by motion they are the same.

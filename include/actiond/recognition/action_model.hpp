@@ -70,6 +70,7 @@ class ActionModel {
 
   mutable Eigen::VectorXf x_, z_;
   mutable Prediction view_;
+  mutable Eigen::MatrixXf views_x_, views_z_;  // predict over views: features and projections, a column per view
   mutable std::unique_ptr<MotionMapHog> hog_;  // pooling = "hog": its scratch maps
 };
 

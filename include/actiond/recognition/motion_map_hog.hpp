@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 
+#include <utility>
 #include <vector>
 
 namespace actiond::recognition {
@@ -54,9 +55,11 @@ class MotionMapHog {
   bool crop_motion_;
   bool energy_split_;
   std::vector<float> cumulative_;  // pyramid_split = "energy": motion of frames [0, f)
-  std::vector<float> whole_, part_;  // summed frames of the window and of one part
+  std::vector<float> sums_;                  // summed frames of each part (the whole window first)
+  std::vector<std::pair<int, int>> ranges_;  // frames [first, last) of each part
   std::vector<Crop> crops_;          // per view (3)
   mutable std::vector<int> col_cell_, row_cell_;  // describe: cell of each crop column and row
+  mutable std::vector<float> mag_, pos_;          // describe: one row's squared gradient magnitudes and bin positions
 };
 
 }  // namespace actiond::recognition

@@ -22,6 +22,8 @@ struct Pca {
   // Recomputes projected_mean (after loading mean and components).
   void prepare() { projected_mean = components * mean; }
   void project(const Eigen::VectorXf& x, Eigen::VectorXf& out) const;
+  // Each column of X (D x V): Z is k x V. The V columns cost little more than one (below).
+  void project_columns(const Eigen::MatrixXf& X, Eigen::MatrixXf& Z) const;
   Eigen::MatrixXf project_rows(const Eigen::MatrixXf& X) const;
 };
 
