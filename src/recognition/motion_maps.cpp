@@ -16,10 +16,29 @@ MotionMapDescriptor::MotionMapDescriptor(const DescriptorParams& p)
 
 namespace {
 
-// Median of v (reorders it); v not empty.
-float median(std::vector<float>& v) {
-  auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
+// The element of rank n / 2 of v (the median; v not empty), exactly as nth_element finds it, but
+// in two passes: a histogram of 256 value ranges finds the range holding that rank, and
+// nth_element runs on that range's few values only (`in`: scratch). Selection over all of a
+// 2,000-point cloud, three times a frame, was most of the descriptor's time.
+float median(const std::vector<float>& v, std::vector<float>& in) {
+  const size_t n = v.size(), rank = n / 2;
+  float lo = v[0], hi = v[0];
+  for (float x : v) lo = std::min(lo, x), hi = std::max(hi, x);
+  if (!(hi > lo)) return lo;
+  constexpr int kBins = 256;
+  // bin(x) never decreases with x, so every value in a lower bin is <= every value in a higher one.
+  const float scale = float(kBins) / (hi - lo);
+  auto bin = [&](float x) { return std::min(kBins - 1, int((x - lo) * scale)); };
+  int count[kBins] = {};
+  for (float x : v) ++count[bin(x)];
+  size_t below = 0;
+  int b = 0;
+  while (below + size_t(count[b]) <= rank) below += size_t(count[b++]);
+  in.clear();
+  for (float x : v)
+    if (bin(x) == b) in.push_back(x);
+  auto mid = in.begin() + std::ptrdiff_t(rank - below);
+  std::nth_element(in.begin(), mid, in.end());
   return *mid;
 }
 
@@ -43,10 +62,8 @@ bool MotionMapDescriptor::compute(const flow::FlowCloud& cloud, const Eigen::Vec
   const int n = int(x_.size());
   if (n < min_points_) return false;
   float c[3];
-  for (int a = 0; a < 3; ++a) {
-    scratch_ = a == 0 ? x_ : a == 1 ? y_ : z_;
-    c[a] = median(scratch_);
-  }
+  scratch_.reserve(x_.capacity());  // grows with the points' buffers, never per frame
+  for (int a = 0; a < 3; ++a) c[a] = median(a == 0 ? x_ : a == 1 ? y_ : z_, scratch_);
 
   // Z-buffers: the largest "height above the far side" along each projection ray.
   maps_.assign(size_t(nm), 0.f);
