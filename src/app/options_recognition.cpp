@@ -77,6 +77,10 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
         "seated -> the last vertical motion decides, standing tall -> neither)",
         {"off", "locomotion", "posture", "state"});
   t.add("smoothing_s", s.smoothing_s, 0.0, 10.0, "time constant of the class-score average per track (0 = off)");
+  t.add("label_time", s.label_time,
+        "the time a window's label describes, where segments start and end: window (the middle of the window, half "
+        "a window before the frame) or frame (the newest frame); events are emitted at the frame either way",
+        {"window", "frame"});
   t.add("locomotion_min_kmh", s.locomotion_min_kmh, 0.0, 100.0,
         "fusion: the global cues' locomotion label overrides the classifier only at this centroid speed or more");
 

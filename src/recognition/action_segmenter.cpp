@@ -16,26 +16,26 @@ void ActionSegmenter::end(double t, std::vector<SegmentEvent>& events) {
   current_ = -1, misses_ = 0, conf_sum_ = 0, conf_n_ = 0;
 }
 
-void ActionSegmenter::update(double t, int label, float confidence, std::vector<SegmentEvent>& events) {
+void ActionSegmenter::update(double t, double label_t, int label, float confidence, std::vector<SegmentEvent>& events) {
   const bool confident = label >= 0 && confidence >= params_.min_confidence;
   if (confident && label == run_label_) {
     ++run_len_, run_conf_ += confidence;
   } else if (confident) {
-    run_label_ = label, run_len_ = 1, run_start_ = t, run_conf_ = confidence;
+    run_label_ = label, run_len_ = 1, run_start_ = label_t, run_conf_ = confidence;
   } else {
     run_label_ = -1, run_len_ = 0, run_conf_ = 0;
   }
 
   if (current_ >= 0) {
     if (confident && label == current_) {
-      misses_ = 0, last_seen_t_ = t, conf_sum_ += confidence, ++conf_n_;
+      misses_ = 0, last_seen_t_ = label_t, conf_sum_ += confidence, ++conf_n_;
     } else if (++misses_ >= params_.release_frames) {
       end(t, events);
     }
   }
   if (run_len_ >= params_.agree_frames && run_label_ != current_) {
     end(t, events);
-    current_ = run_label_, start_t_ = run_start_, last_seen_t_ = t, misses_ = 0;
+    current_ = run_label_, start_t_ = run_start_, last_seen_t_ = label_t, misses_ = 0;
     conf_sum_ = run_conf_, conf_n_ = run_len_;
     SegmentEvent e;
     e.started = true, e.label = current_, e.t = t, e.start_t = start_t_;

@@ -199,3 +199,28 @@ TEST_CASE("fusion state: a still seated person keeps the last vertical motion; o
   CHECK(tall.frame_label != "getting_up");
   CHECK(tall.frame_label != "sitting_down");
 }
+
+TEST_CASE("a window's label dates its segment at the middle of the window, not at the newest frame") {
+  RecognitionParams params;
+  params.segmenter.fusion = "off";
+  auto model = train_model(params);
+  auto first_start = [&](const std::string& when) {
+    RecognitionParams p = params;
+    p.segmenter.label_time = when;
+    ActionRecognizer rec(p, model);
+    std::vector<ActionEvent> events;
+    for (int f = 0; f < 90 && events.empty(); ++f) {
+      test::PersonPose a;
+      a.motion = test::Motion::wave, a.phase = float(f) / 30.f, a.points = 800;
+      auto fa = test::make_person(a, uint64_t(f));
+      rec.update(f / 30.0, {{1, {0, 0, 0.9f}, {0.5f, 0.3f, 1.75f}, &fa}}, events);
+    }
+    REQUIRE(!events.empty());
+    CHECK(events[0].type == "action_started");
+    return events[0];
+  };
+  const ActionEvent window = first_start("window"), frame = first_start("frame");
+  // The same labels: emitted on the same frame, but dated half a window (of frames 1/30 s apart) earlier.
+  CHECK(window.t == doctest::Approx(frame.t));
+  CHECK(frame.start_t - window.start_t == doctest::Approx((params.window.length - 1) / 60.0));
+}

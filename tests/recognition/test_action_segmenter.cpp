@@ -45,3 +45,20 @@ TEST_CASE("segments start after N agreeing confident frames and end on a change 
   s.finish(10.0, ev);
   CHECK(ev.size() == 4);  // nothing open
 }
+
+TEST_CASE("label times: segments start and end when the labels say, events are emitted at the frame") {
+  SegmenterParams p;
+  p.agree_frames = 3, p.min_confidence = 0.5, p.release_frames = 2;
+  ActionSegmenter s(p);
+  std::vector<SegmentEvent> ev;
+  // Each label describes the middle of a window half a second back.
+  for (int f = 0; f < 10; ++f) s.update(f * 0.1, f * 0.1 - 0.5, f < 6 ? 1 : -1, 0.9f, ev);
+  REQUIRE(ev.size() == 2);
+  CHECK(ev[0].started);
+  CHECK(ev[0].t == doctest::Approx(0.2));
+  CHECK(ev[0].start_t == doctest::Approx(-0.5));
+  CHECK(s.current() == -1);
+  CHECK_FALSE(ev[1].started);
+  CHECK(ev[1].t == doctest::Approx(0.7));          // the second frame without the label
+  CHECK(ev[1].duration == doctest::Approx(0.5));   // label times -0.5 .. 0.0
+}

@@ -23,7 +23,8 @@
 // track (exponential moving average with time constant segmenter.smoothing_s; 0 = off), so one
 // odd window does not flip the label. With the model's test_turns, each window is also seen
 // turned by +- augment_turn_deg (a descriptor and a rolling window per view) and the views' class
-// scores are averaged. A model's transition class (windows between two actions,
+// scores are averaged. A window's label describes the middle of the window, half a window before
+// the frame: the segments start and end at those times (their events are emitted at the frame's). A model's transition class (windows between two actions,
 // actiond-train --transition) counts as no label. The fused per-frame label drives the
 // segmenter, which emits action_started / action_ended.
 #include "actiond/flow/flow_cloud.hpp"
@@ -97,6 +98,8 @@ class ActionRecognizer {
     TrackStatus status;
     Eigen::VectorXf frame;
     std::vector<Eigen::VectorXf> sequences;  // per view
+    std::vector<double> times;  // the rolling window's frame times, a ring (next write at time_head)
+    int time_head = 0;
     Eigen::VectorXf smoothed;  // class scores averaged over time (valid once has_smoothed)
     bool has_smoothed = false;
     double smoothed_t = 0;

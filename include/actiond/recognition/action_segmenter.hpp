@@ -25,8 +25,11 @@ class ActionSegmenter {
  public:
   explicit ActionSegmenter(const SegmenterParams& params) : params_(params) {}
 
-  // label -1 = no prediction this frame.
-  void update(double t, int label, float confidence, std::vector<SegmentEvent>& events);
+  // label -1 = no prediction this frame. `label_t` (<= t): the time the label describes, e.g. the
+  // middle of a classified window, which lags the frame by half the window. Segments start and end
+  // at label times; events are emitted at t.
+  void update(double t, double label_t, int label, float confidence, std::vector<SegmentEvent>& events);
+  void update(double t, int label, float confidence, std::vector<SegmentEvent>& events) { update(t, t, label, confidence, events); }
   // Ends the current segment (track lost or stream over).
   void finish(double t, std::vector<SegmentEvent>& events);
   int current() const { return current_; }

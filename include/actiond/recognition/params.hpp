@@ -74,6 +74,7 @@ struct SegmenterParams {
   double track_timeout_s = 1.0;  // a track not seen for this long is ended
   std::string fusion = "posture";  // off | locomotion | posture (locomotion + vertical velocity: sitting_down vs getting_up) | state (posture + seated / standing state)
   double smoothing_s = 0.3;      // time constant of the per-track class-score average (0 = off)
+  std::string label_time = "window";  // a window's label dates segments at: window (its middle) | frame (the newest frame)
   double locomotion_min_kmh = 2.5;  // fusion: the cues' walking/jogging/running wins only at this speed or more
 };
 
