@@ -48,6 +48,18 @@ TEST_CASE("the MSR Action3D setting (config/msr3d.toml) loads and sets what the 
   CHECK(c.tracking.confirm_hits == Config{}.tracking.confirm_hits);  // the rest: defaults
 }
 
+TEST_CASE("the continuous DMM setting (config/scenes-dmm.toml) loads and sets what the README measured") {
+  Config c = load_config((test::source_dir() / "config/scenes-dmm.toml").string());
+  const auto& r = c.recognition;
+  CHECK(r.descriptor.features == "dmm");
+  CHECK(r.window.length == 20);
+  CHECK(r.window.train_sampling == "sliding");
+  CHECK(r.window.pooling == "hog");
+  CHECK(r.classifier.type == "kelm");
+  CHECK(r.segmenter.label_time == "window");  // the rest: defaults
+  CHECK(c.perception.voxel.flow_leaf == Config{}.perception.voxel.flow_leaf);
+}
+
 TEST_CASE("a file may set a subset; the rest keep their defaults") {
   Config c;
   make_option_table(c).load_string("input = \"tum:/x\"\n[source]\nfps = 15\n", "t");
