@@ -15,10 +15,11 @@ constexpr float kCropFraction = 0.1f;
 // One row of a map's gradients: squared magnitude and orientation bin position (unsigned
 // orientation in [0, pi) x bin_scale - 0.5) of columns [x0, x1), the central differences of `row`
 // across and of `up` - `down` along; a column without gradient gets 0. Branch-free so that it
-// runs in vector lanes (the square root, which may set errno, would be a branch: the caller takes
-// it of the few non-zero magnitudes); as one scalar loop with the votes it was most of the pooling time. atan2 is folded to [0, pi) and
-// approximated to about 0.005 rad (a bin is pi / hog_bins wide; libm's atan2 was a fifth of the
-// pooling time): atan(z) ~ z (pi/4 + 0.273 (1 - z)) on [0, 1] (Rajan et al. 2006).
+// runs in vector lanes: as one scalar loop with the votes it was most of the pooling time. (The
+// square root, which may set errno, would be a branch: the caller takes it of the non-zero
+// magnitudes only.) atan2 folded to [0, pi) is approximated to about 0.005 rad (a bin is
+// pi / hog_bins wide; libm's atan2 was a fifth of the pooling time): atan(z) ~ z (pi/4 + 0.273
+// (1 - z)) on [0, 1] (Rajan et al. 2006).
 void row_gradients(const float* row, const float* up, const float* down, int x0, int x1, int width, float bin_scale,
                    float* __restrict mag2, float* __restrict pos) {
   auto one = [&](int x, float gx) {

@@ -28,6 +28,12 @@ float median(const std::vector<float>& v, std::vector<float>& in) {
   constexpr int kBins = 256;
   // bin(x) never decreases with x, so every value in a lower bin is <= every value in a higher one.
   const float scale = float(kBins) / (hi - lo);
+  if (!std::isfinite(scale)) {  // a spread too small to divide: select among all values
+    in = v;
+    auto mid = in.begin() + std::ptrdiff_t(rank);
+    std::nth_element(in.begin(), mid, in.end());
+    return *mid;
+  }
   auto bin = [&](float x) { return std::min(kBins - 1, int((x - lo) * scale)); };
   int count[kBins] = {};
   for (float x : v) ++count[bin(x)];

@@ -24,7 +24,8 @@
 // odd window does not flip the label. With the model's test_turns, each window is also seen
 // turned by +- augment_turn_deg (a descriptor and a rolling window per view) and the views' class
 // scores are averaged. A window's label describes the middle of the window, half a window before
-// the frame: the segments start and end at those times (their events are emitted at the frame's). A model's transition class (windows between two actions,
+// the frame (segmenter.label_time = "window"): segments start and end at those times, and their
+// events are emitted at the frame's. A model's transition class (windows between two actions,
 // actiond-train --transition) counts as no label. The fused per-frame label drives the
 // segmenter, which emits action_started / action_ended.
 #include "actiond/flow/flow_cloud.hpp"
