@@ -96,6 +96,8 @@ void ActionModel::train(const std::vector<Eigen::VectorXf>& seqs, const std::vec
       throw InputError("training: sequence " + std::to_string(i) + " has " + std::to_string(seqs[i].size()) +
                        " values, expected " + std::to_string(d));
     pool(seqs[i], x_);
+    // A non-finite feature would be written into the model (and refused when it is loaded).
+    if (!x_.allFinite()) throw InputError("training: sequence " + std::to_string(i) + " pools to a non-finite feature");
     X.row(Eigen::Index(i)) = x_.transpose();
   }
   normaliser = SequenceNormaliser{};

@@ -121,15 +121,10 @@ void MotionMapHog::describe(const float* map, const View& v, const Crop& c, floa
     for (int i = 0; i < w; ++i) {
       if (mag_[size_t(i)] == 0.f) continue;  // most of a DMM is empty
       const float m = std::sqrt(mag_[size_t(i)]);
-      // pos in [-0.5, bins - 0.5): its floor without libm's floor (the portable build has no
-      // rounding instruction) and the two bins without integer divisions.
-      const float p = pos_[size_t(i)];
-      const int lo = int(p + 1.f) - 1;
-      const float t = p - float(lo);
-      const int b0 = lo < 0 ? bins_ - 1 : lo, b1 = b0 + 1 == bins_ ? 0 : b0 + 1;
+      const OrientationVote vote = split_orientation(pos_[size_t(i)], bins_);
       float* hist = out + (*row_cell + col_cell_[size_t(i)]) * bins_;
-      hist[b0] += (1 - t) * m;
-      hist[b1] += t * m;
+      hist[vote.b0] += (1 - vote.t) * m;
+      hist[vote.b1] += vote.t * m;
     }
   }
   if (bins_ == 0)  // cell means: a crop smaller than the grid leaves cells empty (zero)

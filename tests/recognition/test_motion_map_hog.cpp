@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+
 using namespace actiond;
 using namespace actiond::recognition;
 
@@ -111,6 +113,29 @@ TEST_CASE("dmm-hog: each part describes the sum of its own frames, whether or no
   CHECK((part(out, 1) - part(out, 5)).norm() > 0.1f);
   CHECK(part(out, 6).norm() == 0.f);
   CHECK((part(out, 2) - part(out, 5)).norm() < 1e-6f);
+}
+
+TEST_CASE("dmm-hog: an orientation's vote is split between its two bins with non-negative weights") {
+  for (const int bins : {4, 8, 9}) {
+    for (int n = 0; n < bins; ++n) {
+      // Just below, at and just above each bin centre (and the ends of the range): the float sums
+      // of a rounded floor would give a weight below 0 just below an integer.
+      for (const float pos : {std::nextafter(float(n), -1.f), float(n), std::nextafter(float(n), 99.f), float(n) + 0.5f,
+                              -0.5f, float(bins) - 0.5f}) {
+        CAPTURE(bins);
+        CAPTURE(pos);
+        const OrientationVote v = split_orientation(pos, bins);
+        CHECK(v.t >= 0.f);
+        CHECK(v.t <= 1.f);  // 1 just below 0: all of the vote to bin 0
+        CHECK(v.b0 >= 0);
+        CHECK(v.b0 < bins);
+        CHECK(v.b1 == (v.b0 + 1) % bins);
+        // The vote's mean position is pos (around the circle).
+        const float mean = float(v.b0) + v.t;
+        CHECK(std::fmod(mean - pos + float(bins), float(bins)) == doctest::Approx(0.f).epsilon(1e-5));
+      }
+    }
+  }
 }
 
 TEST_CASE("dmm-hog: an energy split gives a level's parts equal shares of the motion, whatever the pauses") {

@@ -26,6 +26,20 @@
 
 namespace actiond::recognition {
 
+// A gradient's vote at orientation bin position `pos` in [-0.5, bins - 0.5] (bin b's centre at b):
+// (1 - t) to bin b0 and t to bin b1 = b0 + 1, around the circle of unsigned orientations. The
+// floor is taken without libm's floor (the portable build has no rounding instruction) and
+// without int(pos + 1) - 1, whose sum rounds up just below an integer (t < 0: a negative vote).
+struct OrientationVote {
+  int b0, b1;
+  float t;  // in [0, 1]
+};
+inline OrientationVote split_orientation(float pos, int bins) {
+  const int lo = pos < 0.f ? -1 : int(pos);  // truncation is the floor of a non-negative number
+  const int b0 = lo < 0 ? bins - 1 : lo;
+  return {b0, b0 + 1 == bins ? 0 : b0 + 1, pos - float(lo)};
+}
+
 class MotionMapHog {
  public:
   MotionMapHog(const DescriptorParams& descriptor, const WindowParams& window);
