@@ -52,7 +52,7 @@ TEST_CASE("the continuous DMM setting (config/scenes-dmm.toml) loads and sets wh
   Config c = load_config((test::source_dir() / "config/scenes-dmm.toml").string());
   const auto& r = c.recognition;
   CHECK(r.descriptor.features == "dmm");
-  CHECK(r.window.length == 20);
+  CHECK(r.window.length == 12);
   CHECK(r.window.train_sampling == "sliding");
   CHECK(r.window.pooling == "hog");
   CHECK(r.classifier.type == "kelm");
