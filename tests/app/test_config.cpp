@@ -56,6 +56,7 @@ TEST_CASE("the continuous DMM setting (config/scenes-dmm.toml) loads and sets wh
   CHECK(r.window.train_sampling == "sliding");
   CHECK(r.window.pooling == "hog");
   CHECK(r.classifier.type == "kelm");
+  CHECK(r.segmenter.agree_frames == 24);
   CHECK(r.segmenter.label_time == "window");  // the rest: defaults
   CHECK(c.perception.voxel.flow_leaf == Config{}.perception.voxel.flow_leaf);
 }
