@@ -46,8 +46,7 @@ ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_
   spare_.reserve(2 * kWarmPeople + 16);  // the pool's own list
   fresh_ = std::make_unique<Track>(Track{std::move(views), std::move(windows),
                                          GlobalCues(params_.global_cues), ActionSegmenter(params_.segmenter), {},
-                                         Eigen::VectorXf(dim), {}, std::vector<double>(size_t(std::max(1, params_.window.length)), 0.0), 0,
-                                         {}, false, 0.0, 0});
+                                         Eigen::VectorXf(dim), {}, {}, false, 0.0, 0});
   // Warm capacity (core/headroom.hpp): kWarmPeople track states in the pool, each descriptor
   // with room for kWarmPoints points.
   reserved_points_ = kWarmPoints;
@@ -84,7 +83,6 @@ ActionRecognizer::Tracks::iterator ActionRecognizer::add_track(uint32_t id) {
   tr.segmenter = fresh_->segmenter;
   tr.status = fresh_->status;
   tr.status.track = id;
-  tr.time_head = 0;
   tr.has_smoothed = false, tr.smoothed_t = 0, tr.moved = 0;
   return tracks_.insert(std::move(node)).position;
 }
@@ -210,15 +208,9 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
       // The views see the same points: all of them have a descriptor this frame, or none.
       if (in.flow && in.flow->size() > 0)
         for (size_t v = 0; v < tr.descriptors.size(); ++v)
-          if (tr.descriptors[v].compute(*in.flow, tr.frame.data())) {
-            tr.windows[v].push(tr.frame.data());
-            if (v == 0) tr.times[size_t(tr.time_head)] = t, tr.time_head = (tr.time_head + 1) % int(tr.times.size());
-          }
+          if (tr.descriptors[v].compute(*in.flow, tr.frame.data())) tr.windows[v].push(tr.frame.data(), t);
       if (tr.windows[0].full()) {
-        // The oldest frame's time is next in the ring, the newest's the one before it.
-        const size_t n = tr.times.size();
-        if (params_.segmenter.label_time == "window")
-          label_t = 0.5 * (tr.times[size_t(tr.time_head)] + tr.times[(size_t(tr.time_head) + n - 1) % n]);
+        if (params_.segmenter.label_time == "window") label_t = tr.windows[0].middle_time();
         tr.sequences.resize(tr.windows.size());
         for (size_t v = 0; v < tr.windows.size(); ++v) tr.windows[v].sequence(tr.sequences[v]);
         model_->predict(std::span<const Eigen::VectorXf>(tr.sequences), prediction_);

@@ -81,12 +81,22 @@ Eigen::VectorXf test_sequence(const FrameDescriptors& clip, const WindowParams& 
 }
 
 RollingWindow::RollingWindow(int length, int descriptor_size)
-    : length_(std::max(1, length)), dim_(descriptor_size), ring_(size_t(length_) * size_t(dim_), 0.f) {}
+    : length_(std::max(1, length)),
+      dim_(descriptor_size),
+      ring_(size_t(length_) * size_t(dim_), 0.f),
+      times_(size_t(length_), 0.0) {}
 
-void RollingWindow::push(const float* descriptor) {
+void RollingWindow::push(const float* descriptor, double t) {
   std::copy(descriptor, descriptor + dim_, ring_.begin() + ptrdiff_t(head_) * dim_);
+  times_[size_t(head_)] = t;
   head_ = (head_ + 1) % length_;
   count_ = std::min(count_ + 1, length_);
+}
+
+double RollingWindow::middle_time() const {
+  if (count_ == 0) return 0;
+  const int oldest = count_ == length_ ? head_ : 0, newest = (head_ + length_ - 1) % length_;
+  return 0.5 * (times_[size_t(oldest)] + times_[size_t(newest)]);
 }
 
 void RollingWindow::sequence(Eigen::VectorXf& out) const {

@@ -99,8 +99,6 @@ class ActionRecognizer {
     TrackStatus status;
     Eigen::VectorXf frame;
     std::vector<Eigen::VectorXf> sequences;  // per view
-    std::vector<double> times;  // the rolling window's frame times, a ring (next write at time_head)
-    int time_head = 0;
     Eigen::VectorXf smoothed;  // class scores averaged over time (valid once has_smoothed)
     bool has_smoothed = false;
     double smoothed_t = 0;

@@ -35,21 +35,25 @@ std::vector<int> window_indices(int n, int length);
 std::vector<int> uniform_indices(int n, int length);
 std::vector<int> mixed_indices(int n, int length, int span);
 
-// The last `length` descriptors of one track, in a ring buffer (no allocation after construction).
+// The last `length` descriptors of one track and their times, in a ring buffer (no allocation
+// after construction).
 class RollingWindow {
  public:
   RollingWindow(int length, int descriptor_size);
-  void push(const float* descriptor);
+  void push(const float* descriptor, double t = 0);
   void clear() { count_ = 0, head_ = 0; }
   bool full() const { return count_ == length_; }
   int count() const { return count_; }
   // Writes the sequence, oldest first; only meaningful when full().
   void sequence(Eigen::VectorXf& out) const;
+  // Halfway between the oldest and the newest frame's time: what a label of the window describes.
+  double middle_time() const;
 
  private:
   int length_, dim_;
   int count_ = 0, head_ = 0;  // head_: slot of the next push
   std::vector<float> ring_;
+  std::vector<double> times_;
 };
 
 }  // namespace actiond::recognition
