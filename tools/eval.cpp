@@ -259,11 +259,14 @@ ContinuousVariant make_variant(const std::string& spec, const app::Config& base,
 }
 
 // The true segments of each person: runs of the same label in the frame truth. A person is in
-// view on a frame when at least 0.5 % of the image shows them (400 pixels at 320 x 240).
-void add_truth(double t, const Annotation& truth, std::map<uint32_t, std::vector<Segment>>& segs) {
+// view on a frame when at least 0.5 % of the image shows them with a depth reading (400 pixels
+// at 320 x 240): a person beyond the sensor's range (5 m in the synthetic sensor) is in the
+// image but not in the depth, and no depth-based pipeline can see them.
+void add_truth(double t, const Annotation& truth, const DepthImage* depth, std::map<uint32_t, std::vector<Segment>>& segs) {
   std::map<uint32_t, size_t> pixels;
-  for (uint16_t id : truth.instance)
-    if (id) ++pixels[id];
+  const bool with_depth = depth && depth->data.size() == truth.instance.size();
+  for (size_t i = 0; i < truth.instance.size(); ++i)
+    if (truth.instance[i] && (!with_depth || depth->data[i] != 0)) ++pixels[truth.instance[i]];
   for (const auto& pt : truth.people) {
     auto& s = segs[pt.id];
     if (pt.action.empty()) continue;
@@ -353,7 +356,7 @@ void run_continuous(const std::vector<std::string>& scenes, std::vector<Continuo
       }
       std::map<uint32_t, std::string> truth_action;  // this frame's truth per person
       if (f.truth) {
-        add_truth(f.t, *f.truth, truth);
+        add_truth(f.t, *f.truth, f.depth, truth);
         for (const auto& pt : f.truth->people) truth_action[pt.id] = pt.action;
       }
       for (size_t v = 0; v < vars.size(); ++v) {

@@ -49,6 +49,7 @@ void run_clip(const std::string& uri, const Config& config, const ClipOptions& o
     out.index = index;
     out.t = pipeline.stream_time();
     out.truth = &frame.truth;
+    out.depth = &frame.depth;
     out.people.clear();
     for (const auto& p : pipeline.people()) {
       ClipPerson cp{p.track, p.position, p.box, pipeline.flow_of(p.track)};

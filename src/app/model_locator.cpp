@@ -6,19 +6,22 @@
 namespace actiond::app {
 
 std::string locate_model(const std::string& configured, const std::string& argv0) {
-  if (!configured.empty()) return configured;
   namespace fs = std::filesystem;
   std::error_code ec;
+  // A path, or a file in the working directory, is taken as it is; a bare name that is neither
+  // names one of the shipped models (`model = "scenes-dmm.model"` in config/scenes-dmm.toml
+  // works from any directory, and under systemd, whose working directory is /).
+  if (!configured.empty() && (fs::path(configured).has_parent_path() || fs::exists(configured, ec))) return configured;
+  const std::string name = configured.empty() ? "thesis6.model" : configured;
   fs::path exe = fs::canonical("/proc/self/exe", ec);
   if (ec) exe = fs::absolute(argv0, ec);
   const fs::path dir = exe.parent_path();
-  const char* kName = "thesis6.model";
-  for (const fs::path& candidate : {dir / "models" / kName, dir / ".." / "models" / kName,
-                                    dir / ".." / "share" / "actiond" / "models" / kName,
-                                    fs::path("/usr/share/actiond/models") / kName}) {
+  for (const fs::path& candidate : {dir / "models" / name, dir / ".." / "models" / name,
+                                    dir / ".." / "share" / "actiond" / "models" / name,
+                                    fs::path("/usr/share/actiond/models") / name}) {
     if (fs::is_regular_file(candidate, ec)) return fs::weakly_canonical(candidate, ec).string();
   }
-  return "";
+  return configured;  // "" (no default model), or the name, whose loading then fails naming it
 }
 
 }  // namespace actiond::app

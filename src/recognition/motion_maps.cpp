@@ -52,12 +52,19 @@ int cell_of(float u, float half, int n) { return std::clamp(int((u + half) / (2 
 
 }  // namespace
 
+void MotionMapDescriptor::reserve(size_t points) {
+  x_.reserve(points), y_.reserve(points), z_.reserve(points), scratch_.reserve(points);
+  maps_.reserve(size_t(map_cells())), prev_.reserve(size_t(map_cells()));
+}
+
 bool MotionMapDescriptor::compute(const flow::FlowCloud& cloud, const Eigen::Vector2f& fwd, float* out) {
   const int nm = map_cells();
   std::fill(out, out + size(), 0.f);
   const PointCloud& pc = cloud.points;
   // Box frame: x lateral = forward x up, y forward (away from the camera with ground axes), z up.
   const Eigen::Vector2f lat(fwd.y(), -fwd.x());
+  // A person's cloud grows as they come closer: with headroom, not at each new largest cloud.
+  if (x_.capacity() < cloud.size()) reserve(cloud.size() + cloud.size() / 2);
   x_.clear(), y_.clear(), z_.clear();
   for (size_t i = 0; i < cloud.size(); ++i) {
     if (!std::isfinite(pc.x[i]) || !std::isfinite(pc.y[i]) || !std::isfinite(pc.z[i])) continue;
@@ -68,7 +75,6 @@ bool MotionMapDescriptor::compute(const flow::FlowCloud& cloud, const Eigen::Vec
   const int n = int(x_.size());
   if (n < min_points_) return false;
   float c[3];
-  scratch_.reserve(x_.capacity());  // grows with the points' buffers, never per frame
   for (int a = 0; a < 3; ++a) c[a] = median(a == 0 ? x_ : a == 1 ? y_ : z_, scratch_);
 
   // Z-buffers: the largest "height above the far side" along each projection ray.

@@ -107,6 +107,7 @@ void VoxelDescriptor::reserve(size_t points) {
   oct_idx_.reserve(points), oct_code_.reserve(points), scratch_.reserve(points);
   const size_t nc = size_t(params_.nx) * size_t(params_.ny) * size_t(params_.nz);
   start_.reserve(nc + 1), fill_.reserve(nc + 1);
+  if (params_.features == "dmm") maps_.reserve(points);
 }
 
 bool VoxelDescriptor::compute(const flow::FlowCloud& cloud, float* out) {

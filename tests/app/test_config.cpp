@@ -1,5 +1,6 @@
 #include "actiond/app/config.hpp"
 #include "actiond/core/error.hpp"
+#include "actiond/recognition/action_model.hpp"
 #include "test_support.hpp"
 
 #include <fstream>
@@ -59,6 +60,17 @@ TEST_CASE("the continuous DMM setting (config/scenes-dmm.toml) loads and sets wh
   CHECK(r.segmenter.agree_frames == 24);
   CHECK(r.segmenter.label_time == "window");  // the rest: defaults
   CHECK(c.perception.voxel.flow_leaf == Config{}.perception.voxel.flow_leaf);
+  CHECK(c.general.model == "scenes-dmm.model");  // the shipped model, found by name
+  const auto model_path = test::source_dir() / "models" / c.general.model;
+  if (!std::filesystem::exists(model_path)) {
+    MESSAGE("SKIP: " << model_path.string() << " is absent");
+    return;
+  }
+  const auto m = recognition::ActionModel::load(model_path.string());
+  CHECK_NOTHROW(m.check_fits(r, model_path.string()));
+  CHECK(m.classes.size() == 7);  // the six thesis actions and the transition class
+  CHECK(m.class_index(recognition::kTransitionClass) == 6);
+  CHECK(m.classifier_params.type == "kelm");
 }
 
 TEST_CASE("a file may set a subset; the rest keep their defaults") {

@@ -64,8 +64,8 @@ TEST_CASE("ActionRecognizer: no allocation per frame once grown, as people come 
 }
 
 TEST_CASE("ActionRecognizer: a dmm-hog model allocates nothing per frame either, also with three test views") {
-  std::vector<flow::FlowCloud> a;
-  for (int f = 0; f < 120; ++f) a.push_back(waving(f, 1000));
+  std::vector<flow::FlowCloud> a, b;
+  for (int f = 0; f < 120; ++f) a.push_back(waving(f, 1000)), b.push_back(waving(f + 7, 3000));
   for (const bool turns : {false, true}) {
     CAPTURE(turns);
     RecognitionParams params;
@@ -84,6 +84,9 @@ TEST_CASE("ActionRecognizer: a dmm-hog model allocates nothing per frame either,
     for (int f = 0; f < 120; ++f) {
       in.clear();
       in.push_back({1, {0, 0, 0.9f}, {0.6f, 0.3f, 1.75f}, &a[size_t(f)]});
+      // A second person from frame 60: a track state from the pool, whose descriptor has never
+      // seen a cloud (its maps and point buffers were reserved when the pool was made).
+      if (f >= 60) in.push_back({2, {2, 1, 0.9f}, {0.6f, 0.3f, 1.75f}, &b[size_t(f)]});
       events.clear();
       g_allocations = 0;
       g_counting = f >= 30;  // after the first full window (the pooling's buffers are made then)
@@ -94,6 +97,7 @@ TEST_CASE("ActionRecognizer: a dmm-hog model allocates nothing per frame either,
     CHECK(counted_frames > 60);
     CHECK(counted == 0);
     CHECK(!rec.status_of(1)->classifier_label.empty());
+    CHECK(!rec.status_of(2)->classifier_label.empty());
   }
 }
 

@@ -201,10 +201,14 @@ int bench_pipeline(const std::vector<std::string>& args) {
   if (!(warmup >= 0 && warmup <= 600)) throw InputError("--warmup: expected 0..600 seconds");
   app::Config config;
   if (!config_path.empty()) config = app::load_config(config_path);
-  const std::string located = app::locate_model(model_path, "actiond-bench");
+  // As the daemon: --model, else the config's `model`, else the shipped default; refused when it
+  // does not fit the config.
+  const std::string located = app::locate_model(model_path.empty() ? config.general.model : model_path, "actiond-bench");
   std::shared_ptr<const recognition::ActionModel> model;
-  if (!located.empty())
+  if (!located.empty()) {
     model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(located));
+    model->check_fits(config.recognition, located);
+  }
   std::printf("whole pipeline per frame, one thread (Release build expected); model: %s\n",
               located.empty() ? "none (global cues only)" : located.c_str());
 

@@ -30,6 +30,7 @@ struct ClipFrame {
   double t = 0;  // seconds since the clip's first frame
   std::vector<ClipPerson> people;
   const Annotation* truth = nullptr;  // the frame's ground truth (may be empty)
+  const DepthImage* depth = nullptr;  // the frame's depth image (truth.instance's pixels, when both are full size)
 };
 
 struct ClipOptions {

@@ -41,6 +41,9 @@ class MotionMapDescriptor {
   // values; false (zeros) when fewer than min_points valid points.
   bool compute(const flow::FlowCloud& cloud, const Eigen::Vector2f& fwd, float* out);
   void reset() { have_prev_ = false; }
+  // Room for clouds of `points` points and for the maps, so that a track state made before its
+  // person appears allocates nothing on its first frames (issue #9; VoxelDescriptor::reserve).
+  void reserve(size_t points);
 
  private:
   int nx_, ny_, nz_, min_points_;
