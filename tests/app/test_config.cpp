@@ -73,6 +73,17 @@ TEST_CASE("the continuous DMM setting (config/scenes-dmm.toml) loads and sets wh
   CHECK(m.classifier_params.type == "kelm");
 }
 
+TEST_CASE("the demo (config/demo.toml) recognises with the continuous DMM setting of config/scenes-dmm.toml") {
+  const Config demo = load_config((test::source_dir() / "config/demo.toml").string());
+  const Config dmm = load_config((test::source_dir() / "config/scenes-dmm.toml").string());
+  CHECK(demo.general.model == dmm.general.model);
+  CHECK(demo.recognition.descriptor == dmm.recognition.descriptor);
+  CHECK(demo.recognition.window == dmm.recognition.window);
+  CHECK(demo.recognition.classifier.type == dmm.recognition.classifier.type);
+  CHECK(demo.recognition.segmenter.agree_frames == dmm.recognition.segmenter.agree_frames);
+  CHECK(demo.service.listen == "127.0.0.1:8080");
+}
+
 TEST_CASE("a file may set a subset; the rest keep their defaults") {
   Config c;
   make_option_table(c).load_string("input = \"tum:/x\"\n[source]\nfps = 15\n", "t");
