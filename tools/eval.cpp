@@ -119,6 +119,7 @@ std::string classifier_name(const ClassifierParams& c) {
   if (c.type != "gmm" && c.metric == "mahalanobis") n += "-maha";
   if (c.type == "gmm" && c.gmm_covariance == "full") n += "-full";
   if (c.pca_variance <= 0) n += "-nopca";
+  if (c.test_turns && c.augment_turn_deg != 0) n += "-views";  // also classifies the turned test views
   return n;
 }
 
