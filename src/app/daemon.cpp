@@ -117,15 +117,13 @@ int run_daemon(Config config, const RunOptions& options) {
   std::unique_ptr<io::FrameSource> source = open_input(config.general.input, source_options);
   logger->info("input: {}", source->describe());
 
-  std::string model_path = locate_model(config.general.model, "actiond");
-  std::shared_ptr<const recognition::ActionModel> model;
-  if (model_path.empty()) {
+  const LocatedModel located = load_located_model(config.general.model, config.recognition, "actiond");
+  const std::string& model_path = located.path;
+  const std::shared_ptr<const recognition::ActionModel>& model = located.model;
+  if (!model)
     logger->warn("no action model found (set `model` in the config): only the global cues label actions");
-  } else {
-    model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(model_path));
-    model->check_fits(config.recognition, model_path);  // a model that does not fit the config is refused
+  else
     logger->info("model: {} ({} classes)", model_path, model->classes.size());
-  }
 
   const double time_base = wall_seconds();
   PipelineOptions pipeline_options;

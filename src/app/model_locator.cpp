@@ -24,4 +24,14 @@ std::string locate_model(const std::string& configured, const std::string& argv0
   return configured;  // "" (no default model), or the name, whose loading then fails naming it
 }
 
+LocatedModel load_located_model(const std::string& configured, const recognition::RecognitionParams& params,
+                                const std::string& argv0) {
+  LocatedModel m{locate_model(configured, argv0), nullptr};
+  if (m.path.empty()) return m;
+  auto model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(m.path));
+  model->check_fits(params, m.path);  // a model that does not fit the config is refused
+  m.model = std::move(model);
+  return m;
+}
+
 }  // namespace actiond::app

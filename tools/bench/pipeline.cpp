@@ -203,14 +203,11 @@ int bench_pipeline(const std::vector<std::string>& args) {
   if (!config_path.empty()) config = app::load_config(config_path);
   // As the daemon: --model, else the config's `model`, else the shipped default; refused when it
   // does not fit the config.
-  const std::string located = app::locate_model(model_path.empty() ? config.general.model : model_path, "actiond-bench");
-  std::shared_ptr<const recognition::ActionModel> model;
-  if (!located.empty()) {
-    model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(located));
-    model->check_fits(config.recognition, located);
-  }
+  if (!model_path.empty()) config.general.model = model_path;
+  const app::LocatedModel located = app::load_located_model(config.general.model, config.recognition, "actiond-bench");
+  const auto& model = located.model;
   std::printf("whole pipeline per frame, one thread (Release build expected); model: %s\n",
-              located.empty() ? "none (global cues only)" : located.c_str());
+              located.path.empty() ? "none (global cues only)" : located.path.c_str());
 
   const int n = int(seconds * 30);
   std::vector<Case> list;

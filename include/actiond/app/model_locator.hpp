@@ -1,4 +1,8 @@
 #pragma once
+#include "actiond/recognition/action_model.hpp"
+#include "actiond/recognition/params.hpp"
+
+#include <memory>
 #include <string>
 
 namespace actiond::app {
@@ -9,5 +13,15 @@ namespace actiond::app {
 // /usr/share/actiond/models. Returns `configured` when nothing is found ("" when it was empty:
 // no model).
 std::string locate_model(const std::string& configured, const std::string& argv0);
+
+// The located model (locate_model), loaded and refused unless it fits `params`
+// (ActionModel::check_fits), as the daemon and the benches run it. path "" and no model: none
+// configured and none shipped. Throws InputError when it cannot be loaded or does not fit.
+struct LocatedModel {
+  std::string path;
+  std::shared_ptr<const recognition::ActionModel> model;
+};
+LocatedModel load_located_model(const std::string& configured, const recognition::RecognitionParams& params,
+                                const std::string& argv0);
 
 }  // namespace actiond::app
