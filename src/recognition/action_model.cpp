@@ -130,26 +130,20 @@ void ActionModel::predict(std::span<const Eigen::VectorXf> views, Prediction& ou
     out = Prediction{};
     return;
   }
-  if (views.size() == 1 || !pca.enabled()) {
-    predict(views[0], out);
-    for (size_t v = 1; v < views.size(); ++v) {
-      predict(views[v], view_);
-      out.scores += view_.scores;
-    }
-  } else {
-    // The views' features side by side, projected in one pass over the PCA matrix.
-    for (size_t v = 0; v < views.size(); ++v) {
-      pool(views[v], x_);
-      normaliser.apply(x_);
-      views_x_.resize(x_.size(), Eigen::Index(views.size()));
-      views_x_.col(Eigen::Index(v)) = x_;
-    }
-    pca.project_columns(views_x_, views_z_);
-    for (size_t v = 0; v < views.size(); ++v) {
-      z_ = views_z_.col(Eigen::Index(v));
-      classifier->predict(z_, v == 0 ? out : view_);
-      if (v > 0) out.scores += view_.scores;
-    }
+  // The views' features side by side, projected in one pass over the PCA matrix (the same
+  // product as Pca::project, column by column).
+  for (size_t v = 0; v < views.size(); ++v) {
+    pool(views[v], x_);
+    normaliser.apply(x_);
+    views_x_.resize(x_.size(), Eigen::Index(views.size()));
+    views_x_.col(Eigen::Index(v)) = x_;
+  }
+  if (pca.enabled()) pca.project_columns(views_x_, views_z_);
+  const Eigen::MatrixXf& features = pca.enabled() ? views_z_ : views_x_;
+  for (size_t v = 0; v < views.size(); ++v) {
+    z_ = features.col(Eigen::Index(v));
+    classifier->predict(z_, v == 0 ? out : view_);
+    if (v > 0) out.scores += view_.scores;
   }
   out.scores /= float(views.size());
   Eigen::Index best = 0;
