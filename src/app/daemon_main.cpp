@@ -21,7 +21,7 @@ options:
   --config FILE            configuration file (TOML; see config/actiond.toml)
   --input URI              frame source (overrides `input`): openni://[SERIAL|Dummy], FILE.oni,
                            FILE.rgbd, FILE.pcd, DIR (of PCD files), tum:DIR, seq:DIR, synth:k=v,...
-  --model FILE             action model (overrides `model`; default: the shipped thesis6 model)
+  --model FILE             action model (overrides `model`; default: the shipped scenes-dmm model)
   --headless               no sockets: JSON lines on stdout (events, and frames with --print frames);
                            ends at the end of a recording with a summary line
   --print frames           headless: also print one `frame` line per frame

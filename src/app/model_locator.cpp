@@ -9,10 +9,10 @@ std::string locate_model(const std::string& configured, const std::string& argv0
   namespace fs = std::filesystem;
   std::error_code ec;
   // A path, or a file in the working directory, is taken as it is; a bare name that is neither
-  // names one of the shipped models (`model = "scenes-dmm.model"` in config/scenes-dmm.toml
-  // works from any directory, and under systemd, whose working directory is /).
+  // names one of the shipped models (`model = "thesis6.model"` in config/thesis6.toml works
+  // from any directory, and under systemd, whose working directory is /).
   if (!configured.empty() && (fs::path(configured).has_parent_path() || fs::exists(configured, ec))) return configured;
-  const std::string name = configured.empty() ? "thesis6.model" : configured;
+  const std::string name = configured.empty() ? "scenes-dmm.model" : configured;
   fs::path exe = fs::canonical("/proc/self/exe", ec);
   if (ec) exe = fs::absolute(argv0, ec);
   const fs::path dir = exe.parent_path();

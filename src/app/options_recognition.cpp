@@ -7,7 +7,7 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("enabled", p.enabled, "run the flow classifier and the global cues on every track");
 
   auto& d = p.descriptor;
-  t.section("recognition.descriptor", "voxel-grid flow descriptor (thesis 6.1); must match the model");
+  t.section("recognition.descriptor", "per-frame descriptor: voxel-grid flow (thesis 6.1) or depth motion maps; must match the model");
   // Up to 96: the depth motion maps (features = dmm, pooling = hog) work on fine maps (2-5 cm cells).
   t.add("nx", d.nx, 1, 96, "cells across the person (lateral axis)");
   t.add("ny", d.ny, 1, 96, "cells along the facing direction");

@@ -1,6 +1,7 @@
 #include "actiond/app/config.hpp"
 #include "actiond/core/error.hpp"
 #include "actiond/recognition/action_model.hpp"
+#include "recognition/thesis_setting.hpp"
 #include "test_support.hpp"
 
 #include <fstream>
@@ -49,8 +50,24 @@ TEST_CASE("the MSR Action3D setting (config/msr3d.toml) loads and sets what the 
   CHECK(c.tracking.confirm_hits == Config{}.tracking.confirm_hits);  // the rest: defaults
 }
 
-TEST_CASE("the continuous DMM setting (config/scenes-dmm.toml) loads and sets what the README measured") {
-  Config c = load_config((test::source_dir() / "config/scenes-dmm.toml").string());
+namespace {
+// The shipped model of a config fits that config.
+void check_shipped_model(const Config& c, const std::string& name, const std::string& type) {
+  const auto model_path = test::source_dir() / "models" / name;
+  if (!std::filesystem::exists(model_path)) {
+    MESSAGE("SKIP: " << model_path.string() << " is absent");
+    return;
+  }
+  const auto m = recognition::ActionModel::load(model_path.string());
+  CHECK_NOTHROW(m.check_fits(c.recognition, model_path.string()));
+  CHECK(m.classes.size() == 7);  // the six thesis actions and the transition class
+  CHECK(m.class_index(recognition::kTransitionClass) == 6);
+  CHECK(m.classifier_params.type == type);
+}
+}  // namespace
+
+TEST_CASE("the defaults are the continuous DMM setting the README measured, and the default model fits them") {
+  const Config c;
   const auto& r = c.recognition;
   CHECK(r.descriptor.features == "dmm");
   CHECK(r.window.length == 12);
@@ -58,29 +75,33 @@ TEST_CASE("the continuous DMM setting (config/scenes-dmm.toml) loads and sets wh
   CHECK(r.window.pooling == "hog");
   CHECK(r.classifier.type == "kelm");
   CHECK(r.segmenter.agree_frames == 24);
-  CHECK(r.segmenter.label_time == "window");  // the rest: defaults
-  CHECK(c.perception.voxel.flow_leaf == Config{}.perception.voxel.flow_leaf);
-  CHECK(c.general.model == "scenes-dmm.model");  // the shipped model, found by name
-  const auto model_path = test::source_dir() / "models" / c.general.model;
-  if (!std::filesystem::exists(model_path)) {
-    MESSAGE("SKIP: " << model_path.string() << " is absent");
-    return;
-  }
-  const auto m = recognition::ActionModel::load(model_path.string());
-  CHECK_NOTHROW(m.check_fits(r, model_path.string()));
-  CHECK(m.classes.size() == 7);  // the six thesis actions and the transition class
-  CHECK(m.class_index(recognition::kTransitionClass) == 6);
-  CHECK(m.classifier_params.type == "kelm");
+  CHECK(r.segmenter.label_time == "window");
+  CHECK(c.general.model.empty());  // the default model: models/scenes-dmm.model (test_model_locator)
+  check_shipped_model(c, "scenes-dmm.model", "kelm");
 }
 
-TEST_CASE("the demo (config/demo.toml) recognises with the continuous DMM setting of config/scenes-dmm.toml") {
+TEST_CASE("the thesis's flow setting (config/thesis6.toml) loads, and its shipped model fits it") {
+  const Config c = load_config((test::source_dir() / "config/thesis6.toml").string());
+  const auto& r = c.recognition;
+  CHECK(r.descriptor.features == "mean");
+  CHECK(r.descriptor.nx * r.descriptor.ny * r.descriptor.nz == 36);
+  CHECK(r.window.length == 10);
+  CHECK(r.window.pooling == "concat");
+  CHECK(r.classifier.type == "knn");
+  CHECK(r.segmenter.agree_frames == 16);
+  CHECK(c.perception.voxel.flow_leaf == Config{}.perception.voxel.flow_leaf);  // the rest: defaults
+  CHECK(r.descriptor == test::thesis_descriptor());  // what the recognition tests call the thesis setting
+  CHECK(r.window == test::thesis_window());
+  CHECK(c.general.model == "thesis6.model");  // the shipped model, found by name
+  check_shipped_model(c, "thesis6.model", "knn");
+}
+
+TEST_CASE("the demo (config/demo.toml) recognises with the defaults and serves on loopback") {
   const Config demo = load_config((test::source_dir() / "config/demo.toml").string());
-  const Config dmm = load_config((test::source_dir() / "config/scenes-dmm.toml").string());
-  CHECK(demo.general.model == dmm.general.model);
-  CHECK(demo.recognition.descriptor == dmm.recognition.descriptor);
-  CHECK(demo.recognition.window == dmm.recognition.window);
-  CHECK(demo.recognition.classifier.type == dmm.recognition.classifier.type);
-  CHECK(demo.recognition.segmenter.agree_frames == dmm.recognition.segmenter.agree_frames);
+  const Config d;
+  CHECK(demo.general.model == d.general.model);
+  CHECK(demo.recognition.descriptor == d.recognition.descriptor);
+  CHECK(demo.recognition.window == d.recognition.window);
   CHECK(demo.service.listen == "127.0.0.1:8080");
 }
 

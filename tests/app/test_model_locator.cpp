@@ -18,7 +18,8 @@ TEST_CASE("locate_model: a path is taken as it is, a bare name is looked up amon
     MESSAGE("SKIP: no shipped model beside the test binary");
     return;
   }
-  CHECK(std::filesystem::path(def).filename() == "thesis6.model");
+  CHECK(std::filesystem::path(def).filename() == "scenes-dmm.model");
   CHECK(std::filesystem::path(def).is_absolute());
-  CHECK(locate_model("thesis6.model", "t") == def);
+  CHECK(locate_model("scenes-dmm.model", "t") == def);
+  CHECK(std::filesystem::path(locate_model("thesis6.model", "t")).is_absolute());  // config/thesis6.toml's
 }

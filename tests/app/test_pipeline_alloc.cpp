@@ -19,12 +19,14 @@
 using namespace actiond;
 
 TEST_CASE("Pipeline: no allocation per frame after warm-up on a 3-person scene") {
-  const std::string model_path = std::string(ACTIOND_SOURCE_DIR) + "/models/thesis6.model";
+  // The default config and the default model (depth motion maps, DMM-HOG, kernel ridge).
+  const std::string model_path = std::string(ACTIOND_SOURCE_DIR) + "/models/scenes-dmm.model";
   REQUIRE(std::filesystem::exists(model_path));
   auto model = std::make_shared<const recognition::ActionModel>(recognition::ActionModel::load(model_path));
   // (Options parsed from a URI: a std::map built here would inline this file's operator new.)
   sim::SynthSource source(io::parse_source_uri("synth:people=3,seconds=6,seed=5,size=320x240").options);
   app::Config config;
+  model->check_fits(config.recognition, model_path);
   app::Pipeline pipeline(config, source.intrinsics(), model, 0.0);
   Frame f;
   int frames = 0, counted = 0, with_people = 0;

@@ -224,7 +224,7 @@ backoff_max_s = 1.0
     check(same(await allEvents(port, `&since=${since}&until=${until}`, 1000), want), '?since=&until= filter');
   }
   const health = await get(port, '/api/v1/health');
-  check(health.status === 200 && health.json.camera === 'ended' && /thesis6/.test(health.json.model), '/health after the end');
+  check(health.status === 200 && health.json.camera === 'ended' && /scenes-dmm/.test(health.json.model), '/health after the end');
   const config = await get(port, '/api/v1/config');
   check(config.status === 200 && !config.body.includes(secret.slice(6)) && config.body.includes('<redacted>'),
         '/config redacts the webhook secret');

@@ -6,6 +6,7 @@
 #include "actiond/recognition/sequence_window.hpp"
 #include "actiond/recognition/voxel_descriptor.hpp"
 #include "synthetic_flow.hpp"
+#include "thesis_setting.hpp"
 
 #include <algorithm>
 #include <memory>

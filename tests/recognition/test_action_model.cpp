@@ -3,6 +3,7 @@
 #include "actiond/recognition/random.hpp"
 
 #include "test_support.hpp"
+#include "thesis_setting.hpp"
 
 #include <fstream>
 
@@ -13,6 +14,8 @@ namespace {
 
 ActionModel small_model(const std::string& type, const std::string& metric = "euclidean") {
   ActionModel m;
+  m.descriptor = test::thesis_descriptor();
+  m.window = test::thesis_window();
   m.descriptor.nx = 2, m.descriptor.ny = 1, m.descriptor.nz = 2;  // 4 cells x 4 = 16 per frame
   m.window.length = 3;
   m.classifier_params.type = type;
@@ -102,20 +105,6 @@ TEST_CASE("a model that does not fit the config is refused, naming each key") {
                        doctest::Contains("recognition.descriptor.nx: model 2, config 5"), InputError);
   CHECK_THROWS_WITH_AS(m.check_fits(p, "m.model"), doctest::Contains("recognition.window.length: model 3, config 10"),
                        InputError);
-}
-
-TEST_CASE("the shipped default model loads and fits the default config") {
-  auto path = test::source_dir() / "models" / "thesis6.model";
-  if (!std::filesystem::exists(path)) {
-    MESSAGE("SKIP: " << path.string() << " is absent");
-    return;
-  }
-  ActionModel m = ActionModel::load(path.string());
-  // The six thesis actions, and the transition class of the windows between two actions.
-  CHECK(m.classes.size() == 7);
-  CHECK(m.class_index(kTransitionClass) == 6);
-  CHECK_NOTHROW(m.check_fits(RecognitionParams{}, path.string()));
-  CHECK(std::filesystem::file_size(path) < 5u * 1024 * 1024);
 }
 
 TEST_CASE("test_turns: the model records it, and a prediction over views is the mean of the views' scores") {

@@ -20,7 +20,7 @@ std::shared_ptr<ActionModel> train_model(const RecognitionParams& params,
 }  // namespace
 
 TEST_CASE("two people at once: each track gets its own action, and an ended track ends its action") {
-  RecognitionParams params;
+  RecognitionParams params = test::thesis_params();
   params.segmenter.fusion = "off";
   auto model = train_model(params);
   ActionRecognizer rec(params, model);
@@ -66,7 +66,7 @@ TEST_CASE("two people at once: each track gets its own action, and an ended trac
 }
 
 TEST_CASE("fusion: centroid speed decides locomotion, a still centroid vetoes it") {
-  RecognitionParams params;
+  RecognitionParams params = test::thesis_params();
   params.segmenter.fusion = "locomotion";
   auto model = train_model(params);
   ActionRecognizer rec(params, model);
@@ -96,7 +96,7 @@ TEST_CASE("fusion: centroid speed decides locomotion, a still centroid vetoes it
 }
 
 TEST_CASE("fusion posture: the vertical velocity decides between sitting_down and getting_up") {
-  RecognitionParams params;
+  RecognitionParams params = test::thesis_params();
   params.segmenter.fusion = "posture";
   // A model whose "getting_up" class is the arm motion: the classifier says getting_up here.
   auto model = train_model(params, {"sitting_down", "getting_up", "walking"});
@@ -117,7 +117,7 @@ TEST_CASE("fusion posture: the vertical velocity decides between sitting_down an
 
 TEST_CASE("score smoothing: the label follows a change of motion later, but it follows") {
   auto first_standing = [](double smoothing_s) {
-    RecognitionParams params;
+    RecognitionParams params = test::thesis_params();
     params.segmenter.fusion = "off";
     params.segmenter.smoothing_s = smoothing_s;
     ActionRecognizer rec(params, train_model(params));
@@ -152,7 +152,7 @@ TEST_CASE("without a model the global cues drive the segments") {
 }
 
 TEST_CASE("a transition class is no action: it never starts a segment and ends the current one") {
-  RecognitionParams params;
+  RecognitionParams params = test::thesis_params();
   params.segmenter.fusion = "off";
   // The arm motion is the transition class here.
   auto model = train_model(params, {"standing", kTransitionClass, "walking"});
@@ -174,7 +174,7 @@ TEST_CASE("a transition class is no action: it never starts a segment and ends t
 }
 
 TEST_CASE("fusion state: a still seated person keeps the last vertical motion; one standing tall does neither") {
-  RecognitionParams params;
+  RecognitionParams params = test::thesis_params();
   params.segmenter.fusion = "state";
   // The arm motion is "getting_up" to this model: the classifier says getting_up throughout.
   auto model = train_model(params, {"sitting_down", "getting_up", "standing"});
@@ -201,7 +201,7 @@ TEST_CASE("fusion state: a still seated person keeps the last vertical motion; o
 }
 
 TEST_CASE("a window's label dates its segment at the middle of the window, not at the newest frame") {
-  RecognitionParams params;
+  RecognitionParams params = test::thesis_params();
   params.segmenter.fusion = "off";
   auto model = train_model(params);
   auto first_start = [&](const std::string& when) {

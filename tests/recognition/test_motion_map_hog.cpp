@@ -31,6 +31,7 @@ DescriptorParams small_dmm() {
 WindowParams hog_window(int length, int cells, int bins, const std::string& crop = "motion") {
   WindowParams w;
   w.length = length, w.pooling = "hog", w.pyramid_levels = 1, w.hog_cells = cells, w.hog_bins = bins, w.hog_crop = crop;
+  w.pyramid_split = "frames";
   return w;
 }
 
@@ -267,6 +268,7 @@ TEST_CASE("a dmm-hog model with svm round-trips, checks the hog settings, and ru
 
 TEST_CASE("hog pooling needs depth motion maps") {
   ActionModel m;
+  m.descriptor = test::thesis_descriptor();  // flow velocities, not maps
   m.window = hog_window(4, 2, 4);
   m.classes = {"a"};
   std::vector<Eigen::VectorXf> seqs{Eigen::VectorXf::Zero(m.sequence_size())};

@@ -2,6 +2,7 @@
 #include "actiond/recognition/sequence_window.hpp"
 
 #include "test_support.hpp"
+#include "thesis_setting.hpp"
 
 using namespace actiond::recognition;
 
@@ -20,7 +21,7 @@ TEST_CASE("a short clip is stretched over the window by linear interpolation") {
     CHECK(s(2 * i) == doctest::Approx(i * 3.0 / 9.0));
     CHECK(s(2 * i + 1) == doctest::Approx(10 * i * 3.0 / 9.0));
   }
-  WindowParams p;
+  WindowParams p = actiond::test::thesis_window();
   CHECK(training_sequences(ramp(4), p).size() == 1);
   CHECK(training_sequences({}, p).empty());
 }
@@ -31,7 +32,7 @@ TEST_CASE("Table 6.1 samplings of a long clip") {
   auto m = mixed_indices(60, 10, 2);  // centred 20 frames, sampled uniformly
   CHECK(m.front() == 20);
   CHECK(m.back() == 39);
-  WindowParams p;
+  WindowParams p = actiond::test::thesis_window();
   p.train_sampling = "sliding";
   p.sliding_stride = 2;
   auto seqs = training_sequences(ramp(20), p);

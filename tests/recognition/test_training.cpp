@@ -1,6 +1,7 @@
 #include "actiond/recognition/training.hpp"
 
 #include "recognition/synthetic_flow.hpp"
+#include "recognition/thesis_setting.hpp"
 #include "test_support.hpp"
 
 #include <set>
@@ -22,7 +23,7 @@ LabelledClip labelled_track(const std::vector<int>& labels) {
 }  // namespace
 
 TEST_CASE("scene windows: one label per window; straddling windows left out or made transitions") {
-  WindowParams w;
+  WindowParams w = actiond::test::thesis_window();
   w.length = 4, w.sliding_stride = 2;
   // Frames 0-5 action 0, 6-11 action 1, frame 12 unknown, 13-16 action 1.
   std::vector<int> labels = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, -1, 1, 1, 1, 1};
@@ -44,11 +45,11 @@ TEST_CASE("scene windows: one label per window; straddling windows left out or m
 }
 
 TEST_CASE("training mixes isolated clips and scene tracks; a clip is never classified as a transition") {
-  WindowParams w;
+  WindowParams w = actiond::test::thesis_window();
   w.length = 4, w.sliding_stride = 1;
   ClassifierParams cp;
   cp.type = "nn", cp.pca_variance = 0;
-  DescriptorParams d;
+  DescriptorParams d = actiond::test::thesis_descriptor();
   d.nx = d.ny = d.nz = 1, d.occupancy = false;  // 3 values a frame
   // Class 0 near 0, class 1 near 10; the scene's transition windows lie between.
   LabelledClip a, b;

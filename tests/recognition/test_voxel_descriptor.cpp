@@ -1,6 +1,7 @@
 #include "actiond/recognition/voxel_descriptor.hpp"
 
 #include "synthetic_flow.hpp"
+#include "thesis_setting.hpp"
 #include "test_support.hpp"
 
 #include <cmath>
@@ -10,7 +11,7 @@ using namespace actiond::recognition;
 
 namespace {
 DescriptorParams grid(int nx, int ny, int nz, const std::string& features = "mean", const std::string& facing = "none") {
-  DescriptorParams p;
+  DescriptorParams p = test::thesis_descriptor();
   p.nx = nx, p.ny = ny, p.nz = nz, p.features = features, p.facing = facing;
   return p;
 }

@@ -1,6 +1,12 @@
 #pragma once
 // Parameters of the recognition module, loaded from the [recognition] section of the config file
 // (bound in src/app/options_recognition.cpp; defaults here are the shipped defaults).
+// The defaults are the continuous setting that recognised best on the synthetic multi-person
+// scenes (README, "Continuous recognition"): depth motion maps of 4 cm cells, DMM-HOG over a
+// 12-frame window, kernel ridge, 24 agreeing frames; models/scenes-dmm.model fits them. The
+// thesis's own setting (mean flow per cell of a 3x3x4 grid, 10 frames concatenated, k-NN) is
+// config/thesis6.toml with models/thesis6.model: on those scenes it reached segment F1 0.28-0.32
+// against 0.47-0.52.
 // The descriptor and window sections must match the model file (ActionModel::check_fits); the
 // classifier section is what actiond-train uses; segmenter and global cues act at run time.
 #include <string>
@@ -9,12 +15,12 @@ namespace actiond::recognition {
 
 // The per-frame voxel-grid flow descriptor (thesis 6.1).
 struct DescriptorParams {
-  int nx = 3, ny = 3, nz = 4;       // cells across (lateral), along (facing) and up
-  std::string features = "mean";    // mean | median | kinematic (thesis 6.1.2, 3 or 15 values per cell)
+  int nx = 45, ny = 30, nz = 60;    // cells across (lateral), along (facing) and up (thesis: 3x3x4 etc.)
+  std::string features = "dmm";    // mean | median | kinematic (thesis 6.1.2, 3 or 15 values per cell)
                                     // | dmm (depth motion maps, motion_maps.hpp: nx x nz, ny x nz, nx x ny maps)
-  bool occupancy = true;            // one more value per cell: the fraction of the cloud's points in it
+  bool occupancy = false;           // one more value per cell: the fraction of the cloud's points in it
   double occupancy_weight = 0.5;    // m/s that a cell holding all points is worth beside velocities
-  std::string facing = "cloud";     // none (ground axes) | cloud (turned to the estimated facing)
+  std::string facing = "none";      // none (ground axes) | cloud (turned to the estimated facing)
   int min_points = 20;              // fewer valid points: the frame has no descriptor
   int min_kinematic_points = 6;     // points for a least-squares velocity gradient in a (sub)cell
   double motion_threshold = 0.0;    // dmm: a cell's |map_t - map_t-1| below this is no motion (0 = off)
@@ -26,18 +32,18 @@ struct DescriptorParams {
 
 // The sequence of thesis 6.2.2: `length` frame descriptors concatenated and normalised.
 struct WindowParams {
-  int length = 10;                       // frames per sequence (thesis: 10)
+  int length = 12;                       // frames per sequence (thesis: 10)
   std::string train_sampling = "sliding";  // window | uniform | mixed | sliding (Table 6.1 + ours)
   int mixed_span = 2;                    // mixed: centred window of mixed_span x length frames, sampled uniformly
   int sliding_stride = 2;                // sliding: frames between successive training windows
   std::string normalisation = "zscore";  // none | l2 (whole vector) | zscore (per dimension, from training)
-  std::string pooling = "concat";        // concat (thesis) | pyramid (temporal pyramid of means, temporal_pyramid.hpp)
+  std::string pooling = "hog";           // concat (thesis) | pyramid (temporal pyramid of means, temporal_pyramid.hpp)
                                          // | hog (dmm only: gradient histograms of the window's maps, motion_map_hog.hpp)
   int pyramid_levels = 3;                // pyramid, hog: levels 0 .. n-1 (1 + 2 + 4 parts for 3)
   int hog_cells = 6;                     // hog: each map's crop is cut into hog_cells x hog_cells cells
   int hog_bins = 8;                      // hog: unsigned orientations per cell; 0 = the cells' mean (a resized map)
   std::string hog_crop = "motion";       // hog: motion (each view's bounding box of motion over the window) | box
-  std::string pyramid_split = "frames";  // hog: the parts of a level hold equal numbers of frames | equal shares of
+  std::string pyramid_split = "energy";  // hog: the parts of a level hold equal numbers of frames | equal shares of
                                          // the window's motion ("energy": aligns the phases of an action done at
                                          // another pace or after a pause)
   bool operator==(const WindowParams&) const = default;
@@ -45,11 +51,11 @@ struct WindowParams {
 
 // What actiond-train fits (recorded in the model; not checked against the config).
 struct ClassifierParams {
-  std::string type = "knn";            // nn | knn | gmm | lda | crc | svm | kelm
+  std::string type = "kelm";           // nn | knn | gmm | lda | crc | svm | kelm
   std::string metric = "euclidean";    // euclidean | mahalanobis (nn and knn)
   int k = 5;                           // knn: neighbours in the distance-weighted vote
   double pca_variance = 0.95;          // keep components up to this fraction of variance; 0 = no PCA
-  int pca_max_components = 64;
+  int pca_max_components = 128;
   double mahalanobis_shrinkage = 0.2;  // covariance -> (1-s) S + s (tr S / d) I (mahalanobis and lda)
   int gmm_components = 2;              // Gaussians per class
   std::string gmm_covariance = "diagonal";  // diagonal | full
@@ -68,7 +74,7 @@ struct ClassifierParams {
 // Continuous recognition (thesis 6.2.2, left for later there): from per-frame predictions to
 // action segments.
 struct SegmenterParams {
-  int agree_frames = 16;         // consecutive frames with the same confident label to start an action
+  int agree_frames = 24;         // consecutive frames with the same confident label to start an action
   double min_confidence = 0.55;  // a prediction below this counts as "no label"
   int release_frames = 15;       // frames without the current label (confidently) before it ends
   double track_timeout_s = 1.0;  // a track not seen for this long is ended

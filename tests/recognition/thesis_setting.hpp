@@ -1,0 +1,37 @@
+#pragma once
+// The thesis's flow setting (thesis 6.1-6.2, config/thesis6.toml): the mean velocity and occupancy
+// of a 3x3x4 grid turned to the facing, 10 frames concatenated, k-NN after PCA, 16 agreeing
+// frames. The recognition defaults are depth motion maps; the tests of the flow descriptor, of
+// concatenated windows and of the recogniser on synthetic flow clouds use this setting.
+#include "actiond/recognition/params.hpp"
+
+namespace actiond::test {
+
+inline recognition::DescriptorParams thesis_descriptor() {
+  recognition::DescriptorParams d;
+  d.features = "mean";
+  d.nx = 3, d.ny = 3, d.nz = 4;
+  d.occupancy = true;
+  d.facing = "cloud";
+  return d;
+}
+
+inline recognition::WindowParams thesis_window() {
+  recognition::WindowParams w;
+  w.length = 10;
+  w.pooling = "concat";
+  w.pyramid_split = "frames";
+  return w;
+}
+
+inline recognition::RecognitionParams thesis_params() {
+  recognition::RecognitionParams p;
+  p.descriptor = thesis_descriptor();
+  p.window = thesis_window();
+  p.classifier.type = "knn";
+  p.classifier.pca_max_components = 64;
+  p.segmenter.agree_frames = 16;
+  return p;
+}
+
+}  // namespace actiond::test
