@@ -46,41 +46,39 @@ flow::FlowCloud person(int points, int motion, float phase, SplitMix64& rng) {
 
 int bench_recognition(const std::vector<std::string>& args) {
   int train_n = 500, points = 2000, frames = 600;
-  std::string json_path, features = "mean";
-  int nx = 3, ny = 3, nz = 4, window = 10;
-  std::string pooling = "concat";
-  int hog_cells = 6, hog_bins = 8, pca = 64;
-  std::string split = "frames";
-  bool occupancy = true;
+  std::string json_path;
+  // The shipped defaults (recognition/params.hpp) unless an option says otherwise; the thesis's
+  // setting is --features mean --grid 3x3x4 --occ --facing cloud --window 10 --pooling concat --pca 64.
+  DescriptorParams dp;
+  WindowParams wp;
+  int pca = ClassifierParams{}.pca_max_components;
   double test_turns = 0;  // > 0: classifier test_turns with augment_turn_deg this
   for (size_t i = 0; i < args.size(); ++i) {
     auto val = [&]() { return i + 1 < args.size() ? args[++i] : std::string(); };
     if (args[i] == "--train") train_n = std::stoi(val());
     else if (args[i] == "--points") points = std::stoi(val());
     else if (args[i] == "--frames") frames = std::stoi(val());
-    else if (args[i] == "--features") features = val();
-    else if (args[i] == "--grid") std::sscanf(val().c_str(), "%dx%dx%d", &nx, &ny, &nz);
+    else if (args[i] == "--features") dp.features = val();
+    else if (args[i] == "--grid") std::sscanf(val().c_str(), "%dx%dx%d", &dp.nx, &dp.ny, &dp.nz);
+    else if (args[i] == "--facing") dp.facing = val();
     else if (args[i] == "--json") json_path = val();
-    else if (args[i] == "--window") window = std::stoi(val());
-    else if (args[i] == "--pooling") pooling = val();
-    else if (args[i] == "--hog") std::sscanf(val().c_str(), "%dx%d", &hog_cells, &hog_bins);
-    else if (args[i] == "--noocc") occupancy = false;
-    else if (args[i] == "--split") split = val();
+    else if (args[i] == "--window") wp.length = std::stoi(val());
+    else if (args[i] == "--pooling") wp.pooling = val();
+    else if (args[i] == "--hog") std::sscanf(val().c_str(), "%dx%d", &wp.hog_cells, &wp.hog_bins);
+    else if (args[i] == "--noocc") dp.occupancy = false;
+    else if (args[i] == "--occ") dp.occupancy = true;
+    else if (args[i] == "--split") wp.pyramid_split = val();
     else if (args[i] == "--pca") pca = std::stoi(val());
     else if (args[i] == "--test-turns") test_turns = std::stod(val());
     else {
       std::printf("usage: actiond-bench recognition [--train N] [--points N] [--frames N] [--features mean|median|kinematic|dmm]\n"
-                  "                                 [--grid NXxNYxNZ] [--window N] [--pooling concat|pyramid|hog]\n"
-                  "                                 [--hog CELLSxBINS] [--split frames|energy] [--noocc] [--pca N]\n"
-                  "                                 [--test-turns DEG] [--json FILE]\n");
+                  "                                 [--grid NXxNYxNZ] [--facing none|cloud] [--window N]\n"
+                  "                                 [--pooling concat|pyramid|hog] [--hog CELLSxBINS] [--split frames|energy]\n"
+                  "                                 [--occ|--noocc] [--pca N] [--test-turns DEG] [--json FILE]\n"
+                  "(default: the shipped recognition setting)\n");
       return 2;
     }
   }
-  DescriptorParams dp;
-  dp.nx = nx, dp.ny = ny, dp.nz = nz, dp.features = features, dp.occupancy = occupancy;
-  WindowParams wp;
-  wp.length = window, wp.pooling = pooling, wp.hog_cells = hog_cells, wp.hog_bins = hog_bins;
-  wp.pyramid_split = split;
   SplitMix64 rng(1);
 
   // Training sequences: 3 motions, random phases.
@@ -105,15 +103,17 @@ int bench_recognition(const std::vector<std::string>& args) {
 
   nlohmann::json report;
   report["train_sequences"] = train_n, report["points"] = points, report["frames"] = frames;
-  report["descriptor"] = features + ":" + std::to_string(nx) + "x" + std::to_string(ny) + "x" + std::to_string(nz);
-  report["window"] = window, report["pooling"] = pooling;
-  if (pooling == "hog")
-    report["hog_cells"] = hog_cells, report["hog_bins"] = hog_bins, report["pyramid_split"] = split;
+  report["descriptor"] = dp.features + ":" + std::to_string(dp.nx) + "x" + std::to_string(dp.ny) + "x" + std::to_string(dp.nz);
+  report["facing"] = dp.facing;
+  report["window"] = wp.length, report["pooling"] = wp.pooling;
+  if (wp.pooling == "hog")
+    report["hog_cells"] = wp.hog_cells, report["hog_bins"] = wp.hog_bins, report["pyramid_split"] = wp.pyramid_split;
   report["pca_max_components"] = pca;
-  report["occupancy"] = occupancy;
+  report["occupancy"] = dp.occupancy;
   report["test_turns_deg"] = test_turns;
-  std::printf("recognition: %d training sequences, %d points per cloud, %s %dx%dx%d grid, %d-frame window, %d frames\n",
-              train_n, points, features.c_str(), nx, ny, nz, wp.length, frames);
+  std::printf("recognition: %d training sequences, %d points per cloud, %s %dx%dx%d grid (facing %s%s), %d-frame window (%s), %d frames\n",
+              train_n, points, dp.features.c_str(), dp.nx, dp.ny, dp.nz, dp.facing.c_str(),
+              dp.occupancy ? ", occupancy" : "", wp.length, wp.pooling.c_str(), frames);
   struct Variant {
     const char* name;
     std::string type, metric, cov;
