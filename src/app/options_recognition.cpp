@@ -81,6 +81,11 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
         "the time a window's label describes, where segments start and end: window (the middle of the window, half "
         "a window before the frame) or frame (the newest frame); events are emitted at the frame either way",
         {"window", "frame"});
+  t.add("start_from", s.start_from,
+        "where a new action's segment starts: run (its first agreeing frame), argmax (where its label became the best "
+        "class, confident or not) or gap (argmax, and across the frames without a label before it); never before "
+        "the previous action's end",
+        {"run", "argmax", "gap"});
   t.add("locomotion_min_kmh", s.locomotion_min_kmh, 0.0, 100.0,
         "fusion: the global cues' locomotion label overrides the classifier only at this centroid speed or more");
 

@@ -1,5 +1,7 @@
 #include "actiond/recognition/action_segmenter.hpp"
 
+#include <algorithm>
+
 namespace actiond::recognition {
 
 void ActionSegmenter::end(double t, std::vector<SegmentEvent>& events) {
@@ -13,11 +15,18 @@ void ActionSegmenter::end(double t, std::vector<SegmentEvent>& events) {
   e.duration = last_seen_t_ - start_t_;
   e.confidence = current_confidence();
   events.push_back(e);
+  prev_end_ = last_seen_t_;
   current_ = -1, misses_ = 0, conf_sum_ = 0, conf_n_ = 0;
 }
 
 void ActionSegmenter::update(double t, double label_t, int label, float confidence, std::vector<SegmentEvent>& events) {
   const bool confident = label >= 0 && confidence >= params_.min_confidence;
+  // Where the label became the best class (argmax), and where the stretch of frames holding only
+  // it or no label began (gap): the earlier starts of start_from.
+  if (label != arg_label_) arg_label_ = label, arg_start_ = label_t;
+  if (label < 0 && (prev_label_ >= 0 || !seen_)) nolabel_start_ = label_t;
+  if (label >= 0 && label != gap_label_) gap_label_ = label, gap_start_ = prev_label_ < 0 && seen_ ? nolabel_start_ : label_t;
+  prev_label_ = label, seen_ = true;
   if (confident && label == run_label_) {
     ++run_len_, run_conf_ += confidence;
   } else if (confident) {
@@ -36,6 +45,9 @@ void ActionSegmenter::update(double t, double label_t, int label, float confiden
   if (run_len_ >= params_.agree_frames && run_label_ != current_) {
     end(t, events);
     current_ = run_label_, start_t_ = run_start_, last_seen_t_ = label_t, misses_ = 0;
+    if (params_.start_from == "argmax" && arg_label_ == current_) start_t_ = std::max(std::min(start_t_, arg_start_), prev_end_);
+    if (params_.start_from == "gap" && gap_label_ == current_) start_t_ = std::max(std::min(start_t_, gap_start_), prev_end_);
+    start_t_ = std::min(start_t_, run_start_);  // the previous end may lie inside the run: keep the run
     conf_sum_ = run_conf_, conf_n_ = run_len_;
     SegmentEvent e;
     e.started = true, e.label = current_, e.t = t, e.start_t = start_t_;
@@ -47,6 +59,7 @@ void ActionSegmenter::update(double t, double label_t, int label, float confiden
 void ActionSegmenter::finish(double t, std::vector<SegmentEvent>& events) {
   end(t, events);
   run_label_ = -1, run_len_ = 0;
+  arg_label_ = gap_label_ = prev_label_ = -1, seen_ = false, prev_end_ = -1e300;
 }
 
 }  // namespace actiond::recognition

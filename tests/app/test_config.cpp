@@ -76,6 +76,7 @@ TEST_CASE("the defaults are the continuous DMM setting the README measured, and 
   CHECK(r.classifier.type == "kelm");
   CHECK(r.segmenter.agree_frames == 24);
   CHECK(r.segmenter.label_time == "window");
+  CHECK(r.segmenter.start_from == "gap");
   CHECK(c.general.model.empty());  // the default model: models/scenes-dmm.model (test_model_locator)
   check_shipped_model(c, "scenes-dmm.model", "kelm");
 }
@@ -89,6 +90,7 @@ TEST_CASE("the thesis's flow setting (config/thesis6.toml) loads, and its shippe
   CHECK(r.window.pooling == "concat");
   CHECK(r.classifier.type == "knn");
   CHECK(r.segmenter.agree_frames == 16);
+  CHECK(r.segmenter.start_from == "run");
   CHECK(c.perception.voxel.flow_leaf == Config{}.perception.voxel.flow_leaf);  // the rest: defaults
   CHECK(r.descriptor == test::thesis_descriptor());  // what the recognition tests call the thesis setting
   CHECK(r.window == test::thesis_window());

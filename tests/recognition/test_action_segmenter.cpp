@@ -7,6 +7,7 @@ using namespace actiond::recognition;
 TEST_CASE("segments start after N agreeing confident frames and end on a change or a lapse") {
   SegmenterParams p;
   p.agree_frames = 3, p.min_confidence = 0.5, p.release_frames = 4;
+  p.start_from = "run";  // the segment starts at its first agreeing frame (the other starts: below)
   ActionSegmenter s(p);
   std::vector<SegmentEvent> ev;
   const double dt = 0.1;
@@ -61,4 +62,43 @@ TEST_CASE("label times: segments start and end when the labels say, events are e
   CHECK_FALSE(ev[1].started);
   CHECK(ev[1].t == doctest::Approx(0.7));          // the second frame without the label
   CHECK(ev[1].duration == doctest::Approx(0.5));   // label times -0.5 .. 0.0
+}
+
+TEST_CASE("start_from: a segment may start where its label became the best class, or across the unlabelled frames before") {
+  // Frames (0.1 s apart): 0-2 class 1 (a segment), 3-6 no label (between two actions), 7-8 class 0
+  // unconfident, 9-11 class 0 confident: class 0 starts at frame 11.
+  auto start_of_class0 = [](const std::string& from) {
+    SegmenterParams p;
+    p.agree_frames = 3, p.min_confidence = 0.5, p.release_frames = 2, p.start_from = from;
+    ActionSegmenter s(p);
+    std::vector<SegmentEvent> ev;
+    const int labels[] = {1, 1, 1, -1, -1, -1, -1, 0, 0, 0, 0, 0};
+    const float confs[] = {0.9f, 0.9f, 0.9f, 0.f, 0.f, 0.f, 0.f, 0.4f, 0.4f, 0.9f, 0.9f, 0.9f};
+    for (int f = 0; f < 12; ++f) s.update(f * 0.1, labels[f], confs[f], ev);
+    REQUIRE(ev.size() == 3);  // class 1 started and ended, class 0 started
+    CHECK(ev[1].duration == doctest::Approx(0.2));  // class 1 ends at its last frame, whatever comes after
+    CHECK(ev[2].label == 0);
+    CHECK(ev[2].t == doctest::Approx(1.1));
+    return ev[2].start_t;
+  };
+  CHECK(start_of_class0("run") == doctest::Approx(0.9));     // the first agreeing frame
+  CHECK(start_of_class0("argmax") == doctest::Approx(0.7));  // the first frame it was the best class
+  CHECK(start_of_class0("gap") == doctest::Approx(0.3));     // and the unlabelled frames before it
+
+  // Never before the previous segment's end: class 0 right after class 1, across no gap.
+  SegmenterParams p;
+  p.agree_frames = 2, p.min_confidence = 0.5, p.release_frames = 5, p.start_from = "gap";
+  ActionSegmenter s(p);
+  std::vector<SegmentEvent> ev;
+  const int labels[] = {1, 1, 1, 0, 0};
+  for (int f = 0; f < 5; ++f) s.update(f * 0.1, labels[f], 0.9f, ev);
+  REQUIRE(ev.size() == 3);
+  CHECK(ev[2].start_t == doctest::Approx(0.3));
+  // A track's first frames without a label belong to its first segment.
+  ActionSegmenter fresh(p);
+  ev.clear();
+  const int first[] = {-1, -1, 2, 2};
+  for (int f = 0; f < 4; ++f) fresh.update(f * 0.1, first[f], first[f] < 0 ? 0.f : 0.9f, ev);
+  REQUIRE(ev.size() == 1);
+  CHECK(ev[0].start_t == doctest::Approx(0.0));
 }

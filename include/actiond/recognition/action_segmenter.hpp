@@ -42,6 +42,11 @@ class ActionSegmenter {
   SegmenterParams params_;
   int run_label_ = -1, run_len_ = 0;
   double run_start_ = 0, run_conf_ = 0;
+  // start_from argmax / gap: the best class since arg_start_; the label holding the stretch of
+  // frames with only it or no label since gap_start_; the previous segment's end.
+  int arg_label_ = -1, gap_label_ = -1, prev_label_ = -1;
+  double arg_start_ = 0, gap_start_ = 0, nolabel_start_ = 0, prev_end_ = -1e300;
+  bool seen_ = false;
   int current_ = -1, misses_ = 0;
   double start_t_ = 0, last_seen_t_ = 0, conf_sum_ = 0;
   int conf_n_ = 0;

@@ -81,6 +81,10 @@ struct SegmenterParams {
   std::string fusion = "posture";  // off | locomotion | posture (locomotion + vertical velocity: sitting_down vs getting_up) | state (posture + seated / standing state)
   double smoothing_s = 0.3;      // time constant of the per-track class-score average (0 = off)
   std::string label_time = "window";  // a window's label dates segments at: window (its middle) | frame (the newest frame)
+  // A new segment starts at its first agreeing frame (run), or earlier: where its label became the
+  // best class, confident or not (argmax), or also across the frames without a label just before
+  // (gap); never before the previous segment's end.
+  std::string start_from = "gap";
   double locomotion_min_kmh = 2.5;  // fusion: the cues' walking/jogging/running wins only at this speed or more
 };
 
