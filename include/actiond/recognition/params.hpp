@@ -6,7 +6,7 @@
 // 12-frame window, kernel ridge, 24 agreeing frames; models/scenes-dmm.model fits them. The
 // thesis's own setting (mean flow per cell of a 3x3x4 grid, 10 frames concatenated, k-NN) is
 // config/thesis6.toml with models/thesis6.model: on those scenes it reached segment F1 0.28-0.32
-// against 0.47-0.52.
+// against 0.51-0.55.
 // The descriptor and window sections must match the model file (ActionModel::check_fits); the
 // classifier section is what actiond-train uses; segmenter and global cues act at run time.
 #include <string>
