@@ -1,6 +1,7 @@
 #include "actiond/recognition/kernel_ridge.hpp"
 
 #include "actiond/core/error.hpp"
+#include "column_product.hpp"
 #include "json_matrix.hpp"
 
 #include <Eigen/Dense>
@@ -33,7 +34,9 @@ void KernelRidgeClassifier::fit(const Eigen::MatrixXf& X, const std::vector<int>
 }
 
 void KernelRidgeClassifier::predict(const Eigen::VectorXf& x, Prediction& out) const {
-  k_.noalias() = samples_ * x;  // a'x, then the kernel in place
+  // a'x for every training sample a (n x d, the largest matrix of a kelm model), then the kernel in place.
+  k_.resize(samples_.rows());
+  multiply_columns(samples_.data(), int(samples_.rows()), int(samples_.cols()), x.data(), 1, k_.data());
   const float xx = x.squaredNorm();
   for (Eigen::Index i = 0; i < k_.size(); ++i) k_(i) = std::exp(-gamma_ * std::max(0.f, xx + sq_norms_(i) - 2 * k_(i)));
   g_.noalias() = alpha_.transpose() * k_;

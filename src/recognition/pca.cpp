@@ -1,36 +1,13 @@
 #include "actiond/recognition/pca.hpp"
 
 #include "actiond/recognition/random.hpp"
+#include "column_product.hpp"
 
 #include <Eigen/Dense>
 
 #include <algorithm>
 
 namespace actiond::recognition {
-
-namespace {
-
-// Z = C X for column-major C (k x d), X (d x v) and Z (k x v), reading C once for all v columns.
-// A projection streams the whole of C (128 x 6048 floats of a DMM-HOG model are 3 MB, more than
-// the L2 cache): three test views in one pass cost half of three matrix-vector products. On
-// x86-64 it is compiled for AVX-512, AVX2 and the baseline and the loader picks one
-// (target_clones): the portable build's Eigen is limited to SSE2.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#endif
-void multiply_columns(const float* __restrict c, int k, int d, const float* __restrict x, int v, float* __restrict z) {
-  std::fill(z, z + size_t(k) * size_t(v), 0.f);
-  for (int j = 0; j < d; ++j) {
-    const float* col = c + size_t(j) * size_t(k);
-    for (int s = 0; s < v; ++s) {
-      const float a = x[size_t(s) * size_t(d) + size_t(j)];
-      float* out = z + size_t(s) * size_t(k);
-      for (int i = 0; i < k; ++i) out[i] += col[i] * a;
-    }
-  }
-}
-
-}  // namespace
 
 void Pca::fit(const Eigen::MatrixXf& X, double variance_fraction, int max_components, uint64_t seed) {
   const Eigen::Index n = X.rows(), d = X.cols();
