@@ -84,7 +84,7 @@ void reload(const RunOptions& options, Config& current, service::Server* server)
   }
   service::sd_notify("RELOADING=1");
   try {
-    Config fresh = load_config(options.config_path);
+    Config fresh = effective_config(options);  // the command line's overrides hold across reloads
     auto before = make_option_table(current).values();
     auto after = make_option_table(fresh).values();
     for (size_t i = 0; i < before.size(); ++i) {
@@ -106,6 +106,16 @@ void reload(const RunOptions& options, Config& current, service::Server* server)
 }
 
 }  // namespace
+
+Config effective_config(const RunOptions& options) {
+  Config c = options.config_path.empty() ? Config{} : load_config(options.config_path);
+  OptionTable table = make_option_table(c);
+  for (const auto& s : options.overrides) table.load_override(s);
+  if (!options.input.empty()) c.general.input = options.input;
+  if (!options.model.empty()) c.general.model = options.model;
+  if (!options.log_level.empty()) table.load_override("log_level=" + options.log_level);  // checked like the file's
+  return c;
+}
 
 int run_daemon(Config config, const RunOptions& options) {
   auto logger = log::get("app");

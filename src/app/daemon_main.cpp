@@ -19,6 +19,8 @@ Recognises what every person in front of an RGB-D camera is doing and publishes 
 
 options:
   --config FILE            configuration file (TOML; see config/actiond.toml)
+  --set SECTION.KEY=VALUE  override one key of the file (repeatable; kept across SIGHUP reloads),
+                           e.g. --set recognition.descriptor.facing=cloud
   --input URI              frame source (overrides `input`): openni://[SERIAL|Dummy], FILE.oni,
                            FILE.rgbd, FILE.pcd, DIR (of PCD files), tum:DIR, seq:DIR, synth:k=v,...
   --model FILE             action model (overrides `model`; default: the shipped scenes-dmm model)
@@ -38,7 +40,6 @@ options:
 }  // namespace
 
 int daemon_main(int argc, char** argv) {
-  std::string config_path, log_level, input, model;
   RunOptions run;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
@@ -62,13 +63,15 @@ int daemon_main(int argc, char** argv) {
         std::printf("%s: valid\n", path.c_str());
         return 0;
       } else if (a == "--config") {
-        config_path = value("--config");
+        run.config_path = value("--config");
+      } else if (a == "--set") {
+        run.overrides.push_back(value("--set"));
       } else if (a == "--log-level") {
-        log_level = value("--log-level");
+        run.log_level = value("--log-level");
       } else if (a == "--input") {
-        input = value("--input");
+        run.input = value("--input");
       } else if (a == "--model") {
-        model = value("--model");
+        run.model = value("--model");
       } else if (a == "--headless") {
         run.headless = true;
       } else if (a == "--print") {
@@ -91,11 +94,8 @@ int daemon_main(int argc, char** argv) {
     }
   }
   try {
-    Config config = config_path.empty() ? Config{} : load_config(config_path);
-    log::set_level(log_level.empty() ? config.general.log_level : log_level);
-    if (!input.empty()) config.general.input = input;
-    if (!model.empty()) config.general.model = model;
-    run.config_path = config_path;
+    Config config = effective_config(run);
+    log::set_level(config.general.log_level);
     return run_daemon(std::move(config), run);
   } catch (const InputError& e) {
     std::fprintf(stderr, "actiond: %s\n", e.what());

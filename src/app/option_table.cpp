@@ -186,13 +186,17 @@ static void apply(OptionTable& self, const std::vector<OptionTable::Entry>& entr
 }
 
 void OptionTable::load_override(const std::string& kv) {
-  auto eq = kv.find('='), dot = kv.rfind('.', eq);
-  if (eq == std::string::npos || dot == std::string::npos) throw InputError("--set " + kv + ": expected SECTION.KEY=VALUE");
-  std::string section = kv.substr(0, dot), key = kv.substr(dot + 1, eq - dot - 1), value = kv.substr(eq + 1);
+  // SECTION.KEY=VALUE, or KEY=VALUE for the keys at the top of the file (input, model, log_level).
+  auto eq = kv.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError("--set " + kv + ": expected SECTION.KEY=VALUE");
+  auto dot = kv.rfind('.', eq);
+  const bool top = dot == std::string::npos;
+  std::string section = top ? "" : kv.substr(0, dot), key = kv.substr(top ? 0 : dot + 1, top ? eq : eq - dot - 1),
+              value = kv.substr(eq + 1);
   bool literal = value == "true" || value == "false" || value.starts_with('"') || value.starts_with('[') ||
                  (!value.empty() && (std::isdigit((unsigned char)value[0]) || value[0] == '-' || value[0] == '.'));
   if (!literal) value = "\"" + value + "\"";
-  load_string("[" + section + "]\n" + key + " = " + value + "\n", "--set " + kv);
+  load_string((top ? "" : "[" + section + "]\n") + key + " = " + value + "\n", "--set " + kv);
 }
 
 void OptionTable::load_string(const std::string& text, const std::string& origin) {

@@ -1,4 +1,5 @@
 #include "actiond/app/config.hpp"
+#include "actiond/app/daemon.hpp"
 #include "actiond/core/error.hpp"
 #include "actiond/recognition/action_model.hpp"
 #include "recognition/thesis_setting.hpp"
@@ -146,4 +147,31 @@ TEST_CASE("every problem is reported at once") {
 TEST_CASE("a missing file is a clear error") {
   CHECK_THROWS_WITH_AS(load_config("/nonexistent/actiond.toml"),
                        doctest::Contains("/nonexistent/actiond.toml"), InputError);
+}
+
+TEST_CASE("the daemon's configuration: the file, then --set in order, then --input, --model and --log-level") {
+  RunOptions run;
+  run.config_path = (test::source_dir() / "config/thesis6.toml").string();
+  run.overrides = {"recognition.segmenter.agree_frames=20", "recognition.segmenter.agree_frames=18",
+                   "service.listen=\"127.0.0.1:9000\""};
+  run.input = "synth:people=3,seconds=60";
+  run.log_level = "debug";
+  const Config c = effective_config(run);
+  CHECK(c.recognition.descriptor.features == "mean");  // from the file
+  CHECK(c.recognition.segmenter.agree_frames == 18);   // the last --set wins
+  CHECK(c.service.listen == "127.0.0.1:9000");
+  CHECK(c.general.input == "synth:people=3,seconds=60");
+  CHECK(c.general.model == "thesis6.model");  // not overridden
+  CHECK(c.general.log_level == "debug");
+  // The same options give the same configuration again (what a SIGHUP reload compares).
+  CHECK(make_option_table(const_cast<Config&>(c)).values() == [&] {
+    Config again = effective_config(run);
+    return make_option_table(again).values();
+  }());
+  // A bad override names itself.
+  run.overrides.push_back("recognition.segmenter.agree_frame=3");
+  CHECK_THROWS_WITH_AS(effective_config(run), doctest::Contains("agree_frame"), InputError);
+  run.overrides.pop_back();
+  run.log_level = "loud";
+  CHECK_THROWS_WITH_AS(effective_config(run), doctest::Contains("loud"), InputError);
 }
