@@ -130,25 +130,43 @@ void ActionModel::predict(std::span<const Eigen::VectorXf> views, Prediction& ou
     out = Prediction{};
     return;
   }
-  // The views' features side by side, projected in one pass over the PCA matrix (the same
-  // product as Pca::project, column by column).
-  for (size_t v = 0; v < views.size(); ++v) {
-    pool(views[v], x_);
+  view_ptrs_.clear();
+  for (const Eigen::VectorXf& v : views) view_ptrs_.push_back(&v);
+  predict(view_ptrs_, int(views.size()), std::span<Prediction>(&out, 1));
+}
+
+void ActionModel::predict(std::span<const Eigen::VectorXf* const> sequences, int views, std::span<Prediction> out) const {
+  const size_t n = std::min(sequences.size(), out.size() * size_t(std::max(views, 1)));
+  if (n == 0) return;
+  // The features side by side, projected in one pass over the PCA matrix (the same product as
+  // Pca::project, column by column), then classified in one pass where the classifier can.
+  size_t d = 0;
+  for (size_t i = 0; i < n; ++i) {
+    pool(*sequences[i], x_);
     normaliser.apply(x_);
-    views_x_.resize(x_.size(), Eigen::Index(views.size()));
-    views_x_.col(Eigen::Index(v)) = x_;
+    d = size_t(x_.size());  // feature_size(), without building a pooling to ask it
+    if (batch_x_.size() < d * n) batch_x_.resize(2 * d * n);
+    std::copy(x_.data(), x_.data() + d, batch_x_.data() + i * d);
   }
-  if (pca.enabled()) pca.project_columns(views_x_, views_z_);
-  const Eigen::MatrixXf& features = pca.enabled() ? views_z_ : views_x_;
-  for (size_t v = 0; v < views.size(); ++v) {
-    z_ = features.col(Eigen::Index(v));
-    classifier->predict(z_, v == 0 ? out : view_);
-    if (v > 0) out.scores += view_.scores;
+  const float* features = batch_x_.data();
+  if (pca.enabled()) {
+    const size_t k = size_t(pca.components.rows());
+    if (batch_z_.size() < k * n) batch_z_.resize(2 * k * n);
+    pca.project_columns(batch_x_.data(), int(n), batch_z_.data());
+    features = batch_z_.data();
   }
-  out.scores /= float(views.size());
-  Eigen::Index best = 0;
-  out.confidence = out.scores.maxCoeff(&best);
-  out.label = int(best);
+  if (columns_.size() < n) columns_.resize(2 * n);
+  classifier->predict_columns(features, int(n), std::span<Prediction>(columns_).first(n));
+  // Each window: the mean of its views' class scores.
+  for (size_t b = 0; b < n / size_t(views); ++b) {
+    Prediction& o = out[b];
+    o.scores = columns_[b * size_t(views)].scores;
+    for (int v = 1; v < views; ++v) o.scores += columns_[b * size_t(views) + size_t(v)].scores;
+    o.scores /= float(views);
+    Eigen::Index best = 0;
+    o.confidence = o.scores.maxCoeff(&best);
+    o.label = int(best);
+  }
 }
 
 void ActionModel::save(const std::string& path) const {

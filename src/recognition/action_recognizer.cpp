@@ -60,6 +60,17 @@ ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_
     spare_.push_back(tracks_.extract(it));
   }
   seg_events_.reserve(8);
+  frame_tracks_.reserve(kWarmPeople), frame_batch_.reserve(kWarmPeople);
+  batch_sequences_.reserve(size_t(kWarmPeople) * fresh_->windows.size());
+  if (model_) {
+    // One batch of kWarmPeople still windows, so that the model's batch buffers and the
+    // predictions' scores have their room before the first frame.
+    const std::vector<Eigen::VectorXf> still(batch_sequences_.capacity(), Eigen::VectorXf::Zero(model_->sequence_size()));
+    for (const auto& s : still) batch_sequences_.push_back(&s);
+    batch_predictions_.resize(kWarmPeople);
+    model_->predict(batch_sequences_, int(fresh_->windows.size()), batch_predictions_);
+    batch_sequences_.clear();
+  }
 }
 
 ActionRecognizer::Tracks::iterator ActionRecognizer::add_track(uint32_t id) {
@@ -185,6 +196,10 @@ void ActionRecognizer::emit(uint32_t track, const std::vector<SegmentEvent>& seg
 }
 
 void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, std::vector<ActionEvent>& events) {
+  // First every track's cues, descriptors and window; then the full windows of all tracks
+  // classified at once (one pass over the model's matrices per frame, not per person); then per
+  // track the smoothing, fusion and segmenter, in input order.
+  frame_tracks_.clear(), frame_batch_.clear(), batch_sequences_.clear();
   for (const TrackInput& in : inputs) {
     auto it = tracks_.find(in.track);
     if (it == tracks_.end()) it = add_track(in.track);
@@ -200,36 +215,52 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
     tr.cues.update(t, in.centroid, in.box);
     tr.status.cue_label = tr.cues.label();
     tr.status.speed_kmh = tr.cues.speed_kmh();
-
-    int label = -1;
-    float conf = 0;
-    double label_t = t;
+    tr.label_t = t;
+    int batch = -1;
     if (model_) {
       // The views see the same points: all of them have a descriptor this frame, or none.
       if (in.flow && in.flow->size() > 0)
         for (size_t v = 0; v < tr.descriptors.size(); ++v)
           if (tr.descriptors[v].compute(*in.flow, tr.frame.data())) tr.windows[v].push(tr.frame.data(), t);
       if (tr.windows[0].full()) {
-        if (params_.segmenter.label_time == "window") label_t = tr.windows[0].middle_time();
+        if (params_.segmenter.label_time == "window") tr.label_t = tr.windows[0].middle_time();
         tr.sequences.resize(tr.windows.size());
-        for (size_t v = 0; v < tr.windows.size(); ++v) tr.windows[v].sequence(tr.sequences[v]);
-        model_->predict(std::span<const Eigen::VectorXf>(tr.sequences), prediction_);
-        tr.status.classifier_label = prediction_.label >= 0 ? labels_[size_t(prediction_.label)] : "";
-        smooth(tr, t, prediction_);
-        fuse(tr, prediction_);
-        label = prediction_.label, conf = prediction_.confidence;
-        // Between two actions: no label, so the current action ends after release_frames.
-        if (label == transition_) label = -1, conf = 0;
+        batch = int(batch_sequences_.size() / tr.windows.size());
+        for (size_t v = 0; v < tr.windows.size(); ++v) {
+          tr.windows[v].sequence(tr.sequences[v]);
+          batch_sequences_.push_back(&tr.sequences[v]);
+        }
       }
-    } else if (!tr.cues.label().empty()) {
+    }
+    frame_tracks_.push_back(&tr);
+    frame_batch_.push_back(batch);
+  }
+  if (!batch_sequences_.empty()) {
+    const size_t views = fresh_->windows.size(), windows = batch_sequences_.size() / views;
+    if (batch_predictions_.size() < windows) batch_predictions_.resize(2 * windows);
+    model_->predict(batch_sequences_, int(views), std::span<Prediction>(batch_predictions_).first(windows));
+  }
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    Track& tr = *frame_tracks_[i];
+    int label = -1;
+    float conf = 0;
+    if (frame_batch_[i] >= 0) {
+      Prediction& p = batch_predictions_[size_t(frame_batch_[i])];
+      tr.status.classifier_label = p.label >= 0 ? labels_[size_t(p.label)] : "";
+      smooth(tr, t, p);
+      fuse(tr, p);
+      label = p.label, conf = p.confidence;
+      // Between two actions: no label, so the current action ends after release_frames.
+      if (label == transition_) label = -1, conf = 0;
+    } else if (!model_ && !tr.cues.label().empty()) {
       label = label_index(tr.cues.label()), conf = 1.f;
     }
     tr.status.frame_label = label >= 0 ? labels_[size_t(label)] : "";
     tr.status.frame_confidence = conf;
 
     seg_events_.clear();
-    tr.segmenter.update(t, label_t, label, conf, seg_events_);
-    emit(in.track, seg_events_, events);
+    tr.segmenter.update(t, tr.label_t, label, conf, seg_events_);
+    emit(inputs[i].track, seg_events_, events);
     const int cur = tr.segmenter.current();
     tr.status.action = cur >= 0 ? labels_[size_t(cur)] : "";
     tr.status.action_confidence = tr.segmenter.current_confidence();

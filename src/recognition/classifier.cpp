@@ -21,6 +21,14 @@ void softmax_prediction(const Eigen::VectorXf& g, float temperature, Prediction&
   out.confidence = out.scores(best);
 }
 
+void Classifier::predict_columns(const float* Z, int cols, std::span<Prediction> out) const {
+  const Eigen::Index d = dims();
+  for (int j = 0; j < cols; ++j) {
+    column_ = Eigen::Map<const Eigen::VectorXf>(Z + j * d, d);
+    predict(column_, out[size_t(j)]);
+  }
+}
+
 std::unique_ptr<Classifier> make_classifier(const ClassifierParams& p) {
   if (p.type == "nn") return std::make_unique<NearestNeighbourClassifier>(1, p.metric, p.mahalanobis_shrinkage);
   if (p.type == "knn") return std::make_unique<NearestNeighbourClassifier>(p.k, p.metric, p.mahalanobis_shrinkage);

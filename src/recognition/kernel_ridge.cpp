@@ -34,13 +34,21 @@ void KernelRidgeClassifier::fit(const Eigen::MatrixXf& X, const std::vector<int>
 }
 
 void KernelRidgeClassifier::predict(const Eigen::VectorXf& x, Prediction& out) const {
-  // a'x for every training sample a (n x d, the largest matrix of a kelm model), then the kernel in place.
-  k_.resize(samples_.rows());
-  multiply_columns(samples_.data(), int(samples_.rows()), int(samples_.cols()), x.data(), 1, k_.data());
-  const float xx = x.squaredNorm();
-  for (Eigen::Index i = 0; i < k_.size(); ++i) k_(i) = std::exp(-gamma_ * std::max(0.f, xx + sq_norms_(i) - 2 * k_(i)));
-  g_.noalias() = alpha_.transpose() * k_;
-  softmax_prediction(g_, kTemperature, out);
+  predict_columns(x.data(), 1, std::span<Prediction>(&out, 1));
+}
+
+void KernelRidgeClassifier::predict_columns(const float* Z, int cols, std::span<Prediction> out) const {
+  // One pass over the n x d training samples (2.8 MB for the default model) for all columns.
+  const Eigen::Index n = samples_.rows(), d = samples_.cols();
+  if (kernels_.size() < size_t(n) * size_t(cols)) kernels_.resize(size_t(n) * size_t(cols) * 2);
+  multiply_columns(samples_.data(), int(n), int(d), Z, cols, kernels_.data());
+  for (int j = 0; j < cols; ++j) {
+    const float xx = Eigen::Map<const Eigen::VectorXf>(Z + j * d, d).squaredNorm();
+    Eigen::Map<Eigen::VectorXf> k(kernels_.data() + size_t(j) * size_t(n), n);
+    for (Eigen::Index i = 0; i < n; ++i) k(i) = std::exp(-gamma_ * std::max(0.f, xx + sq_norms_(i) - 2 * k(i)));
+    g_.noalias() = alpha_.transpose() * k;
+    softmax_prediction(g_, kTemperature, out[size_t(j)]);
+  }
 }
 
 void KernelRidgeClassifier::to_json(nlohmann::json& j) const {

@@ -70,8 +70,13 @@ void Pca::project(const Eigen::VectorXf& x, Eigen::VectorXf& out) const {
 
 void Pca::project_columns(const Eigen::MatrixXf& X, Eigen::MatrixXf& Z) const {
   Z.resize(components.rows(), X.cols());
-  multiply_columns(components.data(), int(components.rows()), int(components.cols()), X.data(), int(X.cols()), Z.data());
-  Z.colwise() -= projected_mean;
+  project_columns(X.data(), int(X.cols()), Z.data());
+}
+
+void Pca::project_columns(const float* X, int cols, float* Z) const {
+  const int k = int(components.rows());
+  multiply_columns(components.data(), k, int(components.cols()), X, cols, Z);
+  Eigen::Map<Eigen::MatrixXf>(Z, k, cols).colwise() -= projected_mean;
 }
 
 Eigen::MatrixXf Pca::project_rows(const Eigen::MatrixXf& X) const {

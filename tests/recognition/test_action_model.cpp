@@ -134,3 +134,33 @@ TEST_CASE("test_turns: the model records it, and a prediction over views is the 
   CHECK(all.label == p.label);
   CHECK((all.scores - p.scores).norm() < 1e-6f);
 }
+
+TEST_CASE("a batch of windows (the tracks of a frame, each from several views) predicts as each window alone") {
+  for (const std::string type : {"kelm", "knn"}) {
+    ActionModel m = small_model(type);
+    SplitMix64 rng(4);
+    std::vector<Eigen::VectorXf> seqs;
+    for (int i = 0; i < 10; ++i) {
+      Eigen::VectorXf s(m.sequence_size());
+      for (int k = 0; k < s.size(); ++k) s(k) = float(rng.normal()) + ((k % 3) == i % 3 ? 1.f : 0.f);
+      seqs.push_back(s);
+    }
+    // Five windows of two views each, in one call.
+    std::vector<const Eigen::VectorXf*> ptrs;
+    for (const auto& s : seqs) ptrs.push_back(&s);
+    std::vector<Prediction> batch(5);
+    m.predict(ptrs, 2, batch);
+    for (int b = 0; b < 5; ++b) {
+      Prediction alone;
+      m.predict(std::span<const Eigen::VectorXf>(seqs.data() + 2 * b, 2), alone);
+      CHECK(batch[size_t(b)].label == alone.label);
+      CHECK(batch[size_t(b)].confidence == doctest::Approx(alone.confidence).epsilon(1e-5));
+      CHECK((batch[size_t(b)].scores - alone.scores).norm() < 1e-5f);
+      Prediction a, c;  // and a window of one view is the single-sequence prediction
+      m.predict(seqs[size_t(2 * b)], a);
+      m.predict(std::span<const Eigen::VectorXf>(seqs.data() + 2 * b, 1), c);
+      CHECK(a.label == c.label);
+      CHECK((a.scores - c.scores).norm() < 1e-5f);
+    }
+  }
+}

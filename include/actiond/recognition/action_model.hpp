@@ -56,6 +56,10 @@ class ActionModel {
   // Classifies the same window seen from several views (test_views(): the camera's, then the
   // turned ones of ClassifierParams::test_turns): the mean of the views' class scores.
   void predict(std::span<const Eigen::VectorXf> views, Prediction& out) const;
+  // Classifies out.size() windows at once (the tracks of a frame), each seen from `views` views:
+  // window b's views are sequences[b * views + v]. One pass over the PCA matrix and (kelm) the
+  // training samples for all of them; no allocation once the batch has been this wide.
+  void predict(std::span<const Eigen::VectorXf* const> sequences, int views, std::span<Prediction> out) const;
 
   void save(const std::string& path) const;
   // Throws InputError naming the file and what is wrong (format, version, fields, shapes).
@@ -69,8 +73,11 @@ class ActionModel {
   void pool(const Eigen::VectorXf& sequence, Eigen::VectorXf& out) const;
 
   mutable Eigen::VectorXf x_, z_;
-  mutable Prediction view_;
-  mutable Eigen::MatrixXf views_x_, views_z_;  // predict over views: features and projections, a column per view
+  // Batched predict: features and projections, a column per window and view (grown only), and
+  // the columns' predictions; the single-view calls' pointers.
+  mutable std::vector<float> batch_x_, batch_z_;
+  mutable std::vector<Prediction> columns_;
+  mutable std::vector<const Eigen::VectorXf*> view_ptrs_;
   mutable std::unique_ptr<MotionMapHog> hog_;  // pooling = "hog": its scratch maps
 };
 

@@ -103,6 +103,7 @@ class ActionRecognizer {
     bool has_smoothed = false;
     double smoothed_t = 0;
     int moved = 0;  // the last clear vertical motion of the centroid: -1 down, +1 up, 0 none yet
+    double label_t = 0;  // the time this frame's label describes (scratch of update)
   };
   using Tracks = std::map<uint32_t, Track>;
   Tracks::iterator add_track(uint32_t id);
@@ -123,7 +124,12 @@ class ActionRecognizer {
   std::vector<Tracks::node_type> spare_;
   std::unique_ptr<Track> fresh_;
   size_t reserved_points_ = 0;  // every track's descriptor has room for clouds this large
-  Prediction prediction_;
+  // This frame's inputs: their track states, and which of them classify a full window (in one
+  // batch, ActionModel::predict over windows) with their prediction.
+  std::vector<Track*> frame_tracks_;
+  std::vector<int> frame_batch_;  // per input: its index in the batch, or -1
+  std::vector<const Eigen::VectorXf*> batch_sequences_;
+  std::vector<Prediction> batch_predictions_;
   std::vector<SegmentEvent> seg_events_;
 };
 

@@ -7,6 +7,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -26,10 +27,17 @@ class Classifier {
   virtual void fit(const Eigen::MatrixXf& X, const std::vector<int>& y, int classes) = 0;
   // Not thread-safe: reuses internal buffers so that a prediction allocates nothing.
   virtual void predict(const Eigen::VectorXf& x, Prediction& out) const = 0;
+  // The `cols` columns of Z (dims() rows each, column-major) into out[0 .. cols); the default
+  // classifies them one by one, a classifier that streams a large matrix per query overrides it
+  // with one pass for all (several tracks and views of a frame).
+  virtual void predict_columns(const float* Z, int cols, std::span<Prediction> out) const;
   virtual int dims() const = 0;
   virtual void to_json(nlohmann::json& j) const = 0;
   // Throws InputError naming the field when `j` is malformed.
   virtual void from_json(const nlohmann::json& j) = 0;
+
+ private:
+  mutable Eigen::VectorXf column_;  // predict_columns' default: one column at a time
 };
 
 // The Prediction of per-class values g, the largest winning: scores are the softmax of

@@ -23,6 +23,7 @@ class KernelRidgeClassifier : public Classifier {
   std::string kind() const override { return "kelm"; }
   void fit(const Eigen::MatrixXf& X, const std::vector<int>& y, int classes) override;
   void predict(const Eigen::VectorXf& x, Prediction& out) const override;
+  void predict_columns(const float* Z, int cols, std::span<Prediction> out) const override;
   int dims() const override { return int(samples_.cols()); }
   void to_json(nlohmann::json& j) const override;
   void from_json(const nlohmann::json& j) override;
@@ -33,7 +34,8 @@ class KernelRidgeClassifier : public Classifier {
   Eigen::MatrixXf samples_;     // n x d
   Eigen::VectorXf sq_norms_;    // |x_i|^2
   Eigen::MatrixXf alpha_;       // n x classes: (K + I / C)^-1 T
-  mutable Eigen::VectorXf k_, g_;
+  mutable Eigen::VectorXf g_;
+  mutable std::vector<float> kernels_;  // predict_columns: n x cols, grown only (no allocation per frame)
 };
 
 }  // namespace actiond::recognition

@@ -24,6 +24,9 @@ struct Pca {
   void project(const Eigen::VectorXf& x, Eigen::VectorXf& out) const;
   // Each column of X (D x V): Z is k x V. The V columns cost little more than one (below).
   void project_columns(const Eigen::MatrixXf& X, Eigen::MatrixXf& Z) const;
+  // The same for `cols` columns of X (d rows each) into Z (components rows each), column-major,
+  // in caller-owned storage.
+  void project_columns(const float* X, int cols, float* Z) const;
   Eigen::MatrixXf project_rows(const Eigen::MatrixXf& X) const;
 };
 
