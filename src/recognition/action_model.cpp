@@ -136,7 +136,8 @@ void ActionModel::predict(std::span<const Eigen::VectorXf> views, Prediction& ou
 }
 
 void ActionModel::predict(std::span<const Eigen::VectorXf* const> sequences, int views, std::span<Prediction> out) const {
-  const size_t n = std::min(sequences.size(), out.size() * size_t(std::max(views, 1)));
+  views = std::max(views, 1);
+  const size_t n = std::min(sequences.size(), out.size() * size_t(views));
   if (n == 0) return;
   // The features side by side, projected in one pass over the PCA matrix (the same product as
   // Pca::project, column by column), then classified in one pass where the classifier can.
