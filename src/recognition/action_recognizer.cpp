@@ -60,12 +60,13 @@ ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_
     spare_.push_back(tracks_.extract(it));
   }
   seg_events_.reserve(8);
+  const size_t warm_sequences = size_t(kWarmPeople) * fresh_->windows.size();
   frame_tracks_.reserve(kWarmPeople), frame_batch_.reserve(kWarmPeople);
-  batch_sequences_.reserve(size_t(kWarmPeople) * fresh_->windows.size());
+  batch_sequences_.reserve(warm_sequences);
   if (model_) {
     // One batch of kWarmPeople still windows, so that the model's batch buffers and the
     // predictions' scores have their room before the first frame.
-    const std::vector<Eigen::VectorXf> still(batch_sequences_.capacity(), Eigen::VectorXf::Zero(model_->sequence_size()));
+    const std::vector<Eigen::VectorXf> still(warm_sequences, Eigen::VectorXf::Zero(model_->sequence_size()));
     for (const auto& s : still) batch_sequences_.push_back(&s);
     batch_predictions_.resize(kWarmPeople);
     model_->predict(batch_sequences_, int(fresh_->windows.size()), batch_predictions_);

@@ -64,8 +64,7 @@ void Pca::fit(const Eigen::MatrixXf& X, double variance_fraction, int max_compon
 
 void Pca::project(const Eigen::VectorXf& x, Eigen::VectorXf& out) const {
   out.resize(components.rows());
-  multiply_columns(components.data(), int(components.rows()), int(components.cols()), x.data(), 1, out.data());
-  out -= projected_mean;
+  project_columns(x.data(), 1, out.data());
 }
 
 void Pca::project_columns(const Eigen::MatrixXf& X, Eigen::MatrixXf& Z) const {
