@@ -118,7 +118,8 @@ std::string classifier_name(const ClassifierParams& c) {
   std::string n = c.type;
   if (c.type != "gmm" && c.metric == "mahalanobis") n += "-maha";
   if (c.type == "gmm" && c.gmm_covariance == "full") n += "-full";
-  if (c.pca_variance <= 0) n += "-nopca";
+  if (c.type == "kelm" && c.kelm_kernel == "blocks") n += "-blocks";  // reduces each block itself
+  else if (c.pca_variance <= 0) n += "-nopca";
   if (c.test_turns && c.augment_turn_deg != 0) n += "-views";  // also classifies the turned test views
   return n;
 }

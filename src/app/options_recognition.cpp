@@ -40,6 +40,8 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
         {"motion", "box"});
   t.add("pyramid_split", w.pyramid_split, "hog pooling: a level's parts hold equal numbers of frames, or equal shares of the "
         "window's motion (aligns the phases of an action done at another pace)", {"frames", "energy"});
+  t.add("hog_profile", w.hog_profile, "hog pooling: also each part's motion profile (the views' shares of its motion, "
+        "its share of the frames), which the unit-length histograms leave out");
 
   auto& c = p.classifier;
   t.section("recognition.classifier", "classifier fitted by actiond-train (the model file records what was used)");
@@ -60,6 +62,10 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("svm_iterations", c.svm_iterations, 1, 100000, "svm: at most this many passes of dual coordinate descent");
   t.add("kelm_c", c.kelm_c, 1e-6, 1e9, "kelm: cost of the regression's errors (larger: fits the training windows more closely)");
   t.add("kelm_gamma", c.kelm_gamma, 1e-6, 1e6, "kelm: Gaussian kernel width, relative to the mean squared distance between training samples");
+  t.add("kelm_kernel", c.kelm_kernel, "kelm: one Gaussian kernel over the whole vector, or the mean of one per block of the "
+        "hog pooling (each part's maps, the profile), each on its own scale (needs pca_variance = 0)", {"gaussian", "blocks"});
+  t.add("kelm_block_components", c.kelm_block_components, 1, 4096,
+        "kelm blocks: each block's distances over its first this many principal components (fewer values than this: all)");
   t.add("augment_turn_deg", c.augment_turn_deg, 0.0, 60.0, "training: each clip also enters turned by +- this many degrees "
         "about the vertical (views the camera did not see; 0 = off)");
   t.add("test_turns", c.test_turns, "recognition also classifies each window turned by +- augment_turn_deg and "

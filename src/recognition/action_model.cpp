@@ -39,7 +39,8 @@ nlohmann::json window_json(const WindowParams& w) {
           {"hog_cells", w.hog_cells},
           {"hog_bins", w.hog_bins},
           {"hog_crop", w.hog_crop},
-          {"pyramid_split", w.pyramid_split}};
+          {"pyramid_split", w.pyramid_split},
+          {"hog_profile", w.hog_profile}};
 }
 
 nlohmann::json classifier_params_json(const ClassifierParams& c) {
@@ -59,6 +60,8 @@ nlohmann::json classifier_params_json(const ClassifierParams& c) {
           {"svm_iterations", c.svm_iterations},
           {"kelm_c", c.kelm_c},
           {"kelm_gamma", c.kelm_gamma},
+          {"kelm_kernel", c.kelm_kernel},
+          {"kelm_block_components", c.kelm_block_components},
           {"augment_turn_deg", c.augment_turn_deg},
           {"test_turns", c.test_turns}};
 }
@@ -75,6 +78,11 @@ void ActionModel::pool(const Eigen::VectorXf& sequence, Eigen::VectorXf& out) co
   if (window.pooling != "hog") return pool_sequence(window, int(sequence.size()) / std::max(1, window.length), sequence, out);
   if (!hog_) hog_ = std::make_unique<MotionMapHog>(descriptor, window);  // once: its buffers are reused
   hog_->pool(sequence, out);
+}
+
+std::vector<int> ActionModel::feature_blocks() const {
+  if (window.pooling == "hog") return MotionMapHog(descriptor, window).blocks();
+  return {feature_size()};
 }
 
 int ActionModel::class_index(const std::string& name) const {
@@ -110,6 +118,13 @@ void ActionModel::train(const std::vector<Eigen::VectorXf>& seqs, const std::vec
     X = pca.project_rows(X);
   }
   classifier = make_classifier(classifier_params);
+  if (classifier_params.type == "kelm" && classifier_params.kelm_kernel == "blocks") {
+    // The blocks are the pooling's; a PCA of the whole vector would mix them.
+    if (pca.enabled())
+      throw InputError("training: recognition.classifier.kelm_kernel = \"blocks\" needs pca_variance = 0 "
+                       "(each block is reduced on its own, kelm_block_components)");
+    classifier->set_blocks(feature_blocks());
+  }
   classifier->fit(X, labels, int(classes.size()));
   sequences = int(seqs.size());
 }
@@ -249,6 +264,7 @@ ActionModel ActionModel::load(const std::string& path) {
     m.window.hog_bins = w.value("hog_bins", m.window.hog_bins);
     m.window.hog_crop = w.value("hog_crop", m.window.hog_crop);
     m.window.pyramid_split = w.value("pyramid_split", std::string("frames"));
+    m.window.hog_profile = w.value("hog_profile", false);  // absent before the profile
     if (m.window.pyramid_split != "frames" && m.window.pyramid_split != "energy")
       throw InputError("model file: window.pyramid_split: expected frames or energy");
     if (m.window.pooling != "concat" && m.window.pooling != "pyramid" && m.window.pooling != "hog")
@@ -277,6 +293,8 @@ ActionModel ActionModel::load(const std::string& path) {
       m.classifier_params.svm_iterations = c.value("svm_iterations", m.classifier_params.svm_iterations);
       m.classifier_params.kelm_c = c.value("kelm_c", m.classifier_params.kelm_c);
       m.classifier_params.kelm_gamma = c.value("kelm_gamma", m.classifier_params.kelm_gamma);
+      m.classifier_params.kelm_kernel = c.value("kelm_kernel", std::string("gaussian"));
+      m.classifier_params.kelm_block_components = c.value("kelm_block_components", m.classifier_params.kelm_block_components);
       m.classifier_params.augment_turn_deg = c.value("augment_turn_deg", 0.0);
       m.classifier_params.test_turns = c.value("test_turns", false);  // absent before test_turns
     }
@@ -342,6 +360,7 @@ void ActionModel::check_fits(const RecognitionParams& params, const std::string&
     cmp("window.hog_bins", window.hog_bins, params.window.hog_bins);
     cmp("window.hog_crop", window.hog_crop, params.window.hog_crop);
     cmp("window.pyramid_split", window.pyramid_split, params.window.pyramid_split);
+    cmp("window.hog_profile", window.hog_profile, params.window.hog_profile);
   }
   const std::string s = diff.str();
   if (!s.empty())

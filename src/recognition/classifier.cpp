@@ -36,7 +36,11 @@ std::unique_ptr<Classifier> make_classifier(const ClassifierParams& p) {
   if (p.type == "lda") return std::make_unique<LinearDiscriminantClassifier>(p.mahalanobis_shrinkage);
   if (p.type == "crc") return std::make_unique<CollaborativeRepresentationClassifier>(p.crc_lambda);
   if (p.type == "svm") return std::make_unique<LinearSvmClassifier>(p.svm_c, p.svm_iterations, p.seed);
-  if (p.type == "kelm") return std::make_unique<KernelRidgeClassifier>(p.kelm_c, p.kelm_gamma);
+  if (p.type == "kelm") {
+    if (p.kelm_kernel != "gaussian" && p.kelm_kernel != "blocks")
+      throw InputError("recognition.classifier.kelm_kernel: expected gaussian or blocks, got \"" + p.kelm_kernel + "\"");
+    return std::make_unique<KernelRidgeClassifier>(p.kelm_c, p.kelm_gamma, p.kelm_kernel == "blocks" ? p.kelm_block_components : 0);
+  }
   throw InputError("recognition.classifier.type: expected nn, knn, gmm, lda, crc, svm or kelm, got \"" + p.type + "\"");
 }
 

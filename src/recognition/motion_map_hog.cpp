@@ -49,7 +49,8 @@ MotionMapHog::MotionMapHog(const DescriptorParams& d, const WindowParams& w)
       cells_(std::max(1, w.hog_cells)),
       bins_(std::max(0, w.hog_bins)),
       crop_motion_(w.hog_crop == "motion"),
-      energy_split_(w.pyramid_split == "energy") {
+      energy_split_(w.pyramid_split == "energy"),
+      profile_(w.hog_profile) {
   const int nx = std::max(1, d.nx), ny = std::max(1, d.ny), nz = std::max(1, d.nz);
   const View views[3] = {{0, nx, nz}, {nx * nz, ny, nz}, {nx * nz + ny * nz, nx, ny}};
   const int map_cells = nx * nz + ny * nz + nx * ny;
@@ -67,7 +68,13 @@ MotionMapHog::MotionMapHog(const DescriptorParams& d, const WindowParams& w)
   pos_.resize(col_cell_.size());
 }
 
-int MotionMapHog::size() const { return ((1 << levels_) - 1) * int(maps_.size()) * values_per_map(); }
+int MotionMapHog::size() const { return parts() * int(maps_.size()) * values_per_map() + profile_size(); }
+
+std::vector<int> MotionMapHog::blocks() const {
+  std::vector<int> b(size_t(parts()) * maps_.size(), values_per_map());
+  if (profile_) b.push_back(profile_size());
+  return b;
+}
 
 void MotionMapHog::sum_frames(const Eigen::VectorXf& seq, int first, int last, float* dst) const {
   std::fill(dst, dst + frame_dim_, 0.f);
@@ -101,7 +108,7 @@ MotionMapHog::Crop MotionMapHog::motion_crop(const float* map, const View& v) co
   return c;
 }
 
-void MotionMapHog::describe(const float* map, const View& v, const Crop& c, float* out) const {
+float MotionMapHog::describe(const float* map, const View& v, const Crop& c, float* out) const {
   const int per = values_per_map(), w = c.x1 - c.x0, h = c.y1 - c.y0;
   const float bin_scale = float(bins_) / 3.1415927f;
   std::fill(out, out + per, 0.f);
@@ -142,6 +149,11 @@ void MotionMapHog::describe(const float* map, const View& v, const Crop& c, floa
   // Square roots of the unit-length histograms (the Hellinger kernel of histograms, Perronnin et
   // al. 2010): the few strong edges of a limb's path no longer drown the weaker ones.
   for (int k = 0; k < per; ++k) out[k] = std::sqrt(out[k]);
+  if (!profile_) return 0.f;
+  float motion = 0.f;
+  for (int y = c.y0; y < c.y1; ++y)
+    for (int x = c.x0; x < c.x1; ++x) motion += map[y * v.width + x];
+  return motion;
 }
 
 void MotionMapHog::pool(const Eigen::VectorXf& seq, Eigen::VectorXf& out) {
@@ -184,9 +196,20 @@ void MotionMapHog::pool(const Eigen::VectorXf& seq, Eigen::VectorXf& out) {
   // Level 0 is the whole window: its motion gives each view's crop.
   for (int v = 0; v < 3; ++v) crops_[size_t(v)] = motion_crop(sums_.data() + maps_[size_t(v)].offset, maps_[size_t(v)]);
   float* o = out.data();
-  for (int k = 0; k < (1 << levels_) - 1; ++k)
-    for (size_t m = 0; m < maps_.size(); ++m, o += values_per_map())
-      describe(sums_.data() + size_t(k) * size_t(frame_dim_) + maps_[m].offset, maps_[m], crops_[m % 3], o);
+  float* profile = out.data() + parts() * int(maps_.size()) * values_per_map();
+  for (int k = 0; k < parts(); ++k)
+    for (size_t m = 0; m < maps_.size(); ++m, o += values_per_map()) {
+      const float motion = describe(sums_.data() + size_t(k) * size_t(frame_dim_) + maps_[m].offset, maps_[m], crops_[m % 3], o);
+      if (profile_ && m < 3) profile[4 * k + int(m)] = motion;
+    }
+  if (!profile_) return;
+  // Per part: the views' shares of its motion (0 without motion), and its share of the frames.
+  for (int k = 0; k < parts(); ++k) {
+    float* p = profile + 4 * k;
+    const float total = p[0] + p[1] + p[2];
+    for (int m = 0; m < 3; ++m) p[m] = total > 0.f ? p[m] / total : 0.f;
+    p[3] = float(ranges_[size_t(k)].second - ranges_[size_t(k)].first) / float(std::max(1, L));
+  }
 }
 
 }  // namespace actiond::recognition

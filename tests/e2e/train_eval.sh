@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # End to end: actiond-train and actiond-eval on a small synthetic data set (2 actions, 3 actors,
 # QVGA), with the MSR Action3D setting (config/msr3d.toml: depth motion maps, DMM-HOG with the
-# energy split, training views turned +-15 degrees, kelm). Checks that the turned copies reach
+# energy split and motion profile, training views turned +-15 degrees, kelm with the block kernel). Checks that the turned copies reach
 # the training set, that the daemon runs the model with that config (and refuses it with the
 # default one), and that eval writes the accuracy and the per-actor figures (from the features file
 # train saved: each clip goes through the pipeline once, for the sanitizer build's sake). Skipped (77) without the programs in the build folder.
@@ -41,7 +41,7 @@ import json, sys
 loao = json.load(open(sys.argv[1]))
 assert 0 <= loao["accuracy"] <= 1, loao
 r = loao["results"][0]
-assert r["classifier"] == "kelm", r["classifier"]
+assert r["classifier"] == "kelm-blocks", r["classifier"]
 assert sorted(r["per_actor_accuracy"]) == ["a01", "a02", "a03"], r["per_actor_accuracy"]
 print("loao kelm", r["accuracy"], "per actor", r["per_actor_accuracy"])
 PY

@@ -157,6 +157,71 @@ TEST_CASE("kernel ridge (kelm) separates a two-cluster class that linear discrim
   CHECK_THROWS_AS(classifier_from_json(j), actiond::InputError);
 }
 
+namespace {
+
+// Three classes over three blocks of 6 values and a block of 2, each block near its class's own
+// centre; with `outliers`, one of the long blocks of each sample is far from every centre (a view
+// or part unlike anything in training).
+Blobs block_classes(int per_class, bool outliers, SplitMix64& rng) {
+  Blobs b;
+  b.X.resize(3 * per_class, 20);
+  for (int i = 0; i < 3 * per_class; ++i) {
+    const int c = i % 3, odd = outliers ? int(rng.next() % 3) : -1;
+    for (int k = 0; k < 20; ++k) {
+      const int block = k < 18 ? k / 6 : 3;
+      const float centre = (k % 6 == c || (block == 3 && k - 18 == c % 2)) ? 1.f : 0.f;
+      b.X(i, k) = block == odd ? 3.f * float(rng.normal()) + 2.f : centre + 0.2f * float(rng.normal());
+    }
+    b.y.push_back(c);
+  }
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("kelm block kernel: a block unlike the training samples costs its share only; reduced blocks round-trip") {
+  SplitMix64 rng(5);
+  Blobs train = block_classes(30, false, rng), test = block_classes(30, true, rng);
+  const std::vector<int> widths{6, 6, 6, 2};
+  KernelRidgeClassifier gaussian(100.0, 1.0), blocks(100.0, 1.0, 3);
+  blocks.set_blocks(widths);
+  gaussian.fit(train.X, train.y, 3);
+  blocks.fit(train.X, train.y, 3);
+  CHECK(blocks.dims() == 20);
+  const double a_blocks = accuracy(blocks, test), a_gaussian = accuracy(gaussian, test);
+  CHECK(a_blocks >= 0.95);
+  CHECK(a_gaussian < a_blocks - 0.2);
+  // The batch gives each column's prediction alone; the file gives the same predictions.
+  nlohmann::json j;
+  blocks.to_json(j);
+  CHECK(j["kernel"] == "blocks");
+  CHECK(j["samples"]["cols"] == 3 * 3 + 2);  // the long blocks reduced to 3 components, the short one kept
+  auto back = classifier_from_json(j);
+  CHECK(back->dims() == 20);
+  const Eigen::MatrixXf cols = test.X.topRows(5).transpose();
+  std::vector<Prediction> batch(5);
+  back->predict_columns(cols.data(), 5, batch);
+  Prediction p;
+  for (int i = 0; i < 5; ++i) {
+    blocks.predict(cols.col(i), p);
+    CHECK(batch[size_t(i)].label == p.label);
+    CHECK(batch[size_t(i)].confidence == doctest::Approx(p.confidence).epsilon(1e-3));
+  }
+  // Malformed files and blocks that do not cover the features are errors naming them.
+  nlohmann::json bad = j;
+  bad["blocks"][0]["width"] = 7;
+  CHECK_THROWS_WITH_AS(classifier_from_json(bad), doctest::Contains("classifier.blocks[0]"), actiond::InputError);
+  bad = j;
+  bad["blocks"].erase(3);
+  CHECK_THROWS_WITH_AS(classifier_from_json(bad), doctest::Contains("classifier.blocks"), actiond::InputError);
+  bad = j;
+  bad["kernel"] = "poly";
+  CHECK_THROWS_AS(classifier_from_json(bad), actiond::InputError);
+  KernelRidgeClassifier short_blocks(100.0, 1.0, 3);
+  short_blocks.set_blocks({6, 6});
+  CHECK_THROWS_WITH_AS(short_blocks.fit(train.X, train.y, 3), doctest::Contains("blocks of 12 values"), actiond::InputError);
+}
+
 TEST_CASE("PCA finds a low-dimensional subspace") {
   SplitMix64 rng(11);
   const int n = 200, d = 50;

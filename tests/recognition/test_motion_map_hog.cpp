@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <numeric>
 
 using namespace actiond;
 using namespace actiond::recognition;
@@ -167,6 +168,32 @@ TEST_CASE("dmm-hog: an energy split gives a level's parts equal shares of the mo
   CHECK(c.norm() == 0.f);
 }
 
+TEST_CASE("dmm-hog: the motion profile holds each part's view shares and frame share; blocks cover the vector") {
+  // Front motion on frames 0-5, the same amount of side motion on frames 6-11.
+  Eigen::VectorXf seq = Eigen::VectorXf::Zero(12 * 152);
+  for (int f = 0; f < 12; ++f)
+    for (int k = 0; k < 10; ++k) seq(f * 152 + (f < 6 ? 0 : 80) + 2 * k) = 0.5f;
+  WindowParams w = hog_window(12, 2, 4, "box");
+  w.pyramid_levels = 2;
+  MotionMapHog plain(small_dmm(), w);
+  w.hog_profile = true;
+  MotionMapHog hog(small_dmm(), w);
+  CHECK(hog.size() == 3 * 3 * 16 + 3 * 4);
+  const std::vector<int> blocks = hog.blocks();
+  CHECK(blocks.size() == 10);
+  CHECK(blocks.back() == 12);
+  CHECK(std::accumulate(blocks.begin(), blocks.end(), 0) == hog.size());
+  Eigen::VectorXf a, b;
+  hog.pool(seq, a), plain.pool(seq, b);
+  CHECK((a.head(b.size()) - b).norm() == 0.f);  // the histograms are the same
+  const Eigen::VectorXf profile = a.tail(12);   // per part: front, side, top share, frame share
+  const float expected[12] = {0.5f, 0.5f, 0.f, 1.f, 1.f, 0.f, 0.f, 0.5f, 0.f, 1.f, 0.f, 0.5f};
+  for (int i = 0; i < 12; ++i) CHECK(profile(i) == doctest::Approx(expected[i]));
+  hog.pool(Eigen::VectorXf::Zero(12 * 152), a);  // no motion: shares 0, not NaN
+  CHECK(a.tail(12).allFinite());
+  CHECK(a(a.size() - 12) == 0.f);
+}
+
 TEST_CASE("dmm: the motion threshold drops small changes of the maps") {
   DescriptorParams p = small_dmm();
   test::PersonPose pose;
@@ -264,6 +291,43 @@ TEST_CASE("a dmm-hog model with svm round-trips, checks the hog settings, and ru
   }
   CHECK(predicted >= 50 - params.window.length);
   CHECK(waving >= predicted * 9 / 10);
+}
+
+TEST_CASE("a dmm-hog model with the profile and the kelm block kernel round-trips and checks its settings") {
+  auto dir = test::scratch_dir("motion_map_hog_blocks");
+  RecognitionParams params;
+  params.descriptor = small_dmm();
+  params.window = hog_window(16, 3, 6);
+  params.window.pyramid_levels = 2, params.window.hog_profile = true;
+  params.classifier.type = "kelm", params.classifier.kelm_kernel = "blocks", params.classifier.kelm_block_components = 8;
+  params.segmenter.fusion = "off";
+  test::SyntheticModelSpec spec;
+  spec.classes = {"standing", "hand_waving"};
+  spec.actors = 3, spec.frames = 40, spec.points = 1500, spec.yaw_step = 0, spec.phase_step = 0.2f;
+  spec.yaw0 = test::PersonPose{}.yaw, spec.noise = test::PersonPose{}.noise;
+  std::vector<Eigen::VectorXf> seqs;
+  // A PCA of the whole vector would mix the blocks: refused, naming the key.
+  params.classifier.pca_variance = 0.95;
+  CHECK_THROWS_WITH_AS(test::synthetic_model(params, spec, &seqs), doctest::Contains("pca_variance = 0"), InputError);
+  params.classifier.pca_variance = 0;
+  auto model = test::synthetic_model(params, spec, &seqs);
+  CHECK(model->feature_blocks().size() == 3 * 3 + 1);
+  const auto path = (dir / "blocks.model").string();
+  model->save(path);
+  ActionModel back = ActionModel::load(path);
+  CHECK(back.window.hog_profile);
+  CHECK(back.classifier_params.kelm_kernel == "blocks");
+  Prediction a, b;
+  for (size_t i = 0; i < seqs.size(); ++i) {
+    model->predict(seqs[i], a), back.predict(seqs[i], b);
+    CHECK(b.label == a.label);
+    CHECK(b.confidence == doctest::Approx(a.confidence).epsilon(1e-3));
+  }
+  CHECK_NOTHROW(back.check_fits(params, "blocks.model"));
+  RecognitionParams other = params;
+  other.window.hog_profile = false;
+  CHECK_THROWS_WITH_AS(back.check_fits(other, "blocks.model"),
+                       doctest::Contains("recognition.window.hog_profile: model 1, config 0"), InputError);
 }
 
 TEST_CASE("hog pooling needs depth motion maps") {

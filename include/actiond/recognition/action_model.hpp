@@ -46,6 +46,8 @@ class ActionModel {
   // What the normaliser, PCA and classifier see: the raw sequence after temporal pooling
   // (WindowParams::pooling; the same as sequence_size() for "concat").
   int feature_size() const;
+  // The widths of the feature vector's blocks (MotionMapHog::blocks; one block for the other poolings).
+  std::vector<int> feature_blocks() const;
   bool trained() const { return classifier != nullptr; }
   int class_index(const std::string& name) const;
 

@@ -31,6 +31,10 @@ class Classifier {
   // classifies them one by one, a classifier that streams a large matrix per query overrides it
   // with one pass for all (several tracks and views of a frame).
   virtual void predict_columns(const float* Z, int cols, std::span<Prediction> out) const;
+  // Before fit: the widths of the feature vector's consecutive blocks (ActionModel::feature_blocks),
+  // for a classifier that compares them one by one (kelm with kelm_kernel = "blocks"); the others
+  // ignore it.
+  virtual void set_blocks(const std::vector<int>& /*widths*/) {}
   virtual int dims() const = 0;
   virtual void to_json(nlohmann::json& j) const = 0;
   // Throws InputError naming the field when `j` is malformed.

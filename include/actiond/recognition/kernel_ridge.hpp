@@ -11,6 +11,17 @@
 // setting does not depend on the features' scale. Cost: the n x n system once at fit time; a
 // query costs n distances (n d flops) and an n x classes product.
 // Scores: softmax of g / kTemperature (g near +1 for the winner, -1 for the rest).
+//
+// Block kernel (kelm_kernel = "blocks"): the feature vector is made of blocks (set_blocks: the
+// DMM-HOG of each part of the window in each view, then the motion profile) and the kernel is the
+// mean of one Gaussian kernel per block, each with its own gamma from that block's mean squared
+// distance. One Gaussian over the whole vector is the product of the blocks' kernels: a single
+// view or part that differs from every training sample (another person's style of one stroke)
+// takes the similarity to zero; in the mean it costs its share only, and a short block (the
+// profile) weighs as much as a long one. Each block's distances are measured over its first
+// block_components principal components (a block with fewer values keeps them all, centred), so
+// that the model stays small and a query costs about n x blocks x components flops; the blocks
+// are reduced here since a PCA of the whole vector would mix them.
 #include "actiond/recognition/classifier.hpp"
 
 namespace actiond::recognition {
@@ -18,24 +29,45 @@ namespace actiond::recognition {
 class KernelRidgeClassifier : public Classifier {
  public:
   static constexpr float kTemperature = 0.1f;
-  explicit KernelRidgeClassifier(double c = 100.0, double gamma = 1.0) : c_(c), gamma_scale_(gamma) {}
+  // block_components > 0: the block kernel.
+  explicit KernelRidgeClassifier(double c = 100.0, double gamma = 1.0, int block_components = 0)
+      : c_(c), gamma_scale_(gamma), block_components_(block_components) {}
 
   std::string kind() const override { return "kelm"; }
+  void set_blocks(const std::vector<int>& widths) override;
   void fit(const Eigen::MatrixXf& X, const std::vector<int>& y, int classes) override;
   void predict(const Eigen::VectorXf& x, Prediction& out) const override;
   void predict_columns(const float* Z, int cols, std::span<Prediction> out) const override;
-  int dims() const override { return int(samples_.cols()); }
+  int dims() const override { return input_dims_; }
   void to_json(nlohmann::json& j) const override;
   void from_json(const nlohmann::json& j) override;
 
  private:
+  struct Block {
+    int offset = 0, width = 0;  // values [offset, offset + width) of the input
+    int out = 0, reduced = 0;   // columns [out, out + reduced) of samples_
+    Eigen::MatrixXf basis;      // reduced x width principal directions; empty: the values as they are
+    Eigen::VectorXf mean;       // width: subtracted before the projection
+    Eigen::VectorXf mean_basis; // basis * mean (or mean), subtracted after it
+    float gamma = 1.f;
+  };
+  void fit_blocks(const Eigen::MatrixXf& X, Eigen::MatrixXd& K);
+  void reduce_columns(const float* Z, int cols) const;  // reduced_ = the blocks' values of each column
+  void block_kernels(int cols) const;                  // kernels_ from reduced_ (block kernel)
+
   double c_, gamma_scale_;
+  int block_components_;
+  int input_dims_ = 0;
   float gamma_ = 1.f;           // of the kernel, from gamma_scale_ at fit time
-  Eigen::MatrixXf samples_;     // n x d
+  std::vector<int> widths_;     // set_blocks
+  std::vector<Block> blocks_;   // block kernel: fitted blocks (empty: one Gaussian)
+  Eigen::MatrixXf samples_;     // n x d (block kernel: the reduced values)
   Eigen::VectorXf sq_norms_;    // |x_i|^2
+  Eigen::MatrixXf block_sq_;    // block kernel: n x blocks, |x_i,b|^2
   Eigen::MatrixXf alpha_;       // n x classes: (K + I / C)^-1 T
   mutable Eigen::VectorXf g_;
   mutable std::vector<float> kernels_;  // predict_columns: n x cols, grown only (no allocation per frame)
+  mutable std::vector<float> reduced_, gathered_, dots_;  // block kernel's scratch, grown only
 };
 
 }  // namespace actiond::recognition

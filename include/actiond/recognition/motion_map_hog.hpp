@@ -17,6 +17,13 @@
 // equal numbers of frames, or (pyramid_split = "energy") equal shares of the window's motion (the
 // adaptive temporal pyramid of Yang and Tian 2014, "Super normal vector"): a person who waits
 // before the action or does it faster still has its first half in the first part.
+//
+// With hog_profile the vector ends with the window's motion profile, what the unit-length
+// histograms leave out: per part, each view's share of the part's motion (front, side, top: motion
+// along the depth axis shows in the side and top maps, sideways motion in the front and top ones)
+// and the part's share of the window's frames (with the energy split, the pace of the action).
+// blocks() names the vector's blocks (a map of a part, then the profile) for a classifier that
+// compares them one by one (kelm_kernel = "blocks").
 #include "actiond/recognition/params.hpp"
 
 #include <Eigen/Core>
@@ -46,6 +53,9 @@ class MotionMapHog {
 
   // Values of one pooled window.
   int size() const;
+  // The widths of the pooled vector's blocks, in order: each part's maps (values_per_map() each),
+  // then the motion profile (hog_profile).
+  std::vector<int> blocks() const;
   // `sequence`: window.length frames, oldest first, of the dmm descriptor's size. `out` is resized
   // to size(); no allocation once it has that size.
   void pool(const Eigen::VectorXf& sequence, Eigen::VectorXf& out);
@@ -61,13 +71,17 @@ class MotionMapHog {
   void sum_frames(const Eigen::VectorXf& sequence, int first, int last, float* dst) const;
   Crop motion_crop(const float* map, const View& view) const;
   int energy_frame(int part, int parts, int length) const;  // pyramid_split = "energy": a part's first frame
-  void describe(const float* map, const View& view, const Crop& crop, float* out) const;
+  // Returns the crop's summed motion (for the profile).
+  float describe(const float* map, const View& view, const Crop& crop, float* out) const;
   int values_per_map() const { return cells_ * cells_ * (bins_ > 0 ? bins_ : 1); }
+  int parts() const { return (1 << levels_) - 1; }
+  int profile_size() const { return profile_ ? parts() * 4 : 0; }  // 3 view shares + the frame share per part
 
   std::vector<View> maps_;  // front, side, top (motion), then the same for occupancy
   int frame_dim_, map_dim_, length_, levels_, cells_, bins_;
   bool crop_motion_;
   bool energy_split_;
+  bool profile_;
   std::vector<float> cumulative_;  // pyramid_split = "energy": motion of frames [0, f)
   std::vector<float> sums_;                  // summed frames of each part (the whole window first)
   std::vector<std::pair<int, int>> ranges_;  // frames [first, last) of each part

@@ -46,6 +46,8 @@ struct WindowParams {
   std::string pyramid_split = "energy";  // hog: the parts of a level hold equal numbers of frames | equal shares of
                                          // the window's motion ("energy": aligns the phases of an action done at
                                          // another pace or after a pause)
+  bool hog_profile = false;              // hog: also the window's motion profile (motion_map_hog.hpp): per part,
+                                         // each view's share of its motion and the part's share of the frames
   bool operator==(const WindowParams&) const = default;
 };
 
@@ -67,6 +69,9 @@ struct ClassifierParams {
   int svm_iterations = 200;            // svm: at most this many passes of dual coordinate descent
   double kelm_c = 100.0;               // kelm: cost of the regression's errors (ridge 1 / C)
   double kelm_gamma = 1.0;             // kelm: Gaussian kernel width, relative to the mean squared sample distance
+  std::string kelm_kernel = "gaussian";  // kelm: gaussian (over the whole vector) | blocks (the mean of a Gaussian
+                                         // kernel per block of the pooling: hog's maps and parts; needs no PCA)
+  int kelm_block_components = 32;      // kelm blocks: each block's distances over its first principal components
   double augment_turn_deg = 0.0;       // each training clip also seen turned by +- this about the vertical (0 = off)
   bool test_turns = false;             // recognition also classifies those two turned views and averages the scores
 };
