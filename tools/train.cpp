@@ -167,10 +167,11 @@ int main(int argc, char** argv) {
                                    : manifest + (scenes.empty() ? "" : " + scenes " + scenes);
     auto model = recognition::train_model(ptrs, classes, rp.descriptor, rp.window, rp.classifier, trained_on, how);
     model.save(out);
+    const std::string pca = model.pca.enabled() ? std::to_string(model.pca.dims()) + " PCA dims" : "no PCA";
     std::printf("trained %s on %zu clips (and %zu turned copies) and %zu scene tracks (%d sequences, %zu classes, %d features, "
-                "%d after PCA) in %.1f s; wrote %s\n",
+                "%s) in %.1f s; wrote %s\n",
                 model.classifier->kind().c_str(), data.size() - n_scene - n_augmented, n_augmented, n_scene, model.sequences, classes.size(),
-                model.feature_size(), model.pca.enabled() ? model.pca.dims() : model.feature_size(), extract_s, out.c_str());
+                model.feature_size(), pca.c_str(), extract_s, out.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "actiond-train: %s\n", e.what());

@@ -53,6 +53,7 @@ int bench_recognition(const std::vector<std::string>& args) {
   WindowParams wp;
   int pca = ClassifierParams{}.pca_max_components;
   double test_turns = 0;  // > 0: classifier test_turns with augment_turn_deg this
+  int block_components = ClassifierParams{}.kelm_block_components;  // kelm-blocks (hog pooling)
   for (size_t i = 0; i < args.size(); ++i) {
     auto val = [&]() { return i + 1 < args.size() ? args[++i] : std::string(); };
     if (args[i] == "--train") train_n = std::stoi(val());
@@ -70,12 +71,16 @@ int bench_recognition(const std::vector<std::string>& args) {
     else if (args[i] == "--split") wp.pyramid_split = val();
     else if (args[i] == "--pca") pca = std::stoi(val());
     else if (args[i] == "--test-turns") test_turns = std::stod(val());
+    else if (args[i] == "--profile") wp.hog_profile = true;
+    else if (args[i] == "--block-components") block_components = std::stoi(val());
     else {
       std::printf("usage: actiond-bench recognition [--train N] [--points N] [--frames N] [--features mean|median|kinematic|dmm]\n"
                   "                                 [--grid NXxNYxNZ] [--facing none|cloud] [--window N]\n"
                   "                                 [--pooling concat|pyramid|hog] [--hog CELLSxBINS] [--split frames|energy]\n"
-                  "                                 [--occ|--noocc] [--pca N] [--test-turns DEG] [--json FILE]\n"
-                  "(default: the shipped recognition setting)\n");
+                  "                                 [--occ|--noocc] [--pca N] [--test-turns DEG] [--profile]\n"
+                  "                                 [--block-components N] [--json FILE]\n"
+                  "(default: the shipped recognition setting; with hog pooling also kelm-blocks, the block kernel\n"
+                  " without PCA, each block reduced to --block-components)\n");
       return 2;
     }
   }
@@ -107,7 +112,8 @@ int bench_recognition(const std::vector<std::string>& args) {
   report["facing"] = dp.facing;
   report["window"] = wp.length, report["pooling"] = wp.pooling;
   if (wp.pooling == "hog")
-    report["hog_cells"] = wp.hog_cells, report["hog_bins"] = wp.hog_bins, report["pyramid_split"] = wp.pyramid_split;
+    report["hog_cells"] = wp.hog_cells, report["hog_bins"] = wp.hog_bins, report["pyramid_split"] = wp.pyramid_split,
+    report["hog_profile"] = wp.hog_profile, report["block_components"] = block_components;
   report["pca_max_components"] = pca;
   report["occupancy"] = dp.occupancy;
   report["test_turns_deg"] = test_turns;
@@ -117,12 +123,15 @@ int bench_recognition(const std::vector<std::string>& args) {
   struct Variant {
     const char* name;
     std::string type, metric, cov;
+    bool blocks = false;
   };
-  for (const Variant& v : {Variant{"nn", "nn", "euclidean", ""}, Variant{"knn", "knn", "euclidean", ""},
+  std::vector<Variant> variants{Variant{"nn", "nn", "euclidean", ""}, Variant{"knn", "knn", "euclidean", ""},
                            Variant{"knn-maha", "knn", "mahalanobis", ""}, Variant{"gmm", "gmm", "", "diagonal"},
                            Variant{"gmm-full", "gmm", "", "full"},
                            Variant{"lda", "lda", "", ""}, Variant{"crc", "crc", "", ""}, Variant{"svm", "svm", "", ""},
-                           Variant{"kelm", "kelm", "", ""}}) {
+                           Variant{"kelm", "kelm", "", ""}};
+  if (wp.pooling == "hog") variants.push_back(Variant{"kelm-blocks", "kelm", "", "", true});
+  for (const Variant& v : variants) {
     ActionModel m;
     m.descriptor = dp, m.window = wp;
     m.classifier_params.type = v.type;
@@ -130,6 +139,9 @@ int bench_recognition(const std::vector<std::string>& args) {
     m.classifier_params.augment_turn_deg = test_turns, m.classifier_params.test_turns = test_turns > 0;
     if (!v.metric.empty()) m.classifier_params.metric = v.metric;
     if (!v.cov.empty()) m.classifier_params.gmm_covariance = v.cov;
+    if (v.blocks)
+      m.classifier_params.kelm_kernel = "blocks", m.classifier_params.pca_variance = 0,
+      m.classifier_params.kelm_block_components = block_components;
     m.classes = {"still", "wave", "walk"};
     auto t0 = std::chrono::steady_clock::now();
     m.train(seqs, labels);
@@ -162,7 +174,7 @@ int bench_recognition(const std::vector<std::string>& args) {
       cls_s += std::chrono::duration<double>(c - b).count();
     }
     double desc_us = 1e6 * desc_s / frames, cls_us = 1e6 * cls_s / std::max(1, predictions);
-    std::printf("  %-9s train %7.1f ms (%d PCA dims)   descriptor %6.1f us + classification %6.1f us = %6.3f ms per track per frame\n",
+    std::printf("  %-11s train %7.1f ms (%4d PCA dims)   descriptor %6.1f us + classification %6.1f us = %6.3f ms per track per frame\n",
                 v.name, train_ms, m.pca.dims(), desc_us, cls_us, (desc_us + cls_us) / 1000);
     report["classifiers"][v.name] = {{"train_ms", train_ms},
                                      {"pca_dims", m.pca.dims()},
