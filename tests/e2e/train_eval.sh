@@ -33,9 +33,10 @@ grep -q "does not fit the config" "$tmp/err.txt" || { cat "$tmp/err.txt"; echo "
 grep -q '"action":"hand_waving".*"type":"action_started"' "$tmp/events.jsonl" ||
   { cat "$tmp/events.jsonl"; echo "FAIL: the daemon did not report hand_waving"; exit 1; }
 # Leave-one-actor-out from the saved descriptors (no second pipeline run; features files hold no
-# turned copies, so these folds train without them).
+# turned copies, so these folds train without them). svm, not lda, beside kelm: the config fits no
+# PCA (the block kernel reduces its blocks itself), and lda would fit a 6,076-value covariance.
 "$build_dir/actiond-eval" --protocol loao --features "$tmp/features.bin" --config "$config" \
-  --classifiers kelm,lda --json "$tmp/loao.json" >/dev/null
+  --classifiers kelm,svm --json "$tmp/loao.json" >/dev/null
 python3 - "$tmp/loao.json" <<'PY'
 import json, sys
 loao = json.load(open(sys.argv[1]))
