@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -67,9 +68,9 @@ void KernelRidgeClassifier::fit_blocks(const Eigen::MatrixXf& X, Eigen::MatrixXd
   for (int w : widths) {
     Block b;
     b.offset = offset, b.width = w, b.out = out;
-    const Eigen::MatrixXf centred = X.middleCols(offset, w).rowwise() - X.middleCols(offset, w).colwise().mean();
     b.mean = X.middleCols(offset, w).colwise().mean().transpose();
     if (w > block_components_) {
+      const Eigen::MatrixXf centred = X.middleCols(offset, w).rowwise() - b.mean.transpose();
       // The block's principal directions, largest variance first (eigenvalues come ascending).
       const Eigen::MatrixXd C = centred.cast<double>().transpose() * centred.cast<double>();
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
