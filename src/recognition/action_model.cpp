@@ -325,6 +325,9 @@ ActionModel ActionModel::load(const std::string& path) {
     if (m.classifier->dims() != cdim)
       throw InputError("model file: classifier: dimension " + std::to_string(m.classifier->dims()) + ", expected " +
                        std::to_string(cdim));
+    if (const std::vector<int> blocks = m.classifier->blocks(); !blocks.empty() && (m.pca.enabled() || blocks != m.feature_blocks()))
+      throw InputError("model file: classifier.blocks: expected the pooling's " + std::to_string(m.feature_blocks().size()) +
+                       " blocks and no pca");
     if (m.classes.empty()) throw InputError("model file: classes: empty");
     return m;
   } catch (const InputError& e) {

@@ -34,6 +34,12 @@ float relative_gamma(const Eigen::MatrixXd& D, double gamma_scale) {
 
 void KernelRidgeClassifier::set_blocks(const std::vector<int>& widths) { widths_ = widths; }
 
+std::vector<int> KernelRidgeClassifier::blocks() const {
+  std::vector<int> w;
+  for (const Block& b : blocks_) w.push_back(b.width);
+  return w;
+}
+
 void KernelRidgeClassifier::fit(const Eigen::MatrixXf& X, const std::vector<int>& y, int classes) {
   const Eigen::Index n = X.rows();
   if (n == 0 || classes <= 0 || size_t(n) != y.size()) throw InputError("kelm: no training samples");

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <fstream>
 #include <numeric>
 
 using namespace actiond;
@@ -299,7 +300,7 @@ TEST_CASE("a dmm-hog model with the profile and the kelm block kernel round-trip
   params.descriptor = small_dmm();
   params.window = hog_window(16, 3, 6);
   params.window.pyramid_levels = 2, params.window.hog_profile = true;
-  params.classifier.type = "kelm", params.classifier.kelm_kernel = "blocks", params.classifier.kelm_block_components = 8;
+  params.classifier.type = "kelm", params.classifier.kelm_kernel = "blocks", params.classifier.kelm_block_components = 12;
   params.segmenter.fusion = "off";
   test::SyntheticModelSpec spec;
   spec.classes = {"standing", "hand_waving"};
@@ -324,6 +325,24 @@ TEST_CASE("a dmm-hog model with the profile and the kelm block kernel round-trip
     CHECK(b.confidence == doctest::Approx(a.confidence).epsilon(1e-3));
   }
   CHECK_NOTHROW(back.check_fits(params, "blocks.model"));
+  // A file whose blocks are not the pooling's is refused, even when the classifier itself is
+  // consistent (here: the profile's block, kept as it is, split in two).
+  {
+    std::ifstream in(path);
+    nlohmann::json j = nlohmann::json::parse(in);
+    auto& blocks = j["classifier"]["blocks"];
+    nlohmann::json first = blocks.back(), second = first;
+    REQUIRE(first["basis"]["rows"] == 0);
+    const std::vector<double> mean = first["mean"]["data"];
+    const size_t half = mean.size() / 2;
+    first["width"] = half, second["width"] = mean.size() - half;
+    first["mean"] = {{"rows", half}, {"cols", 1}, {"data", std::vector<double>(mean.begin(), mean.begin() + ptrdiff_t(half))}};
+    second["mean"] = {{"rows", mean.size() - half}, {"cols", 1}, {"data", std::vector<double>(mean.begin() + ptrdiff_t(half), mean.end())}};
+    blocks.back() = first;
+    blocks.push_back(second);
+    std::ofstream(path) << j.dump();
+  }
+  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("expected the pooling's 10 blocks"), InputError);
   RecognitionParams other = params;
   other.window.hog_profile = false;
   CHECK_THROWS_WITH_AS(back.check_fits(other, "blocks.model"),

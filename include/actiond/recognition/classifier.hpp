@@ -35,6 +35,8 @@ class Classifier {
   // for a classifier that compares them one by one (kelm with kelm_kernel = "blocks"); the others
   // ignore it.
   virtual void set_blocks(const std::vector<int>& /*widths*/) {}
+  // The block widths a fitted or loaded classifier compares one by one (empty: not block-wise).
+  virtual std::vector<int> blocks() const { return {}; }
   virtual int dims() const = 0;
   virtual void to_json(nlohmann::json& j) const = 0;
   // Throws InputError naming the field when `j` is malformed.

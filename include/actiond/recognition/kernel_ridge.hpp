@@ -35,6 +35,7 @@ class KernelRidgeClassifier : public Classifier {
 
   std::string kind() const override { return "kelm"; }
   void set_blocks(const std::vector<int>& widths) override;
+  std::vector<int> blocks() const override;
   void fit(const Eigen::MatrixXf& X, const std::vector<int>& y, int classes) override;
   void predict(const Eigen::VectorXf& x, Prediction& out) const override;
   void predict_columns(const float* Z, int cols, std::span<Prediction> out) const override;
