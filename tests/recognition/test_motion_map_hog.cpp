@@ -46,6 +46,15 @@ Eigen::VectorXf front_patch(int length, int x0, int y0, int w, int h) {
   return seq;
 }
 
+// 3 actors x still and wave (the shared trainer, facing and noise as PersonPose's defaults).
+test::SyntheticModelSpec still_and_wave(int frames) {
+  test::SyntheticModelSpec spec;
+  spec.classes = {"standing", "hand_waving"};
+  spec.actors = 3, spec.frames = frames, spec.points = 1500, spec.yaw_step = 0, spec.phase_step = 0.2f;
+  spec.yaw0 = test::PersonPose{}.yaw, spec.noise = test::PersonPose{}.noise;
+  return spec;
+}
+
 }  // namespace
 
 TEST_CASE("dmm-hog: size, normalised maps, and the crop makes it invariant to where the motion is") {
@@ -253,11 +262,7 @@ TEST_CASE("a dmm-hog model with svm round-trips, checks the hog settings, and ru
   params.window = hog_window(16, 3, 6);
   params.classifier.type = "svm";
   params.segmenter.fusion = "off";
-  // 3 actors x still and wave (the shared trainer, facing and noise as PersonPose's defaults).
-  test::SyntheticModelSpec spec;
-  spec.classes = {"standing", "hand_waving"};
-  spec.actors = 3, spec.frames = 50, spec.points = 1500, spec.yaw_step = 0, spec.phase_step = 0.2f;
-  spec.yaw0 = test::PersonPose{}.yaw, spec.noise = test::PersonPose{}.noise;
+  const test::SyntheticModelSpec spec = still_and_wave(50);
   std::vector<Eigen::VectorXf> seqs;
   auto model = test::synthetic_model(params, spec, &seqs);
   CHECK(model->feature_size() == 3 * 9 * 6);
@@ -302,10 +307,7 @@ TEST_CASE("a dmm-hog model with the profile and the kelm block kernel round-trip
   params.window.pyramid_levels = 2, params.window.hog_profile = true;
   params.classifier.type = "kelm", params.classifier.kelm_kernel = "blocks", params.classifier.kelm_block_components = 12;
   params.segmenter.fusion = "off";
-  test::SyntheticModelSpec spec;
-  spec.classes = {"standing", "hand_waving"};
-  spec.actors = 3, spec.frames = 40, spec.points = 1500, spec.yaw_step = 0, spec.phase_step = 0.2f;
-  spec.yaw0 = test::PersonPose{}.yaw, spec.noise = test::PersonPose{}.noise;
+  const test::SyntheticModelSpec spec = still_and_wave(40);
   std::vector<Eigen::VectorXf> seqs;
   // A PCA of the whole vector would mix the blocks: refused, naming the key.
   params.classifier.pca_variance = 0.95;
