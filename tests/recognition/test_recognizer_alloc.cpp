@@ -63,16 +63,24 @@ TEST_CASE("ActionRecognizer: no allocation per frame once grown, as people come 
   CHECK(rec.status_of(2) == nullptr);
 }
 
-TEST_CASE("ActionRecognizer: a dmm-hog model allocates nothing per frame either, also with three test views") {
+TEST_CASE("ActionRecognizer: a dmm-hog model (lda; kelm with the block kernel) allocates nothing per frame, also with three test views") {
   std::vector<flow::FlowCloud> a, b;
   for (int f = 0; f < 120; ++f) a.push_back(waving(f, 1000)), b.push_back(waving(f + 7, 3000));
+  // lda, and kelm with the block kernel and the motion profile (config/msr3d.toml's kind).
+  for (const bool blocks : {false, true})
   for (const bool turns : {false, true}) {
+    CAPTURE(blocks);
     CAPTURE(turns);
     RecognitionParams params;
     params.descriptor.features = "dmm", params.descriptor.facing = "none", params.descriptor.occupancy = false;
     params.descriptor.nx = 18, params.descriptor.ny = 12, params.descriptor.nz = 24;
     params.window.pooling = "hog", params.window.pyramid_levels = 2;
     params.classifier.type = "lda";
+    if (blocks) {
+      params.window.hog_profile = true;
+      params.classifier.type = "kelm", params.classifier.kelm_kernel = "blocks", params.classifier.pca_variance = 0;
+      params.classifier.kelm_block_components = 16;
+    }
     params.classifier.augment_turn_deg = turns ? 15.0 : 0.0, params.classifier.test_turns = turns;
     auto model = small_model(params);
     ActionRecognizer rec(params, model);
