@@ -188,7 +188,7 @@ static void apply(OptionTable& self, const std::vector<OptionTable::Entry>& entr
 void OptionTable::load_override(const std::string& kv) {
   // SECTION.KEY=VALUE, or KEY=VALUE for the keys at the top of the file (input, model, log_level).
   auto eq = kv.find('=');
-  if (eq == std::string::npos || eq == 0) throw InputError("--set " + kv + ": expected SECTION.KEY=VALUE");
+  if (eq == std::string::npos || eq == 0) throw InputError("--set " + kv + ": expected SECTION.KEY=VALUE (or KEY=VALUE for a top-level key)");
   auto dot = kv.rfind('.', eq);
   const bool top = dot == std::string::npos;
   std::string section = top ? "" : kv.substr(0, dot), key = kv.substr(top ? 0 : dot + 1, top ? eq : eq - dot - 1),

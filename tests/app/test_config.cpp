@@ -125,7 +125,7 @@ TEST_CASE("a command-line override SECTION.KEY=VALUE: numbers and booleans as TO
   CHECK(c.source.fps == 15);
   CHECK(c.recognition.classifier.type == "lda");
   CHECK_FALSE(c.recognition.descriptor.occupancy);
-  CHECK_THROWS_WITH_AS(t.load_override("fps15"), doctest::Contains("expected SECTION.KEY=VALUE"), InputError);
+  CHECK_THROWS_WITH_AS(t.load_override("fps15"), doctest::Contains("expected SECTION.KEY=VALUE (or KEY=VALUE for a top-level key)"), InputError);
   CHECK_THROWS_WITH_AS(t.load_override("recognition.classifier.type=sneeze"), doctest::Contains("--set"), InputError);
 }
 
