@@ -118,13 +118,8 @@ void ActionModel::train(const std::vector<Eigen::VectorXf>& seqs, const std::vec
     X = pca.project_rows(X);
   }
   classifier = make_classifier(classifier_params);
-  if (classifier_params.type == "kelm" && classifier_params.kelm_kernel == "blocks") {
-    // The blocks are the pooling's; a PCA of the whole vector would mix them.
-    if (pca.enabled())
-      throw InputError("training: recognition.classifier.kelm_kernel = \"blocks\" needs pca_variance = 0 "
-                       "(each block is reduced on its own, kelm_block_components)");
-    classifier->set_blocks(feature_blocks());
-  }
+  // The pooling's blocks, for a classifier that compares them one by one; after a PCA there are none.
+  if (!pca.enabled()) classifier->set_blocks(feature_blocks());
   classifier->fit(X, labels, int(classes.size()));
   sequences = int(seqs.size());
 }

@@ -65,48 +65,43 @@ void KernelRidgeClassifier::fit(const Eigen::MatrixXf& X, const std::vector<int>
 
 void KernelRidgeClassifier::fit_blocks(const Eigen::MatrixXf& X, Eigen::MatrixXd& K) {
   const Eigen::Index n = X.rows();
-  const std::vector<int> widths = widths_.empty() ? std::vector<int>{int(X.cols())} : widths_;
-  const long total = std::accumulate(widths.begin(), widths.end(), 0L);
-  if (total != X.cols() || *std::min_element(widths.begin(), widths.end()) < 1)
+  if (widths_.empty())
+    throw InputError("kelm: kelm_kernel = \"blocks\" compares the pooling's blocks, which a PCA of the whole vector "
+                     "mixes: set recognition.classifier.pca_variance = 0 (each block is reduced on its own, "
+                     "kelm_block_components)");
+  const long total = std::accumulate(widths_.begin(), widths_.end(), 0L);
+  if (total != X.cols() || *std::min_element(widths_.begin(), widths_.end()) < 1)
     throw InputError("kelm: blocks of " + std::to_string(total) + " values in all, the features have " +
                      std::to_string(X.cols()));
-  int offset = 0, out = 0;
-  for (int w : widths) {
-    Block b;
-    b.offset = offset, b.width = w, b.out = out;
-    b.mean = X.middleCols(offset, w).colwise().mean().transpose();
-    if (w > block_components_) {
-      const Eigen::MatrixXf centred = X.middleCols(offset, w).rowwise() - b.mean.transpose();
-      // The block's principal directions, largest variance first (eigenvalues come ascending).
-      const Eigen::MatrixXd C = centred.cast<double>().transpose() * centred.cast<double>();
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
-      if (es.info() != Eigen::Success) throw InputError("kelm: a block's principal components did not converge");
-      b.basis = es.eigenvectors().rightCols(block_components_).rowwise().reverse().transpose().cast<float>();
-      b.mean_basis = b.basis * b.mean;
-    } else {
-      b.mean_basis = b.mean;
-    }
-    b.reduced = b.basis.size() ? block_components_ : w;
-    offset += w, out += b.reduced;
-    blocks_.push_back(std::move(b));
-  }
-  samples_.resize(n, out);
-  for (const Block& b : blocks_) {
-    const Eigen::MatrixXf centred = X.middleCols(b.offset, b.width).rowwise() - b.mean.transpose();
-    if (b.basis.size())
-      samples_.middleCols(b.out, b.reduced) = centred * b.basis.transpose();
-    else
-      samples_.middleCols(b.out, b.reduced) = centred;
-  }
-  block_sq_.resize(n, Eigen::Index(blocks_.size()));
+  int reduced_total = 0;
+  for (int w : widths_) reduced_total += std::min(w, block_components_);
+  samples_.resize(n, reduced_total);
+  block_sq_.resize(n, Eigen::Index(widths_.size()));
   K = Eigen::MatrixXd::Zero(n, n);
-  const double weight = 1.0 / double(blocks_.size());
-  for (size_t k = 0; k < blocks_.size(); ++k) {
-    Block& b = blocks_[k];
-    block_sq_.col(Eigen::Index(k)) = samples_.middleCols(b.out, b.reduced).rowwise().squaredNorm();
-    const Eigen::MatrixXd D = squared_distances(samples_.middleCols(b.out, b.reduced).cast<double>());
+  const double weight = 1.0 / double(widths_.size());
+  int offset = 0, out = 0;
+  for (int w : widths_) {
+    Block b;
+    b.offset = offset, b.width = w, b.out = out, b.reduced = std::min(w, block_components_);
+    b.pca.mean = X.middleCols(offset, w).colwise().mean().transpose();
+    const Eigen::MatrixXf centred = X.middleCols(offset, w).rowwise() - b.pca.mean.transpose();
+    if (w > block_components_) {
+      // The block's principal directions, largest variance first (eigenvalues come ascending).
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(centred.cast<double>().transpose() * centred.cast<double>());
+      if (es.info() != Eigen::Success) throw InputError("kelm: a block's principal components did not converge");
+      b.pca.components = es.eigenvectors().rightCols(b.reduced).rowwise().reverse().transpose().cast<float>();
+      b.pca.prepare();
+      samples_.middleCols(out, b.reduced) = centred * b.pca.components.transpose();
+    } else {
+      samples_.middleCols(out, b.reduced) = centred;
+    }
+    const size_t k = blocks_.size();
+    block_sq_.col(Eigen::Index(k)) = samples_.middleCols(out, b.reduced).rowwise().squaredNorm();
+    const Eigen::MatrixXd D = squared_distances(samples_.middleCols(out, b.reduced).cast<double>());
     b.gamma = relative_gamma(D, gamma_scale_);
     K += weight * (-double(b.gamma) * D).array().exp().matrix();
+    offset += w, out += b.reduced;
+    blocks_.push_back(std::move(b));
   }
 }
 
@@ -117,38 +112,35 @@ void KernelRidgeClassifier::predict(const Eigen::VectorXf& x, Prediction& out) c
 void KernelRidgeClassifier::reduce_columns(const float* Z, int cols) const {
   const size_t r = size_t(samples_.cols());
   if (reduced_.size() < r * size_t(cols)) reduced_.resize(2 * r * size_t(cols));
-  for (int j = 0; j < cols; ++j) {
-    const float* x = Z + size_t(j) * size_t(input_dims_);
-    float* z = reduced_.data() + size_t(j) * r;
-    for (const Block& b : blocks_) {
-      if (b.basis.size())
-        multiply_columns(b.basis.data(), b.reduced, b.width, x + b.offset, 1, z + b.out);
-      else
-        std::copy(x + b.offset, x + b.offset + b.width, z + b.out);
-      for (int i = 0; i < b.reduced; ++i) z[b.out + i] -= b.mean_basis(i);
+  for (const Block& b : blocks_)
+    for (int j = 0; j < cols; ++j) {
+      const float* x = Z + size_t(j) * size_t(input_dims_) + b.offset;
+      float* z = reduced_.data() + size_t(b.out) * size_t(cols) + size_t(j) * size_t(b.reduced);
+      if (b.pca.enabled()) {
+        b.pca.project_columns(x, 1, z);
+      } else {
+        for (int i = 0; i < b.width; ++i) z[i] = x[i] - b.pca.mean(i);
+      }
     }
-  }
 }
 
 void KernelRidgeClassifier::block_kernels(int cols) const {
   // Per block, the dot products of all columns with the block's training values in one pass.
-  const size_t n = size_t(samples_.rows()), r = size_t(samples_.cols());
+  const size_t n = size_t(samples_.rows());
   std::fill(kernels_.begin(), kernels_.begin() + ptrdiff_t(n) * cols, 0.f);
   if (dots_.size() < n * size_t(cols)) dots_.resize(2 * n * size_t(cols));
   const float weight = 1.f / float(blocks_.size());
   for (size_t k = 0; k < blocks_.size(); ++k) {
     const Block& b = blocks_[k];
     const size_t m = size_t(b.reduced);
-    if (gathered_.size() < m * size_t(cols)) gathered_.resize(2 * m * size_t(cols));
-    for (int j = 0; j < cols; ++j)
-      std::copy_n(reduced_.data() + size_t(j) * r + size_t(b.out), m, gathered_.data() + size_t(j) * m);
-    multiply_columns(samples_.data() + size_t(b.out) * n, int(n), int(m), gathered_.data(), cols, dots_.data());
+    const float* z = reduced_.data() + size_t(b.out) * size_t(cols);
+    multiply_columns(samples_.data() + size_t(b.out) * n, int(n), int(m), z, cols, dots_.data());
+    const float* sq = block_sq_.col(Eigen::Index(k)).data();
     for (int j = 0; j < cols; ++j) {
-      const float zz = Eigen::Map<const Eigen::VectorXf>(gathered_.data() + size_t(j) * m, Eigen::Index(m)).squaredNorm();
+      const float zz = Eigen::Map<const Eigen::VectorXf>(z + size_t(j) * m, Eigen::Index(m)).squaredNorm();
       const float* dot = dots_.data() + size_t(j) * n;
       float* kern = kernels_.data() + size_t(j) * n;
-      for (size_t i = 0; i < n; ++i)
-        kern[i] += weight * std::exp(-b.gamma * std::max(0.f, block_sq_(Eigen::Index(i), Eigen::Index(k)) + zz - 2 * dot[i]));
+      for (size_t i = 0; i < n; ++i) kern[i] += weight * std::exp(-b.gamma * std::max(0.f, sq[i] + zz - 2 * dot[i]));
     }
   }
 }
@@ -182,7 +174,8 @@ void KernelRidgeClassifier::to_json(nlohmann::json& j) const {
     j["block_components"] = block_components_;
     nlohmann::json& bj = j["blocks"] = nlohmann::json::array();
     for (const Block& b : blocks_)
-      bj.push_back({{"width", b.width}, {"gamma", b.gamma}, {"mean", json_io::matrix(b.mean)}, {"basis", json_io::matrix(b.basis)}});
+      bj.push_back({{"width", b.width}, {"gamma", b.gamma}, {"mean", json_io::matrix(b.pca.mean)},
+                    {"basis", json_io::matrix(b.pca.components)}});
   }
   j["samples"] = json_io::matrix(samples_);
   j["alpha"] = json_io::matrix(alpha_);
@@ -215,13 +208,14 @@ void KernelRidgeClassifier::from_json(const nlohmann::json& j) {
     b.offset = offset, b.out = out;
     b.width = json_io::get<int>(bj[k], "width", where);
     b.gamma = json_io::get<float>(bj[k], "gamma", where);
-    b.mean = json_io::read_matrix<Eigen::VectorXf>(bj[k], "mean", where);
-    b.basis = json_io::read_matrix<Eigen::MatrixXf>(bj[k], "basis", where);
-    if (b.width < 1 || b.mean.size() != b.width || (b.basis.size() && b.basis.cols() != b.width) || !(b.gamma > 0))
+    b.pca.mean = json_io::read_matrix<Eigen::VectorXf>(bj[k], "mean", where);
+    b.pca.components = json_io::read_matrix<Eigen::MatrixXf>(bj[k], "basis", where);
+    if (b.width < 1 || b.pca.mean.size() != b.width || (b.pca.components.size() && b.pca.components.cols() != b.width) ||
+        !(b.gamma > 0))
       throw InputError("model file: " + where + ": expected width >= 1, gamma > 0, " + std::to_string(b.width) +
                        " mean values and a basis of " + std::to_string(b.width) + " columns");
-    b.reduced = b.basis.size() ? int(b.basis.rows()) : b.width;
-    b.mean_basis = b.basis.size() ? Eigen::VectorXf(b.basis * b.mean) : b.mean;
+    b.reduced = b.pca.enabled() ? b.pca.dims() : b.width;
+    if (b.pca.enabled()) b.pca.prepare();
     offset += b.width, out += b.reduced;
     blocks_.push_back(std::move(b));
   }

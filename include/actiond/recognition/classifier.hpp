@@ -31,9 +31,9 @@ class Classifier {
   // classifies them one by one, a classifier that streams a large matrix per query overrides it
   // with one pass for all (several tracks and views of a frame).
   virtual void predict_columns(const float* Z, int cols, std::span<Prediction> out) const;
-  // Before fit: the widths of the feature vector's consecutive blocks (ActionModel::feature_blocks),
-  // for a classifier that compares them one by one (kelm with kelm_kernel = "blocks"); the others
-  // ignore it.
+  // Before fit: the widths of the feature vector's consecutive blocks (ActionModel::feature_blocks,
+  // given when no PCA mixes them), for a classifier that compares them one by one (kelm with
+  // kelm_kernel = "blocks", which refuses to fit without them); the others ignore it.
   virtual void set_blocks(const std::vector<int>& /*widths*/) {}
   // The block widths a fitted or loaded classifier compares one by one (empty: not block-wise).
   virtual std::vector<int> blocks() const { return {}; }

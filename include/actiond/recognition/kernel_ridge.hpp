@@ -23,6 +23,7 @@
 // that the model stays small and a query costs about n x blocks x components flops; the blocks
 // are reduced here since a PCA of the whole vector would mix them.
 #include "actiond/recognition/classifier.hpp"
+#include "actiond/recognition/pca.hpp"
 
 namespace actiond::recognition {
 
@@ -47,14 +48,14 @@ class KernelRidgeClassifier : public Classifier {
   struct Block {
     int offset = 0, width = 0;  // values [offset, offset + width) of the input
     int out = 0, reduced = 0;   // columns [out, out + reduced) of samples_
-    Eigen::MatrixXf basis;      // reduced x width principal directions; empty: the values as they are
-    Eigen::VectorXf mean;       // width: subtracted before the projection
-    Eigen::VectorXf mean_basis; // basis * mean (or mean), subtracted after it
+    Pca pca;                    // the block's mean and principal directions; no components: the values, centred
     float gamma = 1.f;
   };
   void fit_blocks(const Eigen::MatrixXf& X, Eigen::MatrixXd& K);
-  void reduce_columns(const float* Z, int cols) const;  // reduced_ = the blocks' values of each column
-  void block_kernels(int cols) const;                  // kernels_ from reduced_ (block kernel)
+  // reduced_ = each block's reduced values of all columns, block by block (block b's column j at
+  // b.out * cols + j * b.reduced), so that each block's products with its training values are one call.
+  void reduce_columns(const float* Z, int cols) const;
+  void block_kernels(int cols) const;  // kernels_ from reduced_ (block kernel)
 
   double c_, gamma_scale_;
   int block_components_;
@@ -68,7 +69,7 @@ class KernelRidgeClassifier : public Classifier {
   Eigen::MatrixXf alpha_;       // n x classes: (K + I / C)^-1 T
   mutable Eigen::VectorXf g_;
   mutable std::vector<float> kernels_;  // predict_columns: n x cols, grown only (no allocation per frame)
-  mutable std::vector<float> reduced_, gathered_, dots_;  // block kernel's scratch, grown only
+  mutable std::vector<float> reduced_, dots_;  // block kernel's scratch, grown only
 };
 
 }  // namespace actiond::recognition
