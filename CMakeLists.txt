@@ -53,7 +53,7 @@ pkg_check_modules(LIBEVENT REQUIRED IMPORTED_TARGET libevent_core libevent_extra
 pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(OPENSSL REQUIRED IMPORTED_TARGET openssl)
-pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+find_package(ZLIB REQUIRED)  # inflate of MAT-file elements, CRC-32 of .rgbd blocks and PNG chunks
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 
 # A unity build (CMAKE_UNITY_BUILD=ON, what tools/check uses to stay within CI's time) compiles
@@ -91,7 +91,7 @@ function(actiond_module name)
 endfunction()
 
 actiond_module(core DEPS Eigen3::Eigen spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
-actiond_module(io DEPS actiond_core PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::OPENNI2 PkgConfig::MATIO)
+actiond_module(io DEPS actiond_core PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::OPENNI2 ZLIB::ZLIB)
 actiond_module(sim DEPS actiond_io)
 actiond_module(perception DEPS actiond_core nanoflann::nanoflann)
 actiond_module(tracking DEPS actiond_perception)

@@ -1,6 +1,7 @@
 #include "actiond/io/image_file.hpp"
 
 #include "actiond/core/error.hpp"
+#include "actiond/io/crc32.hpp"
 
 #define STB_IMAGE_IMPLEMENTATION
 #define STB_IMAGE_WRITE_IMPLEMENTATION
@@ -65,13 +66,6 @@ void write_png16(const std::string& path, const Image16& img) {
   int zlen = 0;
   unsigned char* z = stbi_zlib_compress(raw.data(), int(raw.size()), &zlen, 6);
   if (!z) throw InputError("cannot compress image '" + path + "'");
-  auto crc32 = [](const uint8_t* d, size_t n, uint32_t c = 0xffffffffu) {
-    for (size_t i = 0; i < n; ++i) {
-      c ^= d[i];
-      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
-    }
-    return c;
-  };
   std::vector<uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   auto be32 = [&](uint32_t v) {
     for (int s = 24; s >= 0; s -= 8) out.push_back(uint8_t(v >> s));
@@ -81,7 +75,7 @@ void write_png16(const std::string& path, const Image16& img) {
     size_t start = out.size();
     out.insert(out.end(), type, type + 4);
     out.insert(out.end(), d, d + n);
-    be32(crc32(&out[start], n + 4) ^ 0xffffffffu);
+    be32(io::crc32(&out[start], n + 4));
   };
   uint8_t ihdr[13];
   for (int i = 0; i < 4; ++i) ihdr[i] = uint8_t(uint32_t(img.width) >> (24 - 8 * i));

@@ -2,8 +2,9 @@
 
 #include "actiond/core/error.hpp"
 
-#include <stb_image.h>  // zlib inflate (the implementation is compiled in image_file.cpp)
+#include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -52,16 +53,6 @@ float load_value(const uint8_t* p, uint32_t t) {
     case miINT64: return float(load<int64_t>(p));
     default: return float(load<uint64_t>(p));
   }
-}
-
-uint32_t adler32(const uint8_t* p, size_t n) {
-  uint32_t a = 1, b = 0;
-  while (n > 0) {
-    const size_t chunk = n < 5552 ? n : 5552;  // the largest run without overflow before the modulo
-    for (size_t i = 0; i < chunk; ++i) a += p[i], b += a;
-    a %= 65521, b %= 65521, p += chunk, n -= chunk;
-  }
-  return b << 16 | a;
 }
 
 // Reads elements of one buffer (the file, or a decompressed element) with bounds checks; errors
@@ -148,6 +139,38 @@ ParsedMatrix parse_matrix(const Cursor& c, size_t at, size_t end, const std::str
 
 }  // namespace
 
+// Inflates one miCOMPRESSED element with zlib, which also checks the stream's Adler-32. The output
+// is bounded (a MAT element holds one array; 1 GiB is far above any depth sequence) so that a
+// crafted stream cannot expand without limit.
+std::vector<uint8_t> inflate_element(const Cursor& c, const uint8_t* in, size_t n, size_t at) {
+  constexpr size_t kMaxInflated = size_t(1) << 30;
+  z_stream z{};
+  if (inflateInit(&z) != Z_OK) c.fail(at, "cannot start zlib");
+  std::vector<uint8_t> out(std::min(kMaxInflated, std::max<size_t>(n * 4, 1 << 16)));
+  z.next_in = const_cast<Bytef*>(in);
+  z.avail_in = uInt(n);
+  int rc = Z_OK;
+  while (rc == Z_OK) {
+    if (z.total_out == out.size()) {
+      if (out.size() == kMaxInflated) break;
+      out.resize(std::min(kMaxInflated, out.size() * 2));
+    }
+    z.next_out = out.data() + z.total_out;
+    z.avail_out = uInt(out.size() - z.total_out);
+    rc = inflate(&z, Z_NO_FLUSH);
+  }
+  const size_t produced = z.total_out;
+  const std::string why = z.msg ? z.msg : "";
+  inflateEnd(&z);
+  if (rc == Z_DATA_ERROR && why == "incorrect data check")
+    c.fail(at, "zlib stream fails its Adler-32 check (truncated or corrupt compressed data)");
+  if (rc == Z_OK) c.fail(at, "zlib stream inflates to more than 1 GiB");
+  if (rc == Z_BUF_ERROR) c.fail(at, "zlib stream is corrupt: truncated compressed data");
+  if (rc != Z_STREAM_END) c.fail(at, "zlib stream is corrupt: " + (why.empty() ? "error " + std::to_string(rc) : why));
+  out.resize(produced);
+  return out;
+}
+
 MatArray parse_mat_variable(const uint8_t* bytes, size_t size, const std::string& file, const std::string& want) {
   Cursor c{bytes, size, file, ""};
   if (size < 128 || std::memcmp(bytes, "MATLAB 5.0 MAT-file", 19) != 0)
@@ -166,17 +189,7 @@ MatArray parse_mat_variable(const uint8_t* bytes, size_t size, const std::string
     } else if (t.type == miCOMPRESSED) {
       if (t.bytes < 6 || t.bytes > size_t(std::numeric_limits<int>::max()))
         c.fail(at, "compressed element of " + std::to_string(t.bytes) + " bytes");
-      int out_len = 0;
-      char* raw = stbi_zlib_decode_malloc_guesssize_headerflag(reinterpret_cast<const char*>(bytes + t.data_at),
-                                                               int(t.bytes), 1 << 16, &out_len, 1);
-      if (!raw) c.fail(t.data_at, std::string("zlib stream is corrupt: ") + stbi_failure_reason());
-      std::vector<uint8_t> inflated(reinterpret_cast<uint8_t*>(raw), reinterpret_cast<uint8_t*>(raw) + out_len);
-      std::free(raw);
-      // The stream ends with the Adler-32 of the data (big-endian); our inflater does not check it.
-      const uint8_t* a = bytes + t.data_at + t.bytes - 4;
-      const uint32_t stored = uint32_t(a[0]) << 24 | uint32_t(a[1]) << 16 | uint32_t(a[2]) << 8 | a[3];
-      if (adler32(inflated.data(), inflated.size()) != stored)
-        c.fail(t.data_at, "zlib stream fails its Adler-32 check (truncated or corrupt compressed data)");
+      std::vector<uint8_t> inflated = inflate_element(c, bytes + t.data_at, t.bytes, t.data_at);
       Cursor inner{inflated.data(), inflated.size(), file, " in the element decompressed from offset " + std::to_string(at)};
       auto it = inner.tag(0, inflated.size(), false);
       if (it.type == miMATRIX) m = parse_matrix(inner, it.data_at, it.data_at + it.bytes, want, out);
