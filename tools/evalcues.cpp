@@ -14,6 +14,7 @@
 #include "actiond/core/error.hpp"
 #include "actiond/recognition/global_cues.hpp"
 #include "actiond/recognition/manifest.hpp"
+#include "common/cli.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -29,10 +30,6 @@
 namespace {
 
 using namespace actiond;
-
-const char* kUsage =
-    "usage: actiond-evalcues --manifest DATA/manifest.json [--masks] [--every N] [--config FILE] [--json FILE]\n"
-    "                        [--trace ACTION]   (one line per frame of that action's clips: box, speed, rule, label)\n";
 
 // The rule label a frame with this truth action should get ("" = the cues have no rule for it).
 std::string expected_cue(const std::string& action) {
@@ -85,27 +82,27 @@ void run(const std::string& manifest, bool masks, int every, const std::string& 
   }
 }
 
-int main_impl(int argc, char** argv) {
+// The command line of actiond-evalcues.
+struct CuesEvalArgs {
   std::string manifest, config_path, json_path, trace;
   bool masks = false;
   int every = 1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw InputError(a + ": a value is expected\n" + kUsage);
-      return argv[++i];
-    };
-    if (a == "--manifest") manifest = value();
-    else if (a == "--masks") masks = true;
-    else if (a == "--every") every = std::atoi(value().c_str());
-    else if (a == "--config") config_path = value();
-    else if (a == "--json") json_path = value();
-    else if (a == "--trace") trace = value();
-    else if (a == "--help" || a == "-h") return std::printf("%s", kUsage), 0;
-    else throw InputError("unknown option '" + a + "'\n" + kUsage);
-  }
-  if (manifest.empty()) throw InputError(std::string("--manifest is required\n") + kUsage);
-  if (every < 1 || every > 30) throw InputError("--every: expected 1..30");
+};
+
+void add_cues_eval_options(CLI::App& app, CuesEvalArgs& o) {
+  app.add_option("--manifest", o.manifest, "labelled clips, e.g. actiond-synth dataset --actions globalcues")
+      ->required();
+  app.add_flag("--masks", o.masks, "people from the instance masks instead of the detector");
+  app.add_option("--every", o.every, "feed every Nth frame (30 fps becomes 30 / N)")->check(CLI::Range(1, 30));
+  app.add_option("--config", o.config_path, "a daemon config file");
+  app.add_option("--json", o.json_path, "write the figures as JSON");
+  app.add_option("--trace", o.trace, "one line per frame of that action's clips: box, speed, rule, label");
+}
+
+int eval_cues(const CuesEvalArgs& o) {
+  const std::string &manifest = o.manifest, &config_path = o.config_path, &json_path = o.json_path, &trace = o.trace;
+  const bool masks = o.masks;
+  const int every = o.every;
   app::Config config;
   if (!config_path.empty()) config = app::load_config(config_path);
 
@@ -145,10 +142,15 @@ int main_impl(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app{"Frame accuracy per class of the global-cues recogniser (thesis chapter 4) on labelled clips.",
+               "actiond-evalcues"};
+  CuesEvalArgs args;
+  add_cues_eval_options(app, args);
+  if (auto code = actiond::tools::parse_args(app, argc, argv)) return *code;
   try {
-    return main_impl(argc, argv);
+    return eval_cues(args);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "actiond-evalcues: %s\n", e.what());
-    return 2;
+    return 1;
   }
 }

@@ -11,6 +11,7 @@
 #include "actiond/io/reconnecting_source.hpp"
 #include "actiond/io/rgbd_file.hpp"
 #include "actiond/io/source_uri.hpp"
+#include "common/cli.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -36,16 +37,6 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-int usage(const char* msg) {
-  if (msg) std::fprintf(stderr, "actiond-record: %s\n", msg);
-  std::fprintf(stderr,
-               "usage: actiond-record --input URI --out FILE.rgbd|FILE.oni [--frames N] [--seconds S]\n"
-               "                      [--width W --height H --fps F] [--paced]\n"
-               "  URI: openni://, openni://SERIAL, openni://Dummy, FILE.oni, FILE.rgbd, tum:DIR, seq:DIR, ...\n"
-               "  .oni output needs an OpenNI2 source (openni:// or .oni)\n");
-  return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -54,30 +45,23 @@ int main(int argc, char** argv) {
   long max_frames = -1;
   double max_seconds = -1;
   io::SourceOptions opt;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw InputError("option " + a + " needs a value");
-      return argv[++i];
-    };
-    try {
-      if (a == "--input") input = value();
-      else if (a == "--out") out = value();
-      else if (a == "--frames") max_frames = std::stol(value());
-      else if (a == "--seconds") max_seconds = std::stod(value());
-      else if (a == "--width") opt.width = std::stoi(value());
-      else if (a == "--height") opt.height = std::stoi(value());
-      else if (a == "--fps") opt.fps = std::stoi(value());
-      else if (a == "--paced") opt.paced = true;
-      else if (a == "--help" || a == "-h") return usage(nullptr), 0;
-      else return usage(("unknown option '" + a + "'").c_str());
-    } catch (const std::exception& e) {
-      return usage(e.what());
-    }
-  }
-  if (input.empty() || out.empty()) return usage("--input and --out are required");
+  CLI::App app{"Records any source to our .rgbd container, or an OpenNI2 source to .oni.\n"
+               "URI: openni://, openni://SERIAL, openni://Dummy, FILE.oni, FILE.rgbd, tum:DIR, seq:DIR, ...",
+               "actiond-record"};
+  app.add_option("--input", input, "the source URI")->required();
+  app.add_option("--out", out, "FILE.rgbd, or FILE.oni (an OpenNI2 source only)")
+      ->required()
+      ->check([](const std::string& s) {
+        return ends_with(s, ".rgbd") || ends_with(s, ".oni") ? "" : "must end in .rgbd or .oni";
+      });
+  app.add_option("--frames", max_frames, "stop after N frames")->check(tools::at_least(0L));
+  app.add_option("--seconds", max_seconds, "stop after S seconds")->check(tools::at_least(0.0));
+  app.add_option("--width", opt.width, "camera mode width")->check(tools::at_least(1));
+  app.add_option("--height", opt.height, "camera mode height")->check(tools::at_least(1));
+  app.add_option("--fps", opt.fps, "camera mode frame rate")->check(tools::at_least(1));
+  app.add_flag("--paced", opt.paced, "play a recording at its own rate");
+  if (auto code = tools::parse_args(app, argc, argv)) return *code;
   const bool to_oni = ends_with(out, ".oni");
-  if (!to_oni && !ends_with(out, ".rgbd")) return usage("--out must end in .rgbd or .oni");
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -22,6 +22,7 @@
 #include "actiond/io/image_file.hpp"
 #include "actiond/io/rgbd_file.hpp"
 #include "actiond/io/source_uri.hpp"
+#include "common/cli.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -171,38 +172,46 @@ Input open_rgbd(const std::string& path) {
   return in;
 }
 
-int view_flow(const std::vector<std::string>& a) {
-  std::string input, out_dir, reference = "absolute";
-  bool masks = false, rejection = true;
+// The options of `actiond-view flow`, filled by the command line.
+struct FlowViewArgs {
+  std::string input, out_dir, reference = "absolute", frames, grid = "4x4x2";
+  bool masks = false, no_rejection = false;
+  float leaf = 0.02f, arrow_scale = 3.f, vmax = 1.0f, depth_band = 0.4f;
+  int every = 2;
+};
+
+void add_flow_options(CLI::App& sub, FlowViewArgs& o) {
+  sub.add_option("--input", o.input, "seq:DIR or FILE.rgbd")->required();
+  sub.add_option("--out", o.out_dir, "folder for the flow_NNNNNN.png pictures")->required();
+  sub.add_flag("--masks", o.masks, "take the person from the recorded masks (required for now)");
+  sub.add_option("--frames", o.frames, "A:B, the frames to draw (default: all)");
+  sub.add_option("--leaf", o.leaf, "voxel leaf, metres")->check(tools::at_least(0.001f));
+  sub.add_option("--arrow-scale", o.arrow_scale, "arrow lengthening")->check(tools::at_least(0.f));
+  sub.add_option("--every", o.every, "draw every K-th frame")->check(tools::at_least(1));
+  sub.add_option("--vmax", o.vmax, "flow norm shown red, m/s")->check(tools::at_least(0.001f));
+  sub.add_flag("--no-rejection", o.no_rejection, "keep every correspondence");
+  sub.add_option("--depth-band", o.depth_band, "keep masked pixels within M metres of the median depth (0 = all)")
+      ->check(tools::at_least(0.f));
+  sub.add_option("--reference", o.reference, "flow reference")->check(CLI::IsMember({"absolute", "centroid", "median"}));
+  sub.add_option("--grid", o.grid, "descriptor grid NXxNYxNZ");
+}
+
+int view_flow(const FlowViewArgs& o) {
+  const std::string &input = o.input, &out_dir = o.out_dir, &reference = o.reference;
+  const bool masks = o.masks, rejection = !o.no_rejection;
+  const float leaf = o.leaf, arrow_scale = o.arrow_scale, vmax = o.vmax, depth_band = o.depth_band;
+  const int every = o.every;
   long first = 0, last = -1;
-  float leaf = 0.02f, arrow_scale = 3.f, vmax = 1.0f;
-  int every = 2, gx = 4, gy = 4, gz = 2;
-  float depth_band = 0.4f;
-  for (size_t i = 0; i < a.size(); ++i) {
-    const auto val = [&]() -> std::string {
-      if (i + 1 >= a.size()) throw InputError(a[i] + ": expected a value");
-      return a[++i];
-    };
-    if (a[i] == "--input") input = val();
-    else if (a[i] == "--out") out_dir = val();
-    else if (a[i] == "--masks") masks = true;
-    else if (a[i] == "--frames") {
-      const std::string s = val();
-      const auto c = s.find(':');
-      if (c == std::string::npos) throw InputError("--frames: expected A:B, got " + s);
-      first = std::stol(s.substr(0, c)), last = std::stol(s.substr(c + 1));
-    } else if (a[i] == "--leaf") leaf = std::stof(val());
-    else if (a[i] == "--arrow-scale") arrow_scale = std::stof(val());
-    else if (a[i] == "--every") every = std::max(1, std::stoi(val()));
-    else if (a[i] == "--vmax") vmax = std::stof(val());
-    else if (a[i] == "--no-rejection") rejection = false;
-    else if (a[i] == "--depth-band") depth_band = std::stof(val());
-    else if (a[i] == "--reference") reference = val();
-    else if (a[i] == "--grid") {
-      if (std::sscanf(val().c_str(), "%dx%dx%d", &gx, &gy, &gz) != 3 || gx < 1 || gy < 1 || gz < 1)
-        throw InputError("--grid: expected NXxNYxNZ, e.g. 4x4x2");
-    } else throw InputError("unknown option " + a[i]);
+  if (!o.frames.empty()) {
+    const auto c = o.frames.find(':');
+    if (c == std::string::npos || !CLI::detail::lexical_cast(o.frames.substr(0, c), first) ||
+        !CLI::detail::lexical_cast(o.frames.substr(c + 1), last))
+      throw InputError("--frames: expected A:B, got " + o.frames);
   }
+  int gx = 0, gy = 0, gz = 0;
+  char tail = 0;
+  if (std::sscanf(o.grid.c_str(), "%dx%dx%d%c", &gx, &gy, &gz, &tail) != 3 || gx < 1 || gy < 1 || gz < 1)
+    throw InputError("--grid: expected NXxNYxNZ, e.g. 4x4x2, got " + o.grid);
   if (input.empty() || out_dir.empty()) throw InputError("--input and --out are required");
   if (!masks)
     throw InputError("without --masks the person comes from perception, which actiond-view does not wire yet: use --masks");
@@ -303,15 +312,14 @@ int view_flow(const std::vector<std::string>& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help") {
-    std::printf("usage: actiond-view flow --input URI --out DIR --masks [--frames A:B] [--leaf M] [--grid NXxNYxNZ]\n"
-                "                         [--arrow-scale S] [--every K] [--vmax V] [--no-rejection] [--reference R]\n");
-    return argc < 2 ? 2 : 0;
-  }
+  CLI::App app{"Pictures of what the pipeline computes, like the thesis figures.", "actiond-view"};
+  app.require_subcommand(1);
+  FlowViewArgs flow_args;
+  CLI::App* flow = app.add_subcommand("flow", "each person's flow, its arrows and the descriptor grid, per frame");
+  add_flow_options(*flow, flow_args);
+  if (auto code = actiond::tools::parse_args(app, argc, argv)) return *code;
   try {
-    if (std::string(argv[1]) == "flow") return view_flow(std::vector<std::string>(argv + 2, argv + argc));
-    std::fprintf(stderr, "actiond-view: unknown picture '%s' (see --help)\n", argv[1]);
-    return 2;
+    return view_flow(flow_args);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "actiond-view: %s\n", e.what());
     return 1;
