@@ -5,6 +5,7 @@
 #include "actiond/service/event.hpp"
 #include "actiond/service/event_store.hpp"
 #include "actiond/service/params.hpp"
+#include "actiond/service/request_guard.hpp"
 
 #include <array>
 #include <atomic>
@@ -56,25 +57,6 @@ struct HttpQuery {
 
 HttpResponse api_error(int status, const std::string& code, const std::string& message);
 
-// What the server checks in a request head (request line + headers + blank line) before evhttp
-// parses it: evhttp 2.1 answers what it cannot take with an HTML page of its own, so every head
-// that reaches it must be one it takes, and everything else gets our JSON error.
-struct HeadLimits {
-  size_t max_head = 8192;  // request line + headers, bytes with their line ends
-  size_t max_uri = 2048;   // request target
-  size_t max_body = 4096;  // Content-Length
-};
-struct HeadVerdict {
-  int status = 0;  // 0 = acceptable; else the error answer's status, code and message
-  std::string code, message;
-  uint64_t body_bytes = 0;  // Content-Length (evhttp reads that much body after the head)
-  bool upgrade = false;     // asks for a protocol switch (the WebSocket stream)
-};
-// A complete head: `head` ends with its blank line (CRLF or LF line ends, as evhttp takes).
-HeadVerdict check_request_head(std::string_view head, const HeadLimits& limits);
-// The start of a head whose blank line has not arrived yet: an error as soon as one is certain
-// (a malformed request line, a target or a head already over its limit), else status 0.
-HeadVerdict check_partial_head(std::string_view partial, const HeadLimits& limits);
 // Routes one request. A WebSocket upgrade that passed every check returns status 101 (and the
 // parsed query in `query`): the caller takes the connection over.
 HttpResponse route_request(evhttp_request* req, const ApiContext& ctx, HttpQuery& query);

@@ -19,6 +19,8 @@
 // client never sees an event that a crash could lose.
 #include "actiond/service/event.hpp"
 #include "actiond/service/params.hpp"
+#include "actiond/service/redact.hpp"
+#include "actiond/service/token_file.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -89,10 +91,5 @@ class Server {
 // The store path a ServiceParams resolves to ("" = $STATE_DIRECTORY/events.db, else
 // ./actiond-events.db).
 std::string resolve_store_path(const ServiceParams& p);
-// Reads a bearer token file: trims whitespace; throws InputError when it cannot be read, is
-// empty, is not a regular file, or when its mode lets others (world) read or write it.
-std::string read_token_file(const std::string& path);
-// GET /config's view of the option values: secrets replaced by "<redacted>".
-std::vector<std::pair<std::string, std::string>> redact_config(std::vector<std::pair<std::string, std::string>> values);
 
 }  // namespace actiond::service

@@ -1,0 +1,100 @@
+#pragma once
+// Server::Impl, shared by the files of the server (server.cpp: the lifecycle, the inbox and the
+// tick; server_http.cpp: the HTTP connections and the WebSocket takeover). Not installed.
+#include "actiond/core/clock.hpp"
+#include "actiond/service/event_store.hpp"
+#include "actiond/service/http_api.hpp"
+#include "actiond/service/request_guard.hpp"
+#include "actiond/service/server.hpp"
+#include "actiond/service/webhook_dispatcher.hpp"
+#include "actiond/service/websocket_session.hpp"
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+struct event_base;
+struct evhttp;
+struct evhttp_bound_socket;
+struct evhttp_request;
+struct event;
+struct bufferevent;
+
+namespace actiond::service {
+
+inline double mono_s() { return monotonic_ns() * 1e-9; }
+
+struct Server::Impl {
+  ServiceParams p;
+  std::string token;
+
+  // Shared with the producer threads (under mu).
+  mutable std::mutex mu;
+  std::deque<Event> inbox;
+  std::vector<TrackSnapshot> tracks;
+  double tracks_time = 0;
+  StatusSnapshot status;
+  std::vector<std::pair<std::string, std::string>> config_values;  // redacted
+  bool accepting = false;
+  std::chrono::milliseconds stop_deadline{0};
+  bool stop_requested = false;
+  static constexpr size_t inbox_max = 65536;
+
+  std::atomic<uint64_t> next_id{1};
+  std::atomic<bool> running{false};
+  std::atomic<int> bound_port{0};
+  double started_mono = 0;
+
+  // Counters (atomics: /metrics reads them on the loop, counters() on any thread).
+  std::atomic<uint64_t> published{0}, refused{0}, committed{0}, http_requests{0}, http_errors{0},
+      ws_clients{0}, ws_sent{0}, ws_slow{0}, store_events{0}, retention_deleted{0};
+  std::array<std::atomic<uint64_t>, 4> events_by_type{};
+  std::array<std::atomic<uint64_t>, 6> responses_by_class{};  // 1xx..5xx
+  WebhookCounters wh;
+
+  // Loop thread only.
+  event_base* base = nullptr;
+  evhttp* http = nullptr;
+  evhttp_bound_socket* bound = nullptr;
+  event* wake = nullptr;
+  event* tick = nullptr;
+  event* drain = nullptr;
+  event* reap = nullptr;
+  std::unique_ptr<EventStore> store;
+  std::unique_ptr<WebhookDispatcher> webhooks;
+  std::unordered_map<WebSocketSession*, std::unique_ptr<WebSocketSession>> sessions;
+  std::vector<std::unique_ptr<WebSocketSession>> dead_sessions;
+  struct Watch {
+    double since;      // accepted, or last request dispatched (monotonic s)
+    std::string peer;  // to recognise the fd
+  };
+  std::unordered_map<int, Watch> watches;  // HTTP connections (not WebSocket) by fd
+  std::unordered_map<bufferevent*, std::unique_ptr<InputGuard>> guards;  // every HTTP connection's
+  std::vector<Event> uncommitted;  // a failed commit keeps them here to retry
+  double last_retention = 0, last_ping = 0;
+  bool shutting_down = false;
+  double shutdown_deadline = 0;
+  std::thread thread;
+
+  void teardown();
+  void loop();
+  size_t round_events() const;
+  void process_inbox(bool all = false);
+  void broadcast(const Event& e);
+  void begin_shutdown();
+  void on_tick_();
+  void sweep_connections(double now);
+  void handle(evhttp_request* req);
+  InputGuard* guard_of(evhttp_request* req);
+  void handle_stream(evhttp_request* req, const HttpQuery& q);
+  ApiContext context();
+};
+
+}  // namespace actiond::service
