@@ -200,20 +200,23 @@ void ActionModel::save(const std::string& path) const {
               {"components", json_io::matrix(pca.components)},
               {"variances", json_io::matrix(pca.variances)}};
   classifier->to_json(j["classifier"]);
+  const std::vector<std::uint8_t> bytes = nlohmann::json::to_cbor(j);
   std::ofstream f(path, std::ios::binary);
   if (!f) throw InputError(path + ": cannot open for writing");
-  f << j.dump() << '\n';
+  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
   if (!f) throw InputError(path + ": write failed");
 }
 
 ActionModel ActionModel::load(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError(path + ": cannot open the model file");
+  // CBOR (what save() writes), or the JSON text of model files written before 2026-12-21.
   nlohmann::json j;
+  const bool json_text = f.peek() == '{';
   try {
-    j = nlohmann::json::parse(f);
+    j = json_text ? nlohmann::json::parse(f) : nlohmann::json::from_cbor(f);
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not a JSON model file (" + e.what() + ")");
+    throw InputError(path + ": not a model file (" + (json_text ? "JSON" : "CBOR") + ": " + e.what() + ")");
   }
   try {
     using json_io::get;

@@ -1,32 +1,35 @@
 #pragma once
-// Matrices and vectors in the model file: {"rows": R, "cols": C, "data": [row-major values]}.
+// Matrices and vectors in the model file: {"rows": R, "cols": C, "data": row-major values}.
 // Reading checks the shape and names the field in the InputError.
 #include "actiond/core/error.hpp"
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include <cstdio>
-#include <cstdlib>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
+#include <vector>
 
 namespace actiond::recognition::json_io {
 
+// Written as a CBOR byte string of row-major little-endian float32 (the model file is CBOR: a few
+// kilobytes of structure around raw float blocks, so loading does not build a JSON node per value).
 template <class M>
 nlohmann::json matrix(const M& m) {
+  static_assert(std::endian::native == std::endian::little, "model files are little-endian");
   nlohmann::json j;
   j["rows"] = m.rows(), j["cols"] = m.cols();
-  // Values as the double nearest to their float rounded to 7 significant digits: JSON then
-  // prints them with at most 7 digits instead of the 17 of a widened float (halves the file).
-  std::vector<double> data;
-  data.reserve(size_t(m.size()));
-  char buf[32];
+  std::vector<std::uint8_t> bytes(size_t(m.size()) * sizeof(float));
+  size_t i = 0;
   for (Eigen::Index r = 0; r < m.rows(); ++r)
-    for (Eigen::Index c = 0; c < m.cols(); ++c) {
-      std::snprintf(buf, sizeof buf, "%.7g", double(float(m(r, c))));
-      data.push_back(std::strtod(buf, nullptr));
+    for (Eigen::Index c = 0; c < m.cols(); ++c, i += sizeof(float)) {
+      const float v = float(m(r, c));
+      std::memcpy(bytes.data() + i, &v, sizeof v);
     }
-  j["data"] = std::move(data);
+  j["data"] = nlohmann::json::binary(std::move(bytes));
   return j;
 }
 
@@ -50,7 +53,10 @@ M read_matrix(const nlohmann::json& j, const std::string& key, const std::string
   const std::string name = where + "." + key;
   long rows = get<long>(m, "rows", name), cols = get<long>(m, "cols", name);
   const auto& data = field(m, "data", name);
-  if (rows < 0 || cols < 0 || !data.is_array() || data.size() != size_t(rows * cols))
+  // Binary: raw float32 (CBOR model files); an array: the values of a JSON model file (before CBOR).
+  const size_t n = data.is_binary() ? data.get_binary().size() / sizeof(float) : data.size();
+  if (rows < 0 || cols < 0 || !(data.is_array() || data.is_binary()) || n != size_t(rows * cols) ||
+      (data.is_binary() && data.get_binary().size() % sizeof(float) != 0))
     throw InputError("model file: " + name + ": expected " + std::to_string(rows) + " x " + std::to_string(cols) +
                      " values");
   if constexpr (M::ColsAtCompileTime == 1) {
@@ -61,14 +67,23 @@ M read_matrix(const nlohmann::json& j, const std::string& key, const std::string
     out.resize(rows * cols);
   else
     out.resize(rows, cols);
+  auto value = [&](size_t i) -> double {
+    if (data.is_binary()) {
+      float v;
+      std::memcpy(&v, data.get_binary().data() + i * sizeof(float), sizeof v);
+      if (!std::isfinite(v)) throw InputError("model file: " + name + ": value " + std::to_string(i) + " is not finite");
+      return v;
+    }
+    if (!data[i].is_number()) throw InputError("model file: " + name + ": value " + std::to_string(i) + " is not a number");
+    return data[i].get<double>();
+  };
   size_t i = 0;
   for (long r = 0; r < rows; ++r)
     for (long c = 0; c < cols; ++c, ++i) {
-      if (!data[i].is_number()) throw InputError("model file: " + name + ": value " + std::to_string(i) + " is not a number");
       if constexpr (M::ColsAtCompileTime == 1)
-        out(Eigen::Index(i)) = typename M::Scalar(data[i].get<double>());
+        out(Eigen::Index(i)) = typename M::Scalar(value(i));
       else
-        out(r, c) = typename M::Scalar(data[i].get<double>());
+        out(r, c) = typename M::Scalar(value(i));
     }
   return out;
 }

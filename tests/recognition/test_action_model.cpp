@@ -5,6 +5,9 @@
 #include "test_support.hpp"
 #include "thesis_setting.hpp"
 
+#include <nlohmann/json.hpp>
+
+#include <cstring>
 #include <fstream>
 
 using namespace actiond;
@@ -65,30 +68,83 @@ TEST_CASE("a model file round-trips: the loaded model predicts exactly as the sa
   }
 }
 
+namespace {
+
+// The model file as a JSON value (it is CBOR), and back.
+nlohmann::json read_model_json(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return nlohmann::json::from_cbor(f);
+}
+void write_model_json(const std::string& path, const nlohmann::json& j) {
+  const auto bytes = nlohmann::json::to_cbor(j);
+  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(bytes.data()),
+                                                                std::streamsize(bytes.size()));
+}
+
+// Every float block of a model written as the JSON arrays of model files before CBOR.
+void blocks_to_arrays(nlohmann::json& j) {
+  if (j.is_binary()) {
+    std::vector<double> v(j.get_binary().size() / sizeof(float));
+    for (size_t i = 0; i < v.size(); ++i) {
+      float f;
+      std::memcpy(&f, j.get_binary().data() + i * sizeof(float), sizeof f);
+      v[i] = f;
+    }
+    j = v;
+  } else if (j.is_structured()) {
+    for (auto& e : j) blocks_to_arrays(e);
+  }
+}
+
+}  // namespace
+
 TEST_CASE("loading a broken model file gives a clear error") {
   auto dir = test::scratch_dir("action_model_errors");
   auto path = (dir / "m.model").string();
   small_model("nn").save(path);
-  std::string text;
+  std::string bytes;
   {
-    std::ifstream f(path);
-    text.assign(std::istreambuf_iterator<char>(f), {});
+    std::ifstream f(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(f), {});
   }
-  auto write = [&](const std::string& t) {
-    std::ofstream f(path, std::ios::trunc);
-    f << t;
-  };
-  write(text.substr(0, text.size() / 2));
-  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("not a JSON model file"), InputError);
-  std::string v2 = text;
-  v2.replace(v2.find("\"version\":1"), 11, "\"version\":7");
-  write(v2);
+  const nlohmann::json j = read_model_json(path);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2);
+  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("not a model file (CBOR"), InputError);
+  std::ofstream(path, std::ios::trunc) << "{\"format\": ";
+  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("not a model file (JSON"), InputError);
+  nlohmann::json v7 = j;
+  v7["version"] = 7;
+  write_model_json(path, v7);
   CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("version 7"), InputError);
-  std::string nox = text;
-  nox.replace(nox.find("\"nx\":2"), 6, "\"nx\":3");  // descriptor no longer matches the arrays
-  write(nox);
+  nlohmann::json nx = j;
+  nx["descriptor"]["nx"] = 3;  // the descriptor no longer matches the arrays
+  write_model_json(path, nx);
   CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("normaliser"), InputError);
+  nlohmann::json odd = j;
+  odd["pca"]["mean"]["data"].get_binary().pop_back();  // not a whole number of floats
+  write_model_json(path, odd);
+  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("pca.mean"), InputError);
   CHECK_THROWS_WITH_AS(ActionModel::load((dir / "absent.model").string()), doctest::Contains("cannot open"), InputError);
+}
+
+TEST_CASE("a JSON model file (the format before CBOR) still loads and predicts as the CBOR one") {
+  auto dir = test::scratch_dir("action_model_json");
+  const auto cbor = (dir / "m.model").string(), text = (dir / "old.model").string();
+  ActionModel m = small_model("nn");
+  m.save(cbor);
+  nlohmann::json j = read_model_json(cbor);
+  blocks_to_arrays(j);
+  std::ofstream(text) << j.dump() << "\n";
+  ActionModel a = ActionModel::load(cbor), b = ActionModel::load(text);
+  CHECK(b.classes == a.classes);
+  CHECK(b.sequence_size() == a.sequence_size());
+  Prediction pa, pb;
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::VectorXf s = Eigen::VectorXf::Constant(a.sequence_size(), 0.1f * float(i));
+    a.predict(s, pa), b.predict(s, pb);
+    CHECK(pa.label == pb.label);
+    CHECK(pa.confidence == doctest::Approx(pb.confidence).epsilon(1e-6));
+  }
 }
 
 TEST_CASE("a model that does not fit the config is refused, naming each key") {

@@ -112,8 +112,7 @@ TEST_CASE("linear discriminants: a shared covariance discounts the nuisance dime
     CHECK(a.label == b.label);
     CHECK(a.confidence == doctest::Approx(b.confidence).epsilon(1e-3));
   }
-  j["bias"]["data"].push_back(0.0);
-  j["bias"]["rows"] = 4;
+  j["bias"]["rows"] = 4;  // 3 values stored, 4 announced
   CHECK_THROWS_WITH_AS(classifier_from_json(j), doctest::Contains("classifier.bias"), actiond::InputError);
 }
 

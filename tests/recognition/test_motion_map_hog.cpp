@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <numeric>
 
@@ -330,19 +331,27 @@ TEST_CASE("a dmm-hog model with the profile and the kelm block kernel round-trip
   // A file whose blocks are not the pooling's is refused, even when the classifier itself is
   // consistent (here: the profile's block, kept as it is, split in two).
   {
-    std::ifstream in(path);
-    nlohmann::json j = nlohmann::json::parse(in);
+    std::ifstream in(path, std::ios::binary);
+    nlohmann::json j = nlohmann::json::from_cbor(in);
     auto& blocks = j["classifier"]["blocks"];
     nlohmann::json first = blocks.back(), second = first;
     REQUIRE(first["basis"]["rows"] == 0);
-    const std::vector<double> mean = first["mean"]["data"];
+    const auto& raw = first["mean"]["data"].get_binary();
+    std::vector<float> mean(raw.size() / sizeof(float));
+    std::memcpy(mean.data(), raw.data(), raw.size());
     const size_t half = mean.size() / 2;
     first["width"] = half, second["width"] = mean.size() - half;
-    first["mean"] = {{"rows", half}, {"cols", 1}, {"data", std::vector<double>(mean.begin(), mean.begin() + ptrdiff_t(half))}};
-    second["mean"] = {{"rows", mean.size() - half}, {"cols", 1}, {"data", std::vector<double>(mean.begin() + ptrdiff_t(half), mean.end())}};
+    auto floats = [](const float* p, size_t n) {  // a float block as the model file stores it
+      std::vector<std::uint8_t> b(n * sizeof(float));
+      std::memcpy(b.data(), p, b.size());
+      return nlohmann::json::binary(std::move(b));
+    };
+    first["mean"] = {{"rows", half}, {"cols", 1}, {"data", floats(mean.data(), half)}};
+    second["mean"] = {{"rows", mean.size() - half}, {"cols", 1}, {"data", floats(mean.data() + half, mean.size() - half)}};
     blocks.back() = first;
     blocks.push_back(second);
-    std::ofstream(path) << j.dump();
+    const auto bytes = nlohmann::json::to_cbor(j);
+    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
   }
   CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("expected the pooling's 10 blocks"), InputError);
   RecognitionParams other = params;
