@@ -65,6 +65,7 @@ find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 # new (tests/alloc_count.hpp), whose inlined new would meet other files' deletes
 # (-Wmismatched-new-delete).
 set_source_files_properties(src/app/pipeline.cpp src/io/mat_file.cpp src/io/rgbd_file.cpp src/service/server.cpp
+                            src/service/frame_picture.cpp tests/service/test_frame_picture.cpp
                             src/sim/renderer.cpp src/sim/scene.cpp src/sim/scene_builder.cpp
                             tests/app/test_pipeline_alloc.cpp tests/flow/test_flow_parts.cpp
                             tests/recognition/test_recognizer_alloc.cpp
@@ -98,6 +99,23 @@ actiond_module(tracking DEPS actiond_perception)
 actiond_module(flow DEPS actiond_tracking)
 actiond_module(recognition DEPS actiond_flow)
 actiond_module(service DEPS actiond_core PkgConfig::LIBEVENT PkgConfig::SQLITE3 PkgConfig::OPENSSL)
+# The web view and the OpenAPI document, compiled into the service (cmake/embed_files.cmake).
+set(web_entries "/=${CMAKE_SOURCE_DIR}/web/index.html=text/html"
+                "/app.js=${CMAKE_SOURCE_DIR}/web/app.js=text/javascript"
+                "/style.css=${CMAKE_SOURCE_DIR}/web/style.css=text/css"
+                "/api/v1/openapi.json=${CMAKE_SOURCE_DIR}/docs/openapi.json=application/json")
+set(web_files)
+foreach(e ${web_entries})
+  string(REPLACE "=" ";" parts "${e}")
+  list(GET parts 1 f)
+  list(APPEND web_files ${f})
+endforeach()
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/web_assets_data.cpp
+                   COMMAND ${CMAKE_COMMAND} "-DOUT=${CMAKE_BINARY_DIR}/generated/web_assets_data.cpp"
+                           "-DENTRIES=${web_entries}" -P ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+                   DEPENDS ${web_files} ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake VERBATIM
+                   COMMENT "embedding web/ and docs/openapi.json")
+target_sources(actiond_service PRIVATE ${CMAKE_BINARY_DIR}/generated/web_assets_data.cpp)
 actiond_module(app DEPS actiond_io actiond_sim actiond_recognition actiond_service tomlplusplus::tomlplusplus)
 
 # Everything, for the daemon and the tools.
@@ -117,6 +135,24 @@ foreach(src ${tool_srcs})
   file(GLOB parts CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/${name}/*.cpp)
   target_sources(actiond-${name} PRIVATE ${parts})
   target_include_directories(actiond-${name} PRIVATE ${CMAKE_SOURCE_DIR}/tools)
+endforeach()
+
+# The shipped models beside the binaries (build/models, the first place the daemon looks), as the
+# package has them in /usr/share/actiond/models: a build folder anywhere finds them.
+file(GLOB model_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*.model)
+set(model_copies)
+foreach(m ${model_files})
+  get_filename_component(n ${m} NAME)
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/models/${n} DEPENDS ${m}
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${m} ${CMAKE_BINARY_DIR}/models/${n}
+                     COMMENT "models/${n} beside the binaries")
+  list(APPEND model_copies ${CMAKE_BINARY_DIR}/models/${n})
+endforeach()
+add_custom_target(actiond_models ALL DEPENDS ${model_copies})
+add_dependencies(actiond actiond_models)
+foreach(src ${tool_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_dependencies(actiond-${name} actiond_models)
 endforeach()
 
 # The bench's subcommands (tools/bench/*.cpp) each register themselves through the same names in
@@ -155,6 +191,7 @@ if(ACTIOND_TESTS)
         ACTIOND_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
         ACTIOND_BINARY_DIR="${CMAKE_BINARY_DIR}"
         ACTIOND_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+      add_dependencies(test_${module} actiond_models)
       add_test(NAME ${module} COMMAND test_${module})
       set_tests_properties(${module} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1")
     endif()
@@ -180,6 +217,8 @@ if(ACTIOND_TESTS)
   target_compile_definitions(test_io PRIVATE
     ACTIOND_ONI_VIRTUAL_CAMERA="$<TARGET_FILE:actiond_oni_virtual_camera>")
 endif()
+
+include(cmake/packaging.cmake)
 
 if(ACTIOND_FUZZ)
   # tests/fuzz/<name>.cpp becomes fuzz_<name> (libFuzzer's main). The targets exercise readers of the

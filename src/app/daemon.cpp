@@ -1,5 +1,6 @@
 #include "actiond/app/daemon.hpp"
 
+#include "actiond/app/frame_picture_source.hpp"
 #include "actiond/app/frame_queue.hpp"
 #include "actiond/app/model_locator.hpp"
 #include "actiond/app/open_input.hpp"
@@ -14,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -122,18 +124,19 @@ int run_daemon(Config config, const RunOptions& options) {
   install_signal_handlers();
   g_stop = false;
 
+  // The model first: a box without one refuses to start before it opens the camera.
+  const LocatedModel located = load_located_model(config.general.model, config.recognition);
+  const std::string& model_path = located.path;
+  const std::shared_ptr<const recognition::ActionModel>& model = located.model;
+  if (!model)
+    logger->warn("model = \"none\": no action model, only the global cues label actions");
+  else
+    logger->info("model: {} ({} classes)", model_path, model->classes.size());
+
   io::SourceOptions source_options = config.source;
   if (options.fast) source_options.paced = false;
   std::unique_ptr<io::FrameSource> source = open_input(config.general.input, source_options);
   logger->info("input: {}", source->describe());
-
-  const LocatedModel located = load_located_model(config.general.model, config.recognition, "actiond");
-  const std::string& model_path = located.path;
-  const std::shared_ptr<const recognition::ActionModel>& model = located.model;
-  if (!model)
-    logger->warn("no action model found (set `model` in the config): only the global cues label actions");
-  else
-    logger->info("model: {} ({} classes)", model_path, model->classes.size());
 
   const double time_base = wall_seconds();
   PipelineOptions pipeline_options;
@@ -143,6 +146,7 @@ int run_daemon(Config config, const RunOptions& options) {
   std::unique_ptr<service::Server> server;
   if (!options.headless && config.service.enabled) {
     server = std::make_unique<service::Server>(config.service, make_option_table(config).values());
+    server->set_model({model_path, model ? model->classes : std::vector<std::string>{}});
     server->start();
     logger->info("serving on {} (port {})", config.service.listen, server->port());
   }
@@ -186,10 +190,19 @@ int run_daemon(Config config, const RunOptions& options) {
   uint64_t frames = 0, events = 0, headless_ids = 0;
   bool finished = false;
 
-  auto emit = [&](const std::vector<service::Event>& evs) {
+  // The newest frame's picture (the web view's depth view, at most 5 a second) and the pictures
+  // kept with action_started and alert events. Buffers reused: no allocation per frame.
+  service::FramePicture picture;
+  std::vector<uint32_t> picture_pixels;
+  int64_t last_picture_ns = 0;
+
+  // `frame_picture`: the picture of the frame the events happened at (null: none, e.g. at the end).
+  auto emit = [&](const std::vector<service::Event>& evs, const service::FramePicture* frame_picture) {
     for (const auto& e : evs) {
       service::Event copy = e;
-      copy.id = server ? server->publish(e) : ++headless_ids;  // headless: ids of this run
+      if (server && frame_picture && service::keeps_snapshot(e.type))
+        copy.snapshot_png = event_snapshot_png(*frame_picture, e.track);
+      copy.id = server ? server->publish(copy) : ++headless_ids;  // headless: ids of this run
       ++events;
       print_line(service::to_json(copy));
     }
@@ -208,11 +221,20 @@ int run_daemon(Config config, const RunOptions& options) {
       busy_s += (monotonic_ns() - t0) * 1e-9;
       ++frames;
       if (options.print_frames) print_line(frame_line(frame->index, pipeline.stream_time(), pipeline.people()));
-      emit(pipeline.events());
+      const bool snapshots = std::any_of(pipeline.events().begin(), pipeline.events().end(),
+                                         [](const service::Event& e) { return service::keeps_snapshot(e.type); });
+      const bool picture_due = monotonic_ns() - last_picture_ns >= 200'000'000;
+      if (server && (snapshots || picture_due))
+        fill_frame_picture(*frame, pipeline, time_base + pipeline.stream_time(), picture, picture_pixels);
+      if (server && picture_due) {
+        server->update_frame(picture);
+        last_picture_ns = monotonic_ns();
+      }
+      emit(pipeline.events(), server && snapshots ? &picture : nullptr);
       queue.recycle(std::move(*frame));
     } else if (queue.closed_and_empty() && !finished) {
       pipeline.finish();  // the recording ended: close open actions and tracks
-      emit(pipeline.events());
+      emit(pipeline.events(), nullptr);
       finished = true;
       std::string state = source_failed ? "failed" : "ended";
       {
@@ -235,7 +257,7 @@ int run_daemon(Config config, const RunOptions& options) {
       }
       st.camera_ok = st.camera_state == "connected" || st.camera_state == "playing" || st.camera_state == "ended";
       st.source = config.general.input;
-      st.model = model_path.empty() ? "none" : model_path;
+      st.model = model_path;
       st.fps = busy_s > 0 ? frames / busy_s : 0;
       st.frames = frames;
       st.dropped_frames = queue.dropped();
@@ -254,7 +276,7 @@ int run_daemon(Config config, const RunOptions& options) {
   capture.join();
   if (!finished) {
     pipeline.finish();
-    emit(pipeline.events());
+    emit(pipeline.events(), nullptr);
   }
   if (server) server->stop(std::chrono::seconds(5));
   const double wall_s = (monotonic_ns() - started_ns) * 1e-9;

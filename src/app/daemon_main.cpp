@@ -1,9 +1,11 @@
 #include "actiond/app/daemon_main.hpp"
 
 #include "actiond/app/config.hpp"
+#include "actiond/app/config_reference.hpp"
 #include "actiond/app/daemon.hpp"
 #include "actiond/core/error.hpp"
 #include "actiond/core/log.hpp"
+#include "actiond/core/log_format.hpp"
 #include "actiond/version.hpp"
 
 #include <cstdio>
@@ -23,7 +25,8 @@ options:
                            e.g. --set recognition.descriptor.facing=cloud
   --input URI              frame source (overrides `input`): openni://[SERIAL|Dummy], FILE.oni,
                            FILE.rgbd, FILE.pcd, DIR (of PCD files), tum:DIR, seq:DIR, synth:k=v,...
-  --model FILE             action model (overrides `model`; default: the shipped scenes-dmm model)
+  --model FILE             action model (overrides `model`; default: the shipped scenes-dmm model;
+                           `none`: no model, the global cues only)
   --headless               no sockets: JSON lines on stdout (events, and frames with --print frames);
                            ends at the end of a recording with a summary line
   --print frames           headless: also print one `frame` line per frame
@@ -32,10 +35,24 @@ options:
   --masks                  take people from the recording's instance masks, not the detector
   --check-config FILE      validate FILE and exit (0 = valid)
   --print-default-config   print the default configuration file and exit
+  --print-config-reference print the configuration reference (markdown, docs/configuration.md) and exit
   --log-level LEVEL        trace, debug, info, warn, error, off (overrides the config)
   --version                print the version and exit
   --help                   print this help and exit
 )";
+
+// An error line on stderr; under journald every line of it carries the priority (a config error
+// lists its problems one a line), so `journalctl -p err` shows them all.
+void print_error(spdlog::level::level_enum level, const std::string& text) {
+  const std::string prefix = log::line_prefix(level);
+  std::string out = prefix + "actiond: ";
+  for (char c : text) {
+    out += c;
+    if (c == '\n') out += prefix;
+  }
+  out += '\n';
+  std::fputs(out.c_str(), stderr);
+}
 
 }  // namespace
 
@@ -56,6 +73,10 @@ int daemon_main(int argc, char** argv) {
         return 0;
       } else if (a == "--print-default-config") {
         std::fputs(default_config_text().c_str(), stdout);
+        return 0;
+      } else if (a == "--print-config-reference") {
+        Config defaults;
+        std::fputs(config_reference_markdown(make_option_table(defaults)).c_str(), stdout);
         return 0;
       } else if (a == "--check-config") {
         std::string path = value("--check-config");
@@ -85,23 +106,24 @@ int daemon_main(int argc, char** argv) {
       } else if (a == "--masks") {
         run.use_masks = true;
       } else {
-        std::fprintf(stderr, "actiond: unknown option '%s' (see --help)\n", a.c_str());
+        print_error(spdlog::level::err, "unknown option '" + a + "' (see --help)");
         return 2;
       }
     } catch (const InputError& e) {
-      std::fprintf(stderr, "actiond: %s\n", e.what());
+      print_error(spdlog::level::err, e.what());
       return 2;
     }
   }
   try {
     Config config = effective_config(run);
+    log::set_format(config.general.log_format);
     log::set_level(config.general.log_level);
     return run_daemon(std::move(config), run);
   } catch (const InputError& e) {
-    std::fprintf(stderr, "actiond: %s\n", e.what());
+    print_error(spdlog::level::err, e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "actiond: fatal: %s\n", e.what());
+    print_error(spdlog::level::critical, std::string("fatal: ") + e.what());
     return 1;
   }
 }

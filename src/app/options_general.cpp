@@ -6,7 +6,10 @@ void bind_general_options(OptionTable& t, GeneralParams& p, io::SourceOptions& s
   t.section("", "General");
   t.add("input", p.input, "frame source URI: openni://[SERIAL|Dummy], FILE.oni, FILE.rgbd, FILE.pcd, tum:DIR, seq:DIR, synth:k=v,...");
   t.add("log_level", p.log_level, "log level", {"trace", "debug", "info", "warn", "error", "off"});
-  t.add("model", p.model, "action model file; empty = the default model shipped with actiond");
+  t.add("log_format", p.log_format,
+        "stderr lines: text (time, level), or journal (a <priority> prefix journald reads, for journalctl -p); auto = journal when stderr is the journal (JOURNAL_STREAM)",
+        {"auto", "text", "journal"});
+  t.add("model", p.model, "action model file, or the name of a shipped model; empty = the default scenes-dmm.model; \"none\" = no model, the global cues only (the daemon refuses to start when the model is not found)");
   t.section("source", "Frame source");
   t.add("paced", s.paced, "recordings: deliver frames at their recorded rate (false = as fast as possible)");
   t.add("loop", s.loop, "recordings: start again at the end");

@@ -32,6 +32,9 @@ nlohmann::json to_json(const Event& e) {
   j["start_time"] = e.start_time;
   j["end_time"] = e.end_time ? nlohmann::json(*e.end_time) : nlohmann::json(nullptr);
   j["position"] = vec(e.position);
+  j["snapshot"] = e.has_snapshot || !e.snapshot_png.empty()
+                      ? nlohmann::json("/api/v1/events/" + std::to_string(e.id) + "/snapshot.png")
+                      : nlohmann::json(nullptr);
   return j;
 }
 
@@ -54,6 +57,7 @@ Event event_from_json(const nlohmann::json& j) {
     const auto& p = need("position");
     if (!p.is_array() || p.size() != 3) throw InputError("event: 'position' must be [x, y, z]");
     e.position = {p[0].get<float>(), p[1].get<float>(), p[2].get<float>()};
+    e.has_snapshot = j.contains("snapshot") && j.at("snapshot").is_string();
   } catch (const nlohmann::json::exception& ex) {
     throw InputError(std::string("event: ") + ex.what());
   }

@@ -38,6 +38,11 @@ class Statement {
     sqlite3_reset(st_);
     sqlite3_clear_bindings(st_);
   }
+  void bind_blob(int i, const std::string& v) { sqlite3_bind_blob(st_, i, v.data(), int(v.size()), SQLITE_TRANSIENT); }
+  std::string blob(int c) const {
+    auto* p = static_cast<const char*>(sqlite3_column_blob(st_, c));
+    return p ? std::string(p, size_t(sqlite3_column_bytes(st_, c))) : std::string();
+  }
   int64_t i64(int c) const { return sqlite3_column_int64(st_, c); }
   double f64(int c) const { return sqlite3_column_double(st_, c); }
   bool null(int c) const { return sqlite3_column_type(st_, c) == SQLITE_NULL; }
@@ -52,7 +57,9 @@ class Statement {
   sqlite3_stmt* st_ = nullptr;
 };
 
-constexpr const char* event_columns = "id, type, track, action, confidence, start_time, end_time, x, y, z";
+constexpr const char* event_columns =
+    "id, type, track, action, confidence, start_time, end_time, x, y, z, "
+    "EXISTS (SELECT 1 FROM event_snapshots WHERE event_id = events.id)";
 
 Event read_event(const Statement& s) {
   Event e;
@@ -68,6 +75,7 @@ Event read_event(const Statement& s) {
   e.start_time = s.f64(5);
   if (!s.null(6)) e.end_time = s.f64(6);
   e.position = {float(s.f64(7)), float(s.f64(8)), float(s.f64(9))};
+  e.has_snapshot = s.i64(10) != 0;
   return e;
 }
 
@@ -155,6 +163,11 @@ void EventStore::migrate() {
       throw;
     }
   }
+  // Event snapshots: a table beside the events that only adds (a store without it gains it, an
+  // older actiond ignores it), so it needs no schema version; deleted with its event.
+  exec(R"(CREATE TABLE IF NOT EXISTS event_snapshots (
+            event_id INTEGER PRIMARY KEY REFERENCES events(id) ON DELETE CASCADE,
+            png BLOB NOT NULL))");
 }
 
 uint64_t EventStore::next_id() const {
@@ -186,6 +199,12 @@ void EventStore::commit(const std::vector<Event>& events, const std::vector<Webh
       ins.bind(10, double(e.position.y()));
       ins.bind(11, double(e.position.z()));
       ins.run();
+      if (!e.snapshot_png.empty()) {
+        Statement snap(db_, path_, "INSERT INTO event_snapshots (event_id, png) VALUES (?1, ?2)");
+        snap.bind(1, int64_t(e.id));
+        snap.bind_blob(2, e.snapshot_png);
+        snap.run();
+      }
     }
     Statement q(db_, path_, "INSERT OR IGNORE INTO webhook_queue (endpoint, event_id, attempts, next_attempt) VALUES (?1, ?2, ?3, ?4)");
     for (const auto& d : deliveries) {
@@ -237,6 +256,13 @@ std::optional<Event> EventStore::get(uint64_t id) const {
   s.bind(1, int64_t(id));
   if (!s.step()) return std::nullopt;
   return read_event(s);
+}
+
+std::optional<std::string> EventStore::snapshot(uint64_t id) const {
+  Statement s(db_, path_, "SELECT png FROM event_snapshots WHERE event_id = ?1");
+  s.bind(1, int64_t(id));
+  if (!s.step()) return std::nullopt;
+  return s.blob(0);
 }
 
 size_t EventStore::count() const {

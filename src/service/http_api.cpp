@@ -1,5 +1,7 @@
 #include "actiond/service/http_api.hpp"
 
+#include "actiond/service/web_view.hpp"
+
 #include "actiond/core/clock.hpp"
 #include "actiond/core/error.hpp"
 #include "actiond/service/crypto.hpp"
@@ -230,12 +232,14 @@ HttpResponse upgrade_stream(evhttp_request* req, const ApiContext& c, const Http
     return api_error(400, "bad_request", "Sec-WebSocket-Key must be the base64 of 16 bytes");
   // Browsers always send Origin; a page from an origin not allowed must not read the stream
   // (cross-site WebSocket hijacking). Other clients send none.
-  const std::string origin = header(req, "Origin");
-  if (!origin.empty() && !origin_allowed(*c.params, origin))
+  // The daemon's own web view (same origin: the page was served by this host) is always allowed.
+  const std::string origin = header(req, "Origin"), host = header(req, "Host");
+  const bool same_origin = !host.empty() && (origin == "http://" + host || origin == "https://" + host);
+  if (!origin.empty() && !same_origin && !origin_allowed(*c.params, origin))
     return api_error(403, "forbidden", "origin '" + origin.substr(0, 100) + "' is not in service.cors_origins");
   parse_types(q);
   HttpResponse r;
-  r.status = 101;
+  r.status = 101;  // the server answers the subprotocol (web_view.hpp) as it switches
   return r;
 }
 
@@ -402,8 +406,12 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
       {"/api/v1/config", {}},
       {"/api/v1/metrics", {}},
       {"/api/v1/stream", {"action", "type", "access_token"}},
+      {"/api/v1/frame.png", {}},
+      {"/api/v1/model", {}},
+      {"/api/v1/events/{id}/snapshot.png", {}},
   };
-  auto route = routes.find(path);
+  const std::optional<uint64_t> snapshot_id = snapshot_route(path);
+  auto route = routes.find(snapshot_id ? "/api/v1/events/{id}/snapshot.png" : path);
   HttpResponse r;
   const std::string origin = header(req, "Origin");
   const bool cors = origin_allowed(p, origin);
@@ -413,6 +421,8 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
   if (cmd != EVHTTP_REQ_GET && cmd != EVHTTP_REQ_HEAD && cmd != EVHTTP_REQ_OPTIONS) {
     r = api_error(405, "method_not_allowed", "the API is read-only: use GET");
     r.headers.emplace_back("Allow", allow_methods);
+  } else if (const WebAsset* asset = find_web_asset(path); asset && cmd != EVHTTP_REQ_OPTIONS) {
+    r = asset_response(*asset);  // the web view and the API document: no token (the page asks for it)
   } else if (route == routes.end()) {
     r = api_error(404, "not_found", "no such endpoint: " + path.substr(0, 200) + " (the API is under /api/v1/)");
   } else if (cmd == EVHTTP_REQ_OPTIONS) {
@@ -432,9 +442,14 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
         const std::string auth = header(req, "Authorization");
         if (auth.size() > 7 && strncasecmp(auth.c_str(), "Bearer ", 7) == 0)
           authorised = constant_time_equal(auth.substr(7), *c.token);
-        // Browsers cannot set headers on a WebSocket: the stream also takes ?access_token=.
-        if (!authorised && path == "/api/v1/stream" && query.has("access_token"))
-          authorised = constant_time_equal(query.values.at("access_token"), *c.token);
+        // Browsers cannot set headers on a WebSocket: the stream also takes the token as the
+        // subprotocol bearer.TOKEN (the web view's way), or as ?access_token= (which ends up in logs).
+        if (!authorised && path == "/api/v1/stream") {
+          const std::string offered = subprotocol_token(header(req, "Sec-WebSocket-Protocol"));
+          if (!offered.empty()) authorised = constant_time_equal(offered, *c.token);
+          if (!authorised && query.has("access_token"))
+            authorised = constant_time_equal(query.values.at("access_token"), *c.token);
+        }
       }
       if (!authorised) {
         r = api_error(401, "unauthorized", "a valid 'Authorization: Bearer TOKEN' header is required");
@@ -449,6 +464,12 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
         r = get_events(c, query);
       } else if (path == "/api/v1/config") {
         r = get_config(c);
+      } else if (path == "/api/v1/frame.png") {
+        r = c.frame ? get_frame_png(*c.frame, c.monotonic_s) : api_error(503, "no_frame", "no frame yet");
+      } else if (path == "/api/v1/model") {
+        r = get_model(c.model ? *c.model : ModelInfo{});
+      } else if (snapshot_id) {
+        r = get_event_snapshot(*c.store, *snapshot_id);
       } else if (path == "/api/v1/metrics") {
         r.content_type = "text/plain; version=0.0.4; charset=utf-8";
         r.body = prometheus_metrics(c);

@@ -7,6 +7,8 @@
 #include "actiond/service/event_json.hpp"
 #include "actiond/service/event_store.hpp"
 #include "actiond/service/http_api.hpp"
+#include "actiond/service/latest_frame.hpp"
+#include "actiond/service/web_view.hpp"
 #include "actiond/service/webhook_dispatcher.hpp"
 #include "actiond/service/websocket_session.hpp"
 
@@ -337,6 +339,7 @@ struct Server::Impl {
   double tracks_time = 0;
   StatusSnapshot status;
   std::vector<std::pair<std::string, std::string>> config_values;  // redacted
+  ModelInfo model;
   bool accepting = false;
   std::chrono::milliseconds stop_deadline{0};
   bool stop_requested = false;
@@ -377,6 +380,7 @@ struct Server::Impl {
   bool shutting_down = false;
   double shutdown_deadline = 0;
   std::thread thread;
+  LatestFrame latest_frame;  // offered by the pipeline thread, encoded by the loop (its own lock)
 
   void teardown();
   void loop();
@@ -561,6 +565,10 @@ void Server::update_status(StatusSnapshot status) {
   std::lock_guard lock(impl_->mu);
   impl_->status = std::move(status);
 }
+
+void Server::update_frame(const FramePicture& picture) { impl_->latest_frame.offer(picture); }
+
+void Server::set_model(ModelInfo model) { impl_->model = std::move(model); }
 
 void Server::update_config_values(std::vector<std::pair<std::string, std::string>> values) {
   auto redacted = redact_config(std::move(values));
@@ -787,6 +795,9 @@ ApiContext Server::Impl::context() {
     c.status = status;
     c.config_values = config_values;
   }
+  c.frame = &latest_frame;
+  c.model = &model;  // set before start(), read-only after
+  c.monotonic_s = mono_s();
   c.store = store.get();
   c.uptime_s = mono_s() - started_mono;
   c.params = &p;
@@ -879,6 +890,9 @@ void Server::Impl::handle_stream(evhttp_request* req, const HttpQuery& q) {
   evhttp_add_header(out, "Upgrade", "websocket");
   evhttp_add_header(out, "Connection", "Upgrade");
   evhttp_add_header(out, "Sec-WebSocket-Accept", websocket_accept_key(key).c_str());
+  // A client that offers subprotocols must get one back (browsers fail the connection otherwise).
+  const char* offered = evhttp_find_header(evhttp_request_get_input_headers(req), "Sec-WebSocket-Protocol");
+  if (offered && offers_stream_protocol(offered)) evhttp_add_header(out, "Sec-WebSocket-Protocol", kStreamProtocol);
   evhttp_send_reply_start(req, 101, "Switching Protocols");
   ++responses_by_class[1];
   evhttp_connection* conn = evhttp_request_get_connection(req);

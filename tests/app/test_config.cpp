@@ -1,4 +1,5 @@
 #include "actiond/app/config.hpp"
+#include "actiond/app/config_reference.hpp"
 #include "actiond/app/daemon.hpp"
 #include "actiond/core/error.hpp"
 #include "actiond/recognition/action_model.hpp"
@@ -31,6 +32,17 @@ std::string load_error(const std::string& text) {
 
 TEST_CASE("the shipped config file is the dump of the compiled-in defaults") {
   CHECK(read_text(test::source_dir() / "config/actiond.toml") == default_config_text());
+}
+
+TEST_CASE("docs/configuration.md is the reference generated from the option table") {
+  Config d;
+  CHECK(read_text(test::source_dir() / "docs/configuration.md") == config_reference_markdown(make_option_table(d)));
+}
+
+TEST_CASE("the shipped config file reads the camera: an installed box never publishes synthetic people") {
+  const Config c = load_config((test::source_dir() / "config/actiond.toml").string());
+  CHECK(c.general.input == "openni://");
+  CHECK(c.general.log_format == "auto");
 }
 
 TEST_CASE("the shipped config file loads and changes nothing") {
@@ -106,6 +118,7 @@ TEST_CASE("the demo (config/demo.toml) recognises with the defaults and serves o
   CHECK(demo.recognition.descriptor == d.recognition.descriptor);
   CHECK(demo.recognition.window == d.recognition.window);
   CHECK(demo.service.listen == "127.0.0.1:8080");
+  CHECK(demo.general.input == "build/demo/scene.rgbd");  // its own input: tools/demo's recording
 }
 
 TEST_CASE("a file may set a subset; the rest keep their defaults") {

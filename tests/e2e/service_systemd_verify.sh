@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # systemd-analyze verify on systemd/actiond.service (skipped, exit 77, without the tool).
-# The unit names /usr/local/bin/actiond and the user actiond; verify checks the binary exists,
+# The unit names /usr/bin/actiond and the user actiond; verify checks the binary exists,
 # so a copy of the unit pointing at the built binary is verified instead.
 set -euo pipefail
 build_dir=$1
@@ -11,7 +11,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 exe="$build_dir/actiond"
 [ -x "$exe" ] || exe=/bin/true   # the daemon may not be built in this build folder
-sed "s|/usr/local/bin/actiond|$exe|" "$unit" > "$tmp/actiond.service"
+sed "s|/usr/bin/actiond|$exe|" "$unit" > "$tmp/actiond.service"
 out=$(systemd-analyze verify --man=no "$tmp/actiond.service" 2>&1) || { echo "$out"; exit 1; }
 # verify prints warnings without failing: treat any line about our unit as a failure, except
 # the ones that depend on the machine (no such user here, no such binary).

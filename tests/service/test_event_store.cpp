@@ -139,6 +139,34 @@ TEST_CASE("the webhook queue lives in the store and follows its events") {
   CHECK(s.pending_deliveries().empty());
 }
 
+TEST_CASE("an event's snapshot is stored with it, flagged on every read, and deleted with it by retention") {
+  auto dir = test::scratch_dir("store_snapshots");
+  EventStore s((dir / "events.db").string());
+  Event with = make_event(1, EventType::action_started, 4, "pointing", 1000.0);
+  with.snapshot_png = std::string("\x89PNG\r\n\x1a\n", 8) + std::string(3000, '\0');
+  const Event without = make_event(2, EventType::action_ended, 4, "pointing", 5000.0);
+  s.commit({with, without}, {});
+  const auto events = s.query({});
+  REQUIRE(events.size() == 2);
+  CHECK(events[1].has_snapshot);  // oldest last
+  CHECK(events[1].snapshot_png.empty());  // queries never load the pictures
+  CHECK_FALSE(events[0].has_snapshot);
+  CHECK(s.get(1)->has_snapshot);
+  REQUIRE(s.snapshot(1).has_value());
+  CHECK(*s.snapshot(1) == with.snapshot_png);
+  CHECK_FALSE(s.snapshot(2).has_value());
+  CHECK(s.apply_retention(5000.0, 100.0, 0) == 1);  // event 1 is too old
+  CHECK_FALSE(s.snapshot(1).has_value());
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open((dir / "events.db").c_str(), &db) == SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, "SELECT COUNT(*) FROM event_snapshots", -1, &st, nullptr);
+  REQUIRE(sqlite3_step(st) == SQLITE_ROW);
+  CHECK(sqlite3_column_int(st, 0) == 0);  // no orphaned picture left behind
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+}
+
 TEST_CASE("a store from a newer actiond, or a file that is not a store, is refused with a message") {
   auto dir = test::scratch_dir("store_version");
   const std::string path = (dir / "events.db").string();

@@ -202,12 +202,12 @@ int bench_pipeline(const std::vector<std::string>& args) {
   app::Config config;
   if (!config_path.empty()) config = app::load_config(config_path);
   // As the daemon: --model, else the config's `model`, else the shipped default; refused when it
-  // does not fit the config.
+  // does not fit the config or is not found (`--model none`: the global cues only).
   if (!model_path.empty()) config.general.model = model_path;
-  const app::LocatedModel located = app::load_located_model(config.general.model, config.recognition, "actiond-bench");
+  const app::LocatedModel located = app::load_located_model(config.general.model, config.recognition);
   const auto& model = located.model;
   std::printf("whole pipeline per frame, one thread (Release build expected); model: %s\n",
-              located.path.empty() ? "none (global cues only)" : located.path.c_str());
+              located.model ? located.path.c_str() : "none (global cues only)");
 
   const int n = int(seconds * 30);
   std::vector<Case> list;

@@ -14,9 +14,10 @@
 namespace actiond::app {
 
 struct GeneralParams {
-  std::string input = "synth:people=3,seconds=60,seed=1";
+  std::string input = "openni://";  // the first camera OpenNI2 finds: what an installed box runs
   std::string log_level = "info";
-  std::string model = "";  // "" = the default model shipped with actiond
+  std::string log_format = "auto";  // auto: journald priority prefixes under systemd (log.hpp)
+  std::string model = "";  // "" = the default model shipped with actiond, "none" = no model
 };
 
 struct Config {

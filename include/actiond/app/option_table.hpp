@@ -50,6 +50,8 @@ class OptionTable {
     std::function<std::string()> dump;
     bool custom = false;
   };
+  const std::vector<Entry>& entries() const { return entries_; }
+  const std::vector<std::pair<std::string, std::string>>& sections() const { return sections_; }
 
  private:
   friend struct OptionLoader;

@@ -17,6 +17,12 @@ const char* to_string(EventType t);
 // Throws InputError naming the text when it is not one of the four names.
 EventType event_type_from_string(const std::string& s);
 
+// Whether events of this type keep a snapshot: action_started and every alert type (anything but
+// the start and end of a track and the end of an action), so a new alert type gets one too.
+inline bool keeps_snapshot(EventType t) {
+  return t != EventType::track_new && t != EventType::track_lost && t != EventType::action_ended;
+}
+
 // One per-person event (the shape of Frigate's new/end events). The same object goes to the
 // store, the WebSocket stream and the webhooks.
 struct Event {
@@ -28,6 +34,11 @@ struct Event {
   double start_time = 0; // Unix seconds: when the track appeared / the action started
   std::optional<double> end_time;  // Unix seconds: track_lost / action_ended only
   Eigen::Vector3f position = Eigen::Vector3f::Zero();  // metres (ground frame when known)
+  // A small picture of the moment (PNG; keeps_snapshot() types): the publisher sets the bytes,
+  // the store keeps them beside the event (GET /api/v1/events/{id}/snapshot.png) and deletes
+  // them with it. Events read back from the store have has_snapshot set and no bytes.
+  std::string snapshot_png;
+  bool has_snapshot = false;
 
   // The moment the event happened: end_time when known, else start_time (what ?since= filters).
   double time() const { return end_time ? *end_time : start_time; }

@@ -53,6 +53,8 @@ class EventStore {
   void commit(const std::vector<Event>& events, const std::vector<WebhookDelivery>& deliveries);
   std::vector<Event> query(const EventQuery& q) const;
   std::optional<Event> get(uint64_t id) const;
+  // The PNG stored with event `id` (Event::snapshot_png), or nullopt.
+  std::optional<std::string> snapshot(uint64_t id) const;
   size_t count() const;
 
   std::vector<WebhookDelivery> pending_deliveries() const;  // oldest event first

@@ -19,6 +19,9 @@ struct evhttp_request;
 
 namespace actiond::service {
 
+class LatestFrame;
+struct ModelInfo;
+
 struct MetricsSnapshot {
   uint64_t events_committed = 0, events_refused = 0, http_requests = 0, ws_clients = 0, ws_sent = 0, ws_slow = 0;
   std::array<uint64_t, 4> events_by_type{};     // by EventType
@@ -38,6 +41,9 @@ struct ApiContext {
   const ServiceParams* params = nullptr;
   const std::string* token = nullptr;  // "" = no auth
   MetricsSnapshot metrics;
+  LatestFrame* frame = nullptr;        // GET /api/v1/frame.png (null: 503)
+  const ModelInfo* model = nullptr;    // GET /api/v1/model (null: "none")
+  double monotonic_s = 0;              // now, for the frame's rate limit
 };
 
 struct HttpResponse {

@@ -18,7 +18,9 @@
 // transaction) before it sends any of them to WebSocket clients or queues their webhooks, so a
 // client never sees an event that a crash could lose.
 #include "actiond/service/event.hpp"
+#include "actiond/service/frame_picture.hpp"
 #include "actiond/service/params.hpp"
+#include "actiond/service/model_info.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -69,6 +71,11 @@ class Server {
   uint64_t publish(Event event);
   void update_tracks(std::vector<TrackSnapshot> tracks);
   void update_status(StatusSnapshot status);
+  // The newest frame for GET /api/v1/frame.png: copied into a buffer the server keeps (no
+  // allocation once it has the frame's size); encoded on the loop thread when a client asks.
+  void update_frame(const FramePicture& picture);
+  // What GET /api/v1/model shows; call before start().
+  void set_model(ModelInfo model);
   // Replaces what GET /config shows (e.g. after a SIGHUP reload).
   void update_config_values(std::vector<std::pair<std::string, std::string>> values);
 
