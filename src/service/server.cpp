@@ -213,6 +213,10 @@ void Server::update_status(StatusSnapshot status) {
   impl_->status = std::move(status);
 }
 
+void Server::update_frame(const FramePicture& picture) { impl_->latest_frame.offer(picture); }
+
+void Server::set_model(ModelInfo model) { impl_->model = std::move(model); }
+
 void Server::update_config_values(std::vector<std::pair<std::string, std::string>> values) {
   auto redacted = redact_config(std::move(values));
   std::lock_guard lock(impl_->mu);

@@ -1,4 +1,5 @@
 #include "actiond/core/log.hpp"
+#include "actiond/service/web_view.hpp"
 #include "server_impl.hpp"
 
 #include <event2/bufferevent.h>
@@ -70,6 +71,9 @@ ApiContext Server::Impl::context() {
     c.status = status;
     c.config_values = config_values;
   }
+  c.frame = &latest_frame;
+  c.model = &model;
+  c.monotonic_s = mono_s();
   c.store = store.get();
   c.uptime_s = mono_s() - started_mono;
   c.params = &p;
@@ -162,6 +166,9 @@ void Server::Impl::handle_stream(evhttp_request* req, const HttpQuery& q) {
   evhttp_add_header(out, "Upgrade", "websocket");
   evhttp_add_header(out, "Connection", "Upgrade");
   evhttp_add_header(out, "Sec-WebSocket-Accept", websocket_accept_key(key).c_str());
+  // A client that offers subprotocols must get one back (browsers fail the connection otherwise).
+  const char* offered = evhttp_find_header(evhttp_request_get_input_headers(req), "Sec-WebSocket-Protocol");
+  if (offered && offers_stream_protocol(offered)) evhttp_add_header(out, "Sec-WebSocket-Protocol", kStreamProtocol);
   evhttp_send_reply_start(req, 101, "Switching Protocols");
   ++responses_by_class[1];
   evhttp_connection* conn = evhttp_request_get_connection(req);

@@ -4,6 +4,7 @@
 #include "actiond/core/clock.hpp"
 #include "actiond/service/event_store.hpp"
 #include "actiond/service/http_api.hpp"
+#include "actiond/service/latest_frame.hpp"
 #include "actiond/service/request_guard.hpp"
 #include "actiond/service/server.hpp"
 #include "actiond/service/webhook_dispatcher.hpp"
@@ -42,6 +43,7 @@ struct Server::Impl {
   double tracks_time = 0;
   StatusSnapshot status;
   std::vector<std::pair<std::string, std::string>> config_values;  // redacted
+  ModelInfo model;  // set before start(), read-only after
   bool accepting = false;
   std::chrono::milliseconds stop_deadline{0};
   bool stop_requested = false;
@@ -82,6 +84,7 @@ struct Server::Impl {
   bool shutting_down = false;
   double shutdown_deadline = 0;
   std::thread thread;
+  LatestFrame latest_frame;  // offered by the pipeline thread, encoded by the loop (its own lock)
 
   void teardown();
   void loop();
