@@ -54,6 +54,7 @@ pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(OPENSSL REQUIRED IMPORTED_TARGET openssl)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 
 # A unity build (CMAKE_UNITY_BUILD=ON, what tools/check uses to stay within CI's time) compiles
@@ -97,7 +98,7 @@ actiond_module(perception DEPS actiond_core nanoflann::nanoflann)
 actiond_module(tracking DEPS actiond_perception)
 actiond_module(flow DEPS actiond_tracking)
 actiond_module(recognition DEPS actiond_flow)
-actiond_module(service DEPS actiond_core PkgConfig::LIBEVENT PkgConfig::SQLITE3 PkgConfig::OPENSSL)
+actiond_module(service DEPS actiond_core PkgConfig::LIBEVENT PkgConfig::SQLITE3 PkgConfig::OPENSSL PkgConfig::MOSQUITTO)
 actiond_module(app DEPS actiond_io actiond_sim actiond_recognition actiond_service tomlplusplus::tomlplusplus)
 
 # Everything, for the daemon and the tools.

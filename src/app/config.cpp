@@ -10,6 +10,7 @@ OptionTable make_option_table(Config& c) {
   bind_flow_options(t, c.flow);
   bind_recognition_options(t, c.recognition);
   bind_service_options(t, c.service);
+  bind_mqtt_options(t, c.mqtt);
   return t;
 }
 

@@ -8,7 +8,9 @@
 #include "actiond/core/error.hpp"
 #include "actiond/core/log.hpp"
 #include "actiond/recognition/action_model.hpp"
+#include "actiond/service/camera_name.hpp"
 #include "actiond/service/event_json.hpp"
+#include "actiond/service/mqtt_publisher.hpp"
 #include "actiond/service/server.hpp"
 #include "actiond/service/systemd_notify.hpp"
 
@@ -121,6 +123,7 @@ int run_daemon(Config config, const RunOptions& options) {
   auto logger = log::get("app");
   install_signal_handlers();
   g_stop = false;
+  const std::string camera_name = service::resolve_camera_name(config.general.name);
 
   io::SourceOptions source_options = config.source;
   if (options.fast) source_options.paced = false;
@@ -145,6 +148,14 @@ int run_daemon(Config config, const RunOptions& options) {
     server = std::make_unique<service::Server>(config.service, make_option_table(config).values());
     server->start();
     logger->info("serving on {} (port {})", config.service.listen, server->port());
+  }
+  // MQTT sends what the service committed: the store is its queue, so it needs the service.
+  std::unique_ptr<service::MqttPublisher> mqtt;
+  if (config.mqtt.enabled && !options.headless) {
+    if (!server) throw InputError("mqtt.enabled needs service.enabled = true (the event store is the MQTT queue)");
+    mqtt = std::make_unique<service::MqttPublisher>(config.mqtt, camera_name, service::resolve_store_path(config.service),
+                                                    model ? model->classes : std::vector<std::string>{});
+    mqtt->start();
   }
 
   // Capture thread: owns the source; never blocks the pipeline.
@@ -190,8 +201,11 @@ int run_daemon(Config config, const RunOptions& options) {
     for (const auto& e : evs) {
       service::Event copy = e;
       copy.id = server ? server->publish(e) : ++headless_ids;  // headless: ids of this run
+      if (mqtt) mqtt->notify(copy.id);
       ++events;
-      print_line(service::to_json(copy));
+      nlohmann::json line = service::to_json(copy);
+      line["name"] = camera_name;
+      print_line(line);
     }
   };
 
@@ -227,6 +241,7 @@ int run_daemon(Config config, const RunOptions& options) {
       last_status = monotonic_ns();
       std::vector<service::TrackSnapshot> tracks;
       for (auto& p : pipeline.people()) tracks.push_back(snapshot(p));
+      if (mqtt) mqtt->update_tracks(tracks, wall_seconds());
       server->update_tracks(std::move(tracks));
       service::StatusSnapshot st;
       {
@@ -256,7 +271,8 @@ int run_daemon(Config config, const RunOptions& options) {
     pipeline.finish();
     emit(pipeline.events());
   }
-  if (server) server->stop(std::chrono::seconds(5));
+  if (server) server->stop(std::chrono::seconds(5));  // commits what is left, then MQTT sends it
+  if (mqtt) mqtt->stop(std::chrono::seconds(2));
   const double wall_s = (monotonic_ns() - started_ns) * 1e-9;
   print_line({{"type", "summary"},
               {"frames", frames},

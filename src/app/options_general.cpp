@@ -4,6 +4,8 @@ namespace actiond::app {
 
 void bind_general_options(OptionTable& t, GeneralParams& p, io::SourceOptions& s) {
   t.section("", "General");
+  t.add("name", p.name,
+        "this camera's name, in every event, topic and metric: [a-z0-9_-], at most 64 (\"\" = the host name)");
   t.add("input", p.input, "frame source URI: openni://[SERIAL|Dummy], FILE.oni, FILE.rgbd, FILE.pcd, tum:DIR, seq:DIR, synth:k=v,...");
   t.add("log_level", p.log_level, "log level", {"trace", "debug", "info", "warn", "error", "off"});
   t.add("model", p.model, "action model file; empty = the default model shipped with actiond");

@@ -155,6 +155,19 @@ void EventStore::migrate() {
       throw;
     }
   }
+  if (version < 2) {
+    // A cursor per MQTT events topic instead of a row per event: the events table already holds
+    // the queue, in order; acknowledging moves one number.
+    exec("BEGIN IMMEDIATE");
+    try {
+      exec("CREATE TABLE mqtt_cursor (topic TEXT PRIMARY KEY, event_id INTEGER NOT NULL)");
+      exec("PRAGMA user_version = 2");
+      exec("COMMIT");
+    } catch (...) {
+      sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+      throw;
+    }
+  }
 }
 
 uint64_t EventStore::next_id() const {
@@ -276,6 +289,22 @@ size_t EventStore::remove_deliveries_except(const std::vector<std::string>& endp
   for (size_t i = 0; i < endpoints.size(); ++i) s.bind(int(i + 1), endpoints[i]);
   s.run();
   return size_t(sqlite3_changes(db_));
+}
+
+std::optional<uint64_t> EventStore::mqtt_cursor(const std::string& topic) const {
+  Statement s(db_, path_, "SELECT event_id FROM mqtt_cursor WHERE topic = ?1");
+  s.bind(1, topic);
+  if (!s.step()) return std::nullopt;
+  return uint64_t(s.i64(0));
+}
+
+void EventStore::set_mqtt_cursor(const std::string& topic, uint64_t event_id) {
+  Statement s(db_, path_,
+              "INSERT INTO mqtt_cursor (topic, event_id) VALUES (?1, ?2) "
+              "ON CONFLICT(topic) DO UPDATE SET event_id = excluded.event_id");
+  s.bind(1, topic);
+  s.bind(2, int64_t(event_id));
+  s.run();
 }
 
 int64_t EventStore::size_bytes() const {

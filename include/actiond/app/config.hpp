@@ -6,6 +6,7 @@
 #include "actiond/io/source_uri.hpp"
 #include "actiond/perception/params.hpp"
 #include "actiond/recognition/params.hpp"
+#include "actiond/service/mqtt_params.hpp"
 #include "actiond/service/params.hpp"
 #include "actiond/tracking/params.hpp"
 
@@ -14,6 +15,7 @@
 namespace actiond::app {
 
 struct GeneralParams {
+  std::string name = "";  // the camera's name; "" = the host name (service::resolve_camera_name)
   std::string input = "synth:people=3,seconds=60,seed=1";
   std::string log_level = "info";
   std::string model = "";  // "" = the default model shipped with actiond
@@ -27,6 +29,7 @@ struct Config {
   flow::FlowParams flow;
   recognition::RecognitionParams recognition;
   service::ServiceParams service;
+  service::MqttParams mqtt;
 };
 
 // Binders, one per module (each in its own file).
@@ -36,6 +39,7 @@ void bind_tracking_options(OptionTable& t, tracking::TrackingParams& p);
 void bind_flow_options(OptionTable& t, flow::FlowParams& p);
 void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p);
 void bind_service_options(OptionTable& t, service::ServiceParams& p);
+void bind_mqtt_options(OptionTable& t, service::MqttParams& p);
 
 // The schema bound to `config` (the table holds pointers into it: keep `config` alive).
 OptionTable make_option_table(Config& config);

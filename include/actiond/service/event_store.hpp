@@ -2,7 +2,8 @@
 // The event store: SQLite in WAL mode, so a committed event survives a crash of the process
 // (kill -9); with synchronous=FULL also a crash of the machine. The schema is versioned by PRAGMA
 // user_version with forward migrations. It also holds the webhook delivery queue, so that
-// deliveries survive a restart (at-least-once, with the same webhook-id).
+// deliveries survive a restart (at-least-once, with the same webhook-id), and the MQTT cursors:
+// per events topic, the last event the broker acknowledged (the events after it are its queue).
 // One thread uses a store at a time (the service's loop thread).
 #include "actiond/service/event.hpp"
 
@@ -35,7 +36,7 @@ struct WebhookDelivery {
 
 class EventStore {
  public:
-  static constexpr int schema_version = 1;
+  static constexpr int schema_version = 2;
 
   // Opens or creates the store and migrates it; throws InputError naming the file on failure
   // (unreadable, not a database, written by a newer actiond).
@@ -60,6 +61,10 @@ class EventStore {
   void remove_delivery(const std::string& endpoint, uint64_t event_id);  // delivered or given up
   // Drops the queues of endpoints that are no longer configured; returns how many rows.
   size_t remove_deliveries_except(const std::vector<std::string>& endpoints);
+
+  // The MQTT queue of an events topic is every stored event after its cursor (in id order).
+  std::optional<uint64_t> mqtt_cursor(const std::string& topic) const;  // nullopt: never set
+  void set_mqtt_cursor(const std::string& topic, uint64_t event_id);
 
   // Deletes events older than `max_age_s` before `now` (0 = no age limit), then the oldest
   // while the database holds more than `max_bytes` (0 = no size limit). Returns the number
