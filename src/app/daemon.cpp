@@ -1,6 +1,7 @@
 #include "actiond/app/daemon.hpp"
 
 #include "actiond/app/frame_queue.hpp"
+#include "actiond/app/latency_histogram.hpp"
 #include "actiond/app/model_locator.hpp"
 #include "actiond/app/open_input.hpp"
 #include "actiond/app/pipeline.hpp"
@@ -16,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -159,15 +161,21 @@ int run_daemon(Config config, const RunOptions& options) {
   }
 
   // Capture thread: owns the source; never blocks the pipeline.
-  FrameQueue queue(4, /*wait_when_full=*/!source->is_live());
+  const bool like_live = source->is_live() || (source_options.paced && source_options.drop_when_behind);
+  FrameQueue queue(4, /*wait_when_full=*/!like_live);
   std::atomic<bool> source_ended{false}, source_failed{false};
   std::string source_state = source->is_live() ? "connected" : "playing";
   std::mutex state_mutex;
+  // When each frame left the source (by index, in a ring longer than the queue): the summary's
+  // frame latency is from there to the end of its processing, queueing included.
+  std::array<std::atomic<int64_t>, 64> arrival_ns{};
+  LatencyHistogram frame_latency;
   std::thread capture([&] {
     while (!g_stop) {
       Frame f = queue.take_free();
       io::ReadStatus st = source->next(f);
       if (st == io::ReadStatus::Frame) {
+        arrival_ns[f.index % arrival_ns.size()] = monotonic_ns();
         queue.push(std::move(f));
         continue;
       }
@@ -219,7 +227,9 @@ int run_daemon(Config config, const RunOptions& options) {
     if (frame) {
       const int64_t t0 = monotonic_ns();
       pipeline.process(*frame);
-      busy_s += (monotonic_ns() - t0) * 1e-9;
+      const int64_t t1 = monotonic_ns();
+      busy_s += (t1 - t0) * 1e-9;
+      frame_latency.add((t1 - arrival_ns[frame->index % arrival_ns.size()]) * 1e-9);
       ++frames;
       if (options.print_frames) print_line(frame_line(frame->index, pipeline.stream_time(), pipeline.people()));
       emit(pipeline.events());
@@ -280,6 +290,8 @@ int run_daemon(Config config, const RunOptions& options) {
               {"events", events},
               {"dropped_frames", queue.dropped()},
               {"fps", busy_s > 0 ? frames / busy_s : 0.0},
+              {"frame_latency_p50_s", frame_latency.quantile(0.50)},
+              {"frame_latency_p99_s", frame_latency.quantile(0.99)},
               {"wall_seconds", wall_s},
               {"input_failed", bool(source_failed)}});
   return source_failed ? 1 : 0;

@@ -12,6 +12,8 @@ void bind_general_options(OptionTable& t, GeneralParams& p, io::SourceOptions& s
   t.section("source", "Frame source");
   t.add("paced", s.paced, "recordings: deliver frames at their recorded rate (false = as fast as possible)");
   t.add("loop", s.loop, "recordings: start again at the end");
+  t.add("drop_when_behind", s.drop_when_behind,
+        "paced recordings: drop (and count) frames the pipeline is not ready for, as a live camera does");
   t.add("width", s.width, 160, 1920, "live cameras: requested width in pixels");
   t.add("height", s.height, 120, 1080, "live cameras: requested height in pixels");
   t.add("fps", s.fps, 1, 120, "live cameras: requested frames per second");

@@ -26,6 +26,9 @@ SourceUri parse_source_uri(const std::string& uri);
 struct SourceOptions {
   bool paced = false;          // file sources: deliver at the recorded rate (false = as fast as possible)
   bool loop = false;           // file sources: start again at the end
+  // Paced file sources: like a live camera, drop (and count) the frames the pipeline is not ready
+  // for, instead of slowing the playback down; what a capacity measurement needs.
+  bool drop_when_behind = false;
   int width = 640, height = 480, fps = 30;  // live cameras: requested mode
   double stall_timeout_s = 2.0;  // live cameras: no frame for this long = stalled, reconnect
 };
