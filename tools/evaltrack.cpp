@@ -17,6 +17,15 @@
 //   another track id than the last one that covered it (in any earlier frame). When several
 //   tracks cover one person, the one that covered it last keeps it (CLEAR MOT keeps a valid
 //   correspondence); the others are false positives.
+// - Identity (Ristani et al. 2016, IDF1): every person is matched to at most one track id, and
+//   every track id to at most one person, so as to maximise the person-frames the matched track
+//   covers (IDTP; Hungarian algorithm). IDFP = track-frames output - IDTP, IDFN = visible
+//   person-frames - IDTP; IDP = IDTP / (IDTP + IDFP), IDR = IDTP / (IDTP + IDFN), IDF1 = 2 IDTP /
+//   (2 IDTP + IDFP + IDFN). The track-frames are those of CLEAR MOT above (confirmed, with a
+//   detection; of a person not barely visible).
+// - Fragmentations: a visible person covered, then not covered in a later frame where it is
+//   visible, then covered again (by any track).
+// - Tracks: the distinct confirmed track ids that covered somebody or nobody at least once.
 // - Position error: floor distance between a track's filtered position and the person's
 //   hip_center joint (joint 0), both in the estimated ground frame.
 // - Also printed: recall over the visible person-frames whose head joint projects into the image
@@ -25,6 +34,7 @@
 #include "actiond/core/error.hpp"
 #include "actiond/io/rgbd_file.hpp"
 #include "actiond/perception/perception_stage.hpp"
+#include "actiond/tracking/hungarian.hpp"
 #include "actiond/tracking/tracker.hpp"
 
 #include <nlohmann/json.hpp>
@@ -229,6 +239,10 @@ int main(int argc, char** argv) {
     std::map<std::string, std::pair<long, long>> by_action;  // visible person-frames, detected
     std::vector<double> pos_err, det_err, ground_height_err, ground_angle_err;
     std::map<uint16_t, uint64_t> last_track;
+    std::map<std::pair<uint16_t, uint64_t>, long> co_frames;  // (person, track id) -> frames covered
+    std::map<uint64_t, long> track_frames;                    // track id -> frames output
+    std::map<uint16_t, int> track_status;  // person -> 1 covered, 2 interrupted after a cover
+    long frags = 0;
     const double t0 = [&] {
       reader.read(0, f);
       return f.seconds();
@@ -307,6 +321,8 @@ int main(int argc, char** argv) {
         if (tr.state != tracking::TrackState::Confirmed || tr.detection < 0) continue;
         const uint16_t id = det_owner[size_t(tr.detection)];
         if (id != 0 && !visible[id]) continue;
+        ++track_frames[tr.id];
+        if (id != 0) ++co_frames[{id, tr.id}];
         if (id == 0) {
           ++mot_fp;
           continue;
@@ -353,8 +369,40 @@ int main(int argc, char** argv) {
         last_track[id] = tr.id;
         if (truth_xy.count(id)) pos_err.push_back((tr.centroid.head<2>() - truth_xy[id]).norm());
       }
-      for (auto [id, vis] : visible) mot_fn += vis && !covered.count(id);
+      for (auto [id, vis] : visible) {
+        if (!vis) continue;
+        mot_fn += !covered.count(id);
+        int& st = track_status[id];
+        if (covered.count(id)) {
+          frags += st == 2;
+          st = 1;
+        } else if (st == 1) {
+          st = 2;
+        }
+      }
     }
+    // IDF1: the person <-> track id matching that maximises the frames covered.
+    std::vector<uint16_t> persons;
+    std::vector<uint64_t> track_ids;
+    for (auto [id, a] : full_area) persons.push_back(id);
+    for (auto [tid, k] : track_frames) track_ids.push_back(tid);
+    long idtp = 0, output_frames = 0;
+    for (auto [tid, k] : track_frames) output_frames += k;
+    if (!persons.empty() && !track_ids.empty()) {
+      Eigen::MatrixXd cost = Eigen::MatrixXd::Zero(Eigen::Index(persons.size()), Eigen::Index(track_ids.size()));
+      for (auto [key, k] : co_frames) {
+        const auto r = std::lower_bound(persons.begin(), persons.end(), key.first) - persons.begin();
+        const auto c = std::lower_bound(track_ids.begin(), track_ids.end(), key.second) - track_ids.begin();
+        cost(r, c) = -double(k);
+      }
+      const std::vector<int> m = tracking::solve_assignment(cost);
+      for (size_t r = 0; r < m.size(); ++r)
+        if (m[r] >= 0) idtp += long(-cost(Eigen::Index(r), m[r]));
+    }
+    const long idfp = output_frames - idtp, idfn = visible_total - idtp;
+    const double idp = idtp + idfp ? double(idtp) / double(idtp + idfp) : NAN;
+    const double idr = idtp + idfn ? double(idtp) / double(idtp + idfn) : NAN;
+    const double idf1 = 2 * idtp + idfp + idfn ? 2.0 * double(idtp) / double(2 * idtp + idfp + idfn) : NAN;
     const double minutes = std::max(1e-9, (t_last - t0) / 60.0);
     const double precision = tp + fp ? double(tp) / double(tp + fp) : NAN;
     const double recall = visible_total ? double(tp) / double(visible_total) : NAN;
@@ -375,6 +423,8 @@ int main(int argc, char** argv) {
         "tracking: MOTA %.4f (misses %ld, false positives %ld, id switches %ld = %.2f per minute: %ld to a new "
         "track, %ld swaps)\n",
         mota, mot_fn, mot_fp, idsw, double(idsw) / minutes, idsw_new, idsw_swap);
+    std::printf("identity: IDF1 %.4f IDP %.4f IDR %.4f, fragmentations %ld, %zu tracks\n", idf1, idp, idr, frags,
+                track_ids.size());
     std::printf(
         "position error (track vs hip centre, floor): median %.3f m, p90 %.3f m; detection centroid median "
         "%.3f m\n",
@@ -409,6 +459,11 @@ int main(int argc, char** argv) {
                           {"id_switches_per_minute", double(idsw) / minutes},
                           {"id_switches_new_track", idsw_new},
                           {"id_switches_swap", idsw_swap},
+                          {"idf1", idf1},
+                          {"idp", idp},
+                          {"idr", idr},
+                          {"fragmentations", frags},
+                          {"tracks", track_ids.size()},
                           {"position_error_median_m", percentile(pos_err, 0.5)},
                           {"position_error_p90_m", percentile(pos_err, 0.9)},
                           {"detection_error_median_m", percentile(det_err, 0.5)},

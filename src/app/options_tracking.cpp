@@ -41,6 +41,17 @@ void bind_tracking_options(OptionTable& t, tracking::TrackingParams& p) {
   t.add("revive_max_distance", p.association.revive_max_distance, 0.0, 20.0, "metres; ... at most this far");
   t.add("revive_max_appearance", p.association.revive_max_appearance, 0.0, 1.0,
         "histogram distance above which the second round refuses a pair");
+  t.section("tracking.reid",
+            "re-identification: a newly confirmed track takes the id of a lost or departed person it looks like");
+  t.add("timeout", p.reid.timeout, 0.0, 86400.0,
+        "seconds a person deleted after lost_timeout is remembered and may come back with the same id (0 = never)");
+  t.add("max_appearance", p.reid.max_appearance, 0.0, 1.0,
+        "upper/lower body colour distance (0..1) above which a candidate is refused");
+  t.add("margin", p.reid.margin, 0.0, 1.0,
+        "the second-best candidate must be this much farther in appearance, or the track keeps its new id");
+  t.add("max_height", p.reid.max_height, 0.0, 3.0, "metres of head height difference allowed");
+  t.add("radius", p.reid.radius, 0.0, 100.0, "metres from where the candidate was last seen ...");
+  t.add("speed", p.reid.speed, 0.0, 20.0, "m/s; ... plus this much per second since then");
 }
 
 }  // namespace actiond::app

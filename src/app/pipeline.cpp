@@ -113,9 +113,10 @@ struct Pipeline::Impl {
     return it != confirmed.end() && it->id == id ? &*it : nullptr;
   }
 
-  Announced& track_born(uint64_t id, const Eigen::Vector3f& pos, double first_seen) {
+  // returning: a person re-identified under an id announced (and lost) before, not counted again.
+  Announced& track_born(uint64_t id, const Eigen::Vector3f& pos, double first_seen, bool returning = false) {
     Announced& a = *confirmed.insert(lower_bound(id), Announced{id, pos});
-    ++people_seen;
+    people_seen += !returning;
     auto e = make_event(service::EventType::track_new, id, pos);
     e.start_time = time_base + first_seen;
     e.confidence = 1.0;
@@ -167,7 +168,7 @@ struct Pipeline::Impl {
       }
       if (tr.state != tracking::TrackState::Confirmed) continue;
       Announced* a = find_confirmed(tr.id);
-      if (!a) a = &track_born(tr.id, tr.centroid, tr.first_seen);
+      if (!a) a = &track_born(tr.id, tr.centroid, tr.first_seen, tr.returned);
       a->position = tr.centroid;
       const flow::FlowCloud* f = nullptr;
       if (tr.detection >= 0 && !tr.cloud.empty()) {

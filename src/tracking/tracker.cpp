@@ -9,6 +9,10 @@
 
 namespace actiond::tracking {
 
+namespace {
+constexpr size_t kDeparted = 64;  // departed people remembered at most (the oldest is forgotten)
+}  // namespace
+
 const char* to_string(TrackState s) {
   switch (s) {
     case TrackState::Tentative:
@@ -33,6 +37,7 @@ Tracker::Tracker(const TrackingParams& params) : params_(params) {
   cost_.reserve(n * n), revive_cost_.reserve(n * n);
   for (auto* v : {&match_, &revive_match_, &revive_rows_, &revive_cols_}) v->reserve(n);
   taken_.reserve(n), merged_.reserve(n);
+  det_appearance_.reserve(n), confirmed_now_.reserve(n), absorbed_.reserve(n), departed_.reserve(kDeparted);
   solver_.reserve(n);
   spare_.resize(kWarmPeople);
   for (Track& tr : spare_) {
@@ -51,7 +56,7 @@ void Tracker::reset() {
     if (tr.cloud.x.capacity() < largest_cloud_) tr.cloud.reserve(room);
     if (tr.previous_cloud.x.capacity() < largest_cloud_) tr.previous_cloud.reserve(room);
   }
-  tracks_.clear(), hints_.clear(), det_track_.clear();
+  tracks_.clear(), hints_.clear(), det_track_.clear(), departed_.clear();
   started_ = false;
 }
 
@@ -89,6 +94,8 @@ void Tracker::start_track(const perception::Detection& d, int j, double t) {
   tr.height = d.height;
   tr.confidence = d.confidence;
   tr.histogram = d.histogram;
+  tr.appearance = det_appearance_[size_t(j)];
+  tr.returned = false;
   tr.hits = tr.total_hits = 1;
   tr.first_seen = tr.last_seen = t;
   tr.detection = j;
@@ -105,7 +112,11 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
   last_t_ = started_ ? std::max(last_t_, t) : t;
   started_ = true;
   retire_deleted();
-  for (Track& tr : tracks_) tr.filter.predict(dt), tr.detection = -1;
+  for (Track& tr : tracks_) tr.filter.predict(dt), tr.detection = -1, tr.returned = false;
+  det_appearance_.resize(detections.size());
+  for (size_t j = 0; j < detections.size(); ++j)
+    describe_appearance(detections[j].cloud, detections[j].height, det_appearance_[j]);
+  confirmed_now_.clear();
 
   // Cost of each pair: squared Mahalanobis distance on the floor plus the appearance term; pairs
   // outside the gates are forbidden (a cost no real pair reaches, dropped after the assignment).
@@ -155,7 +166,7 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
       tr.last_seen = t;
       if ((tr.state == TrackState::Tentative && tr.hits >= params_.confirm_hits) ||
           tr.state == TrackState::Lost) {
-        if (tr.state == TrackState::Tentative) log->info("track {} confirmed", tr.id);
+        if (tr.state == TrackState::Tentative) log->info("track {} confirmed", tr.id), confirmed_now_.push_back(i);
         tr.state = TrackState::Confirmed;
       }
       tr.centroid =
@@ -164,7 +175,12 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
       tr.height = float(tr.filter.height());
       tr.confidence = d.confidence;
       // A detection holding a missed partner shows both people's colours: keep this track's own.
-      if (!merged_[size_t(j)]) tr.histogram.blend(d.histogram, 0.1f);
+      // The first detections weigh equally (a mean), later ones 0.1: a new track's appearance,
+      // compared at confirmation for re-identification, is then that of all its detections.
+      if (!merged_[size_t(j)]) {
+        tr.histogram.blend(d.histogram, 0.1f);
+        tr.appearance.blend(det_appearance_[size_t(j)], std::max(0.1f, 1.0f / float(tr.total_hits)));
+      }
       tr.history.push({t, d.centroid, d.box, d.height});
       std::swap(tr.cloud, tr.previous_cloud);
       tr.previous_cloud_time = tr.cloud_time;
@@ -179,11 +195,15 @@ const std::vector<Track>& Tracker::update(const std::vector<perception::Detectio
       } else if (t - tr.last_seen > params_.lost_timeout) {
         log->info("track {} deleted (lost {:.1f} s)", tr.id, t - tr.last_seen);
         tr.state = TrackState::Deleted;
+        remember(tr);
       } else {
         tr.state = TrackState::Lost;
       }
     }
   }
+
+  reidentify(t);
+  drop_absorbed();
 
   // New tentative tracks from confident unmatched detections away from every track.
   const double sep2 = params_.min_new_separation * params_.min_new_separation;
@@ -282,6 +302,112 @@ void Tracker::merge_duplicates() {
       young.state = TrackState::Deleted;
     }
   }
+}
+
+}  // namespace actiond::tracking
+
+namespace actiond::tracking {
+
+// A confirmed track deleted for being lost too long joins the departed, for reidentify().
+bool Tracker::remember(const Track& tr) {
+  if (params_.reid.timeout <= 0 || tr.history.empty()) return false;
+  Departed e{tr.id, tr.last_seen, tr.history.back().centroid.head<2>(), tr.appearance, tr.histogram};
+  if (departed_.size() < kDeparted) {
+    departed_.push_back(e);
+  } else {
+    auto oldest = std::min_element(departed_.begin(), departed_.end(),
+                                   [](const Departed& a, const Departed& b) { return a.last_seen < b.last_seen; });
+    *oldest = e;
+  }
+  return true;
+}
+
+// The tracks confirmed in this update against the lost tracks (not matched now) and the departed:
+// within the gates of head height and of floor distance (how far a person may have walked since
+// last seen), the nearest in appearance, if no other is within `margin`, gives its id.
+void Tracker::reidentify(double t) {
+  const ReidParams& rp = params_.reid;
+  absorbed_.assign(tracks_.size(), 0);
+  // The departed forgotten by now leave.
+  for (size_t k = 0; k < departed_.size();)
+    if (t - departed_[k].last_seen > rp.timeout)
+      departed_[k] = departed_.back(), departed_.pop_back();
+    else
+      ++k;
+  const auto log = log::get("tracking");
+  for (int i : confirmed_now_) {
+    Track& fresh = tracks_[size_t(i)];
+    const Eigen::Vector2f p = fresh.filter.position().cast<float>();
+    double best = 2, second = 2;
+    int lost = -1, gone = -1;
+    auto consider = [&](const Appearance& a, const Eigen::Vector2f& where, double last_seen, int l, int g) {
+      const bool gated = std::abs(a.height - fresh.appearance.height) > rp.max_height ||
+                         (where - p).norm() > rp.radius + rp.speed * std::max(0.0, t - last_seen);
+      const double d = appearance_distance(a, fresh.appearance);
+      log->debug("reid: track {} against {} {}: height {:+.2f} m, {:.2f} m away, appearance {:.2f}{}", fresh.id,
+                 l >= 0 ? "lost track" : "departed track", l >= 0 ? tracks_[size_t(l)].id : departed_[size_t(g)].id,
+                 a.height - fresh.appearance.height, (where - p).norm(), d, gated ? " (gated)" : "");
+      if (gated) return;
+      if (d < best)
+        second = best, best = d, lost = l, gone = g;
+      else
+        second = std::min(second, d);
+    };
+    for (size_t k = 0; k < tracks_.size(); ++k) {
+      const Track& c = tracks_[k];
+      if (c.state == TrackState::Lost && c.detection < 0 && !absorbed_[k] && !c.history.empty())
+        consider(c.appearance, c.history.back().centroid.head<2>(), c.last_seen, int(k), -1);
+    }
+    // A person lost moments ago near here is likelier than one who left long ago: the departed
+    // are candidates only when no lost track is (selection scene 802: a lost person's new track
+    // took the id of a departed one with a closer colour, 0.15 against 0.26, and both ids went wrong).
+    if (best > rp.max_appearance || second - best < rp.margin) {
+      best = second = 2, lost = -1;
+      for (size_t k = 0; k < departed_.size(); ++k)
+        consider(departed_[k].appearance, departed_[k].position, departed_[k].last_seen, -1, int(k));
+      if (best > rp.max_appearance || second - best < rp.margin) continue;
+    }
+    // The old appearance has seen the person longer; the new one only corrects it.
+    auto take = [&](const Appearance& a, const perception::ColorHistogram& h) {
+      Appearance old = a;
+      old.blend(fresh.appearance, 0.25f);
+      fresh.appearance = old;
+      perception::ColorHistogram oh = h;
+      oh.blend(fresh.histogram, 0.25f);
+      fresh.histogram = oh;
+    };
+    if (lost >= 0) {
+      Track& old = tracks_[size_t(lost)];
+      log->info("track {} is lost track {} (appearance distance {:.2f})", fresh.id, old.id, best);
+      fresh.id = old.id, fresh.first_seen = old.first_seen, fresh.total_hits += old.total_hits;
+      take(old.appearance, old.histogram);
+      absorbed_[size_t(lost)] = 1;
+    } else {
+      const Departed& e = departed_[size_t(gone)];
+      log->info("track {} is departed track {}, back after {:.1f} s (appearance distance {:.2f})", fresh.id, e.id,
+                t - e.last_seen, best);
+      fresh.id = e.id, fresh.returned = true;
+      take(e.appearance, e.histogram);
+      departed_[size_t(gone)] = departed_.back(), departed_.pop_back();
+    }
+  }
+}
+
+// The lost tracks whose ids went to new ones leave without a report (their person goes on under
+// the same id), and the detections' track indices follow the moves.
+void Tracker::drop_absorbed() {
+  if (std::find(absorbed_.begin(), absorbed_.end(), 1) == absorbed_.end()) return;
+  size_t kept = 0;
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    if (absorbed_[i])
+      spare_.push_back(std::move(tracks_[i]));
+    else if (kept++ != i)
+      tracks_[kept - 1] = std::move(tracks_[i]);
+  }
+  tracks_.erase(tracks_.begin() + std::ptrdiff_t(kept), tracks_.end());
+  std::fill(det_track_.begin(), det_track_.end(), -1);
+  for (size_t i = 0; i < tracks_.size(); ++i)
+    if (tracks_[i].detection >= 0) det_track_[size_t(tracks_[i].detection)] = int(i);
 }
 
 }  // namespace actiond::tracking

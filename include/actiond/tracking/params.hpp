@@ -40,9 +40,24 @@ struct AssociationParams {
   double revive_max_appearance = 0.5;   // histogram distance
 };
 
+// Re-identification (tracking/appearance.hpp): a track confirmed now may be a person lost
+// before, either still in the lost state but beyond the second round's reach (hidden, then seen
+// elsewhere) or departed (deleted after lost_timeout: left the view, or hidden long) within
+// `timeout` seconds. The candidate nearest in appearance (upper and lower body colours) within
+// the gates gives it its id back, when no other candidate comes within `margin` of it.
+struct ReidParams {
+  double timeout = 120.0;         // seconds a departed person is remembered (0 = never)
+  double max_appearance = 0.35;   // upper/lower body distance (0..1) above which a pair is refused
+  double margin = 0.05;           // the second-best candidate must be this much farther (ambiguous: a new id)
+  double max_height = 0.15;       // metres of head height difference
+  double radius = 1.0;            // metres; the floor distance allowed from where the person was last seen ...
+  double speed = 2.0;             // m/s; ... plus this much per second since (a brisk walk)
+};
+
 struct TrackingParams {
   KalmanParams kalman;
   AssociationParams association;
+  ReidParams reid;
   int confirm_hits = 3;             // detections in a row before a tentative track is confirmed
   int tentative_max_misses = 1;     // misses that delete a tentative track
   int kalman_restart_misses = 10;   // a track back after more misses restarts its motion model

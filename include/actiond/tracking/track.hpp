@@ -4,6 +4,7 @@
 // the previous detection for the flow (thesis 5.3).
 #include "actiond/core/point_cloud.hpp"
 #include "actiond/perception/color_histogram.hpp"
+#include "actiond/tracking/appearance.hpp"
 #include "actiond/tracking/constant_velocity_filter.hpp"
 #include "actiond/tracking/ring_buffer.hpp"
 
@@ -34,13 +35,17 @@ struct Track {
   Eigen::AlignedBox3f box;                             // last measured box
   float height = 0;                                    // filtered head height
   float confidence = 0;                                // last detection's
-  perception::ColorHistogram histogram;                // running appearance
+  perception::ColorHistogram histogram;                // running appearance, whole person
+  Appearance appearance;                               // running upper / lower body colours (re-identification)
   int hits = 0;                                        // detections in a row
   int total_hits = 0;
   int misses = 0;  // frames in a row without a detection
   int close_frames = 0;  // frames in a row within merge_distance of an older confirmed track
   double first_seen = 0, last_seen = 0;
   int detection = -1;  // index of this frame's detection, -1 when missed
+  // Confirmed in this update with the id of a departed track (one reported deleted before):
+  // the person is back, not new.
+  bool returned = false;
   RingBuffer<TrackSample> history;
   // The person's points (ground frame, flow resolution) at cloud_time and at the detection
   // before (previous_cloud_time); empty until there are two.

@@ -3,7 +3,8 @@
 // associates this frame's detections by global nearest neighbour (Hungarian algorithm on a cost
 // of Mahalanobis distance plus colour histogram distance, with a Mahalanobis gate), updates the
 // matched tracks, starts tentative tracks from unmatched detections and retires tracks that are
-// lost too long. Ids are stable and never reused.
+// lost too long. Ids are stable and never given to anyone else; a track confirmed now takes the
+// id of a lost or departed one it re-identifies (ReidParams).
 #include "actiond/perception/detection.hpp"
 #include "actiond/tracking/hungarian.hpp"
 #include "actiond/tracking/params.hpp"
@@ -27,8 +28,21 @@ class Tracker {
   // The track matched to detection d in the last update, or -1.
   int track_of_detection(size_t d) const { return d < det_track_.size() ? det_track_[d] : -1; }
   void reset();
+  // Departed people still remembered (ReidParams::timeout).
+  size_t departed() const { return departed_.size(); }
 
  private:
+  // A confirmed track deleted after lost_timeout, kept for re-identification.
+  struct Departed {
+    uint64_t id = 0;
+    double last_seen = 0;
+    Eigen::Vector2f position = Eigen::Vector2f::Zero();  // where it was last seen
+    Appearance appearance;
+    perception::ColorHistogram histogram;
+  };
+  void reidentify(double t);
+  bool remember(const Track& tr);
+  void drop_absorbed();
   void revive(const std::vector<perception::Detection>& detections, double t, std::vector<int>& match);
   void merge_duplicates();
   void retire_deleted();
@@ -46,6 +60,10 @@ class Tracker {
   std::vector<int> match_, revive_match_, revive_rows_, revive_cols_;
   std::vector<char> taken_;
   std::vector<char> merged_;  // per detection of this update: holds a missed partner (mark_merged)
+  std::vector<Appearance> det_appearance_;  // per detection of this update
+  std::vector<int> confirmed_now_;          // tracks confirmed in this update (reidentify)
+  std::vector<char> absorbed_;              // per track: a lost one whose id went to a new track
+  std::vector<Departed> departed_;          // fixed capacity (kDeparted), oldest overwritten
   size_t largest_cloud_ = 0;  // points of the largest person cloud so far (buffer headroom)
   uint64_t next_id_ = 1;
   double last_t_ = 0;
