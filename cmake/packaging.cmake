@@ -9,12 +9,14 @@ if(CMAKE_INSTALL_PREFIX_INITIALIZED_TO_DEFAULT)
   set(CMAKE_INSTALL_PREFIX /usr CACHE PATH "Install prefix" FORCE)
 endif()
 include(GNUInstallDirs)
-# /lib/systemd/system under /usr (Debian 12's place for packaged units), else below the prefix.
-if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
-  set(ACTIOND_UNIT_DIR /lib/systemd/system)
-else()
-  set(ACTIOND_UNIT_DIR lib/systemd/system)
-endif()
+# `cmake --install` and cpack take the programs as built: they never start a build of everything
+# themselves (tests/e2e/package.sh packages the build folder while other tests run in it).
+set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
+# The config and the unit have the system's places whatever the prefix (the unit names
+# /etc/actiond/actiond.toml): /etc/actiond and /lib/systemd/system (Debian 12's place for
+# packaged units). A staged install outside the package uses DESTDIR.
+set(ACTIOND_CONFIG_DIR /etc/actiond)
+set(ACTIOND_UNIT_DIR /lib/systemd/system)
 
 install(TARGETS actiond RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 foreach(src ${tool_srcs})
@@ -24,10 +26,10 @@ endforeach()
 install(FILES ${model_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/actiond/models)
 # The shipped config/actiond.toml is the dump of the defaults: input = "openni://", the event store
 # in $STATE_DIRECTORY, the API on loopback without a token.
-install(FILES config/actiond.toml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/actiond)
+install(FILES config/actiond.toml DESTINATION ${ACTIOND_CONFIG_DIR})
 install(FILES systemd/actiond.service DESTINATION ${ACTIOND_UNIT_DIR})
-install(FILES packaging/sysusers.conf DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d RENAME actiond.conf)
-install(FILES packaging/tmpfiles.conf DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/tmpfiles.d RENAME actiond.conf)
+install(FILES packaging/sysusers.conf DESTINATION lib/sysusers.d RENAME actiond.conf)
+install(FILES packaging/tmpfiles.conf DESTINATION lib/tmpfiles.d RENAME actiond.conf)
 install(FILES README.md LICENSE packaging/copyright DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs FILES_MATCHING PATTERN "*.md" PATTERN "*.json")
 
@@ -39,14 +41,14 @@ set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "per-person action recognition daemon for R
  actiond reads an RGB-D camera (OpenNI2) or a recording, finds and tracks the people in it,
  recognises what each one is doing from their 3D motion and publishes action events over
  REST, WebSocket, webhooks and MQTT, with a web view of what it sees.")
-set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)  # the package is Debian's layout, whatever this build's prefix
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION misc)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # Depends from dpkg-shlibdeps on the installed programs
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "systemd")
 set(CPACK_STRIP_FILES ON)
 # The package's maintainer scripts, and the config marked as a conffile (an upgrade keeps local edits).
-file(WRITE ${CMAKE_BINARY_DIR}/packaging/conffiles "${CMAKE_INSTALL_FULL_SYSCONFDIR}/actiond/actiond.toml\n")
+file(WRITE ${CMAKE_BINARY_DIR}/packaging/conffiles "${ACTIOND_CONFIG_DIR}/actiond.toml\n")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_BINARY_DIR}/packaging/conffiles ${CMAKE_SOURCE_DIR}/packaging/postinst
     ${CMAKE_SOURCE_DIR}/packaging/prerm ${CMAKE_SOURCE_DIR}/packaging/postrm)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)

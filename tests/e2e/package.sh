@@ -3,7 +3,8 @@
 # ASan build rather than making a second Release build), then, in a scratch root (dpkg -x), the
 # layout docs/deploy.md lists, the conffile and maintainer scripts, Depends from dpkg-shlibdeps,
 # the installed daemon's --check-config on the installed config (input = openni://), the installed
-# daemon finding the installed model, systemd-analyze verify on the installed unit, and the
+# daemon finding the installed model, systemd-analyze verify on the installed unit (its ExecStart
+# pointed at the scratch root's binary), and the
 # sysusers.d / tmpfiles.d entries applied to the scratch root. Skipped (77) without cpack, dpkg-deb
 # or dpkg-shlibdeps, or when the programs are not all built in this folder.
 set -euo pipefail
@@ -19,8 +20,9 @@ for p in "${programs[@]}"; do [ -x "$build_dir/$p" ] || skip "$build_dir/$p not 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-# The package, written outside the build folder (cpack -B), so parallel tests see nothing change.
-(cd "$build_dir" && cpack -G DEB -B "$tmp/pkg" >"$tmp/cpack.log" 2>&1) || { cat "$tmp/cpack.log"; fail "cpack"; }
+# The package, written outside the build folder (cpack -B), so parallel tests see nothing change;
+# uncompressed, to save CI time (the layout and control data are what is checked).
+(cd "$build_dir" && cpack -G DEB -B "$tmp/pkg" -D CPACK_DEBIAN_COMPRESSION_TYPE=none >"$tmp/cpack.log" 2>&1) || { cat "$tmp/cpack.log"; fail "cpack"; }
 version=$(sed -n 's/^set(CPACK_PACKAGE_VERSION "\(.*\)")$/\1/p' "$build_dir/CPackConfig.cmake")
 deb="$tmp/pkg/actiond_${version}_$(dpkg --print-architecture).deb"
 [ -f "$deb" ] || fail "no $deb: $(ls "$tmp/pkg")"
@@ -56,7 +58,11 @@ grep -qF "model: $root/usr/share/actiond/models/scenes-dmm.model (" "$tmp/run.lo
 unit="$root/lib/systemd/system/actiond.service"
 grep -q '^ExecStart=/usr/bin/actiond --config /etc/actiond/actiond.toml$' "$unit" || fail "ExecStart: $(grep ExecStart "$unit")"
 if command -v systemd-analyze >/dev/null 2>&1; then
-  out=$(systemd-analyze verify --man=no --root="$root" "$unit" 2>&1) || { echo "$out"; fail "systemd-analyze verify"; }
+  # verify checks that ExecStart exists: the installed unit, pointing at the scratch root's binary
+  # (--root would also look for systemd's own targets and /bin/kill in the scratch root).
+  mkdir "$tmp/unit"
+  sed "s|^ExecStart=/usr/bin/actiond |ExecStart=$root/usr/bin/actiond |" "$unit" >"$tmp/unit/actiond.service"
+  out=$(systemd-analyze verify --man=no "$tmp/unit/actiond.service" 2>&1) || { echo "$out"; fail "systemd-analyze verify"; }
   # Warnings that depend on this machine (no user actiond here) are not the unit's fault.
   bad=$(printf '%s\n' "$out" | grep -i "actiond.service" | grep -viE "user|group" || true)
   [ -z "$bad" ] || fail "systemd-analyze verify: $bad"
