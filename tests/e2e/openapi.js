@@ -1,10 +1,11 @@
 // Every route of docs/openapi.json called on a running daemon (run by openapi.sh):
 //   node openapi.js ACTIOND SCENE.rgbd TMP_DIR SOURCE_DIR
-// The daemon plays a short recording (--fast, auth on) to its end; then every path of the document
+// The daemon plays a short recording (paced, auth on) to its end; then every path of the document
 // is called with the token (and the /api/v1 ones without it: 401), and each answer must have a
 // documented status and a body that validates against that status's schema (JSON: the schema,
 // PNG: the signature, text: not empty). The WebSocket stream (subprotocol bearer auth) must switch
-// protocols and deliver events that validate against Event. The document served at
+// protocols and deliver events that validate against Event. Every route of the router is in the
+// document (its route table in src/service/http_api.cpp). The document served at
 // /api/v1/openapi.json must be docs/openapi.json. The validator handles the subset of JSON Schema
 // the document uses ($ref, type with null, enum, required, properties, additionalProperties,
 // items, minItems, maxItems, minimum, maximum); it is checked to refuse bad values first.
@@ -108,8 +109,21 @@ function openStream(daemon, messages) {
   });
 }
 
+// Every route the router knows (the keys of its route table in http_api.cpp, and the web view's
+// compiled-in files in CMakeLists.txt) must be in the document: a new route without its
+// description fails here.
+function checkCoverage() {
+  const router = fs.readFileSync(path.join(sourceDir, 'src/service/http_api.cpp'), 'utf8');
+  const cmake = fs.readFileSync(path.join(sourceDir, 'CMakeLists.txt'), 'utf8');
+  const known = [...router.matchAll(/\{"(\/[^"]*)",\s*\{/g)].map((m) => m[1]);
+  known.push(...[...cmake.matchAll(/"(\/[^"=]*)=\$\{CMAKE_SOURCE_DIR\}\/(web|docs)\//g)].map((m) => m[1]));
+  check(known.length >= 10, `found only ${known.length} routes in the sources: ${known.join(', ')}`);
+  for (const route of known) check(doc.paths[route], `route ${route} is not in docs/openapi.json`);
+}
+
 async function main() {
   selfTest();
+  checkCoverage();
   const daemon = await startDaemon(actiond, scene, tmp, { fast: false });
   let summary = '';
   try {
