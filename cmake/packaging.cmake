@@ -27,7 +27,7 @@ install(FILES ${model_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/actiond/models
 # The shipped config/actiond.toml is the dump of the defaults: input = "openni://", the event store
 # in $STATE_DIRECTORY, the API on loopback without a token.
 install(FILES config/actiond.toml DESTINATION ${ACTIOND_CONFIG_DIR})
-install(FILES systemd/actiond.service DESTINATION ${ACTIOND_UNIT_DIR})
+install(FILES systemd/actiond.service systemd/actiond@.service DESTINATION ${ACTIOND_UNIT_DIR})
 install(FILES packaging/sysusers.conf DESTINATION lib/sysusers.d RENAME actiond.conf)
 install(FILES packaging/tmpfiles.conf DESTINATION lib/tmpfiles.d RENAME actiond.conf)
 install(FILES README.md LICENSE packaging/copyright DESTINATION ${CMAKE_INSTALL_DOCDIR})

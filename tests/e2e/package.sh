@@ -40,7 +40,8 @@ for s in postinst prerm postrm; do [ -x "$tmp/control/$s" ] || fail "no executab
 root="$tmp/root"
 dpkg -x "$deb" "$root"
 for f in "${programs[@]/#/usr/bin/}" usr/share/actiond/models/scenes-dmm.model usr/share/actiond/models/thesis6.model \
-         etc/actiond/actiond.toml lib/systemd/system/actiond.service usr/lib/sysusers.d/actiond.conf \
+         etc/actiond/actiond.toml lib/systemd/system/actiond.service lib/systemd/system/actiond@.service \
+         usr/lib/sysusers.d/actiond.conf \
          usr/lib/tmpfiles.d/actiond.conf usr/share/doc/actiond/README.md usr/share/doc/actiond/LICENSE \
          usr/share/doc/actiond/copyright; do
   [ -e "$root/$f" ] || fail "the package lacks /$f"
@@ -57,6 +58,8 @@ grep -qF "model: $root/usr/share/actiond/models/scenes-dmm.model (" "$tmp/run.lo
 # The unit, the user and the state directory.
 unit="$root/lib/systemd/system/actiond.service"
 grep -q '^ExecStart=/usr/bin/actiond --config /etc/actiond/actiond.toml$' "$unit" || fail "ExecStart: $(grep ExecStart "$unit")"
+grep -q '^ExecStart=/usr/bin/actiond --config /etc/actiond/%i.toml' "$root/lib/systemd/system/actiond@.service" ||
+  fail "actiond@.service ExecStart: $(grep ExecStart "$root/lib/systemd/system/actiond@.service")"
 if command -v systemd-analyze >/dev/null 2>&1; then
   # verify checks that ExecStart exists: the installed unit, pointing at the scratch root's binary
   # (--root would also look for systemd's own targets and /bin/kill in the scratch root).

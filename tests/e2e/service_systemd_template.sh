@@ -11,12 +11,12 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 exe="$build_dir/actiond"
 [ -x "$exe" ] || exe=/bin/true
-sed "s|/usr/local/bin/actiond|$exe|" "$unit" >"$tmp/actiond@.service"
+sed "s|/usr/bin/actiond|$exe|" "$unit" >"$tmp/actiond@.service"
 ln -s actiond@.service "$tmp/actiond@hall-1.service"
 out=$(systemd-analyze verify --man=no "$tmp/actiond@hall-1.service" 2>&1) || { echo "$out"; exit 1; }
 bad=$(printf '%s\n' "$out" | grep -i "actiond@" | grep -viE "user|group|not executable|No such file" || true)
 if [ -n "$bad" ]; then echo "$bad"; exit 1; fi
-grep -q '^ExecStart=/usr/local/bin/actiond --config /etc/actiond/%i.toml --set name=%i$' "$unit"
+grep -q '^ExecStart=/usr/bin/actiond --config /etc/actiond/%i.toml --set name=%i$' "$unit"
 grep -q '^StateDirectory=actiond/%i$' "$unit"
 grep -q '^Type=notify' "$unit"
 grep -q '^WatchdogSec=' "$unit"
