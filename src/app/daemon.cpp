@@ -1,5 +1,6 @@
 #include "actiond/app/daemon.hpp"
 
+#include "actiond/app/background_file.hpp"
 #include "actiond/app/frame_queue.hpp"
 #include "actiond/app/model_locator.hpp"
 #include "actiond/app/open_input.hpp"
@@ -17,6 +18,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <set>
 #include <thread>
 
@@ -140,6 +142,26 @@ int run_daemon(Config config, const RunOptions& options) {
   pipeline_options.use_masks = options.use_masks;
   Pipeline pipeline(config, source->intrinsics(), model, time_base, pipeline_options);
 
+  // The learned empty room, kept across restarts (not with --masks: people there are not
+  // detected, so nothing keeps them out of it).
+  const std::string background_path =
+      config.perception.background.enabled && !options.use_masks ? resolve_background_path(config.perception.background) : "";
+  const std::string background_key = config.general.input;
+  if (!background_path.empty()) {
+    if (!std::filesystem::exists(background_path))
+      logger->info("background: no {} yet, learning the room from scratch", background_path);
+    else if (std::string why = load_background(background_path, pipeline.background(), background_key); !why.empty())
+      logger->warn("background: {}; learning the room from scratch", why);
+    else
+      logger->info("background: restored from {}", background_path);
+  }
+  auto save_room = [&] {
+    if (background_path.empty()) return;
+    if (std::string why = save_background(background_path, pipeline.background(), background_key); !why.empty())
+      logger->warn("background: {}", why);
+  };
+  int64_t last_background_save = monotonic_ns();
+
   std::unique_ptr<service::Server> server;
   if (!options.headless && config.service.enabled) {
     server = std::make_unique<service::Server>(config.service, make_option_table(config).values());
@@ -210,6 +232,10 @@ int run_daemon(Config config, const RunOptions& options) {
       if (options.print_frames) print_line(frame_line(frame->index, pipeline.stream_time(), pipeline.people()));
       emit(pipeline.events());
       queue.recycle(std::move(*frame));
+      if (monotonic_ns() - last_background_save > int64_t(config.perception.background.save_interval_s * 1e9)) {
+        save_room();
+        last_background_save = monotonic_ns();
+      }
     } else if (queue.closed_and_empty() && !finished) {
       pipeline.finish();  // the recording ended: close open actions and tracks
       emit(pipeline.events());
@@ -256,6 +282,7 @@ int run_daemon(Config config, const RunOptions& options) {
     pipeline.finish();
     emit(pipeline.events());
   }
+  save_room();
   if (server) server->stop(std::chrono::seconds(5));
   const double wall_s = (monotonic_ns() - started_ns) * 1e-9;
   print_line({{"type", "summary"},

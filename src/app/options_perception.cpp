@@ -82,6 +82,23 @@ void bind_perception_options(OptionTable& t, perception::PerceptionParams& p) {
   t.add("cut_max_bottom", p.detector.cut_max_bottom, 0.0, 3.0,
         "metres; ... and starts this low (or is cut by the image bottom too)");
   t.add("min_points", p.detector.min_points, 1, 1000000, "detection voxels per person");
+
+  t.section("perception.background", "the learned empty room of a static camera (per-pixel depth)");
+  t.add("enabled", p.background.enabled, "only what stands in front of the learned room can be a person");
+  t.add("learn_s", p.background.learn_s, 0.0, 3600.0,
+        "seconds a depth must dominate a pixel (not under a person) to become its background");
+  t.add("reveal_s", p.background.reveal_s, 0.0, 3600.0,
+        "seconds for a farther depth to replace the background (what stood there left)");
+  t.add("absorb_s", p.background.absorb_s, 0.0, 3600.0,
+        "seconds for a nearer depth, not under a person, to join the background (a moved chair)");
+  t.add("margin", p.background.margin, 0.0, 1.0,
+        "metres; foreground is nearer than the background by more than margin + margin_z2 * z^2");
+  t.add("margin_z2", p.background.margin_z2, 0.0, 0.1, "1/metre; the depth-dependent part of the margin");
+  t.add("adapt", p.background.adapt, 0.0, 1.0, "weight of a frame that sees the background in its mean");
+  t.add("path", p.background.path,
+        "file kept across restarts (\"\" = $STATE_DIRECTORY/background.bin under systemd, else none)");
+  t.add("save_interval_s", p.background.save_interval_s, 1.0, 86400.0,
+        "seconds between writes of the background file (and at shutdown)");
 }
 
 }  // namespace actiond::app

@@ -312,6 +312,7 @@ double Pipeline::stream_time() const { return impl_->t; }
 uint64_t Pipeline::people_seen() const { return impl_->people_seen; }
 bool Pipeline::ground_found() const { return impl_->perception.ground().found(); }
 void Pipeline::finish() { impl_->finish(); }
+perception::BackgroundModel& Pipeline::background() { return impl_->perception.background(); }
 const flow::FlowCloud* Pipeline::flow_of(uint32_t track) const {
   for (const auto& in : impl_->inputs)
     if (in.track == track) return in.flow;  // computed this frame, or null

@@ -30,6 +30,12 @@ constexpr int kSideViewCells = 12;
 // head to the height rules) is far larger; such a segment is no person.
 constexpr float kTopBand = 0.10f, kMaxTopArea = 0.15f;
 constexpr uint8_t kTop = 1, kBottom = 2;  // edge_ flags
+// The lower cells around a head may lean to one side this much at most (lower_on_both_sides).
+constexpr float kMaxShoulderImbalance = 0.85f;
+// Below kLowBody x the head's height (the hips), a person's voxels lie within kLowReach of the
+// head on the floor (within_low_reach).
+constexpr float kLowBody = 0.5f, kLowReach = 0.6f;
+constexpr float kMaxCutWidth = 1.0f;  // metres: floor extent of a person cut by the image top
 }  // namespace
 
 PeopleDetector::PeopleDetector(const PerceptionParams& params)
@@ -90,7 +96,9 @@ void PeopleDetector::measure(const PointCloud& ground, Segment& s,
     const int b1 = std::clamp(int(std::ceil((s.top - base) / kBin)), b0 + 1, 32);
     const uint32_t span = (b1 == 32 ? ~0u : ((1u << b1) - 1)) & ~((1u << b0) - 1);
     s.coverage = float(std::popcount(bins & span)) / float(b1 - b0);
-    s.person = size_ok && (s.box.min().z() <= dp.cut_max_bottom || s.cut_bottom) &&
+    // Its floor extent is a body's below the shoulders (arms down, as a person this close to
+    // the camera holds them): not a section of wall cut by the image top.
+    s.person = size_ok && width <= kMaxCutWidth && (s.box.min().z() <= dp.cut_max_bottom || s.cut_bottom) &&
                s.top >= dp.cut_min_top && ext.z() >= dp.cut_min_extent && s.coverage >= dp.min_vertical_coverage;
     return;
   }
@@ -144,6 +152,35 @@ void PeopleDetector::add_cut_heads(const PointCloud& ground, std::span<const uin
       heads_.emplace_back(c.x(), c.y(), top, 1.0f);
     }
   }
+}
+
+// Below the hips a body reaches little farther from its head than a stride or a seated thigh
+// (0.6 m); the arms, higher up, reach person_radius. A table or a chair seat beside a person
+// within person_radius of the head is not theirs.
+bool PeopleDetector::within_low_reach(float d2, float z, float head_top) const {
+  return z >= kLowBody * head_top || d2 <= kLowReach * kLowReach;
+}
+
+// Whether the cells around (cx, cy) lower than `below` lie on more than one side: a head has
+// shoulders left and right of it (and chest and back), whichever way the person faces. The top
+// edge of a wall that rises away from the camera (a wall cut by the top of the image, seen at an
+// angle) and a hand raised beside the head have their lower cells on one side only (the wall's
+// near part, the head and shoulder): the mean of the unit vectors towards those cells is then
+// long (a line gives 1, a 60 degree sector 0.95; a person seen from the front, whose visible
+// surface is the front half only, 0.25-0.75).
+bool PeopleDetector::lower_on_both_sides(int cx, int cy, int w, int h, int ring, float below) const {
+  float sx = 0, sy = 0;
+  int n = 0;
+  for (int dy = -ring; dy <= ring; ++dy)
+    for (int dx = -ring; dx <= ring; ++dx) {
+      const int nx = cx + dx, ny = cy + dy, d2 = dx * dx + dy * dy;
+      if (d2 == 0 || d2 > ring * ring || nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+      const float u = height_map_[size_t(ny) * w + nx];
+      if (u == -std::numeric_limits<float>::infinity() || u > below) continue;
+      const float inv = 1.0f / std::sqrt(float(d2));
+      sx += dx * inv, sy += dy * inv, ++n;
+    }
+  return n > 0 && std::hypot(sx, sy) <= kMaxShoulderImbalance * float(n);
 }
 
 // Head-based sub-clustering (Munaro et al.; PCL HeadBasedSubclustering): local maxima of the
@@ -204,7 +241,8 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
       const bool shoulders = lower >= kMinShoulderCells && lower * 2 >= around;
       const bool side_view = near >= kSideViewCells && lower + near_lower >= kSideViewCells &&
                              (lower + near_lower) * 2 >= around + near;
-      if (is_max && (shoulders || side_view)) heads_.emplace_back(xy.x(), xy.y(), v, 0.0f);
+      if (is_max && (shoulders || side_view) && lower_on_both_sides(cx, cy, w, h, ring, v - float(dp.head_drop)))
+        heads_.emplace_back(xy.x(), xy.y(), v, 0.0f);
     }
   add_cut_heads(ground, cluster);
   // Real heads first, then the highest.
@@ -236,7 +274,7 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
     float best_d2 = reach2;
     for (size_t k = 0; k < heads_.size(); ++k) {
       const float d2 = (heads_[k].head<2>() - p).squaredNorm();
-      if (d2 <= best_d2) best_d2 = d2, best = k;
+      if (d2 <= best_d2 && within_low_reach(d2, ground.z[i], heads_[k].z())) best_d2 = d2, best = k;
     }
     segments_[first + best].members.push_back(i);
   }
@@ -308,9 +346,17 @@ const std::vector<Detection>& PeopleDetector::detect(const PointCloud& cloud, co
     Eigen::AlignedBox3f merged = sp.box;
     merged.extend(sf.box);
     if (std::max(merged.sizes().x(), merged.sizes().y()) > dp.max_width) continue;
+    // Only what the person's body can reach joins (legs, a hand): not the far end of a table.
     reserve_headroom(sp.members, sp.members.size() + sf.members.size());
-    sp.members.insert(sp.members.end(), sf.members.begin(), sf.members.end());
-    sf.members.clear();
+    const size_t before = sp.members.size();
+    size_t kept = 0;
+    for (uint32_t i : sf.members) {
+      const float d2 = (Eigen::Vector2f(ground.x[i], ground.y[i]) - sp.head).squaredNorm();
+      if (within_low_reach(d2, ground.z[i], sp.top)) sp.members.push_back(i);
+      else sf.members[kept++] = i;
+    }
+    sf.members.resize(kept);
+    if (sp.members.size() == before) continue;
     const Eigen::Vector2f head = sp.head;
     const float top = sp.top;
     measure(ground, sp, track_hints);

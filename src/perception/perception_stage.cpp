@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 
 namespace actiond::perception {
 
@@ -51,6 +52,7 @@ PerceptionStage::PerceptionStage(const CameraIntrinsics& intrinsics, const Perce
     : params_(params),
       stride_(detection_stride(params, intrinsics)),
       builder_(intrinsics, full_resolution(params.cloud)),
+      background_(params.background, builder_, stride_),
       voxel_filter_(params.voxel.detection_leaf),
       ground_(params.ground),
       clusterer_(params.cluster, params.voxel.detection_leaf),
@@ -67,11 +69,40 @@ const std::vector<Detection>& PerceptionStage::process(const Frame& frame,
   last_ = &none_;
   if (!ground_.found()) return none_;
   transform_cloud(grid.cloud, frame_.camera_to_ground, ground_voxels_);
+  const bool learn = params_.background.enabled;
+  if (learn) {
+    // Only what stands in front of the learned room is clustered: a voxel all of whose samples
+    // are background is left out (NaN), so furniture and walls never become candidates.
+    background_.classify(frame);
+    for (size_t v = 0; v < grid.size(); ++v) {
+      bool fg = false;
+      for (uint32_t src : grid.sources(v))
+        if (background_.foreground(src)) {
+          fg = true;
+          break;
+        }
+      if (!fg) ground_voxels_.z[v] = std::numeric_limits<float>::quiet_NaN();
+    }
+  }
   const Clusters& clusters = clusterer_.cluster(ground_voxels_);
   cluster_image_boxes(grid, clusters, builder_.cloud().width, stride_, boxes_);
   const PointCloud& cloud = builder_.build(frame, boxes_);
   last_ = &detector_.detect(cloud, grid, ground_voxels_, clusters, frame_.camera_to_ground, stride_,
                             track_hints);
+  if (learn) {
+    // The room is not learned where a tracked person is: a detection near a track hint (a
+    // confirmed or lost track). A detection of no track is a person of one frame at most, or a
+    // patch of the room not learned yet that the detector took for one in a noisy frame: kept
+    // out of the room's learning, such a patch would never be learned.
+    const float r2 = float(params_.detector.track_radius * params_.detector.track_radius);
+    for (const Detection& d : *last_) {
+      const bool tracked = std::any_of(track_hints.begin(), track_hints.end(), [&](const Eigen::Vector2f& h) {
+        return (h - d.centroid.head<2>()).squaredNorm() <= r2;
+      });
+      if (tracked) background_.cover(d.pixels);
+    }
+    background_.update(frame, frame.seconds());
+  }
   return *last_;
 }
 

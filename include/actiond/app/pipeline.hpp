@@ -20,6 +20,9 @@ class ActionModel;
 namespace actiond::flow {
 struct FlowCloud;
 }
+namespace actiond::perception {
+class BackgroundModel;
+}
 
 namespace actiond::app {
 
@@ -79,6 +82,8 @@ class Pipeline {
   // to `out` (nothing when it was missed, and with masks), so that the evaluation tools can
   // match tracks to the truth instance ids.
   void detection_pixels(uint32_t track, std::vector<uint32_t>& out) const;
+  // The learned empty room of the perception stage (saved and restored by the daemon).
+  perception::BackgroundModel& background();
   // Ends every open action and track (end of input): their events land in events().
   void finish();
 

@@ -5,6 +5,8 @@
 // Munaro et al.; the defaults follow it where it has one: 6 cm voxels, 1.3-2.3 m people, heads
 // at least 0.3 m apart).
 
+#include <string>
+
 namespace actiond::perception {
 
 // Depth + colour to an organised cloud (CloudBuilder).
@@ -85,12 +87,30 @@ struct DetectorParams {
   int min_points = 20;           // detection voxels per person
 };
 
+// The learned empty room of a static camera (BackgroundModel).
+struct BackgroundParams {
+  bool enabled = true;
+  double learn_s = 1.0;    // seconds a depth must dominate where no background is known yet
+  double reveal_s = 1.0;   // ... where it is farther than the background (what stood there left)
+  double absorb_s = 60.0;  // ... where it is nearer (a chair moved and left there)
+  // Foreground = in front of the background by more than margin + margin_z2 * z^2 (metres): the
+  // depth step of a Kinect's 1/8 pixel disparity is 0.0032 z^2, its noise about 0.0016 z^2.
+  double margin = 0.03;
+  double margin_z2 = 0.008;
+  double adapt = 0.02;  // weight of a frame that sees the background in its running mean
+  // The file the app keeps the background in across restarts ("" = $STATE_DIRECTORY/background.bin
+  // when the service manager sets a state directory, else none) and how often it is written.
+  std::string path;
+  double save_interval_s = 300.0;
+};
+
 struct PerceptionParams {
   CloudParams cloud;
   VoxelParams voxel;
   GroundParams ground;
   ClusterParams cluster;
   DetectorParams detector;
+  BackgroundParams background;
 };
 
 }  // namespace actiond::perception

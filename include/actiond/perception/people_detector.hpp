@@ -59,6 +59,8 @@ class PeopleDetector {
   void add_cut_heads(const PointCloud& ground, std::span<const uint32_t> cluster);
   void measure(const PointCloud& ground, Segment& s, std::span<const Eigen::Vector2f> hints) const;
   float min_height_at(const Eigen::Vector2f& xy, std::span<const Eigen::Vector2f> hints) const;
+  bool lower_on_both_sides(int cx, int cy, int w, int h, int ring, float below) const;
+  bool within_low_reach(float d2, float z, float head_top) const;
   void fill_detection(const PointCloud& cloud, const VoxelGrid& voxels, const PointCloud& ground,
                       const Segment& s, const Eigen::Isometry3f& to_ground, int stride, Detection& d);
 

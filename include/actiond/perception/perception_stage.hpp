@@ -1,9 +1,10 @@
 #pragma once
-// The perception stage of one frame, wired: CloudBuilder -> VoxelFilter -> GroundPlane ->
-// Clusterer -> PeopleDetector (DESIGN.md, "The way a frame travels"). It only wires the boxes
-// and owns their buffers; each box can be used on its own.
+// The perception stage of one frame, wired: VoxelFilter -> GroundPlane -> BackgroundModel ->
+// Clusterer -> CloudBuilder -> PeopleDetector (DESIGN.md, "The way a frame travels"). It only
+// wires the boxes and owns their buffers; each box can be used on its own.
 #include "actiond/core/camera_intrinsics.hpp"
 #include "actiond/core/frame.hpp"
+#include "actiond/perception/background_model.hpp"
 #include "actiond/perception/cloud_builder.hpp"
 #include "actiond/perception/clusterer.hpp"
 #include "actiond/perception/ground_plane.hpp"
@@ -37,11 +38,16 @@ class PerceptionStage {
   const GroundFrame& ground_frame() const { return frame_; }
   const std::vector<Detection>& detections() const { return *last_; }  // of the last process()
   int stride() const { return stride_; }  // the detection stride in use
+  // The learned empty room (params.background); the stage classifies with it before clustering
+  // and teaches it each frame, outside the people detected.
+  const BackgroundModel& background() const { return background_; }
+  BackgroundModel& background() { return background_; }
 
  private:
   PerceptionParams params_;
   int stride_;  // detection_stride(params, intrinsics)
   CloudBuilder builder_;
+  BackgroundModel background_;
   VoxelFilter voxel_filter_;
   GroundPlane ground_;
   GroundFrame frame_;
