@@ -35,7 +35,10 @@ constexpr float kMaxShoulderImbalance = 0.85f;
 // Below kLowBody x the head's height (the hips), a person's voxels lie within kLowReach of the
 // head on the floor (within_low_reach).
 constexpr float kLowBody = 0.5f, kLowReach = 0.6f;
-constexpr float kMaxCutWidth = 1.0f;  // metres: floor extent of a person cut by the image top
+constexpr float kMaxCutWidth = 1.0f;
+// Heads of two people are at least this far apart (shoulder to shoulder); a raised hand is nearer.
+constexpr float kHeadSpacing = 0.4f;
+constexpr float kCutHead = 2.0f;  // heads_[k].w() of a head above the image (real heads: their imbalance)  // metres: floor extent of a person cut by the image top
 }  // namespace
 
 PeopleDetector::PeopleDetector(const PerceptionParams& params)
@@ -149,7 +152,7 @@ void PeopleDetector::add_cut_heads(const PointCloud& ground, std::span<const uin
     const float band = (hi - lo).maxCoeff();
     if (n >= 3 && band >= dp.cut_min_band && band <= dp.cut_max_band && top <= dp.max_height) {
       const Eigen::Vector2f c = sum / float(n);
-      heads_.emplace_back(c.x(), c.y(), top, 1.0f);
+      heads_.emplace_back(c.x(), c.y(), top, kCutHead);
     }
   }
 }
@@ -161,14 +164,15 @@ bool PeopleDetector::within_low_reach(float d2, float z, float head_top) const {
   return z >= kLowBody * head_top || d2 <= kLowReach * kLowReach;
 }
 
-// Whether the cells around (cx, cy) lower than `below` lie on more than one side: a head has
+// How much the cells around (cx, cy) lower than `below` lean to one side (0 = all around, 1 = one
+// direction): a head has
 // shoulders left and right of it (and chest and back), whichever way the person faces. The top
 // edge of a wall that rises away from the camera (a wall cut by the top of the image, seen at an
 // angle) and a hand raised beside the head have their lower cells on one side only (the wall's
 // near part, the head and shoulder): the mean of the unit vectors towards those cells is then
 // long (a line gives 1, a 60 degree sector 0.95; a person seen from the front, whose visible
 // surface is the front half only, 0.25-0.75).
-bool PeopleDetector::lower_on_both_sides(int cx, int cy, int w, int h, int ring, float below) const {
+float PeopleDetector::shoulder_imbalance(int cx, int cy, int w, int h, int ring, float below) const {
   float sx = 0, sy = 0;
   int n = 0;
   for (int dy = -ring; dy <= ring; ++dy)
@@ -180,7 +184,7 @@ bool PeopleDetector::lower_on_both_sides(int cx, int cy, int w, int h, int ring,
       const float inv = 1.0f / std::sqrt(float(d2));
       sx += dx * inv, sy += dy * inv, ++n;
     }
-  return n > 0 && std::hypot(sx, sy) <= kMaxShoulderImbalance * float(n);
+  return n > 0 ? std::hypot(sx, sy) / float(n) : 1.0f;
 }
 
 // Head-based sub-clustering (Munaro et al.; PCL HeadBasedSubclustering): local maxima of the
@@ -241,13 +245,17 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
       const bool shoulders = lower >= kMinShoulderCells && lower * 2 >= around;
       const bool side_view = near >= kSideViewCells && lower + near_lower >= kSideViewCells &&
                              (lower + near_lower) * 2 >= around + near;
-      if (is_max && (shoulders || side_view) && lower_on_both_sides(cx, cy, w, h, ring, v - float(dp.head_drop)))
-        heads_.emplace_back(xy.x(), xy.y(), v, 0.0f);
+      if (!is_max || !(shoulders || side_view)) continue;
+      const float imbalance = shoulder_imbalance(cx, cy, w, h, ring, v - float(dp.head_drop));
+      if (imbalance <= kMaxShoulderImbalance) heads_.emplace_back(xy.x(), xy.y(), v, imbalance);
     }
   add_cut_heads(ground, cluster);
   // Real heads first, then the highest.
   std::sort(heads_.begin(), heads_.end(),
-            [](const auto& a, const auto& b) { return a.w() != b.w() ? a.w() < b.w() : a.z() > b.z(); });
+            [](const auto& a, const auto& b) {
+              const bool ca = a.w() >= kCutHead, cb = b.w() >= kCutHead;
+              return ca != cb ? cb : a.z() > b.z();
+            });
   size_t kept = 0;
   const float dmin2 = float(dp.head_min_distance * dp.head_min_distance);
   for (size_t k = 0; k < heads_.size(); ++k) {
@@ -255,6 +263,19 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
     for (size_t j = 0; j < kept && far; ++j)
       far = (heads_[j].head<2>() - heads_[k].head<2>()).squaredNorm() >= dmin2;
     if (far) heads_[kept++] = heads_[k];
+  }
+  heads_.resize(kept);
+  // Two heads closer than two people's shoulders allow are one person's head and a hand raised
+  // beside it (waving, scratching the head): the one with shoulders around it is the head.
+  const float spacing2 = kHeadSpacing * kHeadSpacing;
+  kept = 0;
+  for (size_t k = 0; k < heads_.size(); ++k) {
+    bool head = true;
+    for (size_t j = 0; j < heads_.size() && head; ++j)
+      head = j == k || heads_[j].w() >= kCutHead || heads_[k].w() >= kCutHead ||
+             (heads_[j].head<2>() - heads_[k].head<2>()).squaredNorm() >= spacing2 ||
+             heads_[k].w() < heads_[j].w() || (heads_[k].w() == heads_[j].w() && k < j);
+    if (head) heads_[kept++] = heads_[k];
   }
   heads_.resize(kept);
 
@@ -280,7 +301,7 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
   }
   for (size_t k = 0; k < count; ++k) {
     Segment& s = segments_[first + k];
-    s.cut = k < heads_.size() && heads_[k].w() > 0;
+    s.cut = k < heads_.size() && heads_[k].w() >= kCutHead;
     s.cut_bottom = false;
     if (s.cut)
       for (uint32_t i : s.members) s.cut_bottom |= (edge_[i] & kBottom) != 0;

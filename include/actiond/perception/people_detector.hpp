@@ -59,7 +59,7 @@ class PeopleDetector {
   void add_cut_heads(const PointCloud& ground, std::span<const uint32_t> cluster);
   void measure(const PointCloud& ground, Segment& s, std::span<const Eigen::Vector2f> hints) const;
   float min_height_at(const Eigen::Vector2f& xy, std::span<const Eigen::Vector2f> hints) const;
-  bool lower_on_both_sides(int cx, int cy, int w, int h, int ring, float below) const;
+  float shoulder_imbalance(int cx, int cy, int w, int h, int ring, float below) const;
   bool within_low_reach(float d2, float z, float head_top) const;
   void fill_detection(const PointCloud& cloud, const VoxelGrid& voxels, const PointCloud& ground,
                       const Segment& s, const Eigen::Isometry3f& to_ground, int stride, Detection& d);
@@ -69,7 +69,7 @@ class PeopleDetector {
   std::vector<Segment> segments_;
   size_t used_segments_ = 0;
   std::vector<float> height_map_;
-  std::vector<Eigen::Vector4f> heads_;  // x, y, height; w = 1 for a head above the image
+  std::vector<Eigen::Vector4f> heads_;  // x, y, height; w: the shoulders' imbalance, 2 above the image
   std::vector<uint8_t> edge_;            // per ground voxel: seen in the top / bottom rows
   std::vector<uint32_t> top_;
   std::vector<int> group_;
