@@ -32,6 +32,7 @@
 //   (people closer than ~2 m to a camera at 2-2.5 m have their head cut off), and by action.
 #include "actiond/app/config.hpp"
 #include "actiond/core/error.hpp"
+#include "actiond/core/log.hpp"
 #include "actiond/io/rgbd_file.hpp"
 #include "actiond/perception/perception_stage.hpp"
 #include "actiond/tracking/hungarian.hpp"
@@ -53,7 +54,8 @@ namespace {
 
 const char* kUsage =
     "usage: actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE] [--verbose] [--misses]\n"
-    "  --verbose: every id switch on stderr (frame, person, old and new track, swap or new track)\n"
+    "  --verbose: every id switch on stderr (frame, person, old and new track, swap or new track),\n"
+    "             and for each track the frames it covered each person and nobody\n"
     "  --misses: every missed visible person on stderr, with the cluster and the detections that hold\n"
     "            its pixels (in no cluster, in a cluster but no detection, or in another's detection),\n"
     "            and every false positive detection with the people (or background) of its pixels\n";
@@ -204,6 +206,7 @@ int main(int argc, char** argv) {
   if (input.empty()) return std::fprintf(stderr, "%s", kUsage), 2;
   try {
     app::Config cfg = config.empty() ? app::Config{} : app::load_config(config);
+    log::set_level(cfg.general.log_level);  // debug: the re-identification candidates
     io::RgbdReader reader(input);
     const size_t n =
         max_frames >= 0 ? std::min(reader.frame_count(), size_t(max_frames)) : reader.frame_count();
@@ -400,6 +403,15 @@ int main(int argc, char** argv) {
         if (m[r] >= 0) idtp += long(-cost(Eigen::Index(r), m[r]));
     }
     const long idfp = output_frames - idtp, idfn = visible_total - idtp;
+    if (verbose)  // who each track followed: a track mostly on nobody is a false person
+      for (auto [tid, k] : track_frames) {
+        std::string on;
+        long people_frames = 0;
+        for (auto [key, c] : co_frames)
+          if (key.second == tid) on += " person " + std::to_string(key.first) + " " + std::to_string(c), people_frames += c;
+        std::fprintf(stderr, "track %llu: %ld frames:%s nobody %ld\n", (unsigned long long)tid, k, on.c_str(),
+                     k - people_frames);
+      }
     const double idp = idtp + idfp ? double(idtp) / double(idtp + idfp) : NAN;
     const double idr = idtp + idfn ? double(idtp) / double(idtp + idfn) : NAN;
     const double idf1 = 2 * idtp + idfp + idfn ? 2.0 * double(idtp) / double(2 * idtp + idfp + idfn) : NAN;
