@@ -10,11 +10,12 @@
 //     so its latency is publish -> store -> MQTT -> broker -> subscriber. Reports events/s end to
 //     end, delivery latency p50/p99, memory per box (this process's VmRSS growth / N) and the
 //     broker's CPU share.
-//   actiond-bench fleet --cameras N [--seconds 60] [--recording FILE.rgbd] [--json FILE]
+//   actiond-bench fleet --cameras N [--seconds 60] [--warmup 5] [--recording FILE.rgbd] [--json FILE]
 //     N real daemons (`actiond` beside this program, one process per camera as
 //     systemd/actiond@.service runs them) on the recording paced at 30 frames/s and looped, each
 //     dropping the frames its pipeline is not ready for (source.drop_when_behind, as a live
-//     camera), publishing to the broker. Reports per camera: frames, dropped frames, frame
+//     camera), publishing to the broker. After --warmup s (model loading, the first frames), for
+//     --seconds s (from each daemon's /api/v1/metrics), per camera: frames, dropped frames, frame
 //     latency p99 (capture to processed, the daemon's summary), event latency p99 (event time ->
 //     subscriber: event times are when things happened, so this includes the recognition's
 //     decision delay) and memory (VmHWM); and the broker's CPU share.
@@ -126,6 +127,27 @@ std::string load_average() {
   std::string a, b, c;
   f >> a >> b >> c;
   return a + " " + b + " " + c;
+}
+
+// The value of a counter in a daemon's /api/v1/metrics (loopback), or -1.
+double metric_value(int port, const std::string& name) {
+  int s = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(uint16_t(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  timeval tv{5, 0};
+  ::setsockopt(s, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  std::string body;
+  if (::connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
+    const std::string req = "GET /api/v1/metrics HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
+    (void)!::write(s, req.data(), req.size());
+    char buf[4096];
+    for (ssize_t n; (n = ::read(s, buf, sizeof buf)) > 0;) body.append(buf, size_t(n));
+  }
+  ::close(s);
+  const size_t at = body.find("\n" + name + " ");
+  return at == std::string::npos ? -1 : std::atof(body.c_str() + at + name.size() + 2);
 }
 
 // The broker: mosquitto on a free loopback port, run as this user, no persistence.
@@ -392,8 +414,8 @@ int run_boxes(int n, double seconds, double speed, const std::string& recording,
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const Latencies l = summarise(sub.snapshot());
   const double per_box_kb = double(rss_peak - rss0) / double(n);
-  uint64_t acked = 0;
-  for (auto& b : boxes) acked += b.mqtt->counters().events_acked;
+  uint64_t acked = 0, states = 0;
+  for (auto& b : boxes) acked += b.mqtt->counters().events_acked, states += b.mqtt->counters().state_messages;
   boxes.clear();
   std::error_code ec;
   fs::remove_all(dir, ec);
@@ -405,6 +427,8 @@ int run_boxes(int n, double seconds, double speed, const std::string& recording,
   std::printf("  events/s end to end %.1f; delivery latency p50 %.1f ms, p99 %.1f ms, max %.1f ms\n",
               double(l.unique) / seconds, 1e3 * bench::percentile(l.values, 0.5),
               1e3 * bench::percentile(l.values, 0.99), 1e3 * bench::percentile(l.values, 1.0));
+  std::printf("  the broker also carried %.1f retained state messages/s (tracks, counts, availability)\n",
+              double(states) / seconds);
   std::printf("  memory per box %.0f kB (service + store + MQTT client; the bench's VmRSS growth / %d)\n",
               per_box_kb, n);
   std::printf(
@@ -423,6 +447,7 @@ int run_boxes(int n, double seconds, double speed, const std::string& recording,
                         {"latency_p50_ms", 1e3 * bench::percentile(l.values, 0.5)},
                         {"latency_p99_ms", 1e3 * bench::percentile(l.values, 0.99)},
                         {"memory_per_box_kb", per_box_kb},
+                        {"state_messages_per_s", double(states) / seconds},
                         {"broker_cpu_percent_of_core", 100.0 * broker_cpu / seconds},
                         {"bench_cpu_percent_of_core", 100.0 * bench_cpu / seconds},
                         {"load", load_average()}};
@@ -431,7 +456,7 @@ int run_boxes(int n, double seconds, double speed, const std::string& recording,
   return l.unique == published ? 0 : 1;
 }
 
-int run_cameras(int n, double seconds, const std::string& recording, const fs::path& self_dir,
+int run_cameras(int n, double seconds, double warmup, const std::string& recording, const fs::path& self_dir,
                 const std::string& json_out) {
   const fs::path dir =
       fs::temp_directory_path() / ("actiond-bench-fleet-" + std::to_string(long(::getpid())));
@@ -445,25 +470,39 @@ int run_cameras(int n, double seconds, const std::string& recording, const fs::p
     std::string name;
     pid_t pid;
     std::string out;
+    int port;
+    double frames0 = -1, dropped0 = -1;
   };
   std::vector<Camera> cams;
   for (int i = 0; i < n; ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "cam-%02d", i);
     const std::string conf = (dir / (std::string(name) + ".toml")).string();
+    const int port = fleet_free_port();
     std::ofstream(conf) << "name = \"" << name << "\"\ninput = \"" << recording
                         << "\"\nlog_level = \"warn\"\n"
                         << "[source]\npaced = true\nloop = true\ndrop_when_behind = true\n"
-                        << "[service]\nlisten = \"127.0.0.1:0\"\n[service.store]\npath = \""
+                        << "[service]\nlisten = \"127.0.0.1:" << port << "\"\n[service.store]\npath = \""
                         << (dir / (std::string(name) + ".db")).string() << "\"\n"
                         << "[mqtt]\nenabled = true\nport = " << broker.port << "\n";
     const std::string out = (dir / (std::string(name) + ".out")).string();
     cams.push_back(
-        {name, spawn({(self_dir / "actiond").string(), "--config", conf}, out, out + ".err"), out});
+        {name, spawn({(self_dir / "actiond").string(), "--config", conf}, out, out + ".err"), out, port});
   }
+  // The window measured starts after `warmup` s: model loading and the pipeline's first frames
+  // (buffers growing to the scene's size) are not what a camera does all day.
+  std::this_thread::sleep_for(std::chrono::duration<double>(warmup));
+  for (auto& c : cams)
+    c.frames0 = metric_value(c.port, "actiond_frames_total"),
+    c.dropped0 = metric_value(c.port, "actiond_dropped_frames_total");
   const double cpu0 = process_cpu_s(broker.pid);
   std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
   const double broker_cpu = process_cpu_s(broker.pid) - cpu0;
+  std::vector<double> window_frames, window_dropped;
+  for (auto& c : cams) {
+    window_frames.push_back(metric_value(c.port, "actiond_frames_total") - c.frames0);
+    window_dropped.push_back(metric_value(c.port, "actiond_dropped_frames_total") - c.dropped0);
+  }
   std::vector<long> hwm;
   for (auto& c : cams) hwm.push_back(bench::vm_hwm_kb(c.pid)), ::kill(c.pid, SIGTERM);
   for (auto& c : cams) ::waitpid(c.pid, nullptr, 0);
@@ -471,8 +510,8 @@ int run_cameras(int n, double seconds, const std::string& recording, const fs::p
   const auto seen = sub.snapshot();
   nlohmann::json rows = nlohmann::json::array();
   uint64_t total_dropped = 0;
-  std::printf("  %-7s %8s %8s %10s %14s %14s %10s\n", "camera", "frames", "dropped", "fps", "frame p99 ms",
-              "event p99 ms", "VmHWM MB");
+  std::printf("  %-7s %8s %8s %10s %10s %14s %14s %10s\n", "camera", "frames", "dropped", "fps", "warm-up drops",
+              "frame p99 ms", "event p99 ms", "VmHWM MB");
   for (size_t i = 0; i < cams.size(); ++i) {
     nlohmann::json summary;
     std::ifstream f(cams[i].out);
@@ -486,16 +525,16 @@ int run_cameras(int n, double seconds, const std::string& recording, const fs::p
       std::printf("  %-7s no summary line (see %s.err)\n", cams[i].name.c_str(), cams[i].out.c_str());
       continue;
     }
-    const uint64_t dropped = summary.value("dropped_frames", uint64_t(0));
+    const uint64_t dropped = uint64_t(std::max(0.0, window_dropped[i]));
     total_dropped += dropped;
-    std::printf("  %-7s %8llu %8llu %10.1f %14.1f %14.1f %10.1f\n", cams[i].name.c_str(),
-                (unsigned long long)summary.value("frames", uint64_t(0)), (unsigned long long)dropped,
-                double(summary.value("frames", uint64_t(0))) / seconds,
+    std::printf("  %-7s %8.0f %8llu %10.1f %10.0f %14.1f %14.1f %10.1f\n", cams[i].name.c_str(), window_frames[i],
+                (unsigned long long)dropped, window_frames[i] / seconds, cams[i].dropped0,
                 1e3 * summary.value("frame_latency_p99_s", 0.0), 1e3 * bench::percentile(l.values, 0.99),
                 double(hwm[i]) / 1024.0);
     rows.push_back({{"camera", cams[i].name},
-                    {"frames", summary.value("frames", uint64_t(0))},
+                    {"frames", window_frames[i]},
                     {"dropped_frames", dropped},
+                    {"warmup_dropped_frames", cams[i].dropped0},
                     {"frame_latency_p50_ms", 1e3 * summary.value("frame_latency_p50_s", 0.0)},
                     {"frame_latency_p99_ms", 1e3 * summary.value("frame_latency_p99_s", 0.0)},
                     {"events", l.unique},
@@ -521,7 +560,7 @@ int run_cameras(int n, double seconds, const std::string& recording, const fs::p
 
 int bench_fleet(const std::vector<std::string>& args) {
   int boxes = 0, cameras = 0;
-  double seconds = 0, speed = 1.0;
+  double seconds = 0, speed = 1.0, warmup = 5.0;
   std::string recording, json_out;
   for (size_t i = 0; i < args.size(); ++i) {
     auto value = [&]() -> std::string {
@@ -550,7 +589,7 @@ int bench_fleet(const std::vector<std::string>& args) {
   if (recording.empty()) recording = default_recording(self_dir);
   log::set_level("warn");
   if (boxes > 0) return run_boxes(boxes, seconds > 0 ? seconds : 30.0, speed, recording, json_out);
-  return run_cameras(cameras, seconds > 0 ? seconds : 60.0, recording, self_dir, json_out);
+  return run_cameras(cameras, seconds > 0 ? seconds : 60.0, warmup, recording, self_dir, json_out);
 }
 
 actiond::bench::Register fleet_reg("fleet",
