@@ -146,8 +146,16 @@ double metric_value(int port, const std::string& name) {
     for (ssize_t n; (n = ::read(s, buf, sizeof buf)) > 0;) body.append(buf, size_t(n));
   }
   ::close(s);
-  const size_t at = body.find("\n" + name + " ");
-  return at == std::string::npos ? -1 : std::atof(body.c_str() + at + name.size() + 2);
+  // name{name="cam-00"} VALUE (the camera's label on every sample) or name VALUE.
+  for (size_t at = body.find("\n" + name); at != std::string::npos; at = body.find("\n" + name, at + 1)) {
+    size_t v = at + 1 + name.size();
+    if (v < body.size() && body[v] == '{')
+      v = body.find('}', v) + 1;
+    else if (v >= body.size() || body[v] != ' ')
+      continue;
+    return std::atof(body.c_str() + v);
+  }
+  return -1;
 }
 
 // The broker: mosquitto on a free loopback port, run as this user, no persistence.
@@ -238,8 +246,7 @@ Trace record_trace(const std::string& recording) {
   io::SourceOptions so;
   so.paced = false;
   auto source = app::open_input(recording, so);
-  const app::LocatedModel located =
-      app::load_located_model(config.general.model, config.recognition, "actiond-bench");
+  const app::LocatedModel located = app::load_located_model(config.general.model, config.recognition);
   app::Pipeline pipeline(config, source->intrinsics(), located.model, 0.0);
   Trace tr;
   if (located.model) tr.actions = located.model->classes;
@@ -510,8 +517,8 @@ int run_cameras(int n, double seconds, double warmup, const std::string& recordi
   const auto seen = sub.snapshot();
   nlohmann::json rows = nlohmann::json::array();
   uint64_t total_dropped = 0;
-  std::printf("  %-7s %8s %8s %10s %10s %14s %14s %10s\n", "camera", "frames", "dropped", "fps", "warm-up drops",
-              "frame p99 ms", "event p99 ms", "VmHWM MB");
+  std::printf("  %-7s %8s %8s %10s %10s %14s %14s %10s\n", "camera", "frames", "dropped", "fps",
+              "warm-up drops", "frame p99 ms", "event p99 ms", "VmHWM MB");
   for (size_t i = 0; i < cams.size(); ++i) {
     nlohmann::json summary;
     std::ifstream f(cams[i].out);
@@ -527,8 +534,8 @@ int run_cameras(int n, double seconds, double warmup, const std::string& recordi
     }
     const uint64_t dropped = uint64_t(std::max(0.0, window_dropped[i]));
     total_dropped += dropped;
-    std::printf("  %-7s %8.0f %8llu %10.1f %10.0f %14.1f %14.1f %10.1f\n", cams[i].name.c_str(), window_frames[i],
-                (unsigned long long)dropped, window_frames[i] / seconds, cams[i].dropped0,
+    std::printf("  %-7s %8.0f %8llu %10.1f %10.0f %14.1f %14.1f %10.1f\n", cams[i].name.c_str(),
+                window_frames[i], (unsigned long long)dropped, window_frames[i] / seconds, cams[i].dropped0,
                 1e3 * summary.value("frame_latency_p99_s", 0.0), 1e3 * bench::percentile(l.values, 0.99),
                 double(hwm[i]) / 1024.0);
     rows.push_back({{"camera", cams[i].name},

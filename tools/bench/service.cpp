@@ -486,7 +486,21 @@ std::pair<int, std::string> get(int port, const std::string& target) {
 }
 
 // The value of an unlabelled (or exactly labelled) sample in a Prometheus text page; -1 if absent.
-double metric_value(const std::string& page, const std::string& name) {
+double metric_value(const std::string& page_in, const std::string& name) {
+  // Every sample carries the camera's label first ({name="...",...}): compare without it.
+  std::string page;
+  for (size_t i = 0; i < page_in.size();) {
+    if (page_in.compare(i, 7, "{name=\"") == 0) {
+      size_t close = page_in.find('"', i + 7);
+      if (close == std::string::npos) break;
+      i = close + 1;
+      if (i < page_in.size() && page_in[i] == ',') ++i;
+      if (i < page_in.size() && page_in[i] == '}') ++i;
+      else page += '{';
+      continue;
+    }
+    page += page_in[i++];
+  }
   size_t pos = 0;
   while ((pos = page.find(name + " ", pos)) != std::string::npos) {
     if (pos == 0 || page[pos - 1] == '\n') return std::atof(page.c_str() + pos + name.size() + 1);

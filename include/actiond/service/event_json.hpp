@@ -9,6 +9,8 @@
 namespace actiond::service {
 
 nlohmann::json to_json(const Event& e);
+// The same with "name": the camera's (left out when empty).
+nlohmann::json to_json(const Event& e, const std::string& name);
 // Throws InputError naming the field when the object is not an event.
 Event event_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const TrackSnapshot& t);

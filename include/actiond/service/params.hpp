@@ -24,6 +24,9 @@ struct WebhookParams {
 
 struct ServiceParams {
   bool enabled = true;
+  // The camera's name (the top-level `name`, resolved by the app; not a [service] key): in every
+  // API answer, event and metric. "" = left out.
+  std::string name;
   // host:port to listen on; port 0 = an ephemeral port (Server::port() tells which).
   std::string listen = "127.0.0.1:8080";
   // File holding the bearer token for REST and WebSocket; "" = no auth. Must not be
