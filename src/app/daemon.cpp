@@ -130,6 +130,7 @@ int run_daemon(Config config, const RunOptions& options) {
   install_signal_handlers();
   g_stop = false;
   const std::string camera_name = service::resolve_camera_name(config.general.name);
+  config.service.name = camera_name;  // in every API answer, event and metric
 
   // The model first: a box without one refuses to start before it opens the camera.
   const LocatedModel located = load_located_model(config.general.model, config.recognition);

@@ -38,6 +38,12 @@ nlohmann::json to_json(const Event& e) {
   return j;
 }
 
+nlohmann::json to_json(const Event& e, const std::string& name) {
+  nlohmann::json j = to_json(e);
+  if (!name.empty()) j["name"] = name;
+  return j;
+}
+
 Event event_from_json(const nlohmann::json& j) {
   auto need = [&](const char* k) -> const nlohmann::json& {
     if (!j.is_object() || !j.contains(k)) throw InputError(std::string("event: missing field '") + k + "'");

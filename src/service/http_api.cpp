@@ -206,7 +206,7 @@ HttpResponse get_events(const ApiContext& c, const HttpQuery& q) {
   if (eq.since && eq.until && *eq.since > *eq.until) throw BadRequest{"since is after until"};
   auto events = c.store->query(eq);
   json arr = json::array();
-  for (auto& e : events) arr.push_back(to_json(e));
+  for (auto& e : events) arr.push_back(to_json(e, c.params ? c.params->name : std::string()));
   json next = events.size() == eq.limit ? json(events.back().id) : json(nullptr);
   return json_response(200, {{"count", events.size()}, {"events", arr}, {"next_cursor", next}});
 }
@@ -263,6 +263,45 @@ std::vector<std::string> HttpQuery::list(const std::string& k) const {
 
 HttpResponse api_error(int status, const std::string& code, const std::string& message) {
   return json_response(status, {{"error", code}, {"message", message}});
+}
+
+std::string label_metrics(const std::string& text, const std::string& name) {
+  const std::string label = "name=\"" + name + "\"";
+  std::string out;
+  out.reserve(text.size() + text.size() / 4);
+  size_t pos = 0;
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line(text.data() + pos, end - pos);
+    if (line.empty() || line[0] == '#') {
+      out += line;
+    } else if (const size_t brace = line.find('{'); brace != std::string_view::npos && brace < line.find(' ')) {
+      out += line.substr(0, brace + 1);
+      out += label;
+      if (line[brace + 1] != '}') out += ',';
+      out += line.substr(brace + 1);
+    } else {
+      const size_t sp = line.find(' ');
+      out += line.substr(0, sp);
+      out += "{" + label + "}";
+      if (sp != std::string_view::npos) out += line.substr(sp);
+    }
+    if (end < text.size()) out += '\n';
+    pos = end + 1;
+  }
+  return out;
+}
+
+void add_camera_name(HttpResponse& r, const std::string& name) {
+  if (r.content_type.rfind("text/plain", 0) == 0 && r.status == 200) {
+    r.body = label_metrics(r.body, name);  // /metrics: a label on every sample
+  } else if (r.content_type == "application/json" && !r.body.empty() && r.body[0] == '{') {
+    json j = json::parse(r.body, nullptr, /*allow_exceptions=*/false);
+    if (!j.is_object()) return;
+    j["name"] = name;
+    r.body = j.dump();
+  }
 }
 
 HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& query) {
@@ -356,6 +395,7 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
       r = api_error(400, "bad_request", e.message);
     }
   }
+  if (!p.name.empty()) add_camera_name(r, p.name);
   if (cors) {
     r.headers.emplace_back("Access-Control-Allow-Origin", origin);
     r.headers.emplace_back("Vary", "Origin");

@@ -17,9 +17,7 @@ std::string topic_level(const std::string& s) {
 }
 
 std::string event_payload(const Event& e, const std::string& name) {
-  nlohmann::json j = to_json(e);
-  j["name"] = name;
-  return j.dump();
+  return to_json(e, name).dump();
 }
 
 std::string tracks_payload(const std::vector<TrackSnapshot>& tracks, double time, const std::string& name) {

@@ -314,7 +314,7 @@ void Server::Impl::process_inbox(bool all) {
 
 void Server::Impl::broadcast(const Event& e) {
   if (sessions.empty()) return;
-  const std::string frame = encode_ws_frame(WsOpcode::text, to_json(e).dump());
+  const std::string frame = encode_ws_frame(WsOpcode::text, to_json(e, p.name).dump());
   std::vector<WebSocketSession*> slow;
   for (auto& [ptr, session] : sessions) {
     if (session->closing() || !session->filter().accepts(e)) continue;

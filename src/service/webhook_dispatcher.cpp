@@ -76,8 +76,8 @@ static std::string iso8601(double t) {
   return out;
 }
 
-std::string webhook_body(const Event& e) {
-  nlohmann::json j = {{"type", to_string(e.type)}, {"timestamp", iso8601(e.time())}, {"data", to_json(e)}};
+std::string webhook_body(const Event& e, const std::string& name) {
+  nlohmann::json j = {{"type", to_string(e.type)}, {"timestamp", iso8601(e.time())}, {"data", to_json(e, name)}};
   return j.dump();
 }
 
@@ -260,7 +260,7 @@ void WebhookDispatcher::start_attempt(Endpoint& ep, double now) {
       ++counters_.failures;
       continue;
     }
-    const std::string body = webhook_body(*ev);
+    const std::string body = webhook_body(*ev, params_.name);
     const std::string id = "evt_" + std::to_string(ev->id);
     const int64_t ts = int64_t(now);
     bufferevent* bev = nullptr;

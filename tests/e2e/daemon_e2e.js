@@ -65,6 +65,7 @@ function freePort() {
 }
 
 function metric(page, name) {
+  page = page.replace(/\{name="[^"]*",?/g, '{').replace(/\{\}/g, '');  // the camera's label on every sample
   const m = page.match(new RegExp('^' + name.replace(/[{}"]/g, '\\$&') + ' ([0-9.e+-]+)$', 'm'));
   return m ? Number(m[1]) : NaN;
 }

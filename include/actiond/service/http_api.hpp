@@ -62,6 +62,10 @@ struct HttpQuery {
 };
 
 HttpResponse api_error(int status, const std::string& code, const std::string& message);
+// The camera's name in an answer: a "name" member in a JSON object, a name="..." label on every
+// Prometheus sample (route_request() does it when ServiceParams::name is set).
+void add_camera_name(HttpResponse& r, const std::string& name);
+std::string label_metrics(const std::string& text, const std::string& name);
 
 // Routes one request. A WebSocket upgrade that passed every check returns status 101 (and the
 // parsed query in `query`): the caller takes the connection over.

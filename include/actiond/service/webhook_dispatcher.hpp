@@ -37,7 +37,7 @@ WebhookUrl parse_webhook_url(const std::string& url);
 // Whether an event passes an endpoint's filters.
 bool webhook_accepts(const WebhookParams& w, const Event& e);
 // The delivered body: {"type", "timestamp" (ISO 8601 UTC), "data": event}.
-std::string webhook_body(const Event& e);
+std::string webhook_body(const Event& e, const std::string& name = "");
 
 class WebhookDispatcher {
  public:
