@@ -10,9 +10,8 @@
 #include <set>
 
 namespace actiond::app {
-namespace {
 
-std::string quote(const std::string& s) {
+std::string toml_quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
@@ -20,6 +19,8 @@ std::string quote(const std::string& s) {
   }
   return out + "\"";
 }
+
+namespace {
 
 std::string format_double(double v) {
   std::string s = fmt::format("{}", v);
@@ -111,7 +112,7 @@ void OptionTable::add(const std::string& key, std::string& field, const std::str
                         *f = v;
                         return "";
                       },
-                      [f] { return quote(*f); }});
+                      [f] { return toml_quote(*f); }});
 }
 
 void OptionTable::add(const std::string& key, std::vector<std::string>& field, const std::string& comment) {
@@ -130,7 +131,7 @@ void OptionTable::add(const std::string& key, std::vector<std::string>& field, c
                       },
                       [f] {
                         std::string s = "[";
-                        for (size_t i = 0; i < f->size(); ++i) s += (i ? ", " : "") + quote((*f)[i]);
+                        for (size_t i = 0; i < f->size(); ++i) s += (i ? ", " : "") + toml_quote((*f)[i]);
                         return s + "]";
                       }});
 }

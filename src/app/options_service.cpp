@@ -1,4 +1,5 @@
 #include "actiond/app/config.hpp"
+#include "actiond/app/option_table.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -6,18 +7,9 @@
 namespace actiond::app {
 namespace {
 
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 std::string string_list(const std::vector<std::string>& v) {
   std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + quote(v[i]);
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + toml_quote(v[i]);
   return s + "]";
 }
 
@@ -95,14 +87,14 @@ std::string dump_webhooks(const std::vector<service::WebhookParams>& hooks) {
   std::string s;
   for (const auto& w : hooks) {
     s += "[[service.webhooks]]\n";
-    if (!w.name.empty()) s += "name = " + quote(w.name) + "\n";
-    s += "url = " + quote(w.url) + "\n";
-    if (!w.secret.empty()) s += "secret = " + quote(w.secret) + "\n";
+    if (!w.name.empty()) s += "name = " + toml_quote(w.name) + "\n";
+    s += "url = " + toml_quote(w.url) + "\n";
+    if (!w.secret.empty()) s += "secret = " + toml_quote(w.secret) + "\n";
     s += "events = " + string_list(w.events) + "\n";
     s += "actions = " + string_list(w.actions) + "\n";
     s += fmt::format("min_confidence = {}\nmin_duration_s = {}\n", w.min_confidence, w.min_duration_s);
     s += std::string("verify_tls = ") + (w.verify_tls ? "true" : "false") + "\n";
-    if (!w.ca_file.empty()) s += "ca_file = " + quote(w.ca_file) + "\n";
+    if (!w.ca_file.empty()) s += "ca_file = " + toml_quote(w.ca_file) + "\n";
   }
   return s;
 }

@@ -15,6 +15,9 @@ class node;
 
 namespace actiond::app {
 
+// A TOML basic string: the text in double quotes, with quotes and backslashes escaped.
+std::string toml_quote(const std::string& s);
+
 class OptionTable {
  public:
   // Starts a section ("perception" or "perception.voxel"); following options belong to it.
