@@ -67,8 +67,13 @@ struct Tracked {
   const std::vector<Detection>& detections() const { return stage.detections(); }
 };
 
-PerceptionParams fast_absorb() {
+PerceptionParams learning() {
   PerceptionParams p;
+  p.background.enabled = true;  // off by default (params.hpp)
+  return p;
+}
+PerceptionParams fast_absorb() {
+  PerceptionParams p = learning();
   p.background.absorb_s = 2.0;
   return p;
 }
@@ -77,7 +82,7 @@ PerceptionParams fast_absorb() {
 TEST_CASE("BackgroundModel learns a static room: its furniture is no candidate, a person who comes in is") {
   test::DepthScene room = furnished_room();
   Player empty(room);
-  PerceptionStage stage(room.intrinsics(), PerceptionParams{});
+  PerceptionStage stage(room.intrinsics(), learning());
   PerceptionParams off;
   off.background.enabled = false;
   PerceptionStage plain(room.intrinsics(), off);
@@ -186,10 +191,10 @@ TEST_CASE("BackgroundModel: a person there from the first frame is not learned; 
 TEST_CASE("BackgroundModel::restore takes only a background of its own size") {
   test::DepthScene room = furnished_room();
   Player empty(room);
-  PerceptionStage stage(room.intrinsics(), PerceptionParams{});
+  PerceptionStage stage(room.intrinsics(), learning());
   for (int k = 0; k < 45; ++k) stage.process(empty.next());
   const std::vector<float> saved(stage.background().depth().begin(), stage.background().depth().end());
-  PerceptionStage fresh(room.intrinsics(), PerceptionParams{});
+  PerceptionStage fresh(room.intrinsics(), learning());
   CHECK_FALSE(fresh.background().restore(std::span(saved).first(saved.size() - 1)));
   CHECK(fresh.background().known() == 0);
   REQUIRE(fresh.background().restore(saved));
