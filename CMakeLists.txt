@@ -61,11 +61,13 @@ find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 # their templates once. These files are compiled on their own: a second stb_image user; Impl
 # classes whose members use a type of the file's anonymous namespace (fine in one file, a
 # subobject-linkage warning once the file is included into another); small helpers of the same
-# name in the anonymous namespaces of sim's files (sq, rgb, kPi); the tests that replace operator
+# name in the anonymous namespaces of sim's files (sq, rgb, kPi; actions.cpp and falls.cpp share
+# the motion helpers of src/sim/motion_parts.hpp through a using-directive); the tests that replace operator
 # new (tests/alloc_count.hpp), whose inlined new would meet other files' deletes
 # (-Wmismatched-new-delete).
 set_source_files_properties(src/app/pipeline.cpp src/io/mat_file.cpp src/io/rgbd_file.cpp src/service/server.cpp
-                            src/sim/renderer.cpp src/sim/scene.cpp src/sim/scene_builder.cpp
+                            src/sim/actions.cpp src/sim/falls.cpp src/sim/renderer.cpp src/sim/scene.cpp
+                            src/sim/scene_builder.cpp
                             tests/app/test_pipeline_alloc.cpp tests/flow/test_flow_parts.cpp
                             tests/recognition/test_recognizer_alloc.cpp
                             PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

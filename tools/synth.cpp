@@ -2,6 +2,7 @@
 //   actiond-synth dataset --actions thesis6|globalcues|ias15|all --actors N --reps R --seed S --out DIR
 //                         [--size 640x480|320x240] [--preview]
 //   actiond-synth scene --people K --seconds T --seed S --out FILE.rgbd [--actions SET] [--size WxH] [--preview]
+//                       [--falls RATE]   (falls per person and minute; --actions fallfree: a day without falls)
 //   actiond-synth preview --input URI --out FILE.png [--columns N] [--width PX]
 //     the same contact sheet for any source, real or synthetic, so the two can be set side by side
 // Common: --ideal (a perfect sensor: no noise, shadows or dropouts).
@@ -24,6 +25,8 @@ const char* kUsage =
     "                        --out DIR [--size 640x480|320x240] [--preview] [--ideal]\n"
     "  actiond-synth scene --people K --seconds T --seed S --out FILE.rgbd [--actions SET]\n"
     "                      [--size 640x480|320x240] [--preview] [--ideal] [--no-flow-truth] [--in-view]\n"
+    "                      [--falls RATE]  (falls per person and minute; sets: thesis6, globalcues, ias15, falls,\n"
+    "                      fallfree = sitting, crouching, picking up, lying down on a sofa and no fall, all)\n"
     "  actiond-synth preview --input URI --out FILE.png [--columns N] [--width PX]\n";
 
 struct Args {
@@ -127,6 +130,7 @@ int run(int argc, char** argv) {
       else if (f == "--ideal") o.sensor = actiond::sim::SensorParams::ideal();
       else if (f == "--no-flow-truth") o.flow_truth = false;
       else if (f == "--in-view") o.in_view = true;
+      else if (f == "--falls") o.falls_per_min = to_double(f, a.value(f));
       else throw actiond::InputError("scene: unknown option '" + f + "'\n" + kUsage);
     }
     sum = actiond::sim::write_scene(o);

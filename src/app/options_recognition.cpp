@@ -5,6 +5,8 @@ namespace actiond::app {
 void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p) {
   t.section("recognition", "Action recognition (thesis chapters 4, 6 and 7)");
   t.add("enabled", p.enabled, "run the flow classifier and the global cues on every track");
+  t.add("person_down_s", p.person_down.seconds, 0.1, 600.0,
+        "a person lying on the floor this many seconds raises person_down (an alert; person_up ends it)");
 
   auto& d = p.descriptor;
   t.section("recognition.descriptor", "per-frame descriptor: voxel-grid flow (thesis 6.1) or depth motion maps; must match the model");
@@ -111,6 +113,13 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
         "a track whose tallest box reached this height (m) has been seen standing: the aspect rule is off");
   t.add("sit_max_kmh", g.sit_max_kmh, 0.0, 100.0, "horizontal speed above which a person is never taken as seated");
   t.add("hold_s", g.hold_s, 0.0, 10.0, "a new label must hold this long before it is reported (hysteresis)");
+
+  auto& pd = p.person_down;
+  t.section("recognition.person_down", "the person_down alert: on the floor is a low box (recognition.person_down_s sets the time)");
+  t.add("max_top", pd.max_top, 0.1, 2.0, "m: a box whose top is lower than this is a person lying (crouching keeps ~1 m)");
+  t.add("max_bottom", pd.max_bottom, 0.0, 2.0, "m: ... and whose lowest point is lower than this lies on the floor (not on a sofa)");
+  t.add("up_s", pd.up_s, 0.0, 60.0, "seen up again this long ends the alert with person_up");
+  t.add("reset_s", pd.reset_s, 0.0, 60.0, "seen up this long before the alert restarts the count");
 }
 
 }  // namespace actiond::app

@@ -1,7 +1,11 @@
 #include "actiond/app/config.hpp"
+#include "actiond/service/event.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
+
+#include <algorithm>
+#include <iterator>
 
 namespace actiond::app {
 namespace {
@@ -74,8 +78,10 @@ std::string parse_webhook(const toml::table& t, size_t index, service::WebhookPa
   if (!w.secret.empty() && w.secret.rfind("whsec_", 0) != 0)
     return where + ".secret: expected \"whsec_\" followed by base64 (Standard Webhooks)";
   for (auto& ev : w.events)
-    if (ev != "track_new" && ev != "track_lost" && ev != "action_started" && ev != "action_ended")
-      return where + ".events: '" + ev + "' is not one of track_new, track_lost, action_started, action_ended";
+    if (std::none_of(std::begin(service::kEventTypes), std::end(service::kEventTypes),
+                     [&](service::EventType t) { return ev == service::to_string(t); }))
+      return where + ".events: '" + ev +
+             "' is not one of track_new, track_lost, action_started, action_ended, person_down, person_up";
   return "";
 }
 
@@ -85,7 +91,7 @@ std::string dump_webhooks(const std::vector<service::WebhookParams>& hooks) {
            "# name = \"alerts\"                     # names its delivery queue in the store (default: the url)\n"
            "# url = \"https://alerts.example.com/actiond\"\n"
            "# secret = \"whsec_MfKQ9r8GKYqrTwjUPD8ILPZIo2LaLaSw\"  # Standard Webhooks signing secret\n"
-           "# events = [\"action_started\", \"action_ended\"]  # track_new track_lost action_started action_ended\n"
+           "# events = [\"action_started\", \"action_ended\", \"person_down\", \"person_up\"]  # also track_new track_lost\n"
            "# actions = [\"falling\", \"pointing\"]  # empty = every action\n"
            "# min_confidence = 0.6\n"
            "# min_duration_s = 0.0                # > 0: only events that lasted this long (action_ended)\n"

@@ -7,6 +7,7 @@
 #include "actiond/flow/scene_flow.hpp"
 #include "actiond/perception/perception_stage.hpp"
 #include "actiond/recognition/action_recognizer.hpp"
+#include "actiond/recognition/person_down.hpp"
 #include "actiond/tracking/tracker.hpp"
 
 #include <algorithm>
@@ -41,6 +42,8 @@ struct Pipeline::Impl {
   tracking::Tracker tracker;
   flow::SceneFlow flow;
   recognition::ActionRecognizer recognizer;
+  recognition::PersonDown person_down;
+  std::vector<recognition::PersonDownEvent> down_events;
   flow::MaskedCloudBuilder masked;
   PointCloud camera_cloud;
   std::vector<uint8_t> mask;
@@ -76,11 +79,12 @@ struct Pipeline::Impl {
         perception(k, c.perception),
         tracker(c.tracking),
         flow(c.flow),
-        recognizer(c.recognition, std::move(model)) {
+        recognizer(c.recognition, std::move(model)),
+        person_down(c.recognition.person_down) {
     // Warm capacity (core/headroom.hpp) for the per-frame lists: people, their inputs, events.
     const size_t n = 2 * kWarmPeople;
     people.reserve(n), inputs.reserve(n), confirmed.reserve(n);
-    events.reserve(4 * n), action_events.reserve(4 * n);
+    events.reserve(4 * n), action_events.reserve(4 * n), down_events.reserve(n);
   }
 
   // Wall time and probe count at the start of a stage; stage_end() writes the stage's share.
@@ -126,6 +130,8 @@ struct Pipeline::Impl {
   void track_gone(uint64_t id, double first_seen) {
     const auto it = lower_bound(id);
     if (it == confirmed.end() || it->id != id) return;
+    person_down.forget(t, id, down_events);
+    publish_down();
     auto e = make_event(service::EventType::track_lost, id, it->position);
     confirmed.erase(it);
     e.start_time = time_base + first_seen;
@@ -255,6 +261,21 @@ struct Pipeline::Impl {
     action_events.clear();
   }
 
+  // person_down / person_up (recognition/person_down.hpp) as service events.
+  void publish_down() {
+    for (const auto& d : down_events) {
+      const Announced* known = find_confirmed(d.track);
+      service::Event e = make_event(d.down ? service::EventType::person_down : service::EventType::person_up, d.track,
+                                    known ? known->position : Eigen::Vector3f::Zero());
+      e.action = "lying";
+      e.confidence = d.confidence;
+      e.start_time = time_base + d.since;
+      if (!d.down) e.end_time = time_base + d.t;
+      events.push_back(e);
+    }
+    down_events.clear();
+  }
+
   void process(const Frame& frame) {
     const StageStart start = stage_start();
     if (!have_first) have_first = true, first_ns = frame.timestamp_ns;
@@ -276,6 +297,8 @@ struct Pipeline::Impl {
         p.confidence = st->action_confidence;
         p.since = time_base + st->action_start;
       }
+      for (const auto& p : people) person_down.update(t, p.track, p.box_max.z(), p.box_min.z(), down_events);
+      publish_down();
     }
     stage_end(s, times.recognition, counts.recognition);
     stage_end(start, times.total, counts.total);

@@ -10,14 +10,16 @@ const char* to_string(EventType t) {
     case EventType::track_lost: return "track_lost";
     case EventType::action_started: return "action_started";
     case EventType::action_ended: return "action_ended";
+    case EventType::person_down: return "person_down";
+    case EventType::person_up: return "person_up";
   }
   return "?";
 }
 
 EventType event_type_from_string(const std::string& s) {
-  for (auto t : {EventType::track_new, EventType::track_lost, EventType::action_started, EventType::action_ended})
+  for (auto t : kEventTypes)
     if (s == to_string(t)) return t;
-  throw InputError("event type: expected track_new, track_lost, action_started or action_ended, got '" + s + "'");
+  throw InputError("event type: expected track_new, track_lost, action_started, action_ended, person_down or person_up, got '" + s + "'");
 }
 
 static nlohmann::json vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }

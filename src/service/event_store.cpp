@@ -155,6 +155,44 @@ void EventStore::migrate() {
       throw;
     }
   }
+  if (version < 2) {
+    // person_down / person_up: a CHECK cannot be altered, so the table is rebuilt (SQLite's
+    // "other kinds of table schema changes": foreign keys off, so that dropping the old table
+    // does not cascade into the webhook queue, which then refers to the new one by name).
+    exec("PRAGMA foreign_keys = OFF");
+    exec("BEGIN IMMEDIATE");
+    try {
+      exec(R"(CREATE TABLE events_v2 (
+                id INTEGER PRIMARY KEY AUTOINCREMENT,
+                type TEXT NOT NULL CHECK (type IN ('track_new','track_lost','action_started','action_ended',
+                                                   'person_down','person_up')),
+                track INTEGER NOT NULL,
+                action TEXT NOT NULL,
+                confidence REAL NOT NULL,
+                start_time REAL NOT NULL,
+                end_time REAL,
+                time REAL NOT NULL,
+                x REAL NOT NULL, y REAL NOT NULL, z REAL NOT NULL,
+                committed REAL NOT NULL))");
+      exec("INSERT INTO events_v2 SELECT * FROM events");
+      // Ids must stay unique across the rebuild (sqlite_sequence keeps the largest ever used).
+      exec("UPDATE sqlite_sequence SET seq = (SELECT seq FROM sqlite_sequence WHERE name = 'events') "
+           "WHERE name = 'events_v2' AND EXISTS (SELECT 1 FROM sqlite_sequence WHERE name = 'events')");
+      exec("INSERT INTO sqlite_sequence (name, seq) SELECT 'events_v2', seq FROM sqlite_sequence "
+           "WHERE name = 'events' AND NOT EXISTS (SELECT 1 FROM sqlite_sequence WHERE name = 'events_v2')");
+      exec("DROP TABLE events");
+      exec("ALTER TABLE events_v2 RENAME TO events");
+      exec("CREATE INDEX events_time ON events(time)");
+      exec("CREATE INDEX events_track ON events(track, id)");
+      exec("PRAGMA user_version = 2");
+      exec("COMMIT");
+    } catch (...) {
+      sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+      exec("PRAGMA foreign_keys = ON");
+      throw;
+    }
+    exec("PRAGMA foreign_keys = ON");
+  }
 }
 
 uint64_t EventStore::next_id() const {

@@ -506,7 +506,7 @@ std::string prometheus_metrics(const ApiContext& c) {
   metric("actiond_stage_latency_seconds", "gauge", "seconds per frame spent in each pipeline stage (recent mean)");
   for (auto& [stage, v] : s.stage_latency_s) o += fmt::format("actiond_stage_latency_seconds{{stage=\"{}\"}} {}\n", stage, v);
   metric("actiond_events_total", "counter", "events committed to the store, by type");
-  for (auto t : {EventType::track_new, EventType::track_lost, EventType::action_started, EventType::action_ended})
+  for (auto t : kEventTypes)
     o += fmt::format("actiond_events_total{{type=\"{}\"}} {}\n", to_string(t), m.events_by_type[size_t(t)]);
   metric("actiond_events_refused_total", "counter", "events refused because the service queue was full or stopped");
   o += fmt::format("actiond_events_refused_total {}\n", m.events_refused);

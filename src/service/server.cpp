@@ -350,7 +350,7 @@ struct Server::Impl {
   // Counters (atomics: /metrics reads them on the loop, counters() on any thread).
   std::atomic<uint64_t> published{0}, refused{0}, committed{0}, http_requests{0}, http_errors{0},
       ws_clients{0}, ws_sent{0}, ws_slow{0}, store_events{0}, retention_deleted{0};
-  std::array<std::atomic<uint64_t>, 4> events_by_type{};
+  std::array<std::atomic<uint64_t>, kEventTypeCount> events_by_type{};
   std::array<std::atomic<uint64_t>, 6> responses_by_class{};  // 1xx..5xx
   WebhookCounters wh;
 
@@ -793,7 +793,7 @@ ApiContext Server::Impl::context() {
   c.token = &token;
   auto& m = c.metrics;
   m.events_committed = committed;
-  for (size_t i = 0; i < 4; ++i) m.events_by_type[i] = events_by_type[i];
+  for (size_t i = 0; i < kEventTypeCount; ++i) m.events_by_type[i] = events_by_type[i];
   m.events_refused = refused;
   m.http_requests = http_requests;
   for (size_t i = 0; i < 6; ++i) m.responses_by_class[i] = responses_by_class[i];

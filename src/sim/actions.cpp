@@ -1,6 +1,7 @@
 #include "actiond/sim/actions.hpp"
 
 #include "actiond/core/error.hpp"
+#include "motion_parts.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,14 +14,15 @@ using Eigen::Vector3f;
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
-constexpr float deg(float d) { return d * kPi / 180.0f; }
-
 const char* kLabels[kActionCount] = {
     "standing",   "hand_waving", "sitting_down", "getting_up",   "pointing",    "walking",
     "jogging",    "running",     "crouching",    "standing_up",  "check_watch", "cross_arms",
     "scratch_head", "kick",      "punch",        "turn_around",  "pick_up",     "throw_bottom_up",
-    "throw_over_head"};
+    "throw_over_head", "falling",  "lying",      "lying_down",   "rising"};
+
+}  // namespace
+
+namespace detail {
 
 float smoothstep(float e0, float e1, float x) {
   if (e1 <= e0) return x >= e1 ? 1.0f : 0.0f;
@@ -35,9 +37,6 @@ float lerp(float a, float b, float w) { return a + w * (b - a); }
 
 // A keyframed curve through (x, value) keys: cubic Hermite with Catmull-Rom tangents (zero at
 // the ends), so that motions flow through the keys instead of stopping at each.
-struct Key {
-  float x, v;
-};
 float track(float x, std::initializer_list<Key> keys) {
   const Key* k = keys.begin();
   const int n = int(keys.size());
@@ -81,7 +80,7 @@ Pose rest_pose(const Style& s, double t) {
 }
 
 // Puts the lowest sole on the floor.
-void ground_contact(const Actor& a, Pose& p, float lift = 0.0f) {
+void ground_contact(const Actor& a, Pose& p, float lift) {
   p.root.z() = 0;
   const float lo = sole_height(a, forward_kinematics(a, p));
   p.root.z() = -lo + lift;
@@ -128,7 +127,8 @@ float speed_envelope(double tau, double D, double ramp) {
 
 Pose gait(const Actor& a, const Style& s, const ActionParams& p, double tau) {
   Pose q = rest_pose(s, tau + p.clock);
-  const double D = p.duration, v = p.travel_speed;
+  // sustain: a walk that ends in a trip keeps its speed to the end.
+  const double D = p.sustain ? 1e9 : p.duration, v = p.travel_speed;
   const double ramp = p.t_in;  // locomotion: t_in holds the speed ramp in seconds
   const float e = speed_envelope(tau, D, ramp);
   const double dist = travelled(tau, D, v, ramp);
@@ -206,6 +206,12 @@ Pose sit_transition(const Actor& a, const Style& s, const ActionParams& p, doubl
   return q;
 }
 
+}  // namespace detail
+
+namespace {
+
+using namespace detail;
+
 Pose crouch_transition(const Actor& a, const Style& s, const ActionParams& p, double tau, float w) {
   Pose q = rest_pose(s, tau + p.clock);
   const float z0 = a.hip_height();
@@ -244,6 +250,10 @@ std::vector<Action> action_set(const std::string& name) {
     return {A::Standing,   A::HandWaving, A::SittingDown, A::GettingUp, A::Pointing,   A::Walking,
             A::CheckWatch, A::CrossArms,  A::ScratchHead, A::Kick,      A::Punch,      A::TurnAround,
             A::PickUp,     A::ThrowBottomUp, A::ThrowOverHead};
+  if (name == "falls") return {A::Falling, A::Lying, A::LyingDown, A::Rising};
+  if (name == "fallfree")
+    return {A::Standing, A::Walking,   A::SittingDown, A::GettingUp, A::Crouching, A::StandingUp,
+            A::PickUp,   A::LyingDown, A::Lying,       A::Rising};
   if (name == "all") {
     std::vector<Action> all;
     for (int i = 0; i < kActionCount; ++i) all.push_back(Action(i));
@@ -254,21 +264,38 @@ std::vector<Action> action_set(const std::string& name) {
   while (pos <= name.size()) {
     const size_t comma = std::min(name.find(',', pos), name.size());
     const std::string label = name.substr(pos, comma - pos);
-    auto a = parse_action(label);
-    if (!a)
-      throw InputError("actions: '" + label +
-                       "' is not an action set (thesis6, globalcues, ias15, all) or an action label");
-    out.push_back(*a);
     pos = comma + 1;
+    auto a = parse_action(label);
+    if (a) {
+      out.push_back(*a);
+      continue;
+    }
+    // A set within the list ("thesis6,lying_down"): its actions, each once.
+    if (label.empty() || (comma == name.size() && out.empty()))
+      throw InputError("actions: '" + label +
+                       "' is not an action set (thesis6, globalcues, ias15, falls, fallfree, all) or an action label");
+    for (Action b : action_set(label))
+      if (std::find(out.begin(), out.end(), b) == out.end()) out.push_back(b);
   }
   return out;
 }
 
 Posture posture_before(Action a) {
+  if (a == Action::Lying || a == Action::Rising) return Posture::Lying;
   return a == Action::GettingUp ? Posture::Seated : a == Action::StandingUp ? Posture::Crouched : Posture::Standing;
 }
 Posture posture_after(Action a) {
+  if (a == Action::Falling || a == Action::Lying || a == Action::LyingDown) return Posture::Lying;
   return a == Action::SittingDown ? Posture::Seated : a == Action::Crouching ? Posture::Crouched : Posture::Standing;
+}
+
+const char* fall_direction_name(uint8_t d) {
+  static const char* names[] = {"forwards", "backwards", "left", "right"};
+  return d < 4 ? names[d] : "?";
+}
+const char* fall_start_name(uint8_t f) {
+  static const char* names[] = {"standing", "walking", "sitting"};
+  return f < 3 ? names[f] : "?";
 }
 bool is_locomotion(Action a) { return a == Action::Walking || a == Action::Jogging || a == Action::Running; }
 
@@ -304,7 +331,8 @@ ActionParams random_action_params(Action a, Rng& rng, const Style& style, const 
   static const Range kDur[kActionCount] = {{2, 5},     {2.5, 4.5}, {1.8, 3},   {1.6, 2.8}, {2, 4},
                                            {2, 5},     {1.5, 3},   {1, 2.5},   {1.8, 3},   {1.5, 2.5},
                                            {2.2, 4},   {2.5, 4.5}, {2, 4},     {1.2, 2},   {1.2, 2.5},
-                                           {1.5, 3},   {2.2, 4},   {1.4, 2.4}, {1.5, 2.5}};
+                                           {1.5, 3},   {2.2, 4},   {1.4, 2.4}, {1.5, 2.5},
+                                           {1.2, 2},   {3, 6},     {3, 5},     {2.5, 4}};
   const Range r = kDur[int(a)];
   const bool gesture_speed = !is_locomotion(a) && a != Action::Standing;
   double D = rng.uniform(r.lo, r.hi) / (gesture_speed ? style.speed : 1.0f);
@@ -349,6 +377,35 @@ ActionParams random_action_params(Action a, Rng& rng, const Style& style, const 
       break;
     case Action::SittingDown:
     case Action::GettingUp: p.lean = float(rng.uniform(0.3, 0.6)); break;
+    case Action::Falling:
+    case Action::Lying:
+    case Action::LyingDown:
+    case Action::Rising: {
+      // One draw for every fall-related performance, so that a clip of lying or rising has a
+      // fall (or a sofa) behind it.
+      p.fall_dir = uint8_t(rng.uniform_int(0, 3));
+      p.fall_from = uint8_t(rng.uniform_int(0, 2));
+      // Backwards off a chair would tip the chair: from sitting people fall forwards or sideways.
+      if (p.fall_from == uint8_t(FallStart::Sitting) && p.fall_dir == uint8_t(FallDirection::Backwards))
+        p.fall_dir = uint8_t(FallDirection::Forwards);
+      p.fall_start = float(rng.uniform(0.2, 0.5));
+      p.fall_time = float(rng.uniform(0.6, 1.3));
+      p.arms_up = float(rng.uniform(0, 1));
+      p.lie_side = rng.chance(0.5) ? 1.0f : -1.0f;
+      p.seat_height = float(rng.uniform(0.42, 0.48));
+      p.travel_speed = float(rng.uniform(3.0, 5.0) / 3.6);  // from walking
+      p.freq = (0.55f + 0.3f * p.travel_speed) * style.cadence;
+      p.lean = float(rng.uniform(0.3, 0.6));
+      // Lying and rising clips: on the floor after a fall, or on a sofa (lying_down is always on one).
+      p.surface = a == Action::LyingDown || ((a == Action::Lying || a == Action::Rising) && rng.chance(0.5))
+                      ? float(rng.uniform(0.40, 0.48))
+                      : 0.0f;
+      if (p.surface > 0) p.seat_height = p.surface;
+      if (a == Action::Falling)
+        D = p.fall_start + p.fall_time + rng.uniform(0.3, 0.6);  // the start posture, the fall, the impact
+      p.duration = duration_s > 0 ? duration_s : std::clamp(D, 1.0, 7.0);
+      break;
+    }
     default: break;
   }
   if (is_locomotion(a)) p.curvature = float(rng.uniform(-0.08, 0.08)), p.t_in = 0, p.t_out = 1;
@@ -358,6 +415,18 @@ ActionParams random_action_params(Action a, Rng& rng, const Style& style, const 
 
 Vector2f chair_position(const Actor& actor, const ActionParams& p) {
   return {seated_hip(actor, p).x() - 0.04f, 0.0f};
+}
+
+Vector2f sofa_position(const Actor& actor, const ActionParams& p) {
+  // The sitter's hip over the middle of a 0.6 m deep seat, a little behind the chair's spot.
+  return {seated_hip(actor, p).x() - 0.06f, 0.0f};
+}
+
+float gait_phase_at_end(const ActionParams& p) {
+  // gait(): phase = phase0 + 2 pi dist / stride with stride = v / f and the speed ramps.
+  const double D = p.sustain ? 1e9 : p.duration;
+  const double dist = travelled(p.duration, D, p.travel_speed, p.t_in);
+  return float(std::remainder(p.phase0 + 2 * kPi * dist * p.freq / std::max(1e-3f, p.travel_speed), 2 * kPi));
 }
 
 Pose action_pose(const Actor& a, const Style& s, const ActionParams& p, double tau) {
@@ -532,6 +601,10 @@ Pose action_pose(const Actor& a, const Style& s, const ActionParams& p, double t
       ground_contact(a, q);
       break;
     }
+    case Action::Falling: q = fall_pose(a, s, p, tau); break;
+    case Action::Lying: q = lying_pose(a, s, p, tau); break;
+    case Action::LyingDown: q = lie_down_pose(a, s, p, tau); break;
+    case Action::Rising: q = rising_pose(a, s, p, tau); break;
     case Action::kCount: break;
   }
   return q;

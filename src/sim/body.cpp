@@ -296,6 +296,22 @@ float sole_height(const Actor& a, const BodyState& st) {
   return lo;
 }
 
+float lowest_point(const Actor& a, const BodyState& st) {
+  float lo = 1e9f;
+  for (const BodyPrimitive& p : body_primitives(a)) {
+    const auto& T = st.segment[p.segment];
+    if (p.kind == PrimitiveKind::Capsule) {
+      lo = std::min(lo, std::min((T * p.a).z(), (T * p.b).z()) - p.radii.x());
+      continue;
+    }
+    // An ellipsoid's lowest point: its centre minus its half extent along world z.
+    const Eigen::RowVector3f row = T.linear().row(2);
+    const float ext = std::sqrt(sq(row.x() * p.radii.x()) + sq(row.y() * p.radii.y()) + sq(row.z() * p.radii.z()));
+    lo = std::min(lo, (T * p.a).z() - ext);
+  }
+  return lo;
+}
+
 Vector2f leg_ik(const Actor& a, const Vector2f& hip, const Vector2f& ankle) {
   const float L1 = a.thigh(), L2 = a.shank();
   const Vector2f d = ankle - hip;

@@ -152,7 +152,8 @@ WriteSummary write_scene(const SceneOptions& o) {
   const fs::path file(o.out);
   const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
   ensure_dir(dir);
-  ScenePlanner planner(o.seed, o.people, actions, k, o.in_view);
+  if (!(o.falls_per_min >= 0) || o.falls_per_min > 60) throw InputError("scene: --falls must be 0..60 per minute");
+  ScenePlanner planner(o.seed, o.people, actions, k, o.in_view, o.falls_per_min);
   planner.plan_until(o.seconds + 1.0);
   Scene scene = planner.scene();
   scene.duration = o.seconds;
@@ -165,6 +166,7 @@ WriteSummary write_scene(const SceneOptions& o) {
                {"sensor", json::parse(o.sensor.to_json())},
                {"joint_names", joint_names()}};
   if (o.in_view) meta["options"]["in_view"] = true;
+  if (o.falls_per_min > 0) meta["options"]["falls_per_min"] = o.falls_per_min;
   json people_meta = json::object();
   for (const Person& p : scene.people) people_meta[std::to_string(p.id)] = {{"actor", p.actor.name}, {"height_m", p.actor.height}};
   meta["people"] = people_meta;
@@ -175,6 +177,7 @@ WriteSummary write_scene(const SceneOptions& o) {
   // Ground-truth segments: runs of the same label per person, in delivered frame indices.
   std::map<uint16_t, json> segments;
   std::map<uint16_t, std::pair<std::string, uint64_t>> open;
+  std::map<uint16_t, json> open_extra;  // falls: direction and start posture; lying: the surface
   Frame frame;
   while (cam.next(frame)) {
     const double t = frame.seconds();
@@ -183,11 +186,22 @@ WriteSummary write_scene(const SceneOptions& o) {
       auto it = open.find(p.id);
       if (it != open.end() && it->second.first == label) continue;
       if (it != open.end()) {
-        if (!it->second.first.empty())
-          segments[p.id].push_back({{"action", it->second.first}, {"start_frame", it->second.second}, {"end_frame", frame.index}});
+        if (!it->second.first.empty()) {
+          json seg = {{"action", it->second.first}, {"start_frame", it->second.second}, {"end_frame", frame.index}};
+          seg.update(open_extra[p.id]);
+          segments[p.id].push_back(seg);
+        }
         open.erase(it);
       }
       open[p.id] = {label, frame.index};
+      open_extra[p.id] = json::object();
+      if (const ActionSegment* s = p.segment_at(t)) {
+        const ActionParams& ap = s->params;
+        if (ap.action == Action::Falling)
+          open_extra[p.id] = {{"fall", {{"direction", fall_direction_name(ap.fall_dir)}, {"from", fall_start_name(ap.fall_from)}}}};
+        if (ap.action == Action::Lying || ap.action == Action::LyingDown || ap.action == Action::Rising)
+          open_extra[p.id] = {{"surface_m", ap.surface}};
+      }
     }
     if (!o.flow_truth) frame.truth.flow.clear();
     writer.write(frame);
@@ -196,7 +210,11 @@ WriteSummary write_scene(const SceneOptions& o) {
   writer.close();
   const uint64_t n = cam.frames_delivered();
   for (auto& [id, run] : open)
-    if (!run.first.empty()) segments[id].push_back({{"action", run.first}, {"start_frame", run.second}, {"end_frame", n}});
+    if (!run.first.empty()) {
+      json seg = {{"action", run.first}, {"start_frame", run.second}, {"end_frame", n}};
+      seg.update(open_extra[id]);
+      segments[id].push_back(seg);
+    }
   json people = json::object();
   for (const Person& p : cam.scene().people) people[std::to_string(p.id)] = segments.count(p.id) ? segments[p.id] : json::array();
   if (o.preview) {

@@ -60,11 +60,16 @@ Pose Person::pose(double t) const {
   return p;
 }
 
-const char* Person::action_at(double t) const {
-  if (timeline.empty() || t > end()) return "";
+const ActionSegment* Person::segment_at(double t) const {
+  if (timeline.empty() || t > end()) return nullptr;
   size_t i = 0;
   while (i + 1 < timeline.size() && t >= timeline[i + 1].start) ++i;
-  return action_label(timeline[i].params.action);
+  return &timeline[i];
+}
+
+const char* Person::action_at(double t) const {
+  const ActionSegment* s = segment_at(t);
+  return s ? action_label(s->params.action) : "";
 }
 
 void add_chair(std::vector<Box>& out, Vector2f seat, float yaw, float seat_height, const Material& m) {
@@ -108,6 +113,22 @@ void add_cabinet(std::vector<Box>& out, Vector2f center, float yaw, const Materi
   b.half = {0.4f, 0.22f, 0.45f};
   b.material = m;
   out.push_back(b);
+}
+
+void add_sofa(std::vector<Box>& out, Vector2f seat, float yaw, float seat_height, const Material& m) {
+  const float c = std::cos(yaw), s = std::sin(yaw);
+  auto place = [&](float lx, float ly, float z, Vector3f half) {
+    Box b;
+    b.center = Vector3f(seat.x() + c * lx - s * ly, seat.y() + s * lx + c * ly, z);
+    b.yaw = yaw;
+    b.half = half;
+    b.material = m;
+    out.push_back(b);
+  };
+  const float depth = 0.3f, half_len = 1.1f;
+  place(0, 0, seat_height / 2, {depth, half_len, seat_height / 2});              // seat cushion
+  place(-depth - 0.09f, 0, 0.42f, {0.09f, half_len + 0.16f, 0.42f});           // back rest
+  for (float ly : {-half_len - 0.08f, half_len + 0.08f}) place(0, ly, 0.3f, {depth, 0.08f, 0.3f});  // arm rests
 }
 
 void random_room(Scene& scene, Rng& rng, float depth_m, float half_width_m) {

@@ -97,12 +97,16 @@ Scene make_clip(const Session& session, Action action, uint64_t clip_seed) {
     const float to_cam = std::atan2(-spot.y(), -spot.x());
     seg.heading = to_cam + float(rng.uniform(-1.0, 1.0));
     seg.origin = spot;
-    if (action == Action::SittingDown || action == Action::GettingUp) {
+    const Material m = session.base.furniture.empty() ? Material{} : session.base.furniture.front().material;
+    const ActionParams& ap = seg.params;
+    const bool off_chair = action == Action::Falling && ap.fall_from == uint8_t(FallStart::Sitting);
+    if (action == Action::SittingDown || action == Action::GettingUp || off_chair) {
       const Vector2f c = spot + rot(seg.heading, chair_position(p.actor, seg.params));
-      add_chair(sc.furniture, c, seg.heading, seg.params.seat_height, session.base.furniture.empty()
-                                                                         ? Material{}
-                                                                         : session.base.furniture.front().material);
+      add_chair(sc.furniture, c, seg.heading, seg.params.seat_height, m);
     }
+    const bool on_sofa = (action == Action::LyingDown || action == Action::Lying || action == Action::Rising) &&
+                         ap.surface > 0;
+    if (on_sofa) add_sofa(sc.furniture, spot + rot(seg.heading, sofa_position(p.actor, ap)), seg.heading, ap.surface, m);
     p.timeline.push_back(seg);
   }
   sc.people.push_back(std::move(p));
@@ -113,8 +117,8 @@ Scene make_clip(const Session& session, Action action, uint64_t clip_seed) {
 // ---------------------------------------------------------------------------------------------
 
 ScenePlanner::ScenePlanner(uint64_t seed, int people, std::vector<Action> actions, const CameraIntrinsics& k,
-                           bool in_view)
-    : actions_(std::move(actions)), in_view_(in_view) {
+                           bool in_view, double falls_per_min)
+    : actions_(std::move(actions)), in_view_(in_view), falls_per_min_(falls_per_min) {
   Rng rng(mix_seed(seed, 0x5CE4E));
   scene_.camera.intrinsics = k;
   random_room(scene_, rng, float(rng.uniform(6.5, 8.5)), float(rng.uniform(3.0, 4.0)));
@@ -135,6 +139,16 @@ ScenePlanner::ScenePlanner(uint64_t seed, int people, std::vector<Action> action
   const Vector2f cab(float(rng.uniform(room.x_min + 1.0, room.x_max - 1.0)), room.y_max - 0.25f);
   add_cabinet(scene_.furniture, cab, 0.0f, furniture_material(rng));
   obstacles_.push_back({cab.x(), cab.y(), 0.7f});
+  if (in_set(Action::LyingDown)) {
+    // A free-standing sofa on the side away from the table, its front to the camera, so that
+    // a person lying on it is seen lengthwise (what a fall detector must not take for a fall).
+    has_sofa_ = true;
+    sofa_.seat = Vector2f(-side * float(rng.uniform(0.9, 1.5)), float(rng.uniform(3.0, std::min(4.6f, room.y_max - 1.4f))));
+    sofa_.yaw = -kPi / 2 + float(rng.uniform(-0.35, 0.35));
+    sofa_.seat_height = float(rng.uniform(0.40, 0.48));
+    add_sofa(scene_.furniture, sofa_.seat, sofa_.yaw, sofa_.seat_height, furniture_material(rng));
+    obstacles_.push_back({sofa_.seat.x(), sofa_.seat.y(), 1.3f});
+  }
   for (int i = 0; i < people; ++i) {
     for (int tries = 0; tries < 50; ++tries) {
       const Vector2f c(float(rng.uniform(room.x_min + 0.8, room.x_max - 0.8)), float(rng.uniform(1.6, std::min(5.0f, room.y_max - 1.0f))));
@@ -164,6 +178,8 @@ ScenePlanner::ScenePlanner(uint64_t seed, int people, std::vector<Action> action
     st.pos = random_spot(st.rng);
     st.heading = float(st.rng.uniform(-kPi, kPi));
     st.chair = i < int(chairs_.size()) ? i : -1;
+    st.fall_rng.reseed(mix_seed(seed, 0xFA11, uint64_t(i)));
+    if (falls_per_min_ > 0) st.next_fall = 3.0 + -60.0 / falls_per_min_ * std::log(1.0 - st.fall_rng.uniform());
     // Some people start a little later (they walk in).
     st.cursor = 0;
     state_.push_back(st);
@@ -240,6 +256,23 @@ void ScenePlanner::plan_one(size_t i) {
     push(seg);
   };
 
+  // Lying: after a fall or lying down, lie still for a while, then get up.
+  if (st.posture == Posture::Lying) {
+    const bool after_fall = st.last.action == Action::Falling;
+    ActionSegment seg;
+    seg.params = st.last;
+    seg.params.action = st.last.action == Action::Lying ? Action::Rising : Action::Lying;
+    const ActionParams fresh = random_action_params(seg.params.action, rng, person.style, person.actor);
+    seg.params.duration = seg.params.action == Action::Rising
+                              ? fresh.duration
+                              : (after_fall ? rng.uniform(5.0, 20.0) : rng.uniform(10.0, 40.0));
+    seg.origin = st.last_origin;
+    seg.heading = st.last_heading;
+    seg.blend = 0.3;
+    push(seg);
+    return;
+  }
+  if (st.cursor >= st.next_fall && plan_fall(i)) return;
   // Postures that must be left first.
   if (st.posture == Posture::Seated || st.posture == Posture::Crouched) {
     ActionSegment seg;
@@ -258,6 +291,8 @@ void ScenePlanner::plan_one(size_t i) {
   std::vector<double> weights;
   for (Action a : actions_) {
     if (posture_before(a) != Posture::Standing) continue;
+    if (a == Action::Falling) continue;  // falls come from falls_per_min, never as a chosen action
+    if (a == Action::LyingDown && (!has_sofa_ || !in_set(Action::Walking))) continue;
     if (a == Action::SittingDown && (!in_set(Action::GettingUp) || st.chair < 0 || !in_set(Action::Walking))) continue;
     if (a == Action::Crouching && !in_set(Action::StandingUp)) continue;
     choices.push_back(a);
@@ -271,6 +306,7 @@ void ScenePlanner::plan_one(size_t i) {
   while (c + 1 < choices.size() && r >= weights[c]) r -= weights[c++];
   const Action a = choices[c];
 
+  if (a == Action::LyingDown && plan_sofa(i, a)) return;
   if (a == Action::SittingDown) {
     const Chair& ch = chairs_[size_t(st.chair)];
     ActionSegment seg;
@@ -297,6 +333,148 @@ void ScenePlanner::plan_one(size_t i) {
   seg.heading = st.heading;
   seg.blend = 0.4;
   push(seg);
+}
+
+// Appends one segment to person i's timeline and moves the planning state to its end.
+void ScenePlanner::append(size_t i, ActionSegment seg) {
+  PersonState& st = state_[i];
+  Person& person = scene_.people[i];
+  seg.start = st.cursor;
+  seg.params.clock = st.cursor;
+  person.timeline.push_back(seg);
+  const Pose end = person.segment_pose(person.timeline.size() - 1, seg.params.duration);
+  st.cursor = seg.end();
+  st.pos = {end.root.x(), end.root.y()};
+  st.heading = std::remainder(end.yaw, 2 * kPi);
+  st.posture = posture_after(seg.params.action);
+  st.last = seg.params;
+  st.last_origin = seg.origin;
+  st.last_heading = seg.heading;
+}
+
+bool ScenePlanner::landing_free(const Vector2f& origin, float heading, uint8_t dir) const {
+  // Where the head lands, about a body length from the feet in the fall's direction.
+  const float side = dir == uint8_t(FallDirection::Left) ? 1.0f : dir == uint8_t(FallDirection::Right) ? -1.0f : 0.0f;
+  const float ahead = dir == uint8_t(FallDirection::Forwards) ? 1.0f : dir == uint8_t(FallDirection::Backwards) ? -1.0f : 0.0f;
+  const Room& r = scene_.room;
+  for (float reach : {0.9f, 1.8f}) {
+    const Vector2f p = origin + rot(heading, Vector2f(ahead * reach, side * reach));
+    if (p.x() < r.x_min + 0.3f || p.x() > r.x_max - 0.3f || p.y() < 0.5f || p.y() > r.y_max - 0.3f) return false;
+    for (const auto& o : obstacles_)
+      if ((p - o.head<2>()).norm() < o.z() + 0.2f) return false;
+    if (in_view_) {  // the body lands in the image too (a little margin, within the sensor's range)
+      const CameraRig& cam = scene_.camera;
+      const Vector2f fwd(-std::sin(cam.yaw), std::cos(cam.yaw)), right(fwd.y(), -fwd.x());
+      const float ahead = p.dot(fwd), across = std::abs(p.dot(right));
+      if (ahead < 1.2f || ahead > 4.6f || across > ahead * float(cam.intrinsics.cx / cam.intrinsics.fx) - 0.3f) return false;
+    }
+  }
+  return true;
+}
+
+// A fall of person i now, from the posture it is in: off its chair when seated, else from
+// standing or from a walk (a trip); then it lies (plan_one) and gets up. False when no way to
+// fall fits the room here (the fall is tried again at the next action).
+bool ScenePlanner::plan_fall(size_t i) {
+  PersonState& st = state_[i];
+  Person& person = scene_.people[i];
+  Rng& rng = st.fall_rng;
+  if (st.posture == Posture::Crouched) return false;
+  ActionSegment fall;
+  fall.params = random_action_params(Action::Falling, rng, person.style, person.actor);
+  ActionParams& f = fall.params;
+  const bool seated = st.posture == Posture::Seated;
+  if (seated) {
+    f.fall_from = uint8_t(FallStart::Sitting);
+    f.seat_height = st.last.seat_height;
+    if (f.fall_dir == uint8_t(FallDirection::Backwards)) f.fall_dir = uint8_t(FallDirection::Forwards);
+    fall.origin = st.last_origin;
+    fall.heading = st.last_heading;
+    bool found = false;
+    for (uint8_t d : {f.fall_dir, uint8_t(FallDirection::Forwards), uint8_t(FallDirection::Left), uint8_t(FallDirection::Right)})
+      if (!found && landing_free(fall.origin, fall.heading, d)) f.fall_dir = d, found = true;
+    if (!found) return false;
+    fall.blend = 0.3;
+  } else {
+    if (f.fall_from == uint8_t(FallStart::Sitting)) f.fall_from = uint8_t(FallStart::Standing);
+    bool found = false;
+    const uint8_t drawn = f.fall_dir;
+    for (int tries = 0; tries < 16 && !found; ++tries) {
+      f.fall_dir = uint8_t((drawn + tries) % 4);  // the drawn direction first, then the others
+      if (f.fall_from == uint8_t(FallStart::Walking)) {
+        // A walk towards a spot, cut short by a trip 1.5-4 s in.
+        const Vector2f target = random_spot(rng);
+        const Vector2f d = target - st.pos;
+        if (d.norm() < 1.0f) continue;
+        fall.heading = std::atan2(d.y(), d.x());
+        const float walked = float(std::min<double>(d.norm() * 0.7, f.travel_speed * rng.uniform(1.5, 4.0)));
+        fall.origin = st.pos + rot(fall.heading, Vector2f(walked, 0));
+      } else {
+        fall.origin = st.pos;
+        // About the way the person faces; after four misses, any way (they turn as they fall).
+        fall.heading = st.heading + float(tries < 4 ? rng.uniform(-0.5, 0.5) : rng.uniform(-kPi, kPi));
+      }
+      found = landing_free(fall.origin, fall.heading, f.fall_dir);
+    }
+    if (!found) return false;
+    if (f.fall_from == uint8_t(FallStart::Walking)) {
+      ActionSegment walk;
+      walk.params = random_action_params(Action::Walking, rng, person.style, person.actor);
+      walk.params.curvature = 0;
+      walk.params.travel_speed = f.travel_speed;
+      walk.params.freq = f.freq;
+      walk.params.t_in = 0.5f;
+      walk.params.sustain = true;
+      // The walk's length follows from the distance at a ramp-up of 0.5 s (travelled(): R / 2 lost).
+      const float dist = (fall.origin - st.pos).norm();
+      walk.params.duration = dist / f.travel_speed + 0.25;
+      walk.origin = st.pos;
+      walk.heading = fall.heading;
+      walk.blend = 0.5;
+      append(i, walk);
+      fall.origin = st.pos;  // where the walk really ended
+      f.phase0 = gait_phase_at_end(walk.params);
+      f.fall_start = 0.1f;
+      fall.blend = 0.1;
+    } else {
+      fall.blend = 0.3;
+    }
+  }
+  append(i, fall);
+  st.next_fall = st.cursor + 5.0 - 60.0 / falls_per_min_ * std::log(1.0 - rng.uniform());
+  return true;
+}
+
+// Person i walks to the sofa and lies down on it, when nobody else lies there meanwhile.
+bool ScenePlanner::plan_sofa(size_t i, Action a) {
+  PersonState& st = state_[i];
+  Person& person = scene_.people[i];
+  Rng& rng = st.rng;
+  const double from = st.cursor, to = st.cursor + 60.0;
+  for (const auto& [b, e] : sofa_busy_)
+    if (b < to && from < e) return false;
+  ActionSegment seg;
+  seg.params = random_action_params(a, rng, person.style, person.actor);
+  seg.params.surface = sofa_.seat_height;
+  seg.params.seat_height = sofa_.seat_height;
+  seg.heading = sofa_.yaw;
+  seg.origin = sofa_.seat - rot(sofa_.yaw, sofa_position(person.actor, seg.params));
+  if ((seg.origin - st.pos).norm() > 0.3f) {
+    ActionSegment walk;
+    walk.params = random_action_params(Action::Walking, rng, person.style, person.actor);
+    walk.params.curvature = 0;
+    walk.params.t_in = 0.5f;
+    const Vector2f d = seg.origin - st.pos;
+    walk.params.duration = std::clamp(d.norm() / walk.params.travel_speed + 0.5, 1.2, 12.0);
+    walk.origin = st.pos;
+    walk.heading = std::atan2(d.y(), d.x());
+    walk.blend = 0.5;
+    append(i, walk);
+  }
+  seg.blend = 0.8;
+  append(i, seg);
+  sofa_busy_.push_back({from, st.cursor + 50.0});  // lying 10-40 s and rising follow
+  return true;
 }
 
 }  // namespace actiond::sim

@@ -203,3 +203,47 @@ TEST_CASE("every committed event survives kill -9 of the writing process") {
   CHECK(s.pending_deliveries().size() == events.size() / 3);
   CHECK(s.next_id() == events.size() + 1);
 }
+
+TEST_CASE("a version 1 store is migrated: its events, ids and webhook queue kept, person_down accepted") {
+  auto dir = test::scratch_dir("store_migrate");
+  const std::string path = (dir / "events.db").string();
+  sqlite3* db;
+  REQUIRE(sqlite3_open(path.c_str(), &db) == SQLITE_OK);
+  // The version 1 schema, as actiond wrote it before person_down.
+  const char* v1 = R"(
+    CREATE TABLE events (id INTEGER PRIMARY KEY AUTOINCREMENT,
+      type TEXT NOT NULL CHECK (type IN ('track_new','track_lost','action_started','action_ended')),
+      track INTEGER NOT NULL, action TEXT NOT NULL, confidence REAL NOT NULL, start_time REAL NOT NULL,
+      end_time REAL, time REAL NOT NULL, x REAL NOT NULL, y REAL NOT NULL, z REAL NOT NULL, committed REAL NOT NULL);
+    CREATE INDEX events_time ON events(time);
+    CREATE INDEX events_track ON events(track, id);
+    CREATE TABLE webhook_queue (endpoint TEXT NOT NULL,
+      event_id INTEGER NOT NULL REFERENCES events(id) ON DELETE CASCADE,
+      attempts INTEGER NOT NULL DEFAULT 0, next_attempt REAL NOT NULL, PRIMARY KEY (endpoint, event_id));
+    INSERT INTO events VALUES (1, 'track_new', 3, '', 1.0, 10.0, NULL, 10.0, 0, 0, 0, 0);
+    INSERT INTO events VALUES (5, 'action_started', 3, 'walking', 0.8, 11.0, NULL, 11.0, 0, 0, 0, 0);
+    UPDATE sqlite_sequence SET seq = 9 WHERE name = 'events';
+    INSERT INTO webhook_queue VALUES ('hook', 5, 2, 20.0);
+    PRAGMA user_version = 1;)";
+  REQUIRE(sqlite3_exec(db, v1, nullptr, nullptr, nullptr) == SQLITE_OK);
+  sqlite3_close(db);
+  {
+    EventStore s(path);
+    CHECK(s.count() == 2);
+    CHECK(s.next_id() == 10);  // ids 6-9 were used once (deleted since): never again
+    REQUIRE(s.pending_deliveries().size() == 1);
+    CHECK(s.pending_deliveries()[0].event_id == 5);
+    CHECK(s.get(5)->action == "walking");
+    Event down = make_event(10, EventType::person_down, 3, "lying", 30.0);
+    Event up = make_event(11, EventType::person_up, 3, "lying", 30.0);
+    up.end_time = 42.0;
+    s.commit({down, up}, {{"hook", 10, 0, 30.0}});
+    CHECK(s.get(10).value() == down);
+    CHECK(s.get(11).value() == up);
+    s.apply_retention(1e9, 1.0, 0);  // the queue still follows its events after the rebuild
+    CHECK(s.pending_deliveries().empty());
+  }
+  EventStore again(path);  // and a migrated store opens as it is
+  CHECK(again.count() == 0);
+  CHECK(again.next_id() == 12);
+}

@@ -17,8 +17,9 @@ TEST_CASE("action labels and sets are the shared strings") {
   const char* expected[] = {"standing",    "hand_waving", "sitting_down", "getting_up",   "pointing",
                             "walking",     "jogging",     "running",      "crouching",    "standing_up",
                             "check_watch", "cross_arms",  "scratch_head", "kick",         "punch",
-                            "turn_around", "pick_up",     "throw_bottom_up", "throw_over_head"};
-  REQUIRE(kActionCount == 19);
+                            "turn_around", "pick_up",     "throw_bottom_up", "throw_over_head",
+                            "falling",     "lying",       "lying_down",   "rising"};
+  REQUIRE(kActionCount == 23);
   for (int i = 0; i < kActionCount; ++i) {
     CHECK(std::string(action_label(Action(i))) == expected[i]);
     CHECK(parse_action(expected[i]) == Action(i));
@@ -26,7 +27,9 @@ TEST_CASE("action labels and sets are the shared strings") {
   CHECK(action_set("thesis6").size() == 6);
   CHECK(action_set("globalcues").size() == 7);
   CHECK(action_set("ias15").size() == 15);
-  CHECK(action_set("all").size() == 19);
+  CHECK(action_set("falls").size() == 4);
+  CHECK(action_set("fallfree").size() == 10);
+  CHECK(action_set("all").size() == 23);
   CHECK(action_set("kick,punch").size() == 2);
   CHECK_THROWS_AS(action_set("dancing"), actiond::InputError);
   CHECK_THROWS_WITH(action_set("thesis7"), doctest::Contains("thesis7"));
@@ -161,7 +164,9 @@ TEST_CASE("scene timelines chain postures and stay continuous across actions") {
   for (const Person& p : sc.people) {
     CHECK(p.end() >= 60);
     for (size_t i = 0; i + 1 < p.timeline.size(); ++i) {
-      CHECK(posture_after(p.timeline[i].params.action) == posture_before(p.timeline[i + 1].params.action));
+      const ActionParams& next = p.timeline[i + 1].params;
+      const bool off_chair = next.action == Action::Falling && next.fall_from == uint8_t(FallStart::Sitting);
+      CHECK(posture_after(p.timeline[i].params.action) == (off_chair ? Posture::Seated : posture_before(next.action)));
       CHECK(p.timeline[i + 1].start == doctest::Approx(p.timeline[i].end()));
     }
     float vmax = 0;

@@ -113,6 +113,15 @@ struct GlobalCuesParams {
   double hold_s = 0.3;             // a new label must persist this long before it is reported
 };
 
+// The person_down alert (PersonDown): someone lying on the floor for `seconds`.
+struct PersonDownParams {
+  double seconds = 3.0;      // recognition.person_down_s: lying on the floor this long raises person_down
+  double max_top = 0.7;      // m: the body's top this low above the floor is lying (crouching is ~1 m)
+  double max_bottom = 0.25;  // m: ... and its lowest point this low is on the floor (a sofa's seat is 0.4-0.5 m)
+  double up_s = 1.0;         // s: seen up again this long ends the alert (person_up)
+  double reset_s = 0.5;      // s: seen up this long before the alert restarts the count
+};
+
 struct RecognitionParams {
   bool enabled = true;
   DescriptorParams descriptor;
@@ -120,6 +129,7 @@ struct RecognitionParams {
   ClassifierParams classifier;
   SegmenterParams segmenter;
   GlobalCuesParams global_cues;
+  PersonDownParams person_down;
 };
 
 }  // namespace actiond::recognition

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <utility>
@@ -12,9 +13,15 @@
 
 namespace actiond::service {
 
-enum class EventType { track_new, track_lost, action_started, action_ended };
+// person_down: a person has lain on the floor for recognition.person_down_s seconds (an alert;
+// start_time is when they went down). person_up: that person is up again or their track ended
+// (start_time the same, end_time when it was over).
+enum class EventType { track_new, track_lost, action_started, action_ended, person_down, person_up };
+inline constexpr EventType kEventTypes[] = {EventType::track_new,      EventType::track_lost,  EventType::action_started,
+                                            EventType::action_ended,   EventType::person_down, EventType::person_up};
+inline constexpr size_t kEventTypeCount = std::size(kEventTypes);
 const char* to_string(EventType t);
-// Throws InputError naming the text when it is not one of the four names.
+// Throws InputError naming the text when it is not one of the names.
 EventType event_type_from_string(const std::string& s);
 
 // One per-person event (the shape of Frigate's new/end events). The same object goes to the
@@ -26,7 +33,7 @@ struct Event {
   std::string action;    // action name ("" for track_new / track_lost)
   double confidence = 0; // 0..1
   double start_time = 0; // Unix seconds: when the track appeared / the action started
-  std::optional<double> end_time;  // Unix seconds: track_lost / action_ended only
+  std::optional<double> end_time;  // Unix seconds: track_lost / action_ended / person_up only
   Eigen::Vector3f position = Eigen::Vector3f::Zero();  // metres (ground frame when known)
 
   // The moment the event happened: end_time when known, else start_time (what ?since= filters).

@@ -35,7 +35,7 @@ struct WebhookDelivery {
 
 class EventStore {
  public:
-  static constexpr int schema_version = 1;
+  static constexpr int schema_version = 2;  // 2: person_down, person_up
 
   // Opens or creates the store and migrates it; throws InputError naming the file on failure
   // (unreadable, not a database, written by a newer actiond).

@@ -21,7 +21,7 @@ namespace actiond::service {
 
 struct MetricsSnapshot {
   uint64_t events_committed = 0, events_refused = 0, http_requests = 0, ws_clients = 0, ws_sent = 0, ws_slow = 0;
-  std::array<uint64_t, 4> events_by_type{};     // by EventType
+  std::array<uint64_t, kEventTypeCount> events_by_type{};     // by EventType
   std::array<uint64_t, 6> responses_by_class{};  // [1] = 1xx ... [5] = 5xx
   uint64_t webhook_delivered = 0, webhook_attempt_failures = 0, webhook_failures = 0, webhook_queued = 0;
   uint64_t store_events = 0, retention_deleted = 0;

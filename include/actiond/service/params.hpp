@@ -11,7 +11,8 @@ struct WebhookParams {
   std::string name;    // names the endpoint's delivery queue in the store; "" = the url
   std::string url;     // http://host[:port]/path or https://...
   std::string secret;  // "whsec_<base64>" (Standard Webhooks); "" = unsigned deliveries
-  std::vector<std::string> events = {"action_started", "action_ended"};  // event types sent
+  // Event types sent (person_down / person_up: the fall alert and its end).
+  std::vector<std::string> events = {"action_started", "action_ended", "person_down", "person_up"};
   std::vector<std::string> actions;  // action names sent; empty = every action
   double min_confidence = 0.0;       // events below this confidence are not sent
   // > 0: only events with a known duration (action_ended, track_lost) lasting at least this long.

@@ -123,6 +123,9 @@ struct BodyState {
 BodyState forward_kinematics(const Actor& actor, const Pose& pose);
 // The lowest point of the soles (world z) for a pose: ground contact puts it on the floor.
 float sole_height(const Actor& actor, const BodyState& state);
+// The lowest point of the whole body's surface (world z): what rests on the floor when the body
+// is not on its feet (a fall, lying).
+float lowest_point(const Actor& actor, const BodyState& state);
 
 // Planar two-link leg inverse kinematics in the sagittal plane of the pelvis: thigh and shank
 // angles (from straight down, positive forward) that put the ankle at `ankle` given the hip at

@@ -39,6 +39,8 @@ struct SceneOptions {
   bool flow_truth = true;
   // Keep every person wholly in the image (ScenePlanner in_view): benchmarks with K people in view.
   bool in_view = false;
+  // Falls per person and minute (ScenePlanner): 0 = none.
+  double falls_per_min = 0;
 };
 
 struct WriteSummary {

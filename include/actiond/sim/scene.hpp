@@ -60,6 +60,8 @@ struct Person {
   Pose pose(double t) const;
   // The label at time t ("" past the end of the timeline).
   const char* action_at(double t) const;
+  // The segment at time t (null past the end of the timeline).
+  const ActionSegment* segment_at(double t) const;
   double end() const { return timeline.empty() ? 0.0 : timeline.back().end(); }
   // The world pose of one segment at its local time tau (no blending).
   Pose segment_pose(size_t i, double tau) const;
@@ -80,6 +82,9 @@ struct Scene {
 void add_chair(std::vector<Box>& out, Eigen::Vector2f seat_center, float yaw, float seat_height, const Material& m);
 void add_table(std::vector<Box>& out, Eigen::Vector2f center, float yaw, const Material& m);
 void add_cabinet(std::vector<Box>& out, Eigen::Vector2f center, float yaw, const Material& m);
+// A sofa (seat, back rest, arm rests) 2.2 m long: seat centre at (x, y), `yaw` the way a sitter
+// looks, the length across it; the seat's top at seat_height (what a person lies on).
+void add_sofa(std::vector<Box>& out, Eigen::Vector2f seat_center, float yaw, float seat_height, const Material& m);
 
 // A random room (size, colours, textures) and light.
 void random_room(Scene& scene, Rng& rng, float depth_m, float half_width_m);

@@ -29,8 +29,10 @@ class ScenePlanner {
  public:
   // in_view: every chair, start and walking target lies where a person is wholly in the image
   // (for benchmarks that want K people in view all the time); off, people also leave the view.
+  // falls_per_min > 0: each person falls now and then (a Poisson process of that rate per
+  // minute; from standing, from a walk or off a chair), lies on the floor 5-20 s and gets up.
   ScenePlanner(uint64_t seed, int people, std::vector<Action> actions, const CameraIntrinsics& k,
-               bool in_view = false);
+               bool in_view = false, double falls_per_min = 0);
   // The scene (room, furniture, camera, people with empty timelines).
   Scene& scene() { return scene_; }
   // Appends actions until every timeline reaches time t.
@@ -49,8 +51,14 @@ class ScenePlanner {
     ActionParams last;
     Eigen::Vector2f last_origin{0, 0};
     float last_heading = 0;
+    Rng fall_rng{2};      // falls draw from their own stream: scenes without falls do not change
+    double next_fall = 1e18;  // scene time of this person's next fall
   };
   void plan_one(size_t i);
+  void append(size_t i, ActionSegment seg);
+  bool plan_fall(size_t i);
+  bool plan_sofa(size_t i, Action a);
+  bool landing_free(const Eigen::Vector2f& origin, float heading, uint8_t dir) const;
   Eigen::Vector2f random_spot(Rng& rng) const;
   bool wholly_in_view(const Eigen::Vector2f& p) const;
   bool in_set(Action a) const;
@@ -65,6 +73,11 @@ class ScenePlanner {
   };
   std::vector<Chair> chairs_;
   bool in_view_ = false;
+  double falls_per_min_ = 0;
+  // The sofa (lying_down needs one): seat centre, yaw, seat height; who lies on it when.
+  bool has_sofa_ = false;
+  Chair sofa_{};
+  std::vector<std::pair<double, double>> sofa_busy_;
   float view_near_ = 0;  // in_view: the nearest distance at which the tallest person fits
   std::vector<Eigen::Vector3f> obstacles_;  // x, y, radius: furniture footprints targets avoid
 };
