@@ -45,6 +45,7 @@ find_package(nanoflann REQUIRED) # its CMake file says 1.4.2 for the 1.4.3 packa
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)  # the tools' command lines (tools/common/cli.hpp)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
@@ -53,7 +54,8 @@ pkg_check_modules(LIBEVENT REQUIRED IMPORTED_TARGET libevent_core libevent_extra
 pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(OPENSSL REQUIRED IMPORTED_TARGET openssl)
-pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+find_package(ZLIB REQUIRED)  # inflate of MAT-file elements, CRC-32 of .rgbd blocks and PNG chunks
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 
 # A unity build (CMAKE_UNITY_BUILD=ON, what tools/check uses to stay within CI's time) compiles
@@ -66,6 +68,7 @@ find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 # new (tests/alloc_count.hpp), whose inlined new would meet other files' deletes
 # (-Wmismatched-new-delete).
 set_source_files_properties(src/app/pipeline.cpp src/io/mat_file.cpp src/io/rgbd_file.cpp src/service/server.cpp
+                            src/service/frame_picture.cpp tests/service/test_frame_picture.cpp
                             src/sim/actions.cpp src/sim/falls.cpp src/sim/renderer.cpp src/sim/scene.cpp
                             src/sim/scene_builder.cpp
                             tests/app/test_pipeline_alloc.cpp tests/flow/test_flow_parts.cpp
@@ -93,13 +96,30 @@ function(actiond_module name)
 endfunction()
 
 actiond_module(core DEPS Eigen3::Eigen spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
-actiond_module(io DEPS actiond_core PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::OPENNI2 PkgConfig::MATIO)
+actiond_module(io DEPS actiond_core PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::OPENNI2 ZLIB::ZLIB)
 actiond_module(sim DEPS actiond_io)
 actiond_module(perception DEPS actiond_core nanoflann::nanoflann)
 actiond_module(tracking DEPS actiond_perception)
 actiond_module(flow DEPS actiond_tracking)
 actiond_module(recognition DEPS actiond_flow)
-actiond_module(service DEPS actiond_core PkgConfig::LIBEVENT PkgConfig::SQLITE3 PkgConfig::OPENSSL)
+actiond_module(service DEPS actiond_core PkgConfig::LIBEVENT PkgConfig::SQLITE3 PkgConfig::OPENSSL PkgConfig::MOSQUITTO)
+# The web view and the OpenAPI document, compiled into the service (cmake/embed_files.cmake).
+set(web_entries "/=${CMAKE_SOURCE_DIR}/web/index.html=text/html"
+                "/app.js=${CMAKE_SOURCE_DIR}/web/app.js=text/javascript"
+                "/style.css=${CMAKE_SOURCE_DIR}/web/style.css=text/css"
+                "/api/v1/openapi.json=${CMAKE_SOURCE_DIR}/docs/openapi.json=application/json")
+set(web_files)
+foreach(e ${web_entries})
+  string(REPLACE "=" ";" parts "${e}")
+  list(GET parts 1 f)
+  list(APPEND web_files ${f})
+endforeach()
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/web_assets_data.cpp
+                   COMMAND ${CMAKE_COMMAND} "-DOUT=${CMAKE_BINARY_DIR}/generated/web_assets_data.cpp"
+                           "-DENTRIES=${web_entries}" -P ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake
+                   DEPENDS ${web_files} ${CMAKE_SOURCE_DIR}/cmake/embed_files.cmake VERBATIM
+                   COMMENT "embedding web/ and docs/openapi.json")
+target_sources(actiond_service PRIVATE ${CMAKE_BINARY_DIR}/generated/web_assets_data.cpp)
 actiond_module(app DEPS actiond_io actiond_sim actiond_recognition actiond_service tomlplusplus::tomlplusplus)
 
 # Everything, for the daemon and the tools.
@@ -114,11 +134,29 @@ file(GLOB tool_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
 foreach(src ${tool_srcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(actiond-${name} ${src})
-  target_link_libraries(actiond-${name} PRIVATE actiond_all)
+  target_link_libraries(actiond-${name} PRIVATE actiond_all CLI11::CLI11)
   # tools/<name>/*.cpp are parts of actiond-<name> (e.g. the bench subcommands).
   file(GLOB parts CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/${name}/*.cpp)
   target_sources(actiond-${name} PRIVATE ${parts})
   target_include_directories(actiond-${name} PRIVATE ${CMAKE_SOURCE_DIR}/tools)
+endforeach()
+
+# The shipped models beside the binaries (build/models, the first place the daemon looks), as the
+# package has them in /usr/share/actiond/models: a build folder anywhere finds them.
+file(GLOB model_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*.model)
+set(model_copies)
+foreach(m ${model_files})
+  get_filename_component(n ${m} NAME)
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/models/${n} DEPENDS ${m}
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${m} ${CMAKE_BINARY_DIR}/models/${n}
+                     COMMENT "models/${n} beside the binaries")
+  list(APPEND model_copies ${CMAKE_BINARY_DIR}/models/${n})
+endforeach()
+add_custom_target(actiond_models ALL DEPENDS ${model_copies})
+add_dependencies(actiond actiond_models)
+foreach(src ${tool_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_dependencies(actiond-${name} actiond_models)
 endforeach()
 
 # The bench's subcommands (tools/bench/*.cpp) each register themselves through the same names in
@@ -157,6 +195,7 @@ if(ACTIOND_TESTS)
         ACTIOND_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
         ACTIOND_BINARY_DIR="${CMAKE_BINARY_DIR}"
         ACTIOND_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+      add_dependencies(test_${module} actiond_models)
       add_test(NAME ${module} COMMAND test_${module})
       set_tests_properties(${module} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1")
     endif()
@@ -182,6 +221,8 @@ if(ACTIOND_TESTS)
   target_compile_definitions(test_io PRIVATE
     ACTIOND_ONI_VIRTUAL_CAMERA="$<TARGET_FILE:actiond_oni_virtual_camera>")
 endif()
+
+include(cmake/packaging.cmake)
 
 if(ACTIOND_FUZZ)
   # tests/fuzz/<name>.cpp becomes fuzz_<name> (libFuzzer's main). The targets exercise readers of the

@@ -8,7 +8,8 @@
 //   a true fall is a run of `falling` frames of one person; it is down at the run's end (the
 //   first frame of the `lying` that follows) and its episode lasts until that person's `rising`
 //   ends. It is in view when that person covers >= 0.5 % of the image with depth on at least half
-//   of the frames from the fall's start to person_down_s after it is down.
+//   of the frames from the fall's start to person_down_s after it is down; it is counted when it is
+//   in view and lies at least person_down_s + 1 s (the recording does not end on it).
 //   It is detected by a `falling` segment when an action_started of `falling` on one of that
 //   person's tracks is emitted between the fall's start and 2 s after it is down, and by
 //   person_down when a person_down of one of its tracks is emitted between the fall's start and
@@ -59,6 +60,9 @@ struct TrueFall {
   long frames = 0, visible_frames = 0;  // from start to down + person_down_s
   std::string direction, from;           // from the manifest, when it says
   bool in_view() const { return frames > 0 && visible_frames * 2 >= frames; }
+  // Counted: in view, and lying long enough for person_down to be possible (a fall the recording
+  // ends on within person_down_s + 1 s of the person being down is left out, and reported).
+  bool counted(double down_s) const { return in_view() && lying_end - down >= down_s + 1.0; }
   bool by_falling = false, by_down = false;
   double down_delay = NAN;  // person_down emission - down
 };
@@ -246,7 +250,7 @@ int main_impl(int argc, char** argv) {
   app::OptionTable table = app::make_option_table(config);
   for (const auto& s : sets) table.load_override(s);
   // The daemon's model unless told otherwise (as the daemon locates it).
-  const auto located = app::load_located_model(model_path.empty() ? config.general.model : model_path, config.recognition, argv[0]);
+  const auto located = app::load_located_model(model_path.empty() ? config.general.model : model_path, config.recognition);
 
   json out = {{"masks", masks}, {"model", located.path}, {"person_down_s", config.recognition.person_down.seconds},
               {"scenes", json::array()}};
@@ -255,7 +259,7 @@ int main_impl(int argc, char** argv) {
   double hours = 0, person_hours = 0, delay_sum = 0, delay_worst = 0;
   std::map<std::string, std::pair<long, long>> per_variant;  // "direction from" -> in view, detected
   const double down_s = config.recognition.person_down.seconds;
-  std::printf("%-28s %7s %6s %7s %7s %7s %7s %6s\n", "scene", "min", "falls", "inview", "either", "falling", "down",
+  std::printf("%-28s %7s %6s %7s %7s %7s %7s %6s\n", "scene", "min", "falls", "counted", "either", "falling", "down",
               "false");
   for (const auto& path : scenes) {
     const SceneResult r = run_scene(path, config, located.model, masks, print);
@@ -263,10 +267,10 @@ int main_impl(int argc, char** argv) {
     json jf = json::array();
     for (const auto& f : r.falls) {
       jf.push_back({{"person", f.person}, {"start", f.start}, {"down", f.down}, {"lying_end", f.lying_end},
-                    {"in_view", f.in_view()}, {"direction", f.direction}, {"from", f.from},
+                    {"in_view", f.in_view()}, {"counted", f.counted(down_s)}, {"direction", f.direction}, {"from", f.from},
                     {"by_falling", f.by_falling}, {"by_person_down", f.by_down},
                     {"person_down_delay", std::isnan(f.down_delay) ? json(nullptr) : json(f.down_delay)}});
-      if (!f.in_view()) continue;
+      if (!f.counted(down_s)) continue;
       ++iv;
       e += f.by_falling || f.by_down, fa += f.by_falling, dn += f.by_down;
       auto& pv = per_variant[f.direction + " from " + f.from];
@@ -296,7 +300,7 @@ int main_impl(int argc, char** argv) {
                              {"person_down_events", r.down_events}});
   }
   auto ratio = [](long a, long b) { return b ? double(a) / double(b) : 0.0; };
-  std::printf("falls %ld (in view %ld): recall %.3f (falling segment %.3f, person_down %.3f)\n", falls, in_view,
+  std::printf("falls %ld (counted: in view, lying >= person_down_s + 1 s: %ld): recall %.3f (falling segment %.3f, person_down %.3f)\n", falls, in_view,
               ratio(by_either, in_view), ratio(by_falling, in_view), ratio(by_down, in_view));
   std::printf("false falls %ld in %.2f h of recording (%.2f person-hours): %.2f per hour, %.2f per person-hour\n",
               false_n, hours, person_hours, hours > 0 ? false_n / hours : 0.0,
@@ -307,7 +311,7 @@ int main_impl(int argc, char** argv) {
               down_s, delay_worst);
   for (const auto& [v, n] : per_variant) std::printf("  %-26s %ld of %ld\n", v.c_str(), n.second, n.first);
   out["summary"] = {{"falls", falls},
-                    {"in_view", in_view},
+                    {"counted", in_view},
                     {"recall", ratio(by_either, in_view)},
                     {"recall_falling", ratio(by_falling, in_view)},
                     {"recall_person_down", ratio(by_down, in_view)},

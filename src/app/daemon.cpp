@@ -1,6 +1,8 @@
 #include "actiond/app/daemon.hpp"
 
+#include "actiond/app/frame_picture_source.hpp"
 #include "actiond/app/frame_queue.hpp"
+#include "actiond/app/latency_histogram.hpp"
 #include "actiond/app/model_locator.hpp"
 #include "actiond/app/open_input.hpp"
 #include "actiond/app/pipeline.hpp"
@@ -8,12 +10,16 @@
 #include "actiond/core/error.hpp"
 #include "actiond/core/log.hpp"
 #include "actiond/recognition/action_model.hpp"
+#include "actiond/service/camera_name.hpp"
 #include "actiond/service/event_json.hpp"
+#include "actiond/service/mqtt_publisher.hpp"
 #include "actiond/service/server.hpp"
 #include "actiond/service/systemd_notify.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -121,19 +127,21 @@ int run_daemon(Config config, const RunOptions& options) {
   auto logger = log::get("app");
   install_signal_handlers();
   g_stop = false;
+  const std::string camera_name = service::resolve_camera_name(config.general.name);
+
+  // The model first: a box without one refuses to start before it opens the camera.
+  const LocatedModel located = load_located_model(config.general.model, config.recognition);
+  const std::string& model_path = located.path;
+  const std::shared_ptr<const recognition::ActionModel>& model = located.model;
+  if (!model)
+    logger->warn("model = \"none\": no action model, only the global cues label actions");
+  else
+    logger->info("model: {} ({} classes)", model_path, model->classes.size());
 
   io::SourceOptions source_options = config.source;
   if (options.fast) source_options.paced = false;
   std::unique_ptr<io::FrameSource> source = open_input(config.general.input, source_options);
   logger->info("input: {}", source->describe());
-
-  const LocatedModel located = load_located_model(config.general.model, config.recognition, "actiond");
-  const std::string& model_path = located.path;
-  const std::shared_ptr<const recognition::ActionModel>& model = located.model;
-  if (!model)
-    logger->warn("no action model found (set `model` in the config): only the global cues label actions");
-  else
-    logger->info("model: {} ({} classes)", model_path, model->classes.size());
 
   const double time_base = wall_seconds();
   PipelineOptions pipeline_options;
@@ -143,20 +151,35 @@ int run_daemon(Config config, const RunOptions& options) {
   std::unique_ptr<service::Server> server;
   if (!options.headless && config.service.enabled) {
     server = std::make_unique<service::Server>(config.service, make_option_table(config).values());
+    server->set_model({model_path, model ? model->classes : std::vector<std::string>{}});
     server->start();
     logger->info("serving on {} (port {})", config.service.listen, server->port());
   }
+  // MQTT sends what the service committed: the store is its queue, so it needs the service.
+  std::unique_ptr<service::MqttPublisher> mqtt;
+  if (config.mqtt.enabled && !options.headless) {
+    if (!server) throw InputError("mqtt.enabled needs service.enabled = true (the event store is the MQTT queue)");
+    mqtt = std::make_unique<service::MqttPublisher>(config.mqtt, camera_name, service::resolve_store_path(config.service),
+                                                    model ? model->classes : std::vector<std::string>{});
+    mqtt->start();
+  }
 
   // Capture thread: owns the source; never blocks the pipeline.
-  FrameQueue queue(4, /*wait_when_full=*/!source->is_live());
+  const bool like_live = source->is_live() || (source_options.paced && source_options.drop_when_behind);
+  FrameQueue queue(4, /*wait_when_full=*/!like_live);
   std::atomic<bool> source_ended{false}, source_failed{false};
   std::string source_state = source->is_live() ? "connected" : "playing";
   std::mutex state_mutex;
+  // When each frame left the source (by index, in a ring longer than the queue): the summary's
+  // frame latency is from there to the end of its processing, queueing included.
+  std::array<std::atomic<int64_t>, 64> arrival_ns{};
+  LatencyHistogram frame_latency;
   std::thread capture([&] {
     while (!g_stop) {
       Frame f = queue.take_free();
       io::ReadStatus st = source->next(f);
       if (st == io::ReadStatus::Frame) {
+        arrival_ns[f.index % arrival_ns.size()] = monotonic_ns();
         queue.push(std::move(f));
         continue;
       }
@@ -186,12 +209,24 @@ int run_daemon(Config config, const RunOptions& options) {
   uint64_t frames = 0, events = 0, headless_ids = 0;
   bool finished = false;
 
-  auto emit = [&](const std::vector<service::Event>& evs) {
+  // The newest frame's picture (the web view's depth view, at most 5 a second) and the pictures
+  // kept with action_started and alert events. Buffers reused: no allocation per frame.
+  service::FramePicture picture;
+  std::vector<uint32_t> picture_pixels;
+  int64_t last_picture_ns = 0;
+
+  // `frame_picture`: the picture of the frame the events happened at (null: none, e.g. at the end).
+  auto emit = [&](const std::vector<service::Event>& evs, const service::FramePicture* frame_picture) {
     for (const auto& e : evs) {
       service::Event copy = e;
-      copy.id = server ? server->publish(e) : ++headless_ids;  // headless: ids of this run
+      if (server && frame_picture && service::keeps_snapshot(e.type))
+        copy.snapshot_png = event_snapshot_png(*frame_picture, e.track);
+      copy.id = server ? server->publish(copy) : ++headless_ids;  // headless: ids of this run
+      if (mqtt) mqtt->notify(copy.id);
       ++events;
-      print_line(service::to_json(copy));
+      nlohmann::json line = service::to_json(copy);
+      line["name"] = camera_name;
+      print_line(line);
     }
   };
 
@@ -205,14 +240,25 @@ int run_daemon(Config config, const RunOptions& options) {
     if (frame) {
       const int64_t t0 = monotonic_ns();
       pipeline.process(*frame);
-      busy_s += (monotonic_ns() - t0) * 1e-9;
+      const int64_t t1 = monotonic_ns();
+      busy_s += (t1 - t0) * 1e-9;
+      frame_latency.add((t1 - arrival_ns[frame->index % arrival_ns.size()]) * 1e-9);
       ++frames;
       if (options.print_frames) print_line(frame_line(frame->index, pipeline.stream_time(), pipeline.people()));
-      emit(pipeline.events());
+      const bool snapshots = std::any_of(pipeline.events().begin(), pipeline.events().end(),
+                                         [](const service::Event& e) { return service::keeps_snapshot(e.type); });
+      const bool picture_due = monotonic_ns() - last_picture_ns >= 200'000'000;
+      if (server && (snapshots || picture_due))
+        fill_frame_picture(*frame, pipeline, time_base + pipeline.stream_time(), picture, picture_pixels);
+      if (server && picture_due) {
+        server->update_frame(picture);
+        last_picture_ns = monotonic_ns();
+      }
+      emit(pipeline.events(), server && snapshots ? &picture : nullptr);
       queue.recycle(std::move(*frame));
     } else if (queue.closed_and_empty() && !finished) {
       pipeline.finish();  // the recording ended: close open actions and tracks
-      emit(pipeline.events());
+      emit(pipeline.events(), nullptr);
       finished = true;
       std::string state = source_failed ? "failed" : "ended";
       {
@@ -227,6 +273,7 @@ int run_daemon(Config config, const RunOptions& options) {
       last_status = monotonic_ns();
       std::vector<service::TrackSnapshot> tracks;
       for (auto& p : pipeline.people()) tracks.push_back(snapshot(p));
+      if (mqtt) mqtt->update_tracks(tracks, wall_seconds());
       server->update_tracks(std::move(tracks));
       service::StatusSnapshot st;
       {
@@ -235,7 +282,7 @@ int run_daemon(Config config, const RunOptions& options) {
       }
       st.camera_ok = st.camera_state == "connected" || st.camera_state == "playing" || st.camera_state == "ended";
       st.source = config.general.input;
-      st.model = model_path.empty() ? "none" : model_path;
+      st.model = model_path;
       st.fps = busy_s > 0 ? frames / busy_s : 0;
       st.frames = frames;
       st.dropped_frames = queue.dropped();
@@ -254,9 +301,10 @@ int run_daemon(Config config, const RunOptions& options) {
   capture.join();
   if (!finished) {
     pipeline.finish();
-    emit(pipeline.events());
+    emit(pipeline.events(), nullptr);
   }
-  if (server) server->stop(std::chrono::seconds(5));
+  if (server) server->stop(std::chrono::seconds(5));  // commits what is left, then MQTT sends it
+  if (mqtt) mqtt->stop(std::chrono::seconds(2));
   const double wall_s = (monotonic_ns() - started_ns) * 1e-9;
   print_line({{"type", "summary"},
               {"frames", frames},
@@ -264,6 +312,8 @@ int run_daemon(Config config, const RunOptions& options) {
               {"events", events},
               {"dropped_frames", queue.dropped()},
               {"fps", busy_s > 0 ? frames / busy_s : 0.0},
+              {"frame_latency_p50_s", frame_latency.quantile(0.50)},
+              {"frame_latency_p99_s", frame_latency.quantile(0.99)},
               {"wall_seconds", wall_s},
               {"input_failed", bool(source_failed)}});
   return source_failed ? 1 : 0;

@@ -38,6 +38,11 @@ class Statement {
     sqlite3_reset(st_);
     sqlite3_clear_bindings(st_);
   }
+  void bind_blob(int i, const std::string& v) { sqlite3_bind_blob(st_, i, v.data(), int(v.size()), SQLITE_TRANSIENT); }
+  std::string blob(int c) const {
+    auto* p = static_cast<const char*>(sqlite3_column_blob(st_, c));
+    return p ? std::string(p, size_t(sqlite3_column_bytes(st_, c))) : std::string();
+  }
   int64_t i64(int c) const { return sqlite3_column_int64(st_, c); }
   double f64(int c) const { return sqlite3_column_double(st_, c); }
   bool null(int c) const { return sqlite3_column_type(st_, c) == SQLITE_NULL; }
@@ -52,7 +57,9 @@ class Statement {
   sqlite3_stmt* st_ = nullptr;
 };
 
-constexpr const char* event_columns = "id, type, track, action, confidence, start_time, end_time, x, y, z";
+constexpr const char* event_columns =
+    "id, type, track, action, confidence, start_time, end_time, x, y, z, "
+    "EXISTS (SELECT 1 FROM event_snapshots WHERE event_id = events.id)";
 
 Event read_event(const Statement& s) {
   Event e;
@@ -68,6 +75,7 @@ Event read_event(const Statement& s) {
   e.start_time = s.f64(5);
   if (!s.null(6)) e.end_time = s.f64(6);
   e.position = {float(s.f64(7)), float(s.f64(8)), float(s.f64(9))};
+  e.has_snapshot = s.i64(10) != 0;
   return e;
 }
 
@@ -156,6 +164,19 @@ void EventStore::migrate() {
     }
   }
   if (version < 2) {
+    // A cursor per MQTT events topic instead of a row per event: the events table already holds
+    // the queue, in order; acknowledging moves one number.
+    exec("BEGIN IMMEDIATE");
+    try {
+      exec("CREATE TABLE mqtt_cursor (topic TEXT PRIMARY KEY, event_id INTEGER NOT NULL)");
+      exec("PRAGMA user_version = 2");
+      exec("COMMIT");
+    } catch (...) {
+      sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+      throw;
+    }
+  }
+  if (version < 3) {
     // person_down / person_up: a CHECK cannot be altered, so the table is rebuilt (SQLite's
     // "other kinds of table schema changes": foreign keys off, so that dropping the old table
     // does not cascade into the webhook queue, which then refers to the new one by name).
@@ -184,7 +205,7 @@ void EventStore::migrate() {
       exec("ALTER TABLE events_v2 RENAME TO events");
       exec("CREATE INDEX events_time ON events(time)");
       exec("CREATE INDEX events_track ON events(track, id)");
-      exec("PRAGMA user_version = 2");
+      exec("PRAGMA user_version = 3");
       exec("COMMIT");
     } catch (...) {
       sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -193,6 +214,11 @@ void EventStore::migrate() {
     }
     exec("PRAGMA foreign_keys = ON");
   }
+  // Event snapshots: a table beside the events that only adds (a store without it gains it, an
+  // older actiond ignores it), so it needs no schema version; deleted with its event.
+  exec(R"(CREATE TABLE IF NOT EXISTS event_snapshots (
+            event_id INTEGER PRIMARY KEY REFERENCES events(id) ON DELETE CASCADE,
+            png BLOB NOT NULL))");
 }
 
 uint64_t EventStore::next_id() const {
@@ -224,6 +250,12 @@ void EventStore::commit(const std::vector<Event>& events, const std::vector<Webh
       ins.bind(10, double(e.position.y()));
       ins.bind(11, double(e.position.z()));
       ins.run();
+      if (!e.snapshot_png.empty()) {
+        Statement snap(db_, path_, "INSERT INTO event_snapshots (event_id, png) VALUES (?1, ?2)");
+        snap.bind(1, int64_t(e.id));
+        snap.bind_blob(2, e.snapshot_png);
+        snap.run();
+      }
     }
     Statement q(db_, path_, "INSERT OR IGNORE INTO webhook_queue (endpoint, event_id, attempts, next_attempt) VALUES (?1, ?2, ?3, ?4)");
     for (const auto& d : deliveries) {
@@ -277,6 +309,13 @@ std::optional<Event> EventStore::get(uint64_t id) const {
   return read_event(s);
 }
 
+std::optional<std::string> EventStore::snapshot(uint64_t id) const {
+  Statement s(db_, path_, "SELECT png FROM event_snapshots WHERE event_id = ?1");
+  s.bind(1, int64_t(id));
+  if (!s.step()) return std::nullopt;
+  return s.blob(0);
+}
+
 size_t EventStore::count() const {
   Statement s(db_, path_, "SELECT COUNT(*) FROM events");
   s.step();
@@ -314,6 +353,22 @@ size_t EventStore::remove_deliveries_except(const std::vector<std::string>& endp
   for (size_t i = 0; i < endpoints.size(); ++i) s.bind(int(i + 1), endpoints[i]);
   s.run();
   return size_t(sqlite3_changes(db_));
+}
+
+std::optional<uint64_t> EventStore::mqtt_cursor(const std::string& topic) const {
+  Statement s(db_, path_, "SELECT event_id FROM mqtt_cursor WHERE topic = ?1");
+  s.bind(1, topic);
+  if (!s.step()) return std::nullopt;
+  return uint64_t(s.i64(0));
+}
+
+void EventStore::set_mqtt_cursor(const std::string& topic, uint64_t event_id) {
+  Statement s(db_, path_,
+              "INSERT INTO mqtt_cursor (topic, event_id) VALUES (?1, ?2) "
+              "ON CONFLICT(topic) DO UPDATE SET event_id = excluded.event_id");
+  s.bind(1, topic);
+  s.bind(2, int64_t(event_id));
+  s.run();
 }
 
 int64_t EventStore::size_bytes() const {

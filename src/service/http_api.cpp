@@ -1,5 +1,7 @@
 #include "actiond/service/http_api.hpp"
 
+#include "actiond/service/web_view.hpp"
+
 #include "actiond/core/clock.hpp"
 #include "actiond/core/error.hpp"
 #include "actiond/service/crypto.hpp"
@@ -230,12 +232,14 @@ HttpResponse upgrade_stream(evhttp_request* req, const ApiContext& c, const Http
     return api_error(400, "bad_request", "Sec-WebSocket-Key must be the base64 of 16 bytes");
   // Browsers always send Origin; a page from an origin not allowed must not read the stream
   // (cross-site WebSocket hijacking). Other clients send none.
-  const std::string origin = header(req, "Origin");
-  if (!origin.empty() && !origin_allowed(*c.params, origin))
+  // The daemon's own web view (same origin: the page was served by this host) is always allowed.
+  const std::string origin = header(req, "Origin"), host = header(req, "Host");
+  const bool same_origin = !host.empty() && (origin == "http://" + host || origin == "https://" + host);
+  if (!origin.empty() && !same_origin && !origin_allowed(*c.params, origin))
     return api_error(403, "forbidden", "origin '" + origin.substr(0, 100) + "' is not in service.cors_origins");
   parse_types(q);
   HttpResponse r;
-  r.status = 101;
+  r.status = 101;  // the server answers the subprotocol (web_view.hpp) as it switches
   return r;
 }
 
@@ -261,131 +265,6 @@ HttpResponse api_error(int status, const std::string& code, const std::string& m
   return json_response(status, {{"error", code}, {"message", message}});
 }
 
-// ---- Request heads, checked before evhttp sees them (RFC 9112 syntax, stricter than evhttp) ----
-namespace {
-
-constexpr size_t max_method_bytes = 32;
-
-bool is_tchar(unsigned char c) {  // RFC 9110 token characters
-  return std::isalnum(c) || std::strchr("!#$%&'*+-.^_`|~", c) != nullptr;
-}
-
-HeadVerdict refuse(int status, const char* code, std::string message) {
-  HeadVerdict v;
-  v.status = status;
-  v.code = code;
-  v.message = std::move(message);
-  return v;
-}
-HeadVerdict malformed(const std::string& what) { return refuse(400, "bad_request", "malformed request: " + what); }
-
-// The request line, without its line end; `complete` = its line end has arrived.
-HeadVerdict check_request_line(std::string_view line, bool complete, const HeadLimits& lim) {
-  size_t i = 0;
-  while (i < line.size() && is_tchar(static_cast<unsigned char>(line[i]))) ++i;
-  if (i > max_method_bytes) return malformed("the method is not a short token");
-  if (i == line.size()) return complete ? malformed("expected METHOD TARGET HTTP/1.1") : HeadVerdict{};
-  if (i == 0 || line[i] != ' ') return malformed("the method is not a token followed by one space");
-  const size_t t0 = ++i;
-  while (i < line.size() && line[i] > 0x20 && line[i] < 0x7f) ++i;
-  if (i - t0 > lim.max_uri)
-    return refuse(414, "uri_too_long", "the request target is longer than " + std::to_string(lim.max_uri) + " bytes");
-  if (i == line.size()) return complete ? malformed("no HTTP version") : HeadVerdict{};
-  if (i == t0 || line[i] != ' ') return malformed("the request target has a space or a control character");
-  const std::string_view version = line.substr(i + 1), proto = "HTTP/";
-  if (!complete) {
-    const size_t n = std::min(version.size(), proto.size());
-    return version.size() <= 8 && version.substr(0, n) == proto.substr(0, n) ? HeadVerdict{}
-                                                                             : malformed("bad HTTP version");
-  }
-  if (version.size() != 8 || version.substr(0, 5) != proto || !std::isdigit(static_cast<unsigned char>(version[5])) ||
-      version[6] != '.' || !std::isdigit(static_cast<unsigned char>(version[7])))
-    return malformed("bad HTTP version");
-  if (version != "HTTP/1.1" && version != "HTTP/1.0")
-    return refuse(505, "http_version_not_supported", "only HTTP/1.0 and HTTP/1.1 are served");
-  return {};
-}
-
-// Splits off the next line (without CRLF or LF); false when no line end is left.
-bool next_line(std::string_view& rest, std::string_view& line) {
-  const size_t nl = rest.find('\n');
-  if (nl == std::string_view::npos) return false;
-  line = rest.substr(0, nl);
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  rest.remove_prefix(nl + 1);
-  return true;
-}
-
-bool iequals(std::string_view a, std::string_view b) {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
-         });
-}
-
-HeadVerdict head_too_large(const HeadLimits& lim) {
-  return refuse(431, "headers_too_large",
-                "the request line and headers are longer than " + std::to_string(lim.max_head) + " bytes");
-}
-
-}  // namespace
-
-HeadVerdict check_request_head(std::string_view head, const HeadLimits& lim) {
-  std::string_view rest = head, line;
-  if (!next_line(rest, line)) return malformed("no line end");
-  HeadVerdict v = check_request_line(line, true, lim);
-  if (v.status) return v;
-  if (head.size() > lim.max_head) return head_too_large(lim);
-  bool have_length = false;
-  while (next_line(rest, line) && !line.empty()) {
-    if (line.front() == ' ' || line.front() == '\t') return malformed("folded header line");
-    const size_t colon = line.find(':');
-    if (colon == std::string_view::npos || colon == 0) return malformed("a header line without a name and ':'");
-    const std::string_view name = line.substr(0, colon);
-    for (char c : name)
-      if (!is_tchar(static_cast<unsigned char>(c))) return malformed("a header name that is not a token");
-    std::string_view value = line.substr(colon + 1);
-    for (char c : value)
-      if ((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f)
-        return malformed("a control character in a header value");
-    while (!value.empty() && (value.front() == ' ' || value.front() == '\t')) value.remove_prefix(1);
-    while (!value.empty() && (value.back() == ' ' || value.back() == '\t')) value.remove_suffix(1);
-    if (iequals(name, "Content-Length")) {
-      uint64_t n = 0;
-      if (value.empty() || value.size() > 18 || value.find_first_not_of("0123456789") != std::string_view::npos)
-        return malformed("Content-Length is not a number");
-      std::from_chars(value.data(), value.data() + value.size(), n);
-      if (have_length && n != v.body_bytes) return malformed("two different Content-Length headers");
-      have_length = true;
-      v.body_bytes = n;
-      if (n > lim.max_body)
-        return refuse(413, "body_too_large", "the request body is longer than " + std::to_string(lim.max_body) + " bytes");
-    } else if (iequals(name, "Transfer-Encoding")) {
-      return refuse(411, "length_required", "request bodies need a Content-Length (the API takes none)");
-    } else if (iequals(name, "Expect")) {
-      if (!iequals(value, "100-continue"))
-        return refuse(417, "expectation_failed", "the only expectation served is 100-continue");
-    } else if (iequals(name, "Upgrade")) {
-      v.upgrade = true;
-    } else if (iequals(name, "X-Actiond-Guard")) {
-      return malformed("X-Actiond-Guard is reserved");  // marks the server's own error requests
-    }
-  }
-  return v;
-}
-
-HeadVerdict check_partial_head(std::string_view partial, const HeadLimits& lim) {
-  std::string_view rest = partial, line;
-  if (!next_line(rest, line)) {
-    std::string_view first = partial;
-    if (!first.empty() && first.back() == '\r') first.remove_suffix(1);  // its LF is on the way
-    const HeadVerdict v = check_request_line(first, false, lim);
-    return v.status || partial.size() <= lim.max_head ? v : head_too_large(lim);
-  }
-  const HeadVerdict v = check_request_line(line, true, lim);
-  if (v.status) return v;
-  return partial.size() > lim.max_head ? head_too_large(lim) : HeadVerdict{};
-}
-
 HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& query) {
   const ServiceParams& p = *c.params;
   const char* uri = evhttp_request_get_uri(req);
@@ -402,8 +281,12 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
       {"/api/v1/config", {}},
       {"/api/v1/metrics", {}},
       {"/api/v1/stream", {"action", "type", "access_token"}},
+      {"/api/v1/frame.png", {}},
+      {"/api/v1/model", {}},
+      {"/api/v1/events/{id}/snapshot.png", {}},
   };
-  auto route = routes.find(path);
+  const std::optional<uint64_t> snapshot_id = snapshot_route(path);
+  auto route = routes.find(snapshot_id ? "/api/v1/events/{id}/snapshot.png" : path);
   HttpResponse r;
   const std::string origin = header(req, "Origin");
   const bool cors = origin_allowed(p, origin);
@@ -413,6 +296,8 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
   if (cmd != EVHTTP_REQ_GET && cmd != EVHTTP_REQ_HEAD && cmd != EVHTTP_REQ_OPTIONS) {
     r = api_error(405, "method_not_allowed", "the API is read-only: use GET");
     r.headers.emplace_back("Allow", allow_methods);
+  } else if (const WebAsset* asset = find_web_asset(path); asset && cmd != EVHTTP_REQ_OPTIONS) {
+    r = asset_response(*asset);  // the web view and the API document: no token (the page asks for it)
   } else if (route == routes.end()) {
     r = api_error(404, "not_found", "no such endpoint: " + path.substr(0, 200) + " (the API is under /api/v1/)");
   } else if (cmd == EVHTTP_REQ_OPTIONS) {
@@ -432,9 +317,14 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
         const std::string auth = header(req, "Authorization");
         if (auth.size() > 7 && strncasecmp(auth.c_str(), "Bearer ", 7) == 0)
           authorised = constant_time_equal(auth.substr(7), *c.token);
-        // Browsers cannot set headers on a WebSocket: the stream also takes ?access_token=.
-        if (!authorised && path == "/api/v1/stream" && query.has("access_token"))
-          authorised = constant_time_equal(query.values.at("access_token"), *c.token);
+        // Browsers cannot set headers on a WebSocket: the stream also takes the token as the
+        // subprotocol bearer.TOKEN (the web view's way), or as ?access_token= (which ends up in logs).
+        if (!authorised && path == "/api/v1/stream") {
+          const std::string offered = subprotocol_token(header(req, "Sec-WebSocket-Protocol"));
+          if (!offered.empty()) authorised = constant_time_equal(offered, *c.token);
+          if (!authorised && query.has("access_token"))
+            authorised = constant_time_equal(query.values.at("access_token"), *c.token);
+        }
       }
       if (!authorised) {
         r = api_error(401, "unauthorized", "a valid 'Authorization: Bearer TOKEN' header is required");
@@ -449,6 +339,12 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
         r = get_events(c, query);
       } else if (path == "/api/v1/config") {
         r = get_config(c);
+      } else if (path == "/api/v1/frame.png") {
+        r = c.frame ? get_frame_png(*c.frame, c.monotonic_s) : api_error(503, "no_frame", "no frame yet");
+      } else if (path == "/api/v1/model") {
+        r = get_model(c.model ? *c.model : ModelInfo{});
+      } else if (snapshot_id) {
+        r = get_event_snapshot(*c.store, *snapshot_id);
       } else if (path == "/api/v1/metrics") {
         r.content_type = "text/plain; version=0.0.4; charset=utf-8";
         r.body = prometheus_metrics(c);

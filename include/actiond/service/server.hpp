@@ -18,7 +18,11 @@
 // transaction) before it sends any of them to WebSocket clients or queues their webhooks, so a
 // client never sees an event that a crash could lose.
 #include "actiond/service/event.hpp"
+#include "actiond/service/frame_picture.hpp"
 #include "actiond/service/params.hpp"
+#include "actiond/service/model_info.hpp"
+#include "actiond/service/redact.hpp"
+#include "actiond/service/token_file.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -69,6 +73,11 @@ class Server {
   uint64_t publish(Event event);
   void update_tracks(std::vector<TrackSnapshot> tracks);
   void update_status(StatusSnapshot status);
+  // The newest frame for GET /api/v1/frame.png: copied into a buffer the server keeps (no
+  // allocation once it has the frame's size); encoded on the loop thread when a client asks.
+  void update_frame(const FramePicture& picture);
+  // What GET /api/v1/model shows; call before start().
+  void set_model(ModelInfo model);
   // Replaces what GET /config shows (e.g. after a SIGHUP reload).
   void update_config_values(std::vector<std::pair<std::string, std::string>> values);
 
@@ -89,10 +98,5 @@ class Server {
 // The store path a ServiceParams resolves to ("" = $STATE_DIRECTORY/events.db, else
 // ./actiond-events.db).
 std::string resolve_store_path(const ServiceParams& p);
-// Reads a bearer token file: trims whitespace; throws InputError when it cannot be read, is
-// empty, is not a regular file, or when its mode lets others (world) read or write it.
-std::string read_token_file(const std::string& path);
-// GET /config's view of the option values: secrets replaced by "<redacted>".
-std::vector<std::pair<std::string, std::string>> redact_config(std::vector<std::pair<std::string, std::string>> values);
 
 }  // namespace actiond::service
