@@ -80,7 +80,7 @@ ApiContext Server::Impl::context() {
   c.token = &token;
   auto& m = c.metrics;
   m.events_committed = committed;
-  for (size_t i = 0; i < 4; ++i) m.events_by_type[i] = events_by_type[i];
+  for (size_t i = 0; i < kEventTypeCount; ++i) m.events_by_type[i] = events_by_type[i];
   m.events_refused = refused;
   m.http_requests = http_requests;
   for (size_t i = 0; i < 6; ++i) m.responses_by_class[i] = responses_by_class[i];

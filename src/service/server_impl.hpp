@@ -57,7 +57,7 @@ struct Server::Impl {
   // Counters (atomics: /metrics reads them on the loop, counters() on any thread).
   std::atomic<uint64_t> published{0}, refused{0}, committed{0}, http_requests{0}, http_errors{0},
       ws_clients{0}, ws_sent{0}, ws_slow{0}, store_events{0}, retention_deleted{0};
-  std::array<std::atomic<uint64_t>, 4> events_by_type{};
+  std::array<std::atomic<uint64_t>, kEventTypeCount> events_by_type{};
   std::array<std::atomic<uint64_t>, 6> responses_by_class{};  // 1xx..5xx
   WebhookCounters wh;
 

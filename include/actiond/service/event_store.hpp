@@ -36,7 +36,7 @@ struct WebhookDelivery {
 
 class EventStore {
  public:
-  static constexpr int schema_version = 2;
+  static constexpr int schema_version = 3;  // 2: the MQTT cursor; 3: person_down, person_up
 
   // Opens or creates the store and migrates it; throws InputError naming the file on failure
   // (unreadable, not a database, written by a newer actiond).
