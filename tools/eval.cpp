@@ -1,12 +1,13 @@
 // actiond-eval: measures action recognition with the real pipeline on every clip.
 //   actiond-eval --manifest M --protocol loao [--descriptors LIST] [--classifiers LIST]
 //   actiond-eval --protocol split --manifest TRAIN --test TEST   (or --model MODEL --test TEST)
-//   actiond-eval --protocol continuous --scene FILE.rgbd [--scene ...] --model MODEL
+//   actiond-eval --protocol continuous --scene FILE.rgbd [--scene ...] [--model MODEL]
 // Prints the confusion matrix, per-class precision and recall, accuracy and mean precision
 // (thesis Tables 6.2-6.4); --json FILE writes them ("accuracy" = the first variant's), --svg FILE
 // draws the first variant's confusion matrix.
 #include "actiond/app/clip_runner.hpp"
 #include "actiond/app/config.hpp"
+#include "actiond/app/model_locator.hpp"
 #include "actiond/core/annotation.hpp"
 #include "actiond/core/error.hpp"
 #include "actiond/core/log.hpp"
@@ -45,7 +46,8 @@ void usage() {
       "  --features FILE      loao/split: clips and scene tracks saved by actiond-train --features-out (repeatable)\n"
       "                       instead of running the pipeline (the config's descriptor only)\n"
       "  --transition         with --scenes: windows over two actions form a transition class (actiond-train)\n"
-      "  --model FILE         split: test this model instead of training one; continuous: required\n"
+      "  --model FILE         split: test this model instead of training one; continuous: the model (default: the\n"
+      "                       config's model, else the shipped default, as the daemon finds it)\n"
       "  --scene FILE.rgbd    continuous: a scene with per-frame truth (repeatable)\n"
       "  --descriptors LIST   loao/split: descriptor variants FEATURES:NXxNYxNZ[:none][:noocc][:tTHRESHOLD] (FEATURES:\n"
       "                       mean, median, kinematic or dmm; tTHRESHOLD: dmm motion_threshold), with\n"
@@ -253,7 +255,9 @@ ContinuousVariant make_variant(const std::string& spec, const app::Config& base,
     if (kv.starts_with("model=")) model_path = kv.substr(6);
     else table.load_override(kv);
   }
-  if (model_path.empty()) throw InputError("continuous: needs --model (or model=FILE in each --variant)");
+  // No --model: the config's model, or the shipped default, found as the daemon finds it.
+  if (model_path.empty()) model_path = app::locate_model(v.config.general.model, "actiond-eval");
+  if (model_path.empty()) throw InputError("continuous: no model given (--model) and none shipped");
   auto model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(model_path));
   model->check_fits(v.config.recognition, model_path);
   v.model = std::move(model);

@@ -1,7 +1,11 @@
 // actiond-import: converts public data sets into our data-set layout (a folder of .rgbd clips plus
 // manifest.json, the contract actiond-train and actiond-eval read). The reading is in the io
 // library (io/msr3d.hpp); this program only loops, writes and reports.
-//   actiond-import msr3d SRC_DIR OUT_DIR [--depth-scale S]
+//   actiond-import msr3d SRC_DIR OUT_DIR [--depth-scale S] [--continuous [--seed N]]
+// --continuous: per subject, one recording of all that subject's clips one after the other in a
+// seeded shuffled order, each frame's truth naming the clip's action, and a manifest entry with
+// the per-person segments as actiond-synth scene writes them: the only real data for
+// actiond-eval --protocol continuous.
 #include "actiond/core/error.hpp"
 #include "actiond/io/msr3d.hpp"
 #include "actiond/io/rgbd_file.hpp"
@@ -12,7 +16,10 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <map>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -23,17 +30,126 @@ namespace {
 
 int usage(int code) {
   std::fprintf(code ? stderr : stdout,
-               "usage: actiond-import msr3d SRC_DIR OUT_DIR [--depth-scale S]\n"
+               "usage: actiond-import msr3d SRC_DIR OUT_DIR [--depth-scale S] [--continuous [--seed N]]\n"
                "  Converts MSR Action3D depth sequences (SRC_DIR/aXX_sYY_eZZ_sdepth.mat) into OUT_DIR/*.rgbd\n"
-               "  plus OUT_DIR/manifest.json. S = millimetres per raw unit (default 5).\n");
+               "  plus OUT_DIR/manifest.json. S = millimetres per raw unit (default 5).\n"
+               "  --continuous: one recording per subject (OUT_DIR/sYY.rgbd), the subject's clips concatenated\n"
+               "  in an order shuffled with seed N (default 1), with per-frame truth and segments in the\n"
+               "  manifest as actiond-synth scene writes them.\n");
   return code;
+}
+
+io::RgbdHeader msr3d_header(const std::string& metadata) {
+  io::RgbdHeader h;
+  h.intrinsics = io::msr3d_intrinsics();
+  h.depth_unit_m = 0.001f;
+  h.has_depth = true;
+  h.has_color = false;  // MSR Action3D has no colour
+  h.fps = io::kMsr3dFps;
+  h.metadata_json = metadata;
+  return h;
+}
+
+// Writes the manifest last and renames it into place, so a reader never sees half of one.
+bool write_manifest(const fs::path& out, const nlohmann::json& manifest) {
+  const fs::path tmp = out / "manifest.json.tmp";
+  {
+    std::ofstream m(tmp);
+    m << manifest.dump(1) << "\n";
+    if (!m) {
+      std::fprintf(stderr, "actiond-import: cannot write %s\n", tmp.c_str());
+      return false;
+    }
+  }
+  fs::rename(tmp, out / "manifest.json");
+  return true;
+}
+
+// One recording per subject: its clips in a shuffled order (std::mt19937_64 with `seed`, so the
+// order is the same on every machine), frames renumbered and re-timed at 15 fps without gaps, the
+// person's instance id 1 throughout (MSR clips are pre-segmented: every valid pixel is the
+// person). A clip that cannot be read is left out and reported.
+int import_continuous(const std::vector<fs::path>& files, const io::Msr3dParams& params, uint64_t seed, const fs::path& out) {
+  std::map<std::string, std::vector<fs::path>> by_subject;
+  for (const auto& f : files) {
+    const std::string stem = f.stem().string();  // aXX_sYY_eZZ_sdepth
+    const size_t s = stem.find("_s");
+    by_subject[s == std::string::npos ? "unknown" : stem.substr(s + 1, 3)].push_back(f);
+  }
+  nlohmann::json clips = nlohmann::json::array();
+  size_t frames_total = 0, rejected = 0;
+  for (auto& [subject, list] : by_subject) {
+    std::mt19937_64 rng(seed);
+    std::shuffle(list.begin(), list.end(), rng);
+    const std::string name = subject + ".rgbd";
+    nlohmann::json order = nlohmann::json::array(), segments = nlohmann::json::array();
+    io::RgbdWriter w((out / name).string(),
+                     msr3d_header(nlohmann::json{{"source", "MSR Action3D (Li, Zhang, Liu, CVPR workshops 2010)"},
+                                                 {"generator", "actiond-import msr3d --continuous"},
+                                                 {"subject", subject},
+                                                 {"seed", seed},
+                                                 {"depth_scale_mm", params.depth_scale_mm},
+                                                 {"person_mask", "every valid pixel is the person (pre-segmented)"}}
+                                      .dump()));
+    uint64_t index = 0;
+    std::string actor;
+    for (const auto& file : list) {
+      io::Msr3dClip clip;
+      try {
+        clip = io::read_msr3d_clip(file.string(), params);
+      } catch (const InputError& e) {
+        ++rejected;
+        std::fprintf(stderr, "actiond-import: rejected %s: %s\n", file.filename().c_str(), e.what());
+        continue;
+      }
+      if (clip.frames.empty()) continue;
+      actor = clip.name.actor_name();
+      const uint64_t start = index;
+      for (Frame& f : clip.frames) {
+        f.index = index;
+        f.timestamp_ns = int64_t(std::llround(double(index) / io::kMsr3dFps * 1e9));
+        ++index;
+        w.write(f);
+      }
+      order.push_back(file.filename().string());
+      segments.push_back({{"action", clip.name.action_name()}, {"start_frame", start}, {"end_frame", index}});
+    }
+    w.close();
+    frames_total += index;
+    clips.push_back({{"path", name},
+                     {"action", "mixed"},
+                     {"actor", actor.empty() ? subject : actor},
+                     {"rep", 1},
+                     {"frames", index},
+                     {"clips", order},
+                     {"people", {{"1", segments}}}});
+    std::printf("  %s: %zu clips, %llu frames\n", name.c_str(), order.size(), (unsigned long long)index);
+  }
+  nlohmann::json manifest{{"source", "MSR Action3D, continuous"}, {"seed", seed}, {"depth_scale_mm", params.depth_scale_mm},
+                          {"clips", clips}};
+  if (!write_manifest(out, manifest)) return 1;
+  std::printf("msr3d --continuous: %zu files, %zu recordings, %zu frames, %zu rejected -> %s\n", files.size(),
+              clips.size(), frames_total, rejected, (out / "manifest.json").c_str());
+  return clips.empty() ? 1 : 0;
 }
 
 int import_msr3d(const std::vector<std::string>& args) {
   std::vector<std::string> pos;
   io::Msr3dParams params;
+  bool continuous = false;
+  uint64_t seed = 1;
   for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--depth-scale") {
+    if (args[i] == "--continuous") {
+      continuous = true;
+    } else if (args[i] == "--seed") {
+      if (i + 1 >= args.size()) return usage(2);
+      const std::string& s = args[++i];
+      auto r = std::from_chars(s.data(), s.data() + s.size(), seed);
+      if (r.ec != std::errc() || r.ptr != s.data() + s.size()) {
+        std::fprintf(stderr, "actiond-import: --seed '%s': expected a non-negative integer\n", s.c_str());
+        return 2;
+      }
+    } else if (args[i] == "--depth-scale") {
       if (i + 1 >= args.size()) return usage(2);
       const std::string& s = args[++i];
       auto r = std::from_chars(s.data(), s.data() + s.size(), params.depth_scale_mm);
@@ -59,6 +175,7 @@ int import_msr3d(const std::vector<std::string>& args) {
   for (const auto& e : fs::directory_iterator(src))
     if (e.is_regular_file() && e.path().extension() == ".mat") files.push_back(e.path());
   std::sort(files.begin(), files.end());
+  if (continuous) return import_continuous(files, params, seed, out);
 
   nlohmann::json clips = nlohmann::json::array();
   size_t frames_total = 0, clamped_total = 0;

@@ -95,6 +95,21 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("locomotion_min_kmh", s.locomotion_min_kmh, 0.0, 100.0,
         "fusion: the global cues' locomotion label overrides the classifier only at this centroid speed or more");
 
+  auto& dc = p.decoder;
+  t.section("recognition.decoder", "continuous recognition: the per-frame class scores decoded with a model of time "
+            "(durations and which action follows which, learned by actiond-train from the training scenes)");
+  t.add("type", dc.type, "hsmm (fixed-lag Viterbi over chains of states, one chain per class: a minimum length, then "
+        "a geometric tail) or counters (the segmenter's agree / release frames)", {"hsmm", "counters"});
+  t.add("lag_frames", dc.lag_frames, 0, 300, "hsmm: a frame's label is final this many frames later (action_started "
+        "comes this many frames after the decoded start)");
+  t.add("min_fraction", dc.min_fraction, 0.0, 10.0, "hsmm: a segment lasts at least this fraction of its class's short "
+        "length (10th percentile of the training segments' lengths)");
+  t.add("max_min_frames", dc.max_min_frames, 1, 1000, "hsmm: a segment's minimum length is at most this many frames");
+  t.add("emission_weight", dc.emission_weight, 0.01, 100.0, "hsmm: weight of the per-frame scores' log against the "
+        "durations' and transitions'");
+  t.add("bridge_frames", dc.bridge_frames, 0, 1000, "hsmm: at most this many frames of no action (the transition class) "
+        "between two stretches of the same action join them into one");
+
   auto& g = p.global_cues;
   t.section("recognition.global_cues", "rules on centroid speed and box (thesis chapter 4), per second");
   t.add("velocity_search", g.velocity_search, "backward search for the centroid velocity", {"seconds", "frames"});

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <limits>
 #include <map>
+#include <memory>
 
 namespace actiond::app {
 namespace {
@@ -40,6 +41,12 @@ struct Pipeline::Impl {
   perception::PerceptionStage perception;
   tracking::Tracker tracker;
   flow::SceneFlow flow;
+  // The descriptor reads the flow's velocities (recognition::VoxelDescriptor::reads_velocities);
+  // when not (depth motion maps, the default), people's clouds go to it without the flow, as
+  // flow clouds whose velocities are zero and undefined, one per person of the frame.
+  bool need_flow = true;
+  std::vector<std::unique_ptr<flow::FlowCloud>> positions;
+  size_t positions_used = 0, positions_reserved = kWarmPoints;
   recognition::ActionRecognizer recognizer;
   flow::MaskedCloudBuilder masked;
   PointCloud camera_cloud;
@@ -76,7 +83,12 @@ struct Pipeline::Impl {
         perception(k, c.perception),
         tracker(c.tracking),
         flow(c.flow),
+        need_flow(recognition::VoxelDescriptor::reads_velocities(model ? model->descriptor : c.recognition.descriptor)),
         recognizer(c.recognition, std::move(model)) {
+    for (size_t i = 0; !need_flow && i < 2 * kWarmPeople; ++i) {
+      positions.push_back(std::make_unique<flow::FlowCloud>());
+      positions.back()->reserve(kWarmPoints);
+    }
     // Warm capacity (core/headroom.hpp) for the per-frame lists: people, their inputs, events.
     const size_t n = 2 * kWarmPeople;
     people.reserve(n), inputs.reserve(n), confirmed.reserve(n);
@@ -150,6 +162,29 @@ struct Pipeline::Impl {
     people.push_back(p);
   }
 
+  // A person's flow cloud for the recogniser: the 3D flow (thesis chapter 5) when the descriptor
+  // reads velocities, else the cloud alone.
+  const flow::FlowCloud* person_flow(uint32_t id, const PointCloud& cloud, double time) {
+    if (need_flow) {
+      flow.compute(id, cloud, time);
+      return flow.flow(id);
+    }
+    // As flow::SceneFlow does: every slot is kept at the largest cloud seen, twice over (any person
+    // may be the next to have it), so a slot never grows on its own.
+    if (cloud.size() > positions_reserved) {
+      positions_reserved = 2 * cloud.size();
+      for (auto& p : positions) p->reserve(positions_reserved);
+    }
+    if (positions_used == positions.size()) {
+      positions.push_back(std::make_unique<flow::FlowCloud>());
+      positions.back()->reserve(positions_reserved);
+    }
+    flow::FlowCloud& f = *positions[positions_used++];
+    f.resize(cloud.size());  // zero velocities, none defined (keeps its storage)
+    f.points = cloud;
+    return &f;
+  }
+
   // People from the detector and the tracker (the daemon's way).
   void detect_and_track(const Frame& frame) {
     StageStart s = stage_start();
@@ -170,10 +205,7 @@ struct Pipeline::Impl {
       if (!a) a = &track_born(tr.id, tr.centroid, tr.first_seen);
       a->position = tr.centroid;
       const flow::FlowCloud* f = nullptr;
-      if (tr.detection >= 0 && !tr.cloud.empty()) {
-        flow.compute(uint32_t(tr.id), tr.cloud, tr.cloud_time);
-        f = flow.flow(uint32_t(tr.id));
-      }
+      if (tr.detection >= 0 && !tr.cloud.empty()) f = person_flow(uint32_t(tr.id), tr.cloud, tr.cloud_time);
       add_person(uint32_t(tr.id), tr.centroid, Eigen::Vector3f(tr.velocity().x(), tr.velocity().y(), 0.f), tr.box,
                  tr.height, tr.first_seen, f);
     }
@@ -231,8 +263,7 @@ struct Pipeline::Impl {
       if (mp.last_seen == t) {
         if (!mp.reported) track_born(mp.id, mp.centroid, mp.first_seen), mp.reported = true;
         if (Announced* a = find_confirmed(mp.id)) a->position = mp.centroid;
-        flow.compute(mp.id, mp.cloud, t);
-        add_person(mp.id, mp.centroid, mp.velocity, mp.box, mp.box.max().z(), mp.first_seen, flow.flow(mp.id));
+        add_person(mp.id, mp.centroid, mp.velocity, mp.box, mp.box.max().z(), mp.first_seen, person_flow(mp.id, mp.cloud, t));
       }
       ++it;
     }
@@ -262,6 +293,7 @@ struct Pipeline::Impl {
     people.clear();
     events.clear();
     inputs.clear();
+    positions_used = 0;
     if (options.use_masks) take_from_masks(frame);
     else detect_and_track(frame);
 

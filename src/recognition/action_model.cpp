@@ -200,6 +200,7 @@ void ActionModel::save(const std::string& path) const {
               {"components", json_io::matrix(pca.components)},
               {"variances", json_io::matrix(pca.variances)}};
   classifier->to_json(j["classifier"]);
+  if (timing.learned) j["timing"] = timing.json();  // only when learned: a model without scenes stays as it was
   std::ofstream f(path, std::ios::binary);
   if (!f) throw InputError(path + ": cannot open for writing");
   f << j.dump() << '\n';
@@ -324,6 +325,8 @@ ActionModel ActionModel::load(const std::string& path) {
       throw InputError("model file: classifier.blocks: expected the pooling's " + std::to_string(m.feature_blocks().size()) +
                        " blocks and no pca");
     if (m.classes.empty()) throw InputError("model file: classes: empty");
+    m.timing = j.contains("timing") ? TimingPriors::from_json(j["timing"], int(m.classes.size()))
+                                    : TimingPriors::fallback(int(m.classes.size()));
     return m;
   } catch (const InputError& e) {
     throw InputError(path + ": " + e.what());

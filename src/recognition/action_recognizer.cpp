@@ -23,6 +23,17 @@ void best_other(const Eigen::VectorXf& scores, int skip_a, int skip_b, Predictio
   }
   if (best_c >= 0) p.label = best_c, p.confidence = total > 0 ? best / total : 0.f;
 }
+
+// The class scores as fusion left them: its label gets (at least) its confidence, the other
+// classes share the rest in their old proportions. Writes into `out` (sized once per track).
+const float* fused_scores(const Prediction& p, Eigen::VectorXf& out) {
+  out = p.scores;
+  if (p.label < 0 || p.label >= int(out.size())) return out.data();
+  const float own = std::max(out(p.label), p.confidence), others = out.sum() - out(p.label);
+  if (others > 0) out *= (1 - own) / others;
+  out(p.label) = own;
+  return out.data();
+}
 }  // namespace
 
 ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_ptr<const ActionModel> model)
@@ -44,9 +55,12 @@ ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_
   const int dim = views[0].size();
   std::vector<RollingWindow> windows(views.size(), RollingWindow(params_.window.length, dim));
   spare_.reserve(2 * kWarmPeople + 16);  // the pool's own list
+  const int classes = int(labels_.size());
   fresh_ = std::make_unique<Track>(Track{std::move(views), std::move(windows),
-                                         GlobalCues(params_.global_cues), ActionSegmenter(params_.segmenter), {},
-                                         Eigen::VectorXf(dim), {}, {}, false, 0.0, 0});
+                                         GlobalCues(params_.global_cues), ActionSegmenter(params_.segmenter),
+                                         ActionDecoder(params_.decoder, timing(classes), transition_),
+                                         {}, Eigen::VectorXf(dim), {}, {}, false, 0.0, 0, 0.0,
+                                         Eigen::VectorXf::Zero(classes)});
   // Warm capacity (core/headroom.hpp): kWarmPeople track states in the pool, each descriptor
   // with room for kWarmPoints points.
   reserved_points_ = kWarmPoints;
@@ -74,6 +88,12 @@ ActionRecognizer::ActionRecognizer(const RecognitionParams& params, std::shared_
   }
 }
 
+TimingPriors ActionRecognizer::timing(int classes) const {
+  // A model made in code (not trained, not loaded) may have none: the fallback then.
+  if (model_ && int(model_->timing.short_frames.size()) == classes) return model_->timing;
+  return TimingPriors::fallback(classes);
+}
+
 ActionRecognizer::Tracks::iterator ActionRecognizer::add_track(uint32_t id) {
   if (spare_.empty()) {
     auto it = tracks_.emplace(id, *fresh_).first;  // a copy has no spare capacity: reserve it
@@ -93,6 +113,7 @@ ActionRecognizer::Tracks::iterator ActionRecognizer::add_track(uint32_t id) {
   tr.windows = fresh_->windows;
   tr.cues = fresh_->cues;
   tr.segmenter = fresh_->segmenter;
+  tr.decoder = fresh_->decoder;
   tr.status = fresh_->status;
   tr.status.track = id;
   tr.has_smoothed = false, tr.smoothed_t = 0, tr.moved = 0;
@@ -245,12 +266,14 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
     Track& tr = *frame_tracks_[i];
     int label = -1;
     float conf = 0;
+    const float* observed = nullptr;
     if (frame_batch_[i] >= 0) {
       Prediction& p = batch_predictions_[size_t(frame_batch_[i])];
       tr.status.classifier_label = p.label >= 0 ? labels_[size_t(p.label)] : "";
       smooth(tr, t, p);
       fuse(tr, p);
       label = p.label, conf = p.confidence;
+      if (decoding()) observed = fused_scores(p, tr.observed);
       // Between two actions: no label, so the current action ends after release_frames.
       if (label == transition_) label = -1, conf = 0;
     } else if (!model_ && !tr.cues.label().empty()) {
@@ -260,18 +283,25 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
     tr.status.frame_confidence = conf;
 
     seg_events_.clear();
-    tr.segmenter.update(t, tr.label_t, label, conf, seg_events_);
+    if (decoding()) {
+      tr.decoder.update(t, tr.label_t, observed, seg_events_);
+      tr.status.action_confidence = tr.decoder.current_confidence();
+      tr.status.action_start = tr.decoder.current_start();
+    } else {
+      tr.segmenter.update(t, tr.label_t, label, conf, seg_events_);
+      tr.status.action_confidence = tr.segmenter.current_confidence();
+      tr.status.action_start = tr.segmenter.current_start();
+    }
     emit(inputs[i].track, seg_events_, events);
-    const int cur = tr.segmenter.current();
+    const int cur = decoding() ? tr.decoder.current() : tr.segmenter.current();
     tr.status.action = cur >= 0 ? labels_[size_t(cur)] : "";
-    tr.status.action_confidence = tr.segmenter.current_confidence();
-    tr.status.action_start = tr.segmenter.current_start();
   }
   // Tracks unseen for track_timeout_s end their action and are forgotten.
   for (auto it = tracks_.begin(); it != tracks_.end();) {
     if (t - it->second.status.last_seen > params_.segmenter.track_timeout_s) {
       seg_events_.clear();
       it->second.segmenter.finish(t, seg_events_);
+      it->second.decoder.finish(t, seg_events_);
       emit(it->first, seg_events_, events);
       spare_.push_back(tracks_.extract(it++));
     } else {
@@ -284,6 +314,7 @@ void ActionRecognizer::finish(double t, std::vector<ActionEvent>& events) {
   for (auto& [id, tr] : tracks_) {
     seg_events_.clear();
     tr.segmenter.finish(t, seg_events_);
+    tr.decoder.finish(t, seg_events_);
     emit(id, seg_events_, events);
     tr.status.action.clear();
   }

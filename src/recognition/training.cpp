@@ -84,6 +84,24 @@ ActionModel train_model(const std::vector<const LabelledClip*>& clips, const std
   }
   if (seqs.empty()) throw InputError("training: no clip gave a descriptor (no person or no flow found)");
   m.train(seqs, labels);
+  // The decoder's durations and order of actions, from the same scene tracks' truth; without
+  // scenes, from the isolated clips' lengths (each clip one segment, with a start and an end of its
+  // own; which action follows which stays uniform).
+  std::vector<const std::vector<int>*> tracks;
+  for (const LabelledClip* c : clips)
+    if (!c->frame_labels.empty() && !c->augmented) tracks.push_back(&c->frame_labels);
+  std::vector<std::vector<int>> clip_tracks;
+  if (tracks.empty()) {
+    for (const LabelledClip* c : clips)
+      if (!c->augmented && c->label >= 0 && !c->frames.empty()) {
+        // Unknown frames around the clip: its run has a start and an end, so its length counts.
+        std::vector<int> l(c->frames.size() + 2, c->label);
+        l.front() = l.back() = -3;  // a class no clip has: a boundary that is no segment
+        clip_tracks.push_back(std::move(l));
+      }
+    for (const auto& l : clip_tracks) tracks.push_back(&l);
+  }
+  m.timing = TimingPriors::learn(tracks, int(classes.size()), scene_windows.transition, window.length);
   return m;
 }
 

@@ -30,7 +30,11 @@ flow::FlowCloud waving(int f, uint64_t seed) {
 }  // namespace
 
 TEST_CASE("ActionRecognizer: no allocation per frame once grown, as people come and go") {
+  // Both ways from scores to segments: the counters and the decoder (action_decoder.hpp).
+  for (const std::string decoder : {"counters", "hsmm"}) {
+  CAPTURE(decoder);
   RecognitionParams params;
+  params.decoder.type = decoder;
   auto model = small_model(params);
   ActionRecognizer rec(params, model);
   constexpr int kFrames = 200;
@@ -61,6 +65,7 @@ TEST_CASE("ActionRecognizer: no allocation per frame once grown, as people come 
   CHECK(counted == 0);
   CHECK(rec.status_of(3) != nullptr);
   CHECK(rec.status_of(2) == nullptr);
+  }
 }
 
 TEST_CASE("ActionRecognizer: a dmm-hog model (lda; kelm with the block kernel) allocates nothing per frame, also with three test views") {

@@ -1,7 +1,7 @@
 #pragma once
 // The thesis's flow setting (thesis 6.1-6.2, config/thesis6.toml): the mean velocity and occupancy
 // of a 3x3x4 grid turned to the facing, 10 frames concatenated, k-NN after PCA, 16 agreeing
-// frames, a segment starting at its first agreeing frame. The recognition defaults are depth motion maps; the tests of the flow descriptor, of
+// frames (the counters, not the decoder), a segment starting at its first agreeing frame. The recognition defaults are depth motion maps; the tests of the flow descriptor, of
 // concatenated windows and of the recogniser on synthetic flow clouds use this setting.
 #include "actiond/recognition/params.hpp"
 
@@ -32,6 +32,7 @@ inline recognition::RecognitionParams thesis_params() {
   p.classifier.pca_max_components = 64;
   p.segmenter.agree_frames = 16;
   p.segmenter.start_from = "run";
+  p.decoder.type = "counters";  // config/thesis6.toml: its figures were measured with the counters
   return p;
 }
 

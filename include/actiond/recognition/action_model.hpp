@@ -7,7 +7,9 @@
 //    "descriptor": {DescriptorParams}, "window": {WindowParams (pooling, pyramid_levels: since
 //    temporal pooling; absent = "concat"; hog_cells, hog_bins, hog_crop: since pooling "hog")}, "classifier_params": {...},
 //    "normaliser": {"kind", "mean", "inv_std"}, "pca": {"mean", "components", "variances"},
-//    "classifier": {"kind": "nn"|"knn"|"gmm", ...}, "trained_on": "...", "sequences": N}
+//    "classifier": {"kind": "nn"|"knn"|"gmm", ...}, "trained_on": "...", "sequences": N,
+//    "timing": {TimingPriors: per class short_frames, mean_frames, the next matrix; absent before the
+//    decoder: the fallback of timing_priors.hpp}}
 // with matrices as {"rows", "cols", "data": [row-major]}. JSON keeps it inspectable and diffable;
 // a model of 500 sequences is about 1-2 MB.
 #include "actiond/recognition/classifier.hpp"
@@ -15,6 +17,7 @@
 #include "actiond/recognition/params.hpp"
 #include "actiond/recognition/pca.hpp"
 #include "actiond/recognition/sequence_normaliser.hpp"
+#include "actiond/recognition/timing_priors.hpp"
 
 #include <memory>
 #include <span>
@@ -40,6 +43,7 @@ class ActionModel {
   std::unique_ptr<Classifier> classifier;
   std::string trained_on;
   int sequences = 0;
+  TimingPriors timing;  // for the decoder: learned from the training scenes, or the fallback
 
   // Descriptor size x window length: a raw sequence (the rolling window's concatenation).
   int sequence_size() const;

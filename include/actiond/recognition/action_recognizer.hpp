@@ -26,9 +26,13 @@
 // scores are averaged. A window's label describes the middle of the window, half a window before
 // the frame (segmenter.label_time = "window"): segments start and end at those times, and their
 // events are emitted at the frame's. A model's transition class (windows between two actions,
-// actiond-train --transition) counts as no label. The fused per-frame label drives the
-// segmenter, which emits action_started / action_ended.
+// actiond-train --transition) counts as no label. With decoder.type = "hsmm" (the default, and a
+// model) the fused class scores drive the ActionDecoder (a fixed-lag decoding with the model's
+// TimingPriors), in which the transition class is a state that is no segment; otherwise
+// (decoder.type = "counters", or no model) the fused per-frame label drives the segmenter. Either
+// emits action_started / action_ended.
 #include "actiond/flow/flow_cloud.hpp"
+#include "actiond/recognition/action_decoder.hpp"
 #include "actiond/recognition/action_model.hpp"
 #include "actiond/recognition/action_segmenter.hpp"
 #include "actiond/recognition/global_cues.hpp"
@@ -96,6 +100,7 @@ class ActionRecognizer {
     std::vector<RollingWindow> windows;
     GlobalCues cues;
     ActionSegmenter segmenter;
+    ActionDecoder decoder;
     TrackStatus status;
     Eigen::VectorXf frame;
     std::vector<Eigen::VectorXf> sequences;  // per view
@@ -104,12 +109,15 @@ class ActionRecognizer {
     double smoothed_t = 0;
     int moved = 0;  // the last clear vertical motion of the centroid: -1 down, +1 up, 0 none yet
     double label_t = 0;  // the time this frame's label describes (scratch of update)
+    Eigen::VectorXf observed;  // the decoder's view of this frame: the fused class scores (scratch)
   };
   using Tracks = std::map<uint32_t, Track>;
   Tracks::iterator add_track(uint32_t id);
   static void reserve_points(Track& tr, size_t points);
   void smooth(Track& tr, double t, Prediction& p) const;
   void fuse(Track& tr, Prediction& p) const;
+  TimingPriors timing(int classes) const;
+  bool decoding() const { return model_ && params_.decoder.type == "hsmm"; }
   void emit(uint32_t track, const std::vector<SegmentEvent>& seg, std::vector<ActionEvent>& events) const;
   int label_index(const std::string& name) const;
 

@@ -93,6 +93,22 @@ struct SegmenterParams {
   double locomotion_min_kmh = 2.5;  // fusion: the cues' walking/jogging/running wins only at this speed or more
 };
 
+// From per-frame class scores to segments with a model of time (action_decoder.hpp), in place of
+// the segmenter's agree / release counters; the durations and which action follows which come
+// from the model (TimingPriors, learned by actiond-train from the training scenes).
+struct DecoderParams {
+  // counters by default: on the selection scenes and MSR continuous the decoder started actions
+  // sooner (1.1 s against 1.9 s) and found more, but cut them into more false segments
+  // (docs/recognition.md); it is there to be chosen, not yet the default.
+  std::string type = "counters";  // hsmm (ActionDecoder) | counters (ActionSegmenter's agree / release frames)
+  int lag_frames = 9;            // a frame's label is final this many frames later: action_started comes this late
+  double min_fraction = 0.5;     // a segment lasts at least this fraction of its class's short length (10th
+                                 // percentile of the training segments) ...
+  int max_min_frames = 30;       // ... and at most this many frames need to agree
+  double emission_weight = 1.0;  // the per-frame scores' log weighed against the durations' and transitions'
+  int bridge_frames = 12;        // at most this many frames of no action (the transition class) inside an action do not end it
+};
+
 // The global cues of thesis chapter 4, with thresholds per second (not per frame, thesis 4.3).
 struct GlobalCuesParams {
   std::string velocity_search = "seconds";  // seconds | frames (thesis 4.1.1 backward search)
@@ -119,6 +135,7 @@ struct RecognitionParams {
   WindowParams window;
   ClassifierParams classifier;
   SegmenterParams segmenter;
+  DecoderParams decoder;
   GlobalCuesParams global_cues;
 };
 

@@ -41,6 +41,10 @@ class VoxelDescriptor {
     return cells() * values_per_cell() + (params_.occupancy ? cells() : 0);
   }
   const DescriptorParams& params() const { return params_; }
+  // Whether compute() reads the points' velocities (the 3D flow) or only their positions (dmm):
+  // the pipeline computes the flow only for a descriptor that reads it (thesis chapter 5's flow is
+  // 2.7 of the 4.3 ms of a 3-person frame).
+  static bool reads_velocities(const DescriptorParams& p) { return p.features != "dmm"; }
 
   // Writes size() values to `out`. Returns false (and zeros) when the cloud has fewer than
   // min_points valid points. Allocates nothing after the first clouds (buffers are reused).
