@@ -32,6 +32,7 @@ nlohmann::json to_json(const Event& e) {
   j["start_time"] = e.start_time;
   j["end_time"] = e.end_time ? nlohmann::json(*e.end_time) : nlohmann::json(nullptr);
   j["position"] = vec(e.position);
+  if (!e.reason.empty()) j["reason"] = e.reason;
   return j;
 }
 
@@ -54,6 +55,7 @@ Event event_from_json(const nlohmann::json& j) {
     const auto& p = need("position");
     if (!p.is_array() || p.size() != 3) throw InputError("event: 'position' must be [x, y, z]");
     e.position = {p[0].get<float>(), p[1].get<float>(), p[2].get<float>()};
+    if (j.contains("reason") && j["reason"].is_string()) e.reason = j["reason"].get<std::string>();
   } catch (const nlohmann::json::exception& ex) {
     throw InputError(std::string("event: ") + ex.what());
   }

@@ -245,6 +245,31 @@ size_t EventStore::count() const {
   return size_t(s.i64(0));
 }
 
+uint64_t EventStore::max_track() const {
+  Statement s(db_, path_, "SELECT COALESCE(MAX(track), 0) FROM events");
+  s.step();
+  return uint64_t(s.i64(0));
+}
+
+double EventStore::last_event_time() const {
+  Statement s(db_, path_, "SELECT COALESCE(MAX(time), 0) FROM events");
+  s.step();
+  return s.f64(0);
+}
+
+std::vector<Event> EventStore::open_events(size_t limit) const {
+  Statement s(db_, path_,
+              std::string("SELECT ") + event_columns +
+                  " FROM events e WHERE (e.type = 'track_new' AND NOT EXISTS (SELECT 1 FROM events l WHERE "
+                  "l.track = e.track AND l.id > e.id AND l.type = 'track_lost')) OR (e.type = 'action_started' AND "
+                  "NOT EXISTS (SELECT 1 FROM events l WHERE l.track = e.track AND l.id > e.id AND ((l.type = "
+                  "'action_ended' AND l.action = e.action) OR l.type = 'track_lost'))) ORDER BY e.id LIMIT ?1");
+  s.bind(1, int64_t(limit));
+  std::vector<Event> out;
+  while (s.step()) out.push_back(read_event(s));
+  return out;
+}
+
 std::vector<WebhookDelivery> EventStore::pending_deliveries() const {
   Statement s(db_, path_, "SELECT endpoint, event_id, attempts, next_attempt FROM webhook_queue ORDER BY event_id");
   std::vector<WebhookDelivery> out;
@@ -285,6 +310,13 @@ int64_t EventStore::size_bytes() const {
     return s.i64(0);
   };
   return (pragma("PRAGMA page_count") - pragma("PRAGMA freelist_count")) * pragma("PRAGMA page_size");
+}
+
+void EventStore::set_max_bytes(int64_t bytes) {
+  Statement ps(db_, path_, "PRAGMA page_size");
+  ps.step();
+  const int64_t pages = std::max<int64_t>(16, bytes / std::max<int64_t>(512, ps.i64(0)));
+  exec(("PRAGMA max_page_count = " + std::to_string(pages)).c_str());
 }
 
 size_t EventStore::apply_retention(double now, double max_age_s, int64_t max_bytes) {

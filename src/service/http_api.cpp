@@ -18,6 +18,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <set>
 
 namespace actiond::service {
@@ -100,6 +101,21 @@ bool origin_allowed(const ServiceParams& p, const std::string& origin) {
   return false;
 }
 
+// The value of `key` in the query, unvalidated (the first one; nullopt when absent or unparsable).
+std::optional<std::string> raw_query_value(evhttp_request* req, const char* key) {
+  const evhttp_uri* u = evhttp_request_get_evhttp_uri(req);
+  const char* raw = u ? evhttp_uri_get_query(u) : nullptr;
+  if (!raw || !*raw) return std::nullopt;
+  evkeyvalq kv;
+  kv.tqh_first = nullptr;
+  kv.tqh_last = &kv.tqh_first;  // TAILQ_INIT
+  std::optional<std::string> out;
+  if (evhttp_parse_query_str(raw, &kv) == 0)
+    if (const char* v = evhttp_find_header(&kv, key)) out = v;
+  evhttp_clear_headers(&kv);
+  return out;
+}
+
 HttpQuery parse_query(evhttp_request* req, const std::set<std::string>& allowed) {
   HttpQuery q;
   const evhttp_uri* u = evhttp_request_get_evhttp_uri(req);
@@ -144,18 +160,57 @@ std::vector<EventType> parse_types(const HttpQuery& q) {
   return out;
 }
 
+// The problems that keep events from a consumer; none = healthy.
+std::vector<std::string> health_problems(const ApiContext& c) {
+  std::vector<std::string> out;
+  const auto& s = c.status;
+  if (!s.camera_ok) {
+    std::string why = "camera " + s.camera_state;
+    if (s.last_frame_age_s >= 0 && s.camera_state != "starting")
+      why += fmt::format(" (last frame {:.1f} s ago)", s.last_frame_age_s);
+    out.push_back(why);
+  }
+  // The app refreshes the status 4 times a second, frames or not: silence is a stuck pipeline.
+  if (c.status_from_app && c.status_age_s > 10)
+    out.push_back(fmt::format("the pipeline has not reported for {:.0f} s", c.status_age_s));
+  if (c.store_state != "ok") out.push_back("event store " + c.store_state + ": " + c.store_error);
+  for (const auto& w : c.webhooks)
+    if (w.state == "disabled") out.push_back("webhook '" + w.name + "' disabled: " + w.last_error);
+  return out;
+}
+
 HttpResponse get_health(const ApiContext& c) {
   const auto& s = c.status;
-  json j = {{"status", s.camera_ok ? "ok" : "degraded"},
+  const auto problems = health_problems(c);
+  json hooks = json::array();
+  for (const auto& w : c.webhooks)
+    hooks.push_back({{"name", w.name},
+                     {"state", w.state},
+                     {"queued", w.queued},
+                     {"last_status", w.last_status},
+                     {"last_error", w.last_error}});
+  json floor = s.floor_found ? json{{"camera_height_m", s.camera_height_m}, {"tilt_deg", s.camera_tilt_deg}}
+                             : json(nullptr);
+  const bool ok = problems.empty();
+  json j = {{"status", !ok ? "degraded" : s.camera_state == "ended" ? "ended" : "ok"},
+            {"problems", problems},
             {"camera", s.camera_state},
             {"camera_ok", s.camera_ok},
+            {"last_frame_age_s", s.last_frame_age_s},
             {"source", s.source},
             {"model", s.model},
             {"fps", s.fps},
+            {"frames", s.frames},
+            {"dropped_frames", s.dropped_frames},
             {"people", s.people},
+            {"floor", floor},
+            {"store", {{"state", c.store_state}, {"error", c.store_error}, {"events", c.metrics.store_events},
+                       {"waiting", c.metrics.events_waiting}}},
+            {"stream", {{"clients", c.metrics.ws_clients}}},
+            {"webhooks", hooks},
             {"uptime_s", c.uptime_s},
             {"version", kVersion}};
-  return json_response(s.camera_ok ? 200 : 503, j);
+  return json_response(ok ? 200 : 503, j);
 }
 
 HttpResponse get_tracks(const ApiContext& c) {
@@ -277,6 +332,7 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
       {"/api/v1/config", {}},
       {"/api/v1/metrics", {}},
       {"/api/v1/stream", {"action", "type", "access_token"}},
+      {"/metrics", {}},  // the conventional Prometheus path; /api/v1/metrics is its alias
   };
   auto route = routes.find(path);
   HttpResponse r;
@@ -301,16 +357,17 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
     }
   } else {
     try {
-      query = parse_query(req, route->second);
+      // Authentication first: a client without the token learns nothing of the parameters.
       bool authorised = c.token->empty();
       if (!authorised) {
         const std::string auth = header(req, "Authorization");
         if (auth.size() > 7 && strncasecmp(auth.c_str(), "Bearer ", 7) == 0)
           authorised = constant_time_equal(auth.substr(7), *c.token);
         // Browsers cannot set headers on a WebSocket: the stream also takes ?access_token=.
-        if (!authorised && path == "/api/v1/stream" && query.has("access_token"))
-          authorised = constant_time_equal(query.values.at("access_token"), *c.token);
+        if (!authorised && path == "/api/v1/stream")
+          if (auto t = raw_query_value(req, "access_token")) authorised = constant_time_equal(*t, *c.token);
       }
+      if (authorised) query = parse_query(req, route->second);
       if (!authorised) {
         r = api_error(401, "unauthorized", "a valid 'Authorization: Bearer TOKEN' header is required");
         r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"actiond\"");
@@ -324,7 +381,7 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
         r = get_events(c, query);
       } else if (path == "/api/v1/config") {
         r = get_config(c);
-      } else if (path == "/api/v1/metrics") {
+      } else if (path == "/api/v1/metrics" || path == "/metrics") {
         r.content_type = "text/plain; version=0.0.4; charset=utf-8";
         r.body = prometheus_metrics(c);
       } else {
@@ -366,11 +423,26 @@ std::string prometheus_metrics(const ApiContext& c) {
   };
   metric("actiond_up", "gauge", "1 while the daemon runs");
   o += "actiond_up 1\n";
+  metric("actiond_build_info", "gauge", "the daemon's version (always 1)");
+  o += fmt::format("actiond_build_info{{version=\"{}\"}} 1\n", kVersion);
+  metric("actiond_healthy", "gauge", "1 when /health answers 200 (events reach their consumers)");
+  o += fmt::format("actiond_healthy {}\n", health_problems(c).empty() ? 1 : 0);
+  metric("actiond_camera_state", "gauge", "1 for the input's current state");
+  for (const char* st : {"starting", "connected", "stalled", "reconnecting", "playing", "ended", "failed"})
+    o += fmt::format("actiond_camera_state{{state=\"{}\"}} {}\n", st, s.camera_state == st ? 1 : 0);
+  metric("actiond_floor_found", "gauge", "1 once the detector has found the floor");
+  o += fmt::format("actiond_floor_found {}\n", s.floor_found ? 1 : 0);
+  if (s.floor_found) {
+    metric("actiond_camera_height_meters", "gauge", "the camera's height above the floor it found");
+    o += fmt::format("actiond_camera_height_meters {}\n", s.camera_height_m);
+    metric("actiond_camera_tilt_degrees", "gauge", "how far the camera is pitched down, from the floor it found");
+    o += fmt::format("actiond_camera_tilt_degrees {}\n", s.camera_tilt_deg);
+  }
   metric("actiond_uptime_seconds", "gauge", "seconds since the service started");
   o += fmt::format("actiond_uptime_seconds {:.3f}\n", c.uptime_s);
   metric("actiond_camera_ok", "gauge", "1 when the camera (or input) delivers frames");
   o += fmt::format("actiond_camera_ok {}\n", s.camera_ok ? 1 : 0);
-  metric("actiond_fps", "gauge", "frames processed per second (recent average)");
+  metric("actiond_fps", "gauge", "frames processed per second over the last 5 s of wall time (0 when none flow)");
   o += fmt::format("actiond_fps {}\n", s.fps);
   metric("actiond_frames_total", "counter", "frames processed");
   o += fmt::format("actiond_frames_total {}\n", s.frames);
@@ -378,8 +450,21 @@ std::string prometheus_metrics(const ApiContext& c) {
   o += fmt::format("actiond_dropped_frames_total {}\n", s.dropped_frames);
   metric("actiond_people", "gauge", "people tracked now");
   o += fmt::format("actiond_people {}\n", s.people);
-  metric("actiond_stage_latency_seconds", "gauge", "seconds per frame spent in each pipeline stage (recent mean)");
-  for (auto& [stage, v] : s.stage_latency_s) o += fmt::format("actiond_stage_latency_seconds{{stage=\"{}\"}} {}\n", stage, v);
+  metric("actiond_stage_latency_recent_seconds", "gauge", "seconds the last frame spent in each pipeline stage");
+  for (auto& [stage, v] : s.stage_latency_s)
+    o += fmt::format("actiond_stage_latency_recent_seconds{{stage=\"{}\"}} {}\n", stage, v);
+  metric("actiond_stage_latency_seconds", "histogram", "seconds per frame spent in each pipeline stage");
+  for (auto& [stage, h] : s.stage_histograms) {
+    uint64_t cumulative = 0;
+    for (size_t i = 0; i < h.bounds.size(); ++i) {
+      cumulative += i < h.counts.size() ? h.counts[i] : 0;
+      o += fmt::format("actiond_stage_latency_seconds_bucket{{stage=\"{}\",le=\"{}\"}} {}\n", stage, h.bounds[i],
+                       cumulative);
+    }
+    o += fmt::format("actiond_stage_latency_seconds_bucket{{stage=\"{}\",le=\"+Inf\"}} {}\n", stage, h.count);
+    o += fmt::format("actiond_stage_latency_seconds_sum{{stage=\"{}\"}} {}\n", stage, h.sum);
+    o += fmt::format("actiond_stage_latency_seconds_count{{stage=\"{}\"}} {}\n", stage, h.count);
+  }
   metric("actiond_events_total", "counter", "events committed to the store, by type");
   for (auto t : {EventType::track_new, EventType::track_lost, EventType::action_started, EventType::action_ended})
     o += fmt::format("actiond_events_total{{type=\"{}\"}} {}\n", to_string(t), m.events_by_type[size_t(t)]);
@@ -409,6 +494,25 @@ std::string prometheus_metrics(const ApiContext& c) {
   o += fmt::format("actiond_webhook_failures_total {}\n", m.webhook_failures);
   metric("actiond_webhook_queue", "gauge", "webhook deliveries waiting");
   o += fmt::format("actiond_webhook_queue {}\n", m.webhook_queued);
+  metric("actiond_webhook_endpoints_disabled", "gauge", "webhook endpoints disabled (the receiver answered 410 Gone)");
+  o += fmt::format("actiond_webhook_endpoints_disabled {}\n", m.webhook_disabled);
+  metric("actiond_webhook_skipped_disabled_total", "counter", "deliveries not queued because their endpoint is disabled");
+  o += fmt::format("actiond_webhook_skipped_disabled_total {}\n", m.webhook_skipped);
+  metric("actiond_webhook_endpoint_up", "gauge", "per endpoint: 1 unless disabled or its last attempt failed");
+  for (const auto& w : c.webhooks)
+    o += fmt::format("actiond_webhook_endpoint_up{{endpoint=\"{}\"}} {}\n", w.name, w.state == "ok" ? 1 : 0);
+  metric("actiond_websocket_ping_timeouts_total", "counter", "WebSocket clients dropped for not answering pings");
+  o += fmt::format("actiond_websocket_ping_timeouts_total {}\n", m.ws_ping_timeouts);
+  metric("actiond_accept_errors_total", "counter", "accept() failures (e.g. out of file descriptors); accepting pauses");
+  o += fmt::format("actiond_accept_errors_total {}\n", m.accept_errors);
+  metric("actiond_http_header_timeouts_total", "counter", "connections closed for not completing a request in time");
+  o += fmt::format("actiond_http_header_timeouts_total {}\n", m.header_timeouts);
+  metric("actiond_store_ok", "gauge", "1 while commits to the event store succeed");
+  o += fmt::format("actiond_store_ok {}\n", c.store_state == "ok" ? 1 : 0);
+  metric("actiond_store_commit_failures_total", "counter", "failed commits to the event store (retried)");
+  o += fmt::format("actiond_store_commit_failures_total {}\n", m.store_failures);
+  metric("actiond_events_waiting", "gauge", "events published but not yet committed");
+  o += fmt::format("actiond_events_waiting {}\n", m.events_waiting);
   return o;
 }
 

@@ -72,4 +72,30 @@ std::vector<std::pair<std::string, std::string>> redact_config(
   return values;
 }
 
+std::string redact_uri(std::string_view uri) {
+  const size_t q = uri.find('?');
+  if (q == std::string_view::npos) return std::string(uri);
+  std::string out(uri.substr(0, q + 1));
+  std::string_view rest = uri.substr(q + 1);
+  bool first = true;
+  while (true) {
+    const size_t amp = rest.find('&');
+    std::string_view item = rest.substr(0, amp);
+    const size_t eq = item.find('=');
+    std::string key(item.substr(0, eq));
+    std::transform(key.begin(), key.end(), key.begin(), [](unsigned char c) { return std::tolower(c); });
+    const bool secret = key.find("token") != std::string::npos || key.find("secret") != std::string::npos ||
+                        key.find("password") != std::string::npos;
+    out += first ? "" : "&";
+    first = false;
+    if (secret && eq != std::string_view::npos)
+      out += std::string(item.substr(0, eq)) + "=<redacted>";
+    else
+      out += std::string(item);
+    if (amp == std::string_view::npos) break;
+    rest = rest.substr(amp + 1);
+  }
+  return out;
+}
+
 }  // namespace actiond::service

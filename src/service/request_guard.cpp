@@ -89,6 +89,8 @@ HeadVerdict check_request_head(std::string_view head, const HeadLimits& lim) {
   if (v.status) return v;
   if (head.size() > lim.max_head) return head_too_large(lim);
   bool have_length = false;
+  int hosts = 0;
+  const bool http11 = line.size() >= 8 && line.substr(line.size() - 8) == "HTTP/1.1";
   while (next_line(rest, line) && !line.empty()) {
     if (line.front() == ' ' || line.front() == '\t') return malformed("folded header line");
     const size_t colon = line.find(':');
@@ -117,12 +119,17 @@ HeadVerdict check_request_head(std::string_view head, const HeadLimits& lim) {
     } else if (iequals(name, "Expect")) {
       if (!iequals(value, "100-continue"))
         return refuse(417, "expectation_failed", "the only expectation served is 100-continue");
+    } else if (iequals(name, "Host")) {
+      ++hosts;
     } else if (iequals(name, "Upgrade")) {
       v.upgrade = true;
     } else if (iequals(name, "X-Actiond-Guard")) {
       return malformed("X-Actiond-Guard is reserved");  // marks the server's own error requests
     }
   }
+  // RFC 9112 3.2: a server must answer 400 to an HTTP/1.1 request without Host, or with two.
+  if (hosts > 1) return malformed("more than one Host header");
+  if (http11 && hosts == 0) return malformed("HTTP/1.1 requires a Host header");
   return v;
 }
 

@@ -13,6 +13,7 @@
 #include <event2/bufferevent.h>
 #include <event2/event.h>
 #include <event2/http.h>
+#include <event2/listener.h>
 #include <event2/thread.h>
 
 #include <arpa/inet.h>
@@ -40,6 +41,15 @@ std::string resolve_store_path(const ServiceParams& p) {
 namespace {
 
 std::once_flag threads_once;
+std::mutex listeners_mu;
+std::unordered_map<evconnlistener*, Server::Impl*> listeners;
+
+void forget_listener(evconnlistener*& l) {
+  if (!l) return;
+  std::lock_guard lock(listeners_mu);
+  listeners.erase(l);
+  l = nullptr;
+}
 
 }  // namespace
 
@@ -52,17 +62,27 @@ Server::Server(ServiceParams params, std::vector<std::pair<std::string, std::str
 Server::~Server() { stop(std::chrono::milliseconds(1000)); }
 
 bool Server::running() const { return impl_->running; }
+const Server::PreviousRun& Server::previous_run() const { return impl_->previous; }
+
+void check_service_params(const ServiceParams& p) {
+  if (!p.token_file.empty()) read_token_file(p.token_file);
+  parse_listen(p.listen);
+  if (p.store_sync != "normal" && p.store_sync != "full")
+    throw InputError("service.store.sync: expected \"normal\" or \"full\", got '" + p.store_sync + "'");
+  WebhookDispatcher::check(p);
+}
 int Server::port() const { return impl_->bound_port; }
 
 void Server::Impl::teardown() {
   sessions.clear();
   dead_sessions.clear();
   webhooks.reset();
+  forget_listener(listener);
   if (http) evhttp_free(http);
   http = nullptr;
   guards.clear();  // after evhttp_free: their connections are gone
   bound = nullptr;
-  for (event** e : {&wake, &tick, &drain, &reap})
+  for (event** e : {&wake, &tick, &drain, &reap, &accept_resume})
     if (*e) event_free(*e), *e = nullptr;
   if (base) event_base_free(base);
   base = nullptr;
@@ -80,13 +100,16 @@ void Server::start() {
     std::signal(SIGPIPE, SIG_IGN);
   });
   auto lg = log::get("service");
+  check_service_params(s.p);
   s.token = s.p.token_file.empty() ? "" : read_token_file(s.p.token_file);
   const ListenAddress addr = parse_listen(s.p.listen);
   try {
-    if (s.p.store_sync != "normal" && s.p.store_sync != "full")
-      throw InputError("service.store.sync: expected \"normal\" or \"full\", got '" + s.p.store_sync + "'");
     s.store = std::make_unique<EventStore>(resolve_store_path(s.p), s.p.store_sync == "full");
+    if (s.p.store_max_mb > 0) s.store->set_max_bytes(int64_t(s.p.store_max_mb * 1024 * 1024));
     s.next_id = s.store->next_id();
+    s.previous.max_track = s.store->max_track();
+    s.previous.last_event_time = s.store->last_event_time();
+    s.previous.open = s.store->open_events();
     s.retention_deleted += s.store->apply_retention(wall_seconds(), s.p.retention_days * 86400.0,
                                                     int64_t(s.p.retention_max_mb) * 1024 * 1024);
     s.store_events = s.store->count();
@@ -117,6 +140,9 @@ void Server::start() {
             const HeadLimits lim{size_t(impl->p.max_header_bytes), size_t(impl->p.max_uri_bytes),
                                  size_t(impl->p.max_body_bytes)};
             impl->guards[bev] = std::make_unique<InputGuard>(bev, lim);  // replaces one at a reused address
+            // Pipelined requests wait in the input while evhttp answers one at a time: above
+            // this the socket is not read (the client's own buffers fill, not ours).
+            bufferevent_setwatermark(bev, EV_READ, 0, size_t(std::max(4096, impl->p.http_buffer_bytes)));
           }
           return bev;
         },
@@ -127,6 +153,30 @@ void Server::start() {
     s.bound = evhttp_bind_socket_with_handle(s.http, addr.host.c_str(), uint16_t(addr.port));
     if (!s.bound)
       throw InputError("service.listen '" + s.p.listen + "': cannot listen there: " + std::strerror(errno));
+    // accept() errors (EMFILE, ENFILE, ...): without a callback libevent logs each one and the
+    // listener fires again at once, a loop at full CPU. Ours pauses accepting for a moment.
+    // (libevent hands the callback the listener's own argument, evhttp's: ours is looked up.)
+    s.listener = evhttp_bound_socket_get_listener(s.bound);
+    {
+      std::lock_guard lock(listeners_mu);
+      listeners[s.listener] = &s;
+    }
+    evconnlistener_set_error_cb(s.listener, [](evconnlistener* l, void*) {
+      Impl* impl = nullptr;
+      {
+        std::lock_guard lock(listeners_mu);
+        auto it = listeners.find(l);
+        if (it != listeners.end()) impl = it->second;
+      }
+      if (impl) impl->on_accept_error();
+    });
+    s.accept_resume = event_new(
+        s.base, -1, 0,
+        [](evutil_socket_t, short, void* a) {
+          auto* impl = static_cast<Impl*>(a);
+          if (impl->bound) evconnlistener_enable(impl->listener);
+        },
+        &s);
     sockaddr_storage ss{};
     socklen_t len = sizeof ss;
     getsockname(evhttp_bound_socket_get_fd(s.bound), reinterpret_cast<sockaddr*>(&ss), &len);
@@ -211,6 +261,7 @@ void Server::update_tracks(std::vector<TrackSnapshot> tracks) {
 void Server::update_status(StatusSnapshot status) {
   std::lock_guard lock(impl_->mu);
   impl_->status = std::move(status);
+  impl_->status_mono = mono_s();
 }
 
 void Server::update_config_values(std::vector<std::pair<std::string, std::string>> values) {
@@ -285,10 +336,14 @@ void Server::Impl::process_inbox(bool all) {
     try {
       store->commit(batch, deliveries);  // committed before anyone hears of them
     } catch (const std::exception& e) {
-      log::get("service")->error("event store: commit of {} events failed, retrying in 1 s: {}", batch.size(),
-                                 e.what());
+      store_failed(e.what(), batch.size());
       uncommitted = std::move(batch);
       return;
+    }
+    if (store_state != "ok") {
+      log::get("service")->info("event store: commits succeed again ({} failed meanwhile)", store_failures.load());
+      store_state = "ok";
+      store_error.clear();
     }
     committed += batch.size();
     store_events += batch.size();
@@ -308,23 +363,61 @@ void Server::Impl::process_inbox(bool all) {
   }
 }
 
+// A failed commit: the state /health reports, a log line at most every 30 s, and on a full store
+// (the disk, or service.store.max_mb) retention runs at once so that space comes back.
+void Server::Impl::store_failed(const std::string& what, size_t events) {
+  ++store_failures;
+  const bool full = what.find("full") != std::string::npos;
+  store_state = full ? "full" : "failing";
+  store_error = what;
+  const double now = mono_s();
+  if (now - last_store_log >= 30.0) {
+    log::get("service")->error("event store: commit of {} events failed ({} failures in all), retrying every second: {}",
+                               events, store_failures.load(), what);
+    last_store_log = now;
+  }
+  if (full && now - last_full_retention >= 5.0) {
+    last_full_retention = now;
+    try {
+      int64_t limit = int64_t(p.retention_max_mb) * 1024 * 1024;
+      if (p.store_max_mb > 0) {
+        const int64_t hard = int64_t(p.store_max_mb * 1024 * 1024 * 0.9);
+        limit = limit > 0 ? std::min(limit, hard) : hard;
+      }
+      retention_deleted += store->apply_retention(wall_seconds(), p.retention_days * 86400.0, limit);
+      store_events = store->count();
+    } catch (const std::exception& e) {
+      log::get("service")->debug("event store: retention on a full store failed: {}", e.what());
+    }
+  }
+}
+
+void Server::Impl::on_accept_error() {
+  const int err = EVUTIL_SOCKET_ERROR();
+  ++accept_errors;
+  if (bound) evconnlistener_disable(listener);
+  const int ms = std::max(10, p.accept_pause_ms);
+  timeval tv{ms / 1000, (ms % 1000) * 1000};
+  event_add(accept_resume, &tv);
+  const double now = mono_s();
+  if (now - last_accept_log >= 60.0) {
+    log::get("service")->error(
+        "http: accept() failed: {} ({} failures so far); not accepting for {} ms at a time (raise LimitNOFILE / "
+        "ulimit -n, or lower service.max_connections)",
+        evutil_socket_error_to_string(err), accept_errors.load(), ms);
+    last_accept_log = now;
+  }
+}
+
 void Server::Impl::broadcast(const Event& e) {
   if (sessions.empty()) return;
   const std::string frame = encode_ws_frame(WsOpcode::text, to_json(e).dump());
-  std::vector<WebSocketSession*> slow;
   for (auto& [ptr, session] : sessions) {
     if (session->closing() || !session->filter().accepts(e)) continue;
     if (session->send(frame))
       ++ws_sent;
     else
-      slow.push_back(ptr);
-  }
-  for (auto* ptr : slow) {
-    ++ws_slow;
-    log::get("service")->warn("websocket: disconnected a client that fell {} bytes behind",
-                              ptr->pending_bytes());
-    sessions.erase(ptr);
-    --ws_clients;
+      session->overflow();  // closed with 1008 and counted
   }
 }
 
@@ -334,6 +427,7 @@ void Server::Impl::begin_shutdown() {
     std::lock_guard lock(mu);
     shutdown_deadline = mono_s() + std::chrono::duration<double>(stop_deadline).count();
   }
+  forget_listener(listener);
   if (bound) evhttp_del_accept_socket(http, bound);
   bound = nullptr;
   for (auto& [ptr, session] : sessions) session->close(ws_going_away, "server shutting down");
@@ -361,11 +455,14 @@ void Server::Impl::on_tick_() {
     std::vector<WebSocketSession*> dead;
     for (auto& [ptr, session] : sessions) {
       if (session->closing()) continue;
-      if (now - session->last_receive() > 2.0 * p.ws_ping_interval_s || !session->send(ping))
+      if (now - session->last_receive() > 2.0 * p.ws_ping_interval_s)
         dead.push_back(ptr);
+      else if (!session->send(ping))
+        session->overflow();
     }
     for (auto* ptr : dead) {
       log::get("service")->info("websocket: dropping a client that stopped answering pings");
+      ++ws_ping_timeouts;
       sessions.erase(ptr);
       --ws_clients;
     }

@@ -1,4 +1,5 @@
 #include "actiond/core/log.hpp"
+#include "actiond/service/redact.hpp"
 #include "server_impl.hpp"
 
 #include <event2/bufferevent.h>
@@ -10,6 +11,7 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 namespace actiond::service {
@@ -40,17 +42,22 @@ void Server::Impl::sweep_connections(double now) {
       seen_peer[fd] = peer;
       if (ws_fds.count(fd)) continue;
       Watch& w = watches[fd];
-      if (w.peer != peer) w = {now, peer};  // a new connection (perhaps on a reused fd)
+      if (w.peer != peer) w = {now, peer, false};  // a new connection (perhaps on a reused fd)
       seen[fd] = true;
     }
     closedir(d);
   }
+  const double first_timeout = std::min(p.header_timeout_s, p.request_timeout_s);
   for (auto it = guards.begin(); it != guards.end();)
-    it = it->second->gone(seen_peer, now, p.request_timeout_s) ? guards.erase(it) : std::next(it);
+    it = it->second->gone(seen_peer, now, first_timeout) ? guards.erase(it) : std::next(it);
   for (auto it = watches.begin(); it != watches.end();) {
+    // A connection that has not completed a request yet gets the (short) header timeout; one
+    // that has, request_timeout_s from its last request.
+    const double timeout = it->second.requested ? p.request_timeout_s : first_timeout;
     if (!seen.count(it->first)) {
       it = watches.erase(it);  // closed
-    } else if (now - it->second.since > p.request_timeout_s) {
+    } else if (now - it->second.since > timeout) {
+      ++header_timeouts;
       // Slowloris guard: evhttp's timeouts restart with every byte, this one does not. The
       // shutdown makes evhttp see the end of the stream and free the connection itself.
       ::shutdown(it->first, SHUT_RDWR);
@@ -69,12 +76,26 @@ ApiContext Server::Impl::context() {
     c.tracks_time = tracks_time;
     c.status = status;
     c.config_values = config_values;
+    c.status_age_s = mono_s() - status_mono;
+    c.status_from_app = status_mono > 0;
   }
   c.store = store.get();
   c.uptime_s = mono_s() - started_mono;
   c.params = &p;
   c.token = &token;
+  c.store_state = store_state;
+  c.store_error = store_error;
+  if (webhooks) c.webhooks = webhooks->health();
   auto& m = c.metrics;
+  m.ws_ping_timeouts = ws_ping_timeouts;
+  m.accept_errors = accept_errors;
+  m.header_timeouts = header_timeouts;
+  m.store_failures = store_failures;
+  {
+    std::lock_guard lock(mu);
+    m.events_waiting = inbox.size() + uncommitted.size();
+  }
+  for (const auto& w : c.webhooks) m.webhook_disabled += w.state == "disabled";
   m.events_committed = committed;
   for (size_t i = 0; i < 4; ++i) m.events_by_type[i] = events_by_type[i];
   m.events_refused = refused;
@@ -87,6 +108,7 @@ ApiContext Server::Impl::context() {
   m.webhook_attempt_failures = wh.attempt_failures;
   m.webhook_failures = wh.failures;
   m.webhook_queued = wh.queued;
+  m.webhook_skipped = wh.skipped_disabled;
   m.store_events = store_events;
   m.store_bytes = store ? store->size_bytes() : 0;
   m.retention_deleted = retention_deleted;
@@ -114,19 +136,33 @@ void Server::Impl::handle(evhttp_request* req) {
   const int fd = bufferevent_getfd(evhttp_connection_get_bufferevent(conn));
   const double now = mono_s();
   std::string peer = peer_of(fd);
-  if (auto it = watches.find(fd); it != watches.end() && it->second.peer == peer) {
+  auto it = watches.find(fd);
+  if (it != watches.end() && it->second.peer == peer && it->second.requested) {
     it->second.since = now;
   } else {
-    // First request on this connection: start watching it, and enforce the connection limit.
-    for (auto w = watches.begin(); watches.size() >= size_t(p.max_connections) && w != watches.end();)
-      w = peer_of(w->first) != w->second.peer ? watches.erase(w) : std::next(w);
-    if (watches.size() >= size_t(p.max_connections)) {
+    // First request on this connection: enforce the connection limit, counting only connections
+    // that have made a request (idle ones that never sent a byte do not starve real clients; the
+    // header timeout closes them soon).
+    auto active = [&] {
+      size_t n = 0;
+      for (auto w = watches.begin(); w != watches.end();) {
+        if (!w->second.requested) {
+          ++w;
+        } else if (peer_of(w->first) != w->second.peer) {
+          w = watches.erase(w);
+        } else {
+          ++n, ++w;
+        }
+      }
+      return n;
+    };
+    if (active() >= size_t(p.max_connections)) {
       HttpResponse r = api_error(503, "too_many_connections", "the server has too many open connections");
       r.headers.emplace_back("Connection", "close");
       send_response(req, r, responses_by_class, http_errors);
       return;
     }
-    watches[fd] = {now, peer};
+    watches[fd] = {now, peer, true};
   }
   HttpResponse r;
   try {
@@ -139,8 +175,9 @@ void Server::Impl::handle(evhttp_request* req) {
     }
 
   } catch (const std::exception& e) {
+    const char* uri = evhttp_request_get_uri(req);
     log::get("service")->error("http: {} {}: {}", int(evhttp_request_get_command(req)),
-                               evhttp_request_get_uri(req), e.what());
+                               redact_uri(uri ? uri : ""), e.what());
     r = api_error(500, "internal", "internal error");
   }
   if (guard) guard->resume();  // an upgrade asked for and refused: the requests after it are HTTP
@@ -181,6 +218,7 @@ void Server::Impl::handle_stream(evhttp_request* req, const HttpQuery& q) {
                                            --ws_clients;
                                            event_active(reap, 0, 0);
                                          });
+  session->set_overflow_counter(&ws_slow);
   WebSocketSession* ptr = session.get();
   sessions.emplace(ptr, std::move(session));
   ++ws_clients;

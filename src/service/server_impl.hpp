@@ -26,6 +26,7 @@ struct evhttp_bound_socket;
 struct evhttp_request;
 struct event;
 struct bufferevent;
+struct evconnlistener;
 
 namespace actiond::service {
 
@@ -51,10 +52,12 @@ struct Server::Impl {
   std::atomic<bool> running{false};
   std::atomic<int> bound_port{0};
   double started_mono = 0;
+  Server::PreviousRun previous;
 
   // Counters (atomics: /metrics reads them on the loop, counters() on any thread).
   std::atomic<uint64_t> published{0}, refused{0}, committed{0}, http_requests{0}, http_errors{0},
-      ws_clients{0}, ws_sent{0}, ws_slow{0}, store_events{0}, retention_deleted{0};
+      ws_clients{0}, ws_sent{0}, ws_slow{0}, ws_ping_timeouts{0}, store_events{0}, retention_deleted{0},
+      accept_errors{0}, header_timeouts{0}, store_failures{0};
   std::array<std::atomic<uint64_t>, 4> events_by_type{};
   std::array<std::atomic<uint64_t>, 6> responses_by_class{};  // 1xx..5xx
   WebhookCounters wh;
@@ -74,10 +77,22 @@ struct Server::Impl {
   struct Watch {
     double since;      // accepted, or last request dispatched (monotonic s)
     std::string peer;  // to recognise the fd
+    bool requested;    // has made a request (counts against max_connections)
   };
   std::unordered_map<int, Watch> watches;  // HTTP connections (not WebSocket) by fd
   std::unordered_map<bufferevent*, std::unique_ptr<InputGuard>> guards;  // every HTTP connection's
-  std::vector<Event> uncommitted;  // a failed commit keeps them here to retry
+  std::vector<Event> uncommitted;  // a failed commit keeps them here to retry (read under mu too)
+  std::string store_state = "ok", store_error;  // of the last commit
+  double last_store_log = -1e9;
+  uint64_t store_failures_logged = 0;
+  double status_mono = 0;  // when the app last updated the status (under mu)
+  event* accept_resume = nullptr;
+  struct evconnlistener* listener = nullptr;  // of `bound`
+  double last_accept_log = -1e9;
+  uint64_t accept_errors_logged = 0;
+  double last_full_retention = -1e9;
+  void on_accept_error();
+  void store_failed(const std::string& what, size_t events);
   double last_retention = 0, last_ping = 0;
   bool shutting_down = false;
   double shutdown_deadline = 0;

@@ -18,6 +18,7 @@
 #include <openssl/x509v3.h>
 
 #include <arpa/inet.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -90,6 +91,9 @@ struct WebhookDispatcher::Endpoint {
   evhttp_connection* conn = nullptr;  // the attempt in flight
   bufferevent* bev = nullptr;         // its TLS bufferevent (for error messages)
   bool failing = false;               // the last attempt failed (log state changes only)
+  bool disabled = false;              // answered 410 Gone: no more attempts this run
+  int last_status = 0;
+  std::string last_error;
   ~Endpoint() {
     if (ssl) SSL_CTX_free(ssl);
   }
@@ -114,18 +118,13 @@ WebhookDispatcher::WebhookDispatcher(event_base* base, const ServiceParams& para
                                      WebhookCounters& counters)
     : base_(base), params_(params), store_(store), counters_(counters) {
   bool need_dns = false;
-  std::vector<std::string> names;
+  check(params);
   for (const auto& w : params.webhooks) {
     auto ep = std::make_unique<Endpoint>();
     ep->owner = this;
     ep->params = w;
     ep->url = parse_webhook_url(w.url);
     const std::string name = w.queue_name();
-    if (std::find(names.begin(), names.end(), name) != names.end())
-      throw InputError("webhook '" + name + "': two endpoints have this name (give each a distinct name)");
-    names.push_back(name);
-    if (!w.secret.empty()) webhook_secret_key(w.secret);  // validates
-    for (auto& t : w.events) event_type_from_string(t);
     if (ep->url.https) {
       ep->ssl = SSL_CTX_new(TLS_client_method());
       if (!ep->ssl) throw InputError("webhook '" + name + "': cannot create a TLS context: " + ssl_errors());
@@ -154,6 +153,53 @@ WebhookDispatcher::WebhookDispatcher(event_base* base, const ServiceParams& para
       base, -1, 0,
       [](evutil_socket_t, short, void* self) { static_cast<WebhookDispatcher*>(self)->poll(wall_seconds()); },
       this);
+}
+
+void WebhookDispatcher::check(const ServiceParams& params) {
+  std::vector<std::string> names;
+  for (const auto& w : params.webhooks) {
+    const std::string name = w.queue_name();
+    auto named = [&](const std::exception& e) { return InputError("webhook '" + name + "': " + e.what()); };
+    if (std::find(names.begin(), names.end(), name) != names.end())
+      throw InputError("webhook '" + name + "': two endpoints have this name (give each a distinct name)");
+    names.push_back(name);
+    try {
+      parse_webhook_url(w.url);
+      if (!w.secret.empty()) webhook_secret_key(w.secret);  // validates
+      for (auto& t : w.events) event_type_from_string(t);
+    } catch (const InputError& e) {
+      throw named(e);
+    }
+    if (!w.ca_file.empty() && ::access(w.ca_file.c_str(), R_OK) != 0)
+      throw InputError("webhook '" + name + "': ca_file '" + w.ca_file + "' cannot be read");
+  }
+}
+
+std::vector<WebhookHealth> WebhookDispatcher::health() const {
+  std::vector<WebhookHealth> out;
+  for (const auto& ep : endpoints_) {
+    WebhookHealth h;
+    h.name = ep->params.queue_name();
+    h.state = ep->disabled ? "disabled" : ep->failing ? "retrying" : "ok";
+    h.queued = ep->queue.size();
+    h.last_status = ep->last_status;
+    h.last_error = ep->last_error;
+    out.push_back(std::move(h));
+  }
+  return out;
+}
+
+std::optional<double> parse_retry_after(const std::string& value, double now) {
+  std::string v = value;
+  v.erase(0, v.find_first_not_of(" \t"));
+  v.erase(v.find_last_not_of(" \t") + 1);
+  if (v.empty()) return std::nullopt;
+  if (v.find_first_not_of("0123456789") == std::string::npos) return v.size() > 9 ? 1e9 : std::stod(v);
+  std::tm tm{};
+  // IMF-fixdate, e.g. "Sun, 06 Nov 1994 08:49:37 GMT"
+  const char* end = strptime(v.c_str(), "%a, %d %b %Y %H:%M:%S GMT", &tm);
+  if (!end || *end) return std::nullopt;
+  return std::max(0.0, double(timegm(&tm)) - now);
 }
 
 WebhookDispatcher::~WebhookDispatcher() {
@@ -185,8 +231,14 @@ void WebhookDispatcher::load_pending() {
 std::vector<WebhookDelivery> WebhookDispatcher::select(const std::vector<Event>& events, double now) const {
   std::vector<WebhookDelivery> out;
   for (const auto& e : events)
-    for (const auto& ep : endpoints_)
-      if (webhook_accepts(ep->params, e)) out.push_back({ep->params.queue_name(), e.id, 0, now});
+    for (const auto& ep : endpoints_) {
+      if (!webhook_accepts(ep->params, e)) continue;
+      if (ep->disabled) {
+        ++counters_.skipped_disabled;  // accounted: /metrics, and the log said it was disabled
+        continue;
+      }
+      out.push_back({ep->params.queue_name(), e.id, 0, now});
+    }
   return out;
 }
 
@@ -219,7 +271,7 @@ size_t WebhookDispatcher::queued() const {
 
 bool WebhookDispatcher::idle(double now) const {
   for (auto& ep : endpoints_)
-    if (ep->conn || (!ep->queue.empty() && ep->queue.front().next_attempt <= now)) return false;
+    if (ep->conn || (!ep->disabled && !ep->queue.empty() && ep->queue.front().next_attempt <= now)) return false;
   return true;
 }
 
@@ -229,7 +281,7 @@ void WebhookDispatcher::poll(double now) {
   finished_.clear();
   double next_due = INFINITY;
   for (auto& ep : endpoints_) {
-    if (ep->conn || ep->queue.empty()) continue;
+    if (ep->conn || ep->queue.empty() || ep->disabled) continue;
     if (ep->queue.front().next_attempt <= now) {
       try {
         start_attempt(*ep, now);
@@ -237,7 +289,7 @@ void WebhookDispatcher::poll(double now) {
         log::get("service")->error("webhook '{}': {}", ep->params.queue_name(), e.what());
       }
     }
-    if (!ep->conn && !ep->queue.empty()) next_due = std::min(next_due, ep->queue.front().next_attempt);
+    if (!ep->conn && !ep->queue.empty() && !ep->disabled) next_due = std::min(next_due, ep->queue.front().next_attempt);
   }
   if (std::isfinite(next_due)) {
     double d = std::max(0.001, next_due - now);
@@ -329,14 +381,18 @@ void WebhookDispatcher::on_done(evhttp_request* req, void* arg) {
       }
     }
   }
+  double retry_after = 0;
+  if (req && (status == 429 || status == 503))
+    if (const char* ra = evhttp_find_header(evhttp_request_get_input_headers(req), "Retry-After"))
+      if (auto v = parse_retry_after(ra, wall_seconds())) retry_after = *v;
   try {
-    self->finish_attempt(ep, status, error);
+    self->finish_attempt(ep, status, error, retry_after);
   } catch (const std::exception& e) {
     log::get("service")->error("webhook '{}': {}", ep.params.queue_name(), e.what());
   }
 }
 
-void WebhookDispatcher::finish_attempt(Endpoint& ep, int status, const std::string& error) {
+void WebhookDispatcher::finish_attempt(Endpoint& ep, int status, const std::string& error, double retry_after_s) {
   auto lg = log::get("service");
   finished_.push_back(ep.conn);  // freed later, outside its own callback
   ep.conn = nullptr;
@@ -344,6 +400,22 @@ void WebhookDispatcher::finish_attempt(Endpoint& ep, int status, const std::stri
   const double now = wall_seconds();
   WebhookDelivery& d = ep.queue.front();
   const std::string& name = ep.params.queue_name();
+  ep.last_status = status;
+  ep.last_error = status >= 200 && status < 300 ? "" : status ? "HTTP " + std::to_string(status) : error;
+  if (status == 410) {
+    // 410 Gone: the receiver will never want deliveries (Standard Webhooks: disable the endpoint).
+    // Its queue stays in the store (retried after a restart, if it is still configured); events
+    // from now on are not queued for it. The other endpoints are not affected.
+    ep.disabled = true;
+    ep.failing = true;
+    ep.last_error = "HTTP 410 Gone (the receiver asked for no more deliveries)";
+    ++counters_.attempt_failures;
+    lg->error("webhook '{}': the receiver answered 410 Gone: endpoint disabled until the next start; its {} "
+              "queued deliveries stay in the store, new events are not queued for it",
+              name, ep.queue.size());
+    event_active(kick_, 0, 0);
+    return;
+  }
   if (status >= 200 && status < 300) {
     store_.remove_delivery(d.endpoint, d.event_id);
     ep.queue.pop_front();
@@ -355,8 +427,7 @@ void WebhookDispatcher::finish_attempt(Endpoint& ep, int status, const std::stri
     ++d.attempts;
     ++counters_.attempt_failures;
     const std::string why = status ? "HTTP " + std::to_string(status) : error;
-    // 410 Gone says the receiver will never want it (Standard Webhooks: disable the endpoint).
-    if (d.attempts >= params_.webhook_max_attempts || status == 410) {
+    if (d.attempts >= params_.webhook_max_attempts) {
       lg->error("webhook '{}': event {} given up after {} attempts: {}", name, d.event_id, d.attempts, why);
       store_.remove_delivery(d.endpoint, d.event_id);
       ep.queue.pop_front();
@@ -367,6 +438,8 @@ void WebhookDispatcher::finish_attempt(Endpoint& ep, int status, const std::stri
       double delay = std::min(params_.webhook_backoff_max_s,
                               params_.webhook_backoff_initial_s * std::pow(2.0, d.attempts - 1));
       delay *= std::uniform_real_distribution<double>(0.9, 1.1)(rng);  // spread retries of many events
+      // 429 / 503 with Retry-After: wait at least as long as the receiver asked (within a cap).
+      if (retry_after_s > 0) delay = std::max(delay, std::min(retry_after_s, params_.webhook_retry_after_max_s));
       d.next_attempt = now + delay;
       store_.update_delivery(d);
       if (!ep.failing)

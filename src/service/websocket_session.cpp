@@ -69,9 +69,21 @@ void WebSocketSession::close(uint16_t code, const std::string& reason) {
   closing_ = true;
   std::string f = encode_ws_close(code, reason);
   bufferevent_write(bev_, f.data(), f.size());
-  bufferevent_disable(bev_, EV_READ);
+  // RFC 6455 7.1.1: once the close frame is out the server half-closes and waits for the client's
+  // end, reading and discarding meanwhile (closing the socket on unread input would reset it and
+  // could discard the close frame before the client reads it). 2 s at most either way.
+  close_deadline_ = now_s() + 2.0;
   timeval tv{2, 0};
-  bufferevent_set_timeouts(bev_, nullptr, &tv);
+  bufferevent_set_timeouts(bev_, &tv, &tv);
+}
+
+void WebSocketSession::overflow() {
+  if (closing_) return;
+  overflowed_ = true;
+  if (overflow_counter_) ++*overflow_counter_;
+  log::get("service")->warn("websocket: dropping a client that does not read ({} bytes waiting)", pending_bytes());
+  // The close frame goes past the bound (a few bytes); the session ends once it is out or 2 s later.
+  close(ws_policy, "not reading: send queue over its limit");
 }
 
 void WebSocketSession::gone() {
@@ -84,6 +96,10 @@ void WebSocketSession::on_read(bufferevent* bev, void* arg) {
   auto* s = static_cast<WebSocketSession*>(arg);
   evbuffer* in = bufferevent_get_input(bev);
   s->last_rx_ = now_s();
+  if (s->closing_ && s->last_rx_ > s->close_deadline_) {
+    s->gone();  // a client that keeps sending after our close frame
+    return;
+  }
   while (!s->closing_) {
     size_t n = evbuffer_get_length(in);
     if (!n) return;
@@ -95,11 +111,17 @@ void WebSocketSession::on_read(bufferevent* bev, void* arg) {
       case WsFrameDecoder::Result::need_more:
         return;
       case WsFrameDecoder::Result::message:
-        break;  // the stream is one-way: discard
+        // The stream is one-way: discard, but a text message must be UTF-8 (RFC 6455 8.1).
+        if (s->decoder_.opcode() == WsOpcode::text && !valid_utf8(s->decoder_.payload())) {
+          log::get("service")->info("websocket: closing a client: a text message that is not UTF-8");
+          s->close(ws_invalid_payload, "text message is not valid UTF-8");
+        }
+        break;
       case WsFrameDecoder::Result::control:
         if (s->decoder_.opcode() == WsOpcode::ping) {
-          std::string pong = encode_ws_frame(WsOpcode::pong, s->decoder_.payload());
-          bufferevent_write(bev, pong.data(), pong.size());
+          // A pong is output like any frame: a client that pings and never reads would otherwise
+          // grow its queue without end. Past the bound it is dropped (1008).
+          if (!s->send(encode_ws_frame(WsOpcode::pong, s->decoder_.payload()))) s->overflow();
         } else if (s->decoder_.opcode() == WsOpcode::close) {
           const std::string& p = s->decoder_.payload();
           uint16_t code =
@@ -116,9 +138,12 @@ void WebSocketSession::on_read(bufferevent* bev, void* arg) {
   evbuffer_drain(in, evbuffer_get_length(in));
 }
 
-void WebSocketSession::on_write(bufferevent*, void* arg) {
+void WebSocketSession::on_write(bufferevent* bev, void* arg) {
   auto* s = static_cast<WebSocketSession*>(arg);
-  if (s->closing_) s->gone();  // the close frame is out
+  if (s->closing_ && !s->half_closed_) {  // the close frame is out: wait for the client's end
+    s->half_closed_ = true;
+    ::shutdown(bufferevent_getfd(bev), SHUT_WR);
+  }
 }
 
 void WebSocketSession::on_event(bufferevent*, short, void* arg) {

@@ -22,4 +22,5 @@ grep -q '^WatchdogSec=' "$unit"
 grep -q '^StateDirectory=actiond' "$unit"
 grep -q '^ProtectSystem=strict' "$unit"
 grep -q '^ExecReload=.*-HUP' "$unit"
+grep -q '^LimitNOFILE=' "$unit"  # out of descriptors is survivable, but should not be the default 1024
 echo "systemd-analyze verify: ok"

@@ -230,11 +230,14 @@ class WebhookReceiver {
     std::string target;
     std::map<std::string, std::string> headers;  // lower-case
     std::string body;
+    std::chrono::steady_clock::time_point when;  // when it arrived
   };
 
-  // `port` 0 = ephemeral; a given port lets a receiver come back on the same URL.
-  explicit WebhookReceiver(std::function<int(size_t)> status = [](size_t) { return 200; }, int port = 0)
-      : status_(std::move(status)), fixed_port_(port) {
+  // `port` 0 = ephemeral; a given port lets a receiver come back on the same URL. `headers`: extra
+  // response header lines (each ending in CRLF) for the index-th request.
+  explicit WebhookReceiver(std::function<int(size_t)> status = [](size_t) { return 200; }, int port = 0,
+                           std::function<std::string(size_t)> headers = {})
+      : status_(std::move(status)), headers_(std::move(headers)), fixed_port_(port) {
     listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
     int one = 1;
     setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
@@ -303,6 +306,7 @@ class WebhookReceiver {
         r.target = data.substr(sp1 + 1, sp2 - sp1 - 1);
         r.headers = parsed.headers;
         r.body = parsed.body;
+        r.when = std::chrono::steady_clock::now();
         size_t index;
         {
           std::lock_guard l(mu_);
@@ -310,12 +314,14 @@ class WebhookReceiver {
           requests_.push_back(r);
         }
         int code = status_(index);
-        send_all(c, "HTTP/1.1 " + std::to_string(code) + " X\r\nContent-Length: 2\r\nConnection: close\r\n\r\nok");
+        send_all(c, "HTTP/1.1 " + std::to_string(code) + " X\r\nContent-Length: 2\r\nConnection: close\r\n" +
+                        (headers_ ? headers_(index) : std::string()) + "\r\nok");
       }
       ::close(c);
     }
   }
   std::function<int(size_t)> status_;
+  std::function<std::string(size_t)> headers_;
   int fixed_port_ = 0;
   int listen_fd_ = -1;
   int port_ = 0;

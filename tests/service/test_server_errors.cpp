@@ -164,10 +164,12 @@ TEST_CASE("http heads: what check_request_head takes and what it refuses") {
   auto status = [&](const std::string& head) { return check_request_head(head, lim).status; };
   CHECK(status("GET /api/v1/tracks HTTP/1.1\r\nHost: x\r\n\r\n") == 0);
   CHECK(status("GET / HTTP/1.0\n\n") == 0);  // bare LF line ends, as evhttp takes them
-  const HeadVerdict post = check_request_head("POST / HTTP/1.1\r\ncontent-length:  42 \r\n\r\n", lim);
+  const HeadVerdict post = check_request_head("POST / HTTP/1.1\r\nHost: x\r\ncontent-length:  42 \r\n\r\n", lim);
   CHECK(post.status == 0);
   CHECK(post.body_bytes == 42);
-  CHECK(check_request_head("GET /s HTTP/1.1\r\nUpgrade: websocket\r\n\r\n", lim).upgrade);
+  CHECK(check_request_head("GET /s HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\n\r\n", lim).upgrade);
+  CHECK(status("GET / HTTP/1.1\r\n\r\n") == 400);                // HTTP/1.1 needs a Host (RFC 9112 3.2)
+  CHECK(status("GET / HTTP/1.1\r\nHost: a\r\nhost: b\r\n\r\n") == 400);  // ... exactly one
   CHECK(status("GET  / HTTP/1.1\r\n\r\n") == 400);               // two spaces
   CHECK(status("GET / HTTP/1.1 x\r\n\r\n") == 400);              // a third word
   CHECK(status("G@T / HTTP/1.1\r\n\r\n") == 400);                // not a token

@@ -106,7 +106,7 @@ TEST_CASE("REST: every endpoint on a real server") {
   CHECK(m.headers["content-type"].find("text/plain; version=0.0.4") == 0);
   CHECK(m.body.find("actiond_fps 29.5\n") != std::string::npos);
   CHECK(m.body.find("actiond_dropped_frames_total 7\n") != std::string::npos);
-  CHECK(m.body.find("actiond_stage_latency_seconds{stage=\"flow\"} 0.012\n") != std::string::npos);
+  CHECK(m.body.find("actiond_stage_latency_recent_seconds{stage=\"flow\"} 0.012\n") != std::string::npos);
   CHECK(m.body.find("actiond_events_total{type=\"action_started\"} 12\n") != std::string::npos);
   CHECK(m.body.find("actiond_websocket_clients 0\n") != std::string::npos);
   CHECK(m.body.find("# TYPE actiond_webhook_failures_total counter") != std::string::npos);
@@ -191,7 +191,8 @@ TEST_CASE("REST: bearer token auth, and a world-readable token file is refused")
   CHECK(http_get(port, "/api/v1/tracks", "Authorization: Bearer wrong\r\n").status == 401);
   CHECK(http_get(port, "/api/v1/tracks", "Authorization: Basic czNjcmV0\r\n").status == 401);
   CHECK(http_get(port, "/api/v1/tracks", "Authorization: Bearer s3cret-token-value\r\n").status == 200);
-  CHECK(http_get(port, "/api/v1/tracks?access_token=s3cret-token-value").status == 400);  // only for the stream
+  // ?access_token= authenticates the stream only (browsers cannot set its headers): elsewhere 401.
+  CHECK(http_get(port, "/api/v1/tracks?access_token=s3cret-token-value").status == 401);
   {
     test::WsClient ws(port);
     CHECK(ws.handshake.status == 401);

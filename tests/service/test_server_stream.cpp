@@ -179,9 +179,10 @@ TEST_CASE("stream: a client that never reads is disconnected, the others keep re
     CHECK(received[r] == n);
     CHECK(last_id[r] == last);
   }
-  CHECK(server.counters().ws_slow_disconnects == 1);
-  CHECK(server.counters().ws_clients == 3);
-  CHECK(test::closed_by_peer(stalled.fd(), 2000));
+  // Closed with 1008 and gone once its close frame is out or 2 s later (it does not read).
+  CHECK(eventually([&] { return server.counters().ws_slow_disconnects == 1; }, 4000));
+  CHECK(eventually([&] { return server.counters().ws_clients == 3; }, 4000));
+  CHECK(test::closed_by_peer(stalled.fd(), 4000));
   auto m = test::http_get(port, "/api/v1/metrics");
   CHECK(m.body.find("actiond_websocket_slow_disconnects_total 1\n") != std::string::npos);
 }

@@ -225,3 +225,65 @@ TEST_CASE("kill -9: every event a client saw is in the store, and undelivered we
   // New ids continue above the old ones.
   CHECK(server.publish(test::sample_event(EventType::track_new, 1, "")) > committed.back());
 }
+
+// Issue #24 row 7: 410 disables that endpoint only, keeps what was queued for it and says so.
+TEST_CASE("webhooks: 410 Gone disables that endpoint (health, metric), the others get every event") {
+  WebhookReceiver gone([](size_t) { return 410; });
+  WebhookReceiver ok([](size_t) { return 200; });
+  auto p = test::loopback_params("wh_410");
+  p.webhooks = {hook(gone.port(), "gone"), hook(ok.port(), "ok")};
+  Server server(p);
+  server.start();
+  for (int i = 0; i < 20; ++i) server.publish(test::sample_event(EventType::action_started, uint64_t(i), "walking"));
+  REQUIRE(ok.wait_for(20, 5000));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  CHECK(gone.count() == 1);  // disabled after its first answer: no attempt per event
+  auto h = test::http_get(server.port(), "/api/v1/health");
+  CHECK(h.status == 503);
+  auto j = test::json_of(h);
+  bool found = false;
+  for (auto& w : j["webhooks"])
+    if (w["name"] == "gone") {
+      found = true;
+      CHECK(w["state"] == "disabled");
+    }
+  CHECK(found);
+  CHECK(test::http_get(server.port(), "/metrics").body.find("actiond_webhook_endpoints_disabled 1\n") !=
+        std::string::npos);
+  CHECK(server.counters().webhook_failures == 0);  // nothing given up: kept for the next start
+  for (int i = 20; i < 25; ++i) server.publish(test::sample_event(EventType::action_started, uint64_t(i), "walking"));
+  REQUIRE(ok.wait_for(25, 5000));
+  server.stop();
+  EventStore store(p.store_path);
+  size_t kept = 0;
+  for (auto& d : store.pending_deliveries()) kept += d.endpoint == "gone";
+  CHECK(kept >= 1);  // the ones queued before it was disabled stay; later ones were not queued for it
+  CHECK(kept <= 20);
+}
+
+TEST_CASE("webhooks: 429 and 503 honour Retry-After") {
+  WebhookReceiver rx([](size_t i) { return i == 0 ? 429 : i == 1 ? 503 : 200; }, 0,
+                     [](size_t i) { return i < 2 ? std::string("Retry-After: 1\r\n") : std::string(); });
+  auto p = test::loopback_params("wh_retry_after");
+  p.webhooks = {hook(rx.port(), "ra")};
+  Server server(p);
+  server.start();
+  server.publish(test::sample_event(EventType::action_started, 1, "walking"));
+  REQUIRE(rx.wait_for(3, 8000));
+  auto r = rx.requests();
+  // The backoff of these tests is 0.05 s; the receiver asked for 1 s each time.
+  CHECK(r[1].when - r[0].when >= std::chrono::milliseconds(900));
+  CHECK(r[2].when - r[1].when >= std::chrono::milliseconds(900));
+}
+
+TEST_CASE("webhooks: the default schedule keeps retrying for at least a day") {
+  ServiceParams d;
+  double t = 0;
+  int attempts = 1;
+  for (double delay = d.webhook_backoff_initial_s; attempts < d.webhook_max_attempts; ++attempts) {
+    t += delay;
+    delay = std::min(d.webhook_backoff_max_s, delay * 2);
+  }
+  MESSAGE("the default schedule gives up after " << t / 3600 << " hours");
+  CHECK(t >= 86400.0);
+}

@@ -28,6 +28,10 @@ struct Event {
   double start_time = 0; // Unix seconds: when the track appeared / the action started
   std::optional<double> end_time;  // Unix seconds: track_lost / action_ended only
   Eigen::Vector3f position = Eigen::Vector3f::Zero();  // metres (ground frame when known)
+  // "" normally; "restart": an action_ended / track_lost that the next start published for a run
+  // that was killed with the action or track open (end_time = that run's last event). In the JSON
+  // of the stream, the webhooks and stdout; not kept in the store.
+  std::string reason;
 
   // The moment the event happened: end_time when known, else start_time (what ?since= filters).
   double time() const { return end_time ? *end_time : start_time; }
@@ -63,6 +67,20 @@ struct StatusSnapshot {
   int people = 0;                         // tracks now
   // Per pipeline stage, seconds per frame (recent mean), e.g. {"perception", 0.004}.
   std::vector<std::pair<std::string, double>> stage_latency_s;
+  // Per stage, every frame's seconds as a histogram: counts[i] frames took <= bounds[i] (not
+  // cumulative; the last count is above every bound), their sum and number.
+  struct Histogram {
+    std::vector<double> bounds;
+    std::vector<uint64_t> counts;
+    double sum = 0;
+    uint64_t count = 0;
+  };
+  std::vector<std::pair<std::string, Histogram>> stage_histograms;
+  double last_frame_age_s = -1;  // seconds since the last frame arrived (-1 = none yet)
+  // The floor the detector found (not the configured mounting alone).
+  bool floor_found = false;
+  double camera_height_m = 0;  // above the floor
+  double camera_tilt_deg = 0;  // pitched down
 };
 
 }  // namespace actiond::service

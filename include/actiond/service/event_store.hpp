@@ -55,6 +55,12 @@ class EventStore {
   std::optional<Event> get(uint64_t id) const;
   size_t count() const;
 
+  // What a previous run left: the highest track id, the time of the newest event, and the
+  // track_new / action_started events that were never closed (a killed run), oldest first.
+  uint64_t max_track() const;
+  double last_event_time() const;  // 0 when empty
+  std::vector<Event> open_events(size_t limit = 10000) const;
+
   std::vector<WebhookDelivery> pending_deliveries() const;  // oldest event first
   void update_delivery(const WebhookDelivery& d);            // after a failed attempt
   void remove_delivery(const std::string& endpoint, uint64_t event_id);  // delivered or given up
@@ -66,6 +72,9 @@ class EventStore {
   // of events deleted.
   size_t apply_retention(double now, double max_age_s, int64_t max_bytes);
   int64_t size_bytes() const;  // bytes in use (pages not on the free list)
+  // A hard limit of the file (SQLite's max_page_count): commits beyond it fail with "database or
+  // disk is full", as on a full disk.
+  void set_max_bytes(int64_t bytes);
 
   const std::string& path() const { return path_; }
 

@@ -22,11 +22,22 @@ namespace actiond::service {
 
 struct MetricsSnapshot {
   uint64_t events_committed = 0, events_refused = 0, http_requests = 0, ws_clients = 0, ws_sent = 0, ws_slow = 0;
+  uint64_t ws_ping_timeouts = 0, accept_errors = 0, header_timeouts = 0, http_paused_reads = 0;
+  uint64_t store_failures = 0, events_waiting = 0, webhook_disabled = 0, webhook_skipped = 0;
   std::array<uint64_t, 4> events_by_type{};     // by EventType
   std::array<uint64_t, 6> responses_by_class{};  // [1] = 1xx ... [5] = 5xx
   uint64_t webhook_delivered = 0, webhook_attempt_failures = 0, webhook_failures = 0, webhook_queued = 0;
   uint64_t store_events = 0, retention_deleted = 0;
   int64_t store_bytes = 0;
+};
+
+// One webhook endpoint as /health reports it.
+struct WebhookHealth {
+  std::string name;
+  std::string state = "ok";  // "ok", "retrying" (the last attempt failed) or "disabled" (410 Gone)
+  size_t queued = 0;
+  int last_status = 0;       // HTTP status of the last attempt (0 = none or no response)
+  std::string last_error;
 };
 
 struct ApiContext {
@@ -39,6 +50,11 @@ struct ApiContext {
   const ServiceParams* params = nullptr;
   const std::string* token = nullptr;  // "" = no auth
   MetricsSnapshot metrics;
+  double status_age_s = 0;            // since the app last updated `status` (its pipeline thread)
+  bool status_from_app = false;       // the app has updated `status` at least once
+  std::string store_state = "ok";     // "ok", "failing" (commits fail) or "full" (disk or max_mb)
+  std::string store_error;
+  std::vector<WebhookHealth> webhooks;
 };
 
 struct HttpResponse {

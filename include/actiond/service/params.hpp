@@ -38,7 +38,15 @@ struct ServiceParams {
   // Every connection must complete a request within this time of being accepted (or of its
   // previous request): slowloris-style dribbling is cut off. Also the idle keep-alive timeout.
   int request_timeout_s = 10;
-  int max_connections = 512;  // open HTTP connections (WebSocket clients not included)
+  // A new connection must complete its first request head within this (idle connections that never
+  // send a byte are closed this soon, and until then do not count against max_connections).
+  int header_timeout_s = 5;
+  int max_connections = 512;  // open HTTP connections with a request (WebSocket clients not included)
+  // Per HTTP connection: bytes of pipelined requests waiting to be parsed; reading from a client
+  // pauses above it (answers are written one at a time, so at most one waits per connection).
+  int http_buffer_bytes = 65536;
+  // Out of file descriptors (accept() fails with EMFILE/ENFILE): accepting pauses this long.
+  int accept_pause_ms = 500;
 
   // WebSocket stream (/api/v1/stream).
   int ws_max_clients = 256;
@@ -53,12 +61,19 @@ struct ServiceParams {
   std::string store_sync = "normal";
   double retention_days = 30.0;  // events older than this are deleted (0 = keep forever)
   int retention_max_mb = 256;    // and the oldest go while the store is larger (0 = no limit)
+  // Hard limit of the store file (0 = none, the disk is the limit): beyond it commits fail as on
+  // a full disk (the events wait in memory, /health says so). For tests and the soak bench.
+  double store_max_mb = 0;
 
   // Webhook delivery (every endpoint).
   int webhook_timeout_s = 10;          // per attempt (connect + response)
-  int webhook_max_attempts = 12;       // then the delivery is a permanent failure
+  // The default schedule (1 s doubling to the 1-hour cap, 40 attempts) retries for about 28 hours
+  // (Standard Webhooks suggests days, not minutes).
+  int webhook_max_attempts = 40;       // then the delivery is a permanent failure
   double webhook_backoff_initial_s = 1.0;
-  double webhook_backoff_max_s = 300.0;  // cap of the exponential backoff
+  double webhook_backoff_max_s = 3600.0;  // cap of the exponential backoff
+  // A Retry-After (429, 503) longer than this is cut to it.
+  double webhook_retry_after_max_s = 3600.0;
   int webhook_queue_max = 10000;         // per endpoint; the oldest beyond it fail permanently
   std::vector<WebhookParams> webhooks;
 };

@@ -82,11 +82,24 @@ class Server {
 
   ServiceCounters counters() const;
 
+  // What the store held at start() from earlier runs (valid after start()).
+  struct PreviousRun {
+    uint64_t max_track = 0;      // highest track id: this run's tracks continue above it
+    double last_event_time = 0;  // time of the newest event (when a killed run was last heard of)
+    std::vector<Event> open;     // its track_new / action_started that were never closed
+  };
+  const PreviousRun& previous_run() const;
+
   struct Impl;
 
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+// Every check start() makes of the parameters without binding or opening anything (for
+// --check-config): the token file, the listen address, store.sync, the webhooks. Throws
+// InputError naming the first problem.
+void check_service_params(const ServiceParams& p);
 
 // The store path a ServiceParams resolves to ("" = $STATE_DIRECTORY/events.db, else
 // ./actiond-events.db).

@@ -3,14 +3,18 @@
 // attempt in flight per endpoint, in event order, JSON POST over HTTP or HTTPS (certificates
 // verified by default), Standard Webhooks headers, exponential backoff with a cap, and the
 // queue kept in the event store so that a restart resumes it (at-least-once, same webhook-id).
-// A slow or dead receiver only delays its own queue.
+// A slow or dead receiver only delays its own queue. 429 and 503 with Retry-After wait as asked (up
+// to webhook_retry_after_max_s); 410 Gone disables the endpoint until the next start (its queue
+// stays in the store, new events are not queued for it; /health and a metric say so).
 #include "actiond/service/event_store.hpp"
+#include "actiond/service/http_api.hpp"
 #include "actiond/service/params.hpp"
 
 #include <atomic>
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,7 +28,10 @@ namespace actiond::service {
 
 struct WebhookCounters {
   std::atomic<uint64_t> delivered{0}, attempt_failures{0}, failures{0}, queued{0};
+  std::atomic<uint64_t> skipped_disabled{0};  // deliveries not queued because their endpoint is disabled
 };
+// Retry-After (RFC 9110 10.2.3): seconds, or an HTTP-date; nullopt when neither.
+std::optional<double> parse_retry_after(const std::string& value, double now);
 
 // The parts of an http(s) URL a delivery needs; throws InputError naming the URL otherwise.
 struct WebhookUrl {
@@ -58,12 +65,17 @@ class WebhookDispatcher {
   // Nothing in flight and nothing due before `now`.
   bool idle(double now) const;
   size_t queued() const;
+  // Every endpoint's state for /health (ok, retrying, disabled).
+  std::vector<WebhookHealth> health() const;
+  // Validates every endpoint as the constructor does (URL, secret, events, unique names, the CA
+  // file readable), without creating anything: throws InputError naming the endpoint.
+  static void check(const ServiceParams& params);
 
  private:
   struct Endpoint;
   static void on_done(evhttp_request* req, void* arg);
   void start_attempt(Endpoint& ep, double now);
-  void finish_attempt(Endpoint& ep, int status, const std::string& error);
+  void finish_attempt(Endpoint& ep, int status, const std::string& error, double retry_after_s = 0);
 
   event_base* base_;
   evdns_base* dns_ = nullptr;

@@ -21,6 +21,9 @@ std::string encode_ws_frame(WsOpcode op, std::string_view payload);
 // A close frame with a status code and a reason (truncated to fit a control frame).
 std::string encode_ws_close(uint16_t code, std::string_view reason = {});
 
+// Whether `s` is well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates, <= U+10FFFF).
+bool valid_utf8(std::string_view s);
+
 // Close codes (RFC 6455 7.4.1).
 enum WsClose : uint16_t {
   ws_normal = 1000, ws_going_away = 1001, ws_protocol_error = 1002, ws_unsupported = 1003,

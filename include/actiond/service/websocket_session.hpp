@@ -5,11 +5,15 @@
 // The send side is bounded: a frame that would take the client's pending output past
 // `send_limit` bytes is refused and the owner disconnects the client, so memory never grows
 // with a client that does not read. Client frames must be masked; pings are answered, a close
-// is echoed, protocol errors close with 1002 and oversized messages with 1009. Messages from
+// is echoed (a pong counts against the send limit like any frame: a client that pings and never
+// reads is closed with 1008), protocol errors close with 1002, oversized messages with 1009 and
+// text messages that are not UTF-8 with 1007. Messages from
 // the client are read and discarded (the stream is one-way).
 #include "actiond/service/event.hpp"
 #include "actiond/service/websocket_frame.hpp"
 
+#include <atomic>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -40,6 +44,11 @@ class WebSocketSession {
   // Sends a close frame and ends the session once it is written (or after 2 s).
   void close(uint16_t code, const std::string& reason);
   bool closing() const { return closing_; }
+  // Closes with 1008 because the client's send queue is over its limit (it does not read).
+  void overflow();
+  bool overflowed() const { return overflowed_; }
+  // Counted at once when the client is dropped for not reading (before its close frame is out).
+  void set_overflow_counter(std::atomic<uint64_t>* c) { overflow_counter_ = c; }
   size_t pending_bytes() const;
   double last_receive() const { return last_rx_; }  // monotonic seconds
   int fd() const;
@@ -59,6 +68,10 @@ class WebSocketSession {
   std::function<void(WebSocketSession*)> on_gone_;
   bool closing_ = false;
   bool gone_ = false;
+  bool overflowed_ = false;
+  bool half_closed_ = false;
+  double close_deadline_ = 0;
+  std::atomic<uint64_t>* overflow_counter_ = nullptr;
   double last_rx_ = 0;
 };
 
