@@ -59,7 +59,9 @@ class Statement {
 
 constexpr const char* event_columns =
     "id, type, track, action, confidence, start_time, end_time, x, y, z, "
-    "EXISTS (SELECT 1 FROM event_snapshots WHERE event_id = events.id)";
+    // `id` unqualified: the snapshots table has none, so it is the outer row's, whatever the
+    // outer query calls the events table (open_events() names it `e`).
+    "EXISTS (SELECT 1 FROM event_snapshots WHERE event_id = id)";
 
 Event read_event(const Statement& s) {
   Event e;
