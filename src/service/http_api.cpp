@@ -383,6 +383,7 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
   const std::optional<uint64_t> snapshot_id = snapshot_route(path);
   auto route = routes.find(snapshot_id ? "/api/v1/events/{id}/snapshot.png" : path);
   HttpResponse r;
+  bool is_asset = false;  // a compiled-in file, served byte for byte (no camera name added)
   const std::string origin = header(req, "Origin");
   const bool cors = origin_allowed(p, origin);
   const auto cmd = evhttp_request_get_command(req);
@@ -393,6 +394,7 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
     r.headers.emplace_back("Allow", allow_methods);
   } else if (const WebAsset* asset = find_web_asset(path); asset && cmd != EVHTTP_REQ_OPTIONS) {
     r = asset_response(*asset);  // the web view and the API document: no token (the page asks for it)
+    is_asset = true;
   } else if (route == routes.end()) {
     r = api_error(404, "not_found", "no such endpoint: " + path.substr(0, 200) + " (the API is under /api/v1/)");
   } else if (cmd == EVHTTP_REQ_OPTIONS) {
@@ -452,7 +454,7 @@ HttpResponse route_request(evhttp_request* req, const ApiContext& c, HttpQuery& 
       r = api_error(400, "bad_request", e.message);
     }
   }
-  if (!p.name.empty()) add_camera_name(r, p.name);
+  if (!p.name.empty() && !is_asset) add_camera_name(r, p.name);
   if (cors) {
     r.headers.emplace_back("Access-Control-Allow-Origin", origin);
     r.headers.emplace_back("Vary", "Origin");
