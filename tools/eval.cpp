@@ -256,7 +256,7 @@ ContinuousVariant make_variant(const std::string& spec, const app::Config& base,
     else table.load_override(kv);
   }
   // No --model: the config's model, or the shipped default, found as the daemon finds it.
-  if (model_path.empty()) model_path = app::locate_model(v.config.general.model, "actiond-eval");
+  if (model_path.empty()) model_path = app::locate_model(v.config.general.model);
   if (model_path.empty()) throw InputError("continuous: no model given (--model) and none shipped");
   auto model = std::make_shared<recognition::ActionModel>(recognition::ActionModel::load(model_path));
   model->check_fits(v.config.recognition, model_path);
