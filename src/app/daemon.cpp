@@ -7,14 +7,20 @@
 #include "actiond/core/clock.hpp"
 #include "actiond/core/error.hpp"
 #include "actiond/core/log.hpp"
+#include "actiond/io/source_uri.hpp"
 #include "actiond/recognition/action_model.hpp"
+#include "actiond/recognition/action_recognizer.hpp"
+#include "actiond/sim/synth_source.hpp"
 #include "actiond/service/event_json.hpp"
 #include "actiond/service/server.hpp"
 #include "actiond/service/systemd_notify.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <atomic>
+#include <deque>
+#include <filesystem>
 #include <csignal>
 #include <cstdio>
 #include <set>
@@ -61,9 +67,9 @@ nlohmann::json frame_line(uint64_t index, double t, const std::vector<PersonRepo
   return {{"type", "frame"}, {"frame", index}, {"t", t}, {"people", ps}};
 }
 
-service::TrackSnapshot snapshot(const PersonReport& p) {
+service::TrackSnapshot snapshot(const PersonReport& p, uint64_t track_offset) {
   service::TrackSnapshot s;
-  s.id = p.track;
+  s.id = p.track + track_offset;
   s.position = p.position;
   s.velocity = p.velocity;
   s.box_min = p.box_min;
@@ -105,7 +111,106 @@ void reload(const RunOptions& options, Config& current, service::Server* server)
   service::sd_notify("READY=1");
 }
 
+// Frames per second over the last `window_s` of wall time (0 when none came in it).
+class RateMeter {
+ public:
+  explicit RateMeter(double window_s) : window_ns_(int64_t(window_s * 1e9)) {}
+  void add(int64_t now_ns) {
+    if (first_ns_ == 0) first_ns_ = now_ns;
+    times_.push_back(now_ns);
+    trim(now_ns);
+  }
+  double rate(int64_t now_ns) {
+    trim(now_ns);
+    if (times_.empty()) return 0.0;
+    // Over the window, or over the time since the first frame while the run is younger.
+    const double span = double(std::min(window_ns_, now_ns - first_ns_)) * 1e-9;
+    return span > 0.05 ? double(times_.size()) / span : 0.0;
+  }
+
+ private:
+  void trim(int64_t now_ns) {
+    while (!times_.empty() && times_.front() <= now_ns - window_ns_) times_.pop_front();
+  }
+  int64_t window_ns_;
+  int64_t first_ns_ = 0;
+  std::deque<int64_t> times_;
+};
+
+// Per stage latency histograms (Prometheus buckets, seconds).
+struct StageHistograms {
+  static constexpr double bounds[] = {0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5};
+  std::vector<std::pair<std::string, service::StatusSnapshot::Histogram>> h;
+  StageHistograms() {
+    for (const char* name : {"perception", "tracking", "flow", "recognition", "total"}) {
+      service::StatusSnapshot::Histogram x;
+      x.bounds.assign(std::begin(bounds), std::end(bounds));
+      x.counts.assign(x.bounds.size() + 1, 0);
+      h.emplace_back(name, std::move(x));
+    }
+  }
+  void add(const StageTimes& t) {
+    const double v[] = {t.perception, t.tracking, t.flow, t.recognition, t.total};
+    for (size_t i = 0; i < h.size(); ++i) {
+      auto& x = h[i].second;
+      const size_t b = size_t(std::lower_bound(x.bounds.begin(), x.bounds.end(), v[i]) - x.bounds.begin());
+      ++x.counts[b];
+      x.sum += v[i];
+      ++x.count;
+    }
+  }
+};
+
 }  // namespace
+
+void request_daemon_stop() { g_stop = true; }
+
+std::vector<std::string> action_names(const Config& config, const recognition::ActionModel* model) {
+  if (model) return model->classes;
+  return recognition::ActionRecognizer(config.recognition, nullptr).labels();  // the global cues' labels
+}
+
+void check_webhook_actions(const service::ServiceParams& p, const std::vector<std::string>& names) {
+  for (const auto& w : p.webhooks)
+    for (const auto& a : w.actions)
+      if (std::find(names.begin(), names.end(), a) == names.end()) {
+        std::string list;
+        for (const auto& n : names)
+          if (n != "transition") list += (list.empty() ? "" : ", ") + n;
+        throw InputError("webhook '" + w.queue_name() + "': actions: '" + a +
+                         "' is not an action the model knows (" + list + ")");
+      }
+}
+
+std::vector<std::string> check_startup(const Config& config) {
+  std::vector<std::string> problems;
+  auto attempt = [&](auto&& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      problems.push_back(e.what());
+    }
+  };
+  std::shared_ptr<const recognition::ActionModel> model;
+  bool model_ok = false;
+  attempt([&] {
+    model = load_located_model(config.general.model, config.recognition, "actiond").model;
+    model_ok = true;
+  });
+  attempt([&] {
+    const io::SourceUri uri = io::parse_source_uri(config.general.input);
+    if (uri.scheme == "synth") {
+      sim::SynthSource::check_options(uri.options);
+    } else if (uri.scheme != "openni") {
+      std::error_code ec;
+      if (!std::filesystem::exists(uri.target, ec))
+        throw InputError("input '" + config.general.input + "': " + uri.target + " does not exist");
+    }
+  });
+  if (config.service.enabled) attempt([&] { service::check_service_params(config.service); });
+  if (model_ok) attempt([&] { check_webhook_actions(config.service, action_names(config, model.get())); });
+  return problems;
+}
 
 Config effective_config(const RunOptions& options) {
   Config c = options.config_path.empty() ? Config{} : load_config(options.config_path);
@@ -140,31 +245,63 @@ int run_daemon(Config config, const RunOptions& options) {
   pipeline_options.use_masks = options.use_masks;
   Pipeline pipeline(config, source->intrinsics(), model, time_base, pipeline_options);
 
+  check_webhook_actions(config.service, action_names(config, model.get()));
   std::unique_ptr<service::Server> server;
+  uint64_t track_offset = 0;  // track ids continue above the store's: `?track=` never means two people
   if (!options.headless && config.service.enabled) {
     server = std::make_unique<service::Server>(config.service, make_option_table(config).values());
     server->start();
     logger->info("serving on {} (port {})", config.service.listen, server->port());
+    const auto& prev = server->previous_run();
+    track_offset = prev.max_track;
+    // A killed run's open actions, then its open tracks, end where it was last heard of.
+    std::vector<service::Event> open = prev.open;
+    std::stable_partition(open.begin(), open.end(),
+                          [](const service::Event& e) { return e.type == service::EventType::action_started; });
+    for (service::Event e : open) {
+      e.id = 0;
+      e.type = e.type == service::EventType::track_new ? service::EventType::track_lost
+                                                         : service::EventType::action_ended;
+      e.end_time = std::max(e.start_time, prev.last_event_time);
+      e.reason = "restart";
+      e.id = server->publish(e);
+      print_line(service::to_json(e));
+    }
+    if (!prev.open.empty())
+      logger->warn("the last run ended without closing {} tracks and actions: closed now (reason \"restart\")",
+                   prev.open.size());
   }
 
-  // Capture thread: owns the source; never blocks the pipeline.
+  // Capture thread: owns the source; never blocks the pipeline. It tells the pipeline thread when
+  // the last frame arrived and whether the source failed since, which is what the status reports
+  // (a stall is no frame for stall_timeout_s; an error of a live source is a reconnect).
   FrameQueue queue(4, /*wait_when_full=*/!source->is_live());
   std::atomic<bool> source_ended{false}, source_failed{false};
-  std::string source_state = source->is_live() ? "connected" : "playing";
-  std::mutex state_mutex;
+  std::atomic<int64_t> last_frame_ns{0};
+  std::atomic<bool> error_since_frame{false};
+  const bool live = source->is_live();
   std::thread capture([&] {
+    std::string last_error;
     while (!g_stop) {
       Frame f = queue.take_free();
       io::ReadStatus st = source->next(f);
       if (st == io::ReadStatus::Frame) {
+        last_frame_ns = monotonic_ns();
+        if (error_since_frame.exchange(false)) {
+          logger->info("input: frames again");
+          last_error.clear();
+        }
         queue.push(std::move(f));
         continue;
       }
       queue.recycle(std::move(f));
       if (st == io::ReadStatus::Timeout) continue;
-      if (st == io::ReadStatus::Error && source->is_live()) {
-        std::lock_guard lock(state_mutex);
-        source_state = "disconnected";
+      if (st == io::ReadStatus::Error && live) {
+        error_since_frame = true;
+        if (std::string e = source->error(); e != last_error) {
+          logger->warn("input: {}; reconnecting", e);
+          last_error = e;
+        }
         continue;  // the reconnecting source reopens it with backoff
       }
       if (st == io::ReadStatus::Error) {
@@ -182,17 +319,34 @@ int run_daemon(Config config, const RunOptions& options) {
   int64_t last_watchdog = monotonic_ns();
   int64_t last_status = 0;
   const int64_t started_ns = monotonic_ns();
+  const int64_t stall_ns = int64_t(std::max(0.1, config.source.stall_timeout_s) * 1e9);
   double busy_s = 0;
   uint64_t frames = 0, events = 0, headless_ids = 0;
   bool finished = false;
+  RateMeter rate(5.0);
+  StageHistograms histograms;
+  bool floor_known = false;
+  double floor_height = 0, floor_tilt = 0;
+  std::string logged_state;
 
   auto emit = [&](const std::vector<service::Event>& evs) {
     for (const auto& e : evs) {
       service::Event copy = e;
-      copy.id = server ? server->publish(e) : ++headless_ids;  // headless: ids of this run
+      copy.track += track_offset;
+      copy.id = server ? server->publish(copy) : ++headless_ids;  // headless: ids of this run
       ++events;
       print_line(service::to_json(copy));
     }
+  };
+
+  // What the input is doing now (also without frames: the status is refreshed on a timer).
+  auto camera_state = [&](int64_t now) -> std::string {
+    if (finished) return source_failed ? "failed" : "ended";
+    const int64_t last = last_frame_ns;
+    if (!live) return last ? "playing" : "starting";
+    if (error_since_frame) return "reconnecting";
+    if (last == 0) return now - started_ns > stall_ns ? "stalled" : "starting";
+    return now - last > stall_ns ? "stalled" : "connected";
   };
 
   while (!g_stop) {
@@ -201,12 +355,23 @@ int run_daemon(Config config, const RunOptions& options) {
       service::sd_notify("WATCHDOG=1");  // the loop iterates at least every 100 ms: the heartbeat
       last_watchdog = monotonic_ns();
     }
+    // Waits up to 100 ms, also once the input has ended (FrameQueue::pop never returns at once
+    // on a closed queue), so the loop never spins.
     std::optional<Frame> frame = queue.pop(std::chrono::milliseconds(100));
     if (frame) {
       const int64_t t0 = monotonic_ns();
       pipeline.process(*frame);
-      busy_s += (monotonic_ns() - t0) * 1e-9;
+      const int64_t t1 = monotonic_ns();
+      busy_s += (t1 - t0) * 1e-9;
       ++frames;
+      rate.add(t1);
+      histograms.add(pipeline.times());
+      double h, tilt;
+      if (pipeline.floor_seen(h, tilt)) {
+        if (!floor_known)
+          logger->info("floor found: the camera is {:.2f} m above it, pitched down {:.1f} degrees", h, tilt);
+        floor_known = true, floor_height = h, floor_tilt = tilt;
+      }
       if (options.print_frames) print_line(frame_line(frame->index, pipeline.stream_time(), pipeline.people()));
       emit(pipeline.events());
       queue.recycle(std::move(*frame));
@@ -214,35 +379,41 @@ int run_daemon(Config config, const RunOptions& options) {
       pipeline.finish();  // the recording ended: close open actions and tracks
       emit(pipeline.events());
       finished = true;
-      std::string state = source_failed ? "failed" : "ended";
-      {
-        std::lock_guard lock(state_mutex);
-        source_state = state;
-      }
+      const std::string state = source_failed ? "failed" : "ended";
       logger->info("input {} after {} frames", state, frames);
       if (options.headless || options.exit_at_end) break;
       service::sd_notify("STATUS=input " + state + "; serving stored events");
     }
-    if (server && (frame || finished) && monotonic_ns() - last_status > 250'000'000) {
-      last_status = monotonic_ns();
+    const int64_t now = monotonic_ns();
+    if (server && now - last_status > 250'000'000) {
+      last_status = now;
       std::vector<service::TrackSnapshot> tracks;
-      for (auto& p : pipeline.people()) tracks.push_back(snapshot(p));
+      for (auto& p : pipeline.people()) tracks.push_back(snapshot(p, track_offset));
       server->update_tracks(std::move(tracks));
       service::StatusSnapshot st;
-      {
-        std::lock_guard lock(state_mutex);
-        st.camera_state = source_state;
+      st.camera_state = camera_state(now);
+      if (st.camera_state != logged_state) {
+        if (st.camera_state == "stalled")
+          logger->warn("input: no frame for {:.1f} s (stalled)", config.source.stall_timeout_s);
+        logged_state = st.camera_state;
       }
       st.camera_ok = st.camera_state == "connected" || st.camera_state == "playing" || st.camera_state == "ended";
       st.source = config.general.input;
       st.model = model_path.empty() ? "none" : model_path;
-      st.fps = busy_s > 0 ? frames / busy_s : 0;
+      // Frames over the last 5 s of wall time; 0 as soon as the input stalls or ends.
+      st.fps = st.camera_state == "connected" || st.camera_state == "playing" ? rate.rate(now) : 0.0;
       st.frames = frames;
       st.dropped_frames = queue.dropped();
       st.people = int(pipeline.people().size());
+      const int64_t last = last_frame_ns;
+      st.last_frame_age_s = last ? (now - last) * 1e-9 : -1.0;
       const auto& tm = pipeline.times();
       st.stage_latency_s = {{"perception", tm.perception}, {"tracking", tm.tracking}, {"flow", tm.flow},
                             {"recognition", tm.recognition}, {"total", tm.total}};
+      st.stage_histograms = histograms.h;
+      st.floor_found = floor_known;
+      st.camera_height_m = floor_height;
+      st.camera_tilt_deg = floor_tilt;
       server->update_status(std::move(st));
     }
   }

@@ -30,7 +30,9 @@ options:
   --fast                   do not pace a recording at its frame rate
   --exit-at-end            not headless: exit when a recording ends (default: keep serving)
   --masks                  take people from the recording's instance masks, not the detector
-  --check-config FILE      validate FILE and exit (0 = valid)
+  --check-config FILE      run every check of a start on FILE (model, input URI, token file, listen
+                           address, webhooks and their actions), without opening the camera; exit
+                           0 when the daemon would start, 2 with each problem otherwise
   --print-default-config   print the default configuration file and exit
   --log-level LEVEL        trace, debug, info, warn, error, off (overrides the config)
   --version                print the version and exit
@@ -58,8 +60,14 @@ int daemon_main(int argc, char** argv) {
         std::fputs(default_config_text().c_str(), stdout);
         return 0;
       } else if (a == "--check-config") {
+        // Everything the daemon checks at start (not only the syntax), without opening the camera.
         std::string path = value("--check-config");
-        load_config(path);
+        RunOptions check = run;
+        check.config_path = path;
+        Config config = effective_config(check);
+        const auto problems = check_startup(config);
+        for (const auto& p : problems) std::fprintf(stderr, "actiond: %s: %s\n", path.c_str(), p.c_str());
+        if (!problems.empty()) return 2;
         std::printf("%s: valid\n", path.c_str());
         return 0;
       } else if (a == "--config") {

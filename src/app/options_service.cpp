@@ -86,7 +86,7 @@ std::string dump_webhooks(const std::vector<service::WebhookParams>& hooks) {
            "# url = \"https://alerts.example.com/actiond\"\n"
            "# secret = \"whsec_MfKQ9r8GKYqrTwjUPD8ILPZIo2LaLaSw\"  # Standard Webhooks signing secret\n"
            "# events = [\"action_started\", \"action_ended\"]  # track_new track_lost action_started action_ended\n"
-           "# actions = [\"falling\", \"pointing\"]  # empty = every action\n"
+           "# actions = [\"sitting_down\", \"pointing\"]  # the model's classes; empty = every action\n"
            "# min_confidence = 0.6\n"
            "# min_duration_s = 0.0                # > 0: only events that lasted this long (action_ended)\n"
            "# verify_tls = true\n"
@@ -121,7 +121,14 @@ void bind_service_options(OptionTable& t, service::ServiceParams& p) {
   t.add("max_uri_bytes", p.max_uri_bytes, 64, 65536, "longest request target, bytes (longer: 414)");
   t.add("request_timeout_s", p.request_timeout_s, 1, 3600,
         "a connection must complete each request within this many seconds (slow clients are cut off)");
-  t.add("max_connections", p.max_connections, 1, 65536, "open HTTP connections at most (WebSocket clients apart)");
+  t.add("header_timeout_s", p.header_timeout_s, 1, 3600,
+        "a new connection must send its first request head within this many seconds (idle ones are closed)");
+  t.add("max_connections", p.max_connections, 1, 65536,
+        "open HTTP connections with a request at most (WebSocket clients and not-yet-talking ones apart)");
+  t.add("http_buffer_bytes", p.http_buffer_bytes, 4096, 64 << 20,
+        "per connection: pipelined request bytes waiting to be parsed; reading pauses above it");
+  t.add("accept_pause_ms", p.accept_pause_ms, 10, 60000,
+        "out of file descriptors: stop accepting for this long, then try again (counted, logged once a minute)");
   t.add_custom("webhooks", "alert webhooks: JSON POST with Standard Webhooks signatures, retried with backoff",
                [&p](const toml::node& n) -> std::string {
                  auto* arr = n.as_array();
@@ -151,12 +158,16 @@ void bind_service_options(OptionTable& t, service::ServiceParams& p) {
         {"normal", "full"});
   t.add("retention_days", p.retention_days, 0.0, 36500.0, "delete events older than this (0 = keep forever)");
   t.add("retention_max_mb", p.retention_max_mb, 0, 1 << 20, "and delete the oldest while larger than this (0 = no limit)");
+  t.add("max_mb", p.store_max_mb, 0.0, double(1 << 20),
+        "hard limit of the store file (0 = the disk): beyond it commits fail as on a full disk and events wait in memory");
 
   t.section("service.webhook_delivery", "how webhooks are delivered (every endpoint)");
   t.add("timeout_s", p.webhook_timeout_s, 1, 600, "per attempt: connect, send, response");
-  t.add("max_attempts", p.webhook_max_attempts, 1, 1000, "attempts before a delivery fails for good (counted, logged)");
+  t.add("max_attempts", p.webhook_max_attempts, 1, 1000, "attempts before a delivery fails for good (counted, logged); the default schedule spans ~28 h");
   t.add("backoff_initial_s", p.webhook_backoff_initial_s, 0.01, 3600.0, "delay before the first retry; doubles each time");
   t.add("backoff_max_s", p.webhook_backoff_max_s, 0.01, 86400.0, "cap of the retry delay");
+  t.add("retry_after_max_s", p.webhook_retry_after_max_s, 0.0, 86400.0,
+        "honour a receiver's Retry-After (429, 503) up to this many seconds");
   t.add("queue_max", p.webhook_queue_max, 1, 10000000, "deliveries waiting per endpoint at most (the oldest fail beyond)");
 }
 

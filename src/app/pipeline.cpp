@@ -10,6 +10,7 @@
 #include "actiond/tracking/tracker.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 
@@ -311,6 +312,14 @@ const StageCounts& Pipeline::counts() const { return impl_->counts; }
 double Pipeline::stream_time() const { return impl_->t; }
 uint64_t Pipeline::people_seen() const { return impl_->people_seen; }
 bool Pipeline::ground_found() const { return impl_->perception.ground().found(); }
+bool Pipeline::floor_seen(double& camera_height_m, double& tilt_deg) const {
+  const auto& g = impl_->perception.ground();
+  using Source = perception::GroundPlane::Source;
+  if (g.source() != Source::Ransac && g.source() != Source::Refined) return false;
+  camera_height_m = g.plane().d;
+  tilt_deg = std::asin(std::clamp(-double(g.plane().normal.z()), -1.0, 1.0)) * 57.29577951308232;
+  return true;
+}
 void Pipeline::finish() { impl_->finish(); }
 const flow::FlowCloud* Pipeline::flow_of(uint32_t track) const {
   for (const auto& in : impl_->inputs)

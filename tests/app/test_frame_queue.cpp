@@ -2,6 +2,7 @@
 
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <thread>
 
 using namespace actiond;
@@ -81,4 +82,14 @@ TEST_CASE("close releases a producer waiting for room") {
   q.close();
   producer.join();
   CHECK(q.dropped() == 0);
+}
+
+TEST_CASE("pop on a closed, empty queue waits its timeout instead of returning at once (no busy loop)") {
+  app::FrameQueue q(4);
+  q.close();
+  // 20 polls of 50 ms: about a second of waiting, not 20 immediate returns.
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 20; ++i) CHECK_FALSE(q.pop(50ms).has_value());
+  CHECK(std::chrono::steady_clock::now() - t0 >= 900ms);
+  CHECK(q.closed_and_empty());
 }

@@ -55,10 +55,11 @@ class FrameQueue {
     cv_.notify_one();
   }
 
-  // Waits up to `timeout` for a frame; nullopt on timeout or once closed and empty.
+  // Waits up to `timeout` for a frame; nullopt on timeout. Once closed and empty it still waits
+  // the whole timeout (nothing can come any more), so a consumer that keeps polling does not spin.
   std::optional<Frame> pop(std::chrono::milliseconds timeout) {
     std::unique_lock lock(mutex_);
-    cv_.wait_for(lock, timeout, [&] { return count_ > 0 || closed_; });
+    cv_.wait_for(lock, timeout, [&] { return count_ > 0; });
     if (count_ == 0) return std::nullopt;
     Frame f = std::move(ring_[head_]);
     head_ = (head_ + 1) % capacity_, --count_;

@@ -73,6 +73,9 @@ class Pipeline {
   double stream_time() const;                           // seconds since the first frame
   uint64_t people_seen() const;                         // distinct confirmed tracks so far
   bool ground_found() const;
+  // The floor the detector saw this frame (not only the configured mounting): the camera's height
+  // above it (metres) and how far it is pitched down (degrees); false when it saw none.
+  bool floor_seen(double& camera_height_m, double& tilt_deg) const;
   // This frame's flow of a track (null when it has none), for the training and view tools.
   const flow::FlowCloud* flow_of(uint32_t track) const;
   // The depth-image pixels (row * width + col) of a track's detection in this frame, appended
