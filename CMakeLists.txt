@@ -182,8 +182,10 @@ if(ACTIOND_TESTS)
 endif()
 
 if(ACTIOND_FUZZ)
-  # tests/fuzz/<name>.cpp becomes fuzz_<name> (libFuzzer's main). The targets exercise readers of the
-  # io module only, so they link that module, not the whole daemon.
+  # tests/fuzz/<name>.cpp becomes fuzz_<name> (libFuzzer's main). The targets exercise the readers of
+  # the io module and the service's request guard and WebSocket frame parser, so they link those
+  # two modules, not the whole daemon. tools/check runs each on tests/fuzz/corpus/<name>/ briefly,
+  # tools/fuzz for a minute each.
   file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/*.cpp)
   add_custom_target(fuzz)
   foreach(src ${fuzz_srcs})
@@ -191,7 +193,7 @@ if(ACTIOND_FUZZ)
     add_executable(fuzz_${name} ${src})
     target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
-    target_link_libraries(fuzz_${name} PRIVATE actiond_io)
+    target_link_libraries(fuzz_${name} PRIVATE actiond_io actiond_service)
     add_dependencies(fuzz fuzz_${name})
   endforeach()
 endif()
