@@ -286,19 +286,20 @@ int run_daemon(Config config, const RunOptions& options) {
     logger->info("serving on {} (port {})", config.service.listen, server->port());
     const auto& prev = server->previous_run();
     track_offset = prev.max_track;
-    // A killed run's open actions, then its open tracks, end where it was last heard of.
-    std::vector<service::Event> open = prev.open;
-    std::stable_partition(open.begin(), open.end(),
-                          [](const service::Event& e) { return e.type == service::EventType::action_started; });
-    for (service::Event e : open) {
-      e.id = 0;
-      e.type = e.type == service::EventType::track_new ? service::EventType::track_lost
-                                                         : service::EventType::action_ended;
-      e.end_time = std::max(e.start_time, prev.last_event_time);
-      e.reason = "restart";
-      e.id = server->publish(e);
-      print_line(service::to_json(e));
-    }
+    // A killed run's open actions, then its open tracks, end where it was last heard of. (Two
+    // passes, not std::stable_partition: its temporary buffer comes from the nothrow operator new,
+    // which the allocation-counting tests do not replace.)
+    for (const bool actions : {true, false})
+      for (service::Event e : prev.open) {
+        if ((e.type == service::EventType::action_started) != actions) continue;
+        e.id = 0;
+        e.type = e.type == service::EventType::track_new ? service::EventType::track_lost
+                                                           : service::EventType::action_ended;
+        e.end_time = std::max(e.start_time, prev.last_event_time);
+        e.reason = "restart";
+        e.id = server->publish(e);
+        print_line(service::to_json(e));
+      }
     if (!prev.open.empty())
       logger->warn("the last run ended without closing {} tracks and actions: closed now (reason \"restart\")",
                    prev.open.size());

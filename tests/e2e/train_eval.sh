@@ -21,7 +21,18 @@ out=$("$build_dir/actiond-train" --manifest "$tmp/data/manifest.json" --masks --
 echo "$out"
 # 6 clips, each with two turned copies: 18 training sequences.
 grep -q "on 6 clips (and 12 turned copies)" <<<"$out" || { echo "FAIL: expected 6 clips and 12 turned copies"; exit 1; }
-grep -q '"augment_turn_deg":15.0' "$tmp/model.json" || { echo "FAIL: the model does not record augment_turn_deg"; exit 1; }
+# The model file is CBOR: the key's text, then 15.0 as a CBOR float (half, single or double).
+python3 - "$tmp/model.json" <<'PY' || { echo "FAIL: the model does not record augment_turn_deg"; exit 1; }
+import struct, sys
+data = open(sys.argv[1], "rb").read()
+key = b"augment_turn_deg"
+i = data.find(key)
+assert i >= 0, "no augment_turn_deg key"
+v = data[i + len(key):]
+value = {0xF9: lambda: struct.unpack(">e", v[1:3])[0], 0xFA: lambda: struct.unpack(">f", v[1:5])[0],
+         0xFB: lambda: struct.unpack(">d", v[1:9])[0]}[v[0]]()
+assert value == 15.0, value
+PY
 # The daemon runs the model with the config it was trained with, and refuses it with the default one.
 clip="$tmp/data/a01_hand_waving_r1.rgbd"
 if "$build_dir/actiond" --headless --fast --masks --model "$tmp/model.json" --input "$clip" >"$tmp/err.txt" 2>&1; then

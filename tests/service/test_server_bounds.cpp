@@ -16,6 +16,11 @@ using namespace actiond::service;
 using actiond::test::eventually;
 using actiond::test::http_get;
 
+// AddressSanitizer keeps freed blocks in a quarantine (256 MB by default), which the RSS bounds
+// below would count as growth; a small quarantine keeps its use-after-free checks and lets RSS
+// measure the server. (Release: the pipelined flood grows RSS by 0 MB; ASan, default: 304 MB.)
+extern "C" const char* __asan_default_options() { return "quarantine_size_mb=8"; }
+
 namespace {
 
 long rss_kb() {
