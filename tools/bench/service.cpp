@@ -716,7 +716,7 @@ int daemon_load(const Options& o) {
       {"dropped_frames", sm.value("dropped_frames", uint64_t(0))},
       {"dropped_frames_metric", metric_value(metrics, "actiond_dropped_frames_total")},
       {"pipeline_fps", sm.value("fps", 0.0)},
-      {"stage_total_ms", metric_value(metrics, "actiond_stage_latency_seconds{stage=\"total\"}") * 1e3},
+      {"stage_total_ms", metric_value(metrics, "actiond_stage_latency_recent_seconds{stage=\"total\"}") * 1e3},
       {"play_seconds", play_s},
       {"recording_seconds", dout.frames.empty() ? 0.0 : dout.frames.back().first},
       {"frame_late_ms_p50", percentile(late_ms, 0.5)},
