@@ -16,7 +16,10 @@ TEST_CASE("daemon status: a camera stall is reported (503, fps 0) and the recove
   auto h = wait_health(d.port, [](const Health& h) { return camera(h) == "connected" && fps(h) > 0; }, 60);
   REQUIRE(camera(h) == "connected");
   CHECK(h.status == 200);
-  CHECK(fps(h) <= 36.0);  // a 30 fps camera: a rate over wall time, never more than it delivers
+  // A 30 fps camera: a rate over wall time, near what it delivers (the old figure, frames over busy
+  // seconds, read 133-790 here); the first seconds' window is short, so a catch-up burst of the
+  // synthetic camera reads a little above 30 (36.2 seen under ASan).
+  CHECK(fps(h) <= 45.0);
   h = wait_health(d.port, [](const Health& h) { return camera(h) == "stalled"; }, 30);
   CHECK(camera(h) == "stalled");
   CHECK(h.status == 503);

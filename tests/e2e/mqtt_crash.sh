@@ -42,7 +42,7 @@ wait_for 60 "events of the second run" bash -c "[ \$(grep -c '\"id\"' '$tmp/d2.o
 kill -9 "$d2"
 wait "$d2" 2>/dev/null || true
 # What the store committed (an event printed in the last instant before the kill may not be).
-first=$(event_ids "$tmp/d2.out" | head -n 1)
+first=$(event_ids "$tmp/d2.out" | sed -n 1p)  # sed reads to the end: no broken pipe for python
 stored_ids() { python3 -c "import sqlite3,sys; [print(r[0]) for r in sqlite3.connect(sys.argv[1]).execute(sys.argv[2])]" \
   "$tmp/cam-crash-events.db" "$1"; }
 stored_ids "SELECT id FROM events WHERE id >= $first ORDER BY id" >"$tmp/queued.txt"
