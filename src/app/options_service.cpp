@@ -155,7 +155,7 @@ void bind_service_options(OptionTable& t, service::ServiceParams& p) {
   t.add("sync", p.store_sync, "normal: commits survive a killed process; full: also power loss (fsync per commit)",
         {"normal", "full"});
   t.add("retention_days", p.retention_days, 0.0, 36500.0, "delete events older than this (0 = keep forever)");
-  t.add("retention_max_mb", p.retention_max_mb, 0, 1 << 20, "and delete the oldest while larger than this (0 = no limit)");
+  t.add("retention_max_mb", p.retention_max_mb, 0, 1 << 20, "and while larger than this delete the oldest snapshots, then events (those a webhook still waits for last; 0 = no limit)");
   t.add("max_mb", p.store_max_mb, 0.0, double(1 << 20),
         "hard limit of the store file (0 = the disk): beyond it commits fail as on a full disk and events wait in memory");
 

@@ -415,7 +415,7 @@ void EventStore::set_max_bytes(int64_t bytes) {
 }
 
 size_t EventStore::apply_retention(double now, double max_age_s, int64_t max_bytes) {
-  size_t deleted = 0;
+  size_t deleted = 0, pictures = 0;
   if (max_age_s > 0) {
     Statement s(db_, path_, "DELETE FROM events WHERE time < ?1");
     s.bind(1, now - max_age_s);
@@ -423,19 +423,38 @@ size_t EventStore::apply_retention(double now, double max_age_s, int64_t max_byt
     deleted += size_t(sqlite3_changes(db_));
   }
   if (max_bytes > 0) {
-    // Delete the oldest tenth (at least 100 rows) at a time until the data fits.
-    for (int guard = 0; guard < 100 && size_bytes() > max_bytes; ++guard) {
-      size_t n = count();
-      if (n == 0) break;
-      Statement s(db_, path_, "DELETE FROM events WHERE id IN (SELECT id FROM events ORDER BY id LIMIT ?1)");
-      s.bind(1, int64_t(std::max<size_t>(100, n / 10)));
-      s.run();
-      deleted += size_t(sqlite3_changes(db_));
-    }
+    // Over the size limit, give up what matters least first: the oldest pictures (an event
+    // without its snapshot is still the event), then the oldest events nobody waits for, and
+    // only when that is not enough the oldest events a webhook has not yet received (a receiver
+    // away longer than the store can hold). Each step takes a tenth (at least 100 rows) at a time.
+    auto shrink = [&](const char* sql, size_t rows) {
+      size_t done = 0;
+      for (int guard = 0; guard < 100 && size_bytes() > max_bytes; ++guard) {
+        Statement s(db_, path_, sql);
+        s.bind(1, int64_t(std::max<size_t>(100, rows / 10)));
+        s.run();
+        const size_t n = size_t(sqlite3_changes(db_));
+        if (n == 0) break;
+        done += n;
+      }
+      return done;
+    };
+    pictures = shrink("DELETE FROM event_snapshots WHERE event_id IN "
+                      "(SELECT event_id FROM event_snapshots ORDER BY event_id LIMIT ?1)",
+                      count());
+    deleted += shrink("DELETE FROM events WHERE id IN (SELECT id FROM events WHERE id NOT IN "
+                      "(SELECT event_id FROM webhook_queue) ORDER BY id LIMIT ?1)",
+                      count());
+    const size_t waiting = shrink("DELETE FROM events WHERE id IN (SELECT id FROM events ORDER BY id LIMIT ?1)", count());
+    if (waiting)
+      log::get("service")->warn(
+          "event store: over its size limit, retention deleted {} events still waiting for a webhook delivery",
+          waiting);
+    deleted += waiting;
   }
-  if (deleted) {
+  if (deleted || pictures) {
     exec("PRAGMA incremental_vacuum");
-    log::get("service")->info("event store: retention deleted {} events", deleted);
+    log::get("service")->info("event store: retention deleted {} events and {} snapshots", deleted, pictures);
   }
   return deleted;
 }

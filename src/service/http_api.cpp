@@ -163,6 +163,8 @@ std::vector<EventType> parse_types(const HttpQuery& q) {
 }
 
 // The problems that keep events from a consumer; none = healthy.
+constexpr double kMqttAwayProblemS = 30;
+
 std::vector<std::string> health_problems(const ApiContext& c) {
   std::vector<std::string> out;
   const auto& s = c.status;
@@ -178,6 +180,11 @@ std::vector<std::string> health_problems(const ApiContext& c) {
   if (c.store_state != "ok") out.push_back("event store " + c.store_state + ": " + c.store_error);
   for (const auto& w : c.webhooks)
     if (w.state == "disabled") out.push_back("webhook '" + w.name + "' disabled: " + w.last_error);
+  // A broker away for a moment (a restart, a reconnect) is what the store's queue is for; one
+  // away for longer means MQTT consumers are not getting events.
+  if (s.mqtt_enabled && !s.mqtt.connected && s.mqtt.disconnected_s > kMqttAwayProblemS)
+    out.push_back(fmt::format("MQTT broker not connected for {:.0f} s ({} events queued in the store)",
+                              s.mqtt.disconnected_s, s.mqtt.queued));
   return out;
 }
 
@@ -210,6 +217,11 @@ HttpResponse get_health(const ApiContext& c) {
                        {"waiting", c.metrics.events_waiting}}},
             {"stream", {{"clients", c.metrics.ws_clients}}},
             {"webhooks", hooks},
+            {"mqtt", s.mqtt_enabled ? json{{"connected", s.mqtt.connected},
+                                           {"disconnected_s", s.mqtt.disconnected_s},
+                                           {"queued", s.mqtt.queued},
+                                           {"acknowledged", s.mqtt.events_acked}}
+                                    : json(nullptr)},
             {"uptime_s", c.uptime_s},
             {"version", kVersion}};
   return json_response(ok ? 200 : 503, j);
@@ -576,6 +588,27 @@ std::string prometheus_metrics(const ApiContext& c) {
   o += fmt::format("actiond_store_commit_failures_total {}\n", m.store_failures);
   metric("actiond_events_waiting", "gauge", "events published but not yet committed");
   o += fmt::format("actiond_events_waiting {}\n", m.events_waiting);
+  if (s.mqtt_enabled) {
+    const auto& q = s.mqtt;
+    metric("actiond_mqtt_connected", "gauge", "1 while a session with the MQTT broker is up");
+    o += fmt::format("actiond_mqtt_connected {}\n", q.connected ? 1 : 0);
+    metric("actiond_mqtt_disconnected_seconds", "gauge", "seconds without a broker session (0 while connected)");
+    o += fmt::format("actiond_mqtt_disconnected_seconds {:.3f}\n", q.disconnected_s);
+    metric("actiond_mqtt_connects_total", "counter", "sessions with the broker begun");
+    o += fmt::format("actiond_mqtt_connects_total {}\n", q.connects);
+    metric("actiond_mqtt_connect_failures_total", "counter", "connection attempts that failed (refused, unreachable, TLS, auth)");
+    o += fmt::format("actiond_mqtt_connect_failures_total {}\n", q.connect_failures);
+    metric("actiond_mqtt_events_sent_total", "counter", "event messages handed to the broker");
+    o += fmt::format("actiond_mqtt_events_sent_total {}\n", q.events_sent);
+    metric("actiond_mqtt_events_acked_total", "counter", "event messages the broker acknowledged");
+    o += fmt::format("actiond_mqtt_events_acked_total {}\n", q.events_acked);
+    metric("actiond_mqtt_events_skipped_total", "counter", "events skipped because more than mqtt.queue_max waited");
+    o += fmt::format("actiond_mqtt_events_skipped_total {}\n", q.events_skipped);
+    metric("actiond_mqtt_events_queued", "gauge", "events in the store not yet acknowledged by the broker");
+    o += fmt::format("actiond_mqtt_events_queued {}\n", q.queued);
+    metric("actiond_mqtt_state_messages_total", "counter", "retained state messages sent (tracks, counts, availability, discovery)");
+    o += fmt::format("actiond_mqtt_state_messages_total {}\n", q.state_messages);
+  }
   return o;
 }
 

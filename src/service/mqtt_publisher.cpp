@@ -81,6 +81,7 @@ struct MqttPublisher::Impl {
   std::atomic<bool> connected{false};
   std::atomic<uint64_t> connects{0}, connect_failures{0}, events_sent{0}, events_acked{0}, events_skipped{0},
       state_messages{0}, cursor_now{0};
+  std::atomic<double> down_since{0};  // mqtt_mono_s() when the session was lost (or start())
 
   // The thread's own (callbacks run on it too).
   mosquitto* mosq = nullptr;
@@ -168,6 +169,7 @@ void MqttPublisher::start() {
     s.password = read_mqtt_password_file(s.p.password_file);
   }
 
+  s.down_since = mqtt_mono_s();
   std::call_once(mosquitto_init_once, [] { mosquitto_lib_init(); });
   s.mosq = mosquitto_new(s.client_id.c_str(), /*clean_session=*/true, &s);
   if (!s.mosq) fail("mqtt: cannot create the client (client_id '" + s.client_id + "')");
@@ -286,6 +288,11 @@ MqttCounters MqttPublisher::counters() const {
   c.events_skipped = s.events_skipped;
   c.state_messages = s.state_messages;
   c.cursor = s.cursor_now;
+  {
+    std::lock_guard lock(s.mu);
+    c.queued = s.notified > c.cursor ? s.notified - c.cursor : 0;
+  }
+  c.disconnected_s = c.connected || !s.running ? 0.0 : mqtt_mono_s() - s.down_since;
   return c;
 }
 
@@ -334,6 +341,7 @@ void MqttPublisher::Impl::attempt_connect(double now) {
 }
 
 void MqttPublisher::Impl::connection_lost(double now) {
+  if (connected) down_since = now;
   if (connected) {
     log::get("mqtt")->warn("mqtt: connection to {}:{} lost; events queue in the store ({} in flight)", p.host,
                            p.port, inflight.size());

@@ -326,7 +326,13 @@ void Server::Impl::process_inbox(bool all) {
   while (more) {
     std::vector<Event> batch;
     if (!uncommitted.empty()) {
-      batch.swap(uncommitted);  // a failed commit is retried alone: the inbox stays bounded
+      // A failed commit is retried before anything newer (the inbox stays bounded); a full store
+      // retries its oldest half alone, since a batch larger than the room left would never fit.
+      std::lock_guard lock(mu);
+      const size_t n = store_state == "full" ? std::max<size_t>(1, uncommitted.size() / 2) : uncommitted.size();
+      batch.assign(std::make_move_iterator(uncommitted.begin()),
+                   std::make_move_iterator(uncommitted.begin() + ptrdiff_t(n)));
+      uncommitted.erase(uncommitted.begin(), uncommitted.begin() + ptrdiff_t(n));
     } else {
       std::lock_guard lock(mu);
       const size_t n = std::min(inbox.size(), round_events());
@@ -340,8 +346,10 @@ void Server::Impl::process_inbox(bool all) {
     try {
       store->commit(batch, deliveries);  // committed before anyone hears of them
     } catch (const std::exception& e) {
-      store_failed(e.what(), batch.size());
-      uncommitted = std::move(batch);
+      store_failed(e.what(), batch);
+      std::lock_guard lock(mu);
+      uncommitted.insert(uncommitted.begin(), std::make_move_iterator(batch.begin()),
+                         std::make_move_iterator(batch.end()));
       return;
     }
     if (store_state != "ok") {
@@ -368,8 +376,10 @@ void Server::Impl::process_inbox(bool all) {
 }
 
 // A failed commit: the state /health reports, a log line at most every 30 s, and on a full store
-// (the disk, or service.store.max_mb) retention runs at once so that space comes back.
-void Server::Impl::store_failed(const std::string& what, size_t events) {
+// (the disk, or service.store.max_mb) room is made at once for `waiting`, the events that failed:
+// their pictures are given up (retention gives up the stored ones first too), and retention runs
+// down to 90 % of the hard limit less what they need.
+void Server::Impl::store_failed(const std::string& what, std::vector<Event>& waiting) {
   ++store_failures;
   const bool full = what.find("full") != std::string::npos;
   store_state = full ? "full" : "failing";
@@ -377,22 +387,27 @@ void Server::Impl::store_failed(const std::string& what, size_t events) {
   const double now = mono_s();
   if (now - last_store_log >= 30.0) {
     log::get("service")->error("event store: commit of {} events failed ({} failures in all), retrying every second: {}",
-                               events, store_failures.load(), what);
+                               waiting.size(), store_failures.load(), what);
     last_store_log = now;
   }
-  if (full && now - last_full_retention >= 5.0) {
-    last_full_retention = now;
-    try {
-      int64_t limit = int64_t(p.retention_max_mb) * 1024 * 1024;
-      if (p.store_max_mb > 0) {
-        const int64_t hard = int64_t(p.store_max_mb * 1024 * 1024 * 0.9);
-        limit = limit > 0 ? std::min(limit, hard) : hard;
-      }
-      retention_deleted += store->apply_retention(wall_seconds(), p.retention_days * 86400.0, limit);
-      store_events = store->count();
-    } catch (const std::exception& e) {
-      log::get("service")->debug("event store: retention on a full store failed: {}", e.what());
+  if (!full) return;
+  size_t pictures = 0;
+  for (Event& e : waiting)
+    if (!e.snapshot_png.empty()) std::string().swap(e.snapshot_png), ++pictures;
+  if (pictures) log::get("service")->warn("event store full: {} waiting events keep no snapshot", pictures);
+  if (now - last_full_retention < 5.0) return;
+  last_full_retention = now;
+  try {
+    int64_t limit = int64_t(p.retention_max_mb) * 1024 * 1024;
+    if (p.store_max_mb > 0) {
+      const int64_t hard = int64_t(p.store_max_mb * 1024 * 1024);
+      const int64_t room = std::max<int64_t>(hard / 10, hard * 9 / 10 - 2048 * int64_t(waiting.size()));
+      limit = limit > 0 ? std::min(limit, room) : room;
     }
+    retention_deleted += store->apply_retention(wall_seconds(), p.retention_days * 86400.0, limit);
+    store_events = store->count();
+  } catch (const std::exception& e) {
+    log::get("service")->debug("event store: retention on a full store failed: {}", e.what());
   }
 }
 

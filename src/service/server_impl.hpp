@@ -94,7 +94,7 @@ struct Server::Impl {
   uint64_t accept_errors_logged = 0;
   double last_full_retention = -1e9;
   void on_accept_error();
-  void store_failed(const std::string& what, size_t events);
+  void store_failed(const std::string& what, std::vector<Event>& waiting);
   double last_retention = 0, last_ping = 0;
   bool shutting_down = false;
   double shutdown_deadline = 0;

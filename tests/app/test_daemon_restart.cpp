@@ -41,7 +41,7 @@ TEST_CASE("restart: track ids continue above the store's; the killed run's open 
     REQUIRE(camera(h) == "connected");
     // Until the new run has a track of its own.
     nlohmann::json events;
-    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);  // a sanitizer build is slow
     bool new_track = false;
     while (!new_track && std::chrono::steady_clock::now() < end) {
       events = nlohmann::json::parse(http_get(d.port, "/api/v1/events?order=asc&limit=1000").body, nullptr, false);

@@ -26,6 +26,11 @@ daemon=$!
 pids+=("$daemon")
 
 wait_for 60 "3 events through the broker" lines_at_least "$tmp/sub.txt" 3
+api=$(grep -o 'listening on 127.0.0.1:[0-9]*' "$tmp/d.err" | head -1 | sed 's/.*://')
+metric() {  # $1 sample name: its value on the daemon's /metrics (the camera's label stripped)
+  curl -s "http://127.0.0.1:$api/metrics" | sed -n "s/^$1{[^}]*} //p"
+}
+[ "$(metric actiond_mqtt_connected)" = 1 ] || { echo "FAIL: actiond_mqtt_connected is not 1 while connected"; exit 1; }
 kill -TERM "$broker_pid"
 wait "$broker_pid" 2>/dev/null || true
 before=$(event_ids "$tmp/d.out" | wc -l)
@@ -34,9 +39,15 @@ during=$(( $(event_ids "$tmp/d.out" | wc -l) - before ))
 echo "broker down 10 s: the daemon made $during events meanwhile ($before before)"
 [ "$during" -gt 0 ] || { echo "FAIL: no event while the broker was down (the test proves nothing)"; exit 1; }
 grep -q "lost" "$tmp/d.err" || { echo "FAIL: the daemon did not notice the broker leaving"; cat "$tmp/d.err"; exit 1; }
+queued=$(metric actiond_mqtt_events_queued)
+echo "/metrics during the outage: connected $(metric actiond_mqtt_connected), $queued events queued"
+[ "$(metric actiond_mqtt_connected)" = 0 ] && [ "$queued" -gt 0 ] ||
+  { echo "FAIL: /metrics does not show the broker away and the queue"; exit 1; }
 start_broker "$tmp/broker.conf" "$tmp/broker2.log"
 total=$(event_ids "$tmp/d.out" | wc -l)
 wait_for 30 "the backlog after the restart" lines_at_least "$tmp/sub.txt" "$total"
+new_session() { [ "$(metric actiond_mqtt_connected)" = 1 ] && [ "$(metric actiond_mqtt_connects_total)" -ge 2 ]; }
+wait_for 5 "the new session on /metrics" new_session
 kill -TERM "$daemon"
 wait "$daemon" || { echo "FAIL: the daemon exited with $?"; cat "$tmp/d.err"; exit 1; }
 event_ids "$tmp/d.out" >"$tmp/ids.txt"

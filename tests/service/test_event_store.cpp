@@ -117,6 +117,37 @@ TEST_CASE("retention deletes by age and by size") {
   CHECK(s.query({}).front().id == 20000);    // the newest stayed
 }
 
+TEST_CASE("over its size limit, the store gives up pictures, then events nobody waits for, then the rest") {
+  auto dir = test::scratch_dir("store_retention_order");
+  EventStore s((dir / "events.db").string());
+  std::vector<Event> batch;
+  std::vector<WebhookDelivery> waiting;
+  for (uint64_t i = 1; i <= 3000; ++i) {
+    batch.push_back(make_event(i, EventType::action_started, i, "walking", double(i)));
+    if (i % 10 == 0) batch.back().snapshot_png = std::string(2000, 'p');
+    if (i <= 200) waiting.push_back({"hook", i, 1, 0.0});  // the oldest 200: their receiver is away
+  }
+  s.commit(batch, waiting);
+  const int64_t full = s.size_bytes();
+  // A limit the events alone fit in: only pictures go.
+  s.apply_retention(0.0, 0.0, full * 2 / 3);
+  CHECK(s.count() == 3000);
+  CHECK_FALSE(s.snapshot(10).has_value());
+  // Tighter: events go, oldest first, but not the ones a webhook still waits for.
+  s.apply_retention(0.0, 0.0, full / 5);
+  CHECK(s.size_bytes() <= full / 5);
+  CHECK(s.count() < 3000);
+  CHECK(s.get(1).has_value());
+  CHECK(s.get(200).has_value());
+  CHECK_FALSE(s.get(201).has_value());
+  CHECK(s.get(3000).has_value());
+  CHECK(s.pending_deliveries().size() == 200);
+  // Too small even for what waits: the oldest go anyway (and are logged).
+  s.apply_retention(0.0, 0.0, full / 100);
+  CHECK_FALSE(s.get(1).has_value());
+  CHECK(s.pending_deliveries().size() < 200);
+}
+
 TEST_CASE("the webhook queue lives in the store and follows its events") {
   auto dir = test::scratch_dir("store_queue");
   const std::string path = (dir / "events.db").string();

@@ -120,6 +120,54 @@ TEST_CASE("REST: every endpoint on a real server") {
   CHECK(server.publish(test::sample_event(EventType::track_new, 1, "")) == 0);  // stopped: refused
 }
 
+TEST_CASE("REST: the MQTT publisher in /health and /metrics; a broker away for long is a problem") {
+  auto p = test::loopback_params("rest_mqtt");
+  Server server(p);
+  server.start();
+  const int port = server.port();
+  StatusSnapshot st;
+  st.camera_state = "connected";
+  st.camera_ok = true;
+  server.update_status(st);
+  auto hj = json_of(http_get(port, "/api/v1/health"));
+  CHECK(hj["mqtt"].is_null());  // [mqtt] off: no block, no metrics
+  CHECK(http_get(port, "/metrics").body.find("actiond_mqtt_") == std::string::npos);
+
+  st.mqtt_enabled = true;
+  st.mqtt.connected = false;
+  st.mqtt.connects = 1;
+  st.mqtt.connect_failures = 4;
+  st.mqtt.events_acked = 40;
+  st.mqtt.queued = 12;
+  st.mqtt.disconnected_s = 5;  // a broker restart: the store queues, nothing to report yet
+  server.update_status(st);
+  auto h = http_get(port, "/api/v1/health");
+  CHECK(h.status == 200);
+  hj = json_of(h);
+  CHECK(hj["mqtt"]["connected"] == false);
+  CHECK(hj["mqtt"]["queued"] == 12);
+  CHECK(hj["mqtt"]["acknowledged"] == 40);
+  auto m = http_get(port, "/metrics").body;
+  CHECK(m.find("actiond_mqtt_connected 0\n") != std::string::npos);
+  CHECK(m.find("actiond_mqtt_events_queued 12\n") != std::string::npos);
+  CHECK(m.find("actiond_mqtt_connect_failures_total 4\n") != std::string::npos);
+  CHECK(m.find("# TYPE actiond_mqtt_events_acked_total counter") != std::string::npos);
+
+  st.mqtt.disconnected_s = 45;
+  server.update_status(st);
+  h = http_get(port, "/api/v1/health");
+  CHECK(h.status == 503);
+  const std::string problem = json_of(h)["problems"][0];
+  CHECK(problem.find("MQTT broker not connected for 45 s (12 events queued") == 0);
+
+  st.mqtt.connected = true;
+  st.mqtt.disconnected_s = 0;
+  server.update_status(st);
+  CHECK(http_get(port, "/api/v1/health").status == 200);
+  CHECK(http_get(port, "/metrics").body.find("actiond_mqtt_connected 1\n") != std::string::npos);
+  server.stop();
+}
+
 TEST_CASE("REST: errors are JSON with the right status") {
   auto p = test::loopback_params("rest_errors");
   p.max_body_bytes = 64;

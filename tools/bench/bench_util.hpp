@@ -13,6 +13,23 @@
 
 namespace actiond::bench {
 
+// The value of an unlabelled sample in a Prometheus text page: `name VALUE`, or
+// `name{name="cam-00"} VALUE` (the daemon puts its camera's name on every sample); -1 if absent.
+inline double prometheus_sample(const std::string& page, const std::string& name) {
+  for (size_t at = page.find("\n" + name); at != std::string::npos; at = page.find("\n" + name, at + 1)) {
+    size_t v = at + 1 + name.size();
+    if (v < page.size() && page[v] == '{') {
+      v = page.find('}', v);
+      if (v == std::string::npos) break;
+      ++v;
+    } else if (v >= page.size() || page[v] != ' ') {
+      continue;
+    }
+    return std::atof(page.c_str() + v);
+  }
+  return -1;
+}
+
 // CPU time of the calling thread: on a shared machine wall time includes other processes' turns.
 inline double thread_cpu_s() {
   timespec ts{};

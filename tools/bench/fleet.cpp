@@ -146,16 +146,7 @@ double metric_value(int port, const std::string& name) {
     for (ssize_t n; (n = ::read(s, buf, sizeof buf)) > 0;) body.append(buf, size_t(n));
   }
   ::close(s);
-  // name{name="cam-00"} VALUE (the camera's label on every sample) or name VALUE.
-  for (size_t at = body.find("\n" + name); at != std::string::npos; at = body.find("\n" + name, at + 1)) {
-    size_t v = at + 1 + name.size();
-    if (v < body.size() && body[v] == '{')
-      v = body.find('}', v) + 1;
-    else if (v >= body.size() || body[v] != ' ')
-      continue;
-    return std::atof(body.c_str() + v);
-  }
-  return -1;
+  return bench::prometheus_sample(body, name);
 }
 
 // The broker: mosquitto on a free loopback port, run as this user, no persistence.
@@ -512,11 +503,13 @@ int run_cameras(int n, double seconds, double warmup, const std::string& recordi
   }
   std::vector<long> hwm;
   for (auto& c : cams) hwm.push_back(bench::vm_hwm_kb(c.pid)), ::kill(c.pid, SIGTERM);
-  for (auto& c : cams) ::waitpid(c.pid, nullptr, 0);
+  std::vector<int> status(cams.size(), 0);
+  for (size_t i = 0; i < cams.size(); ++i) ::waitpid(cams[i].pid, &status[i], 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const auto seen = sub.snapshot();
   nlohmann::json rows = nlohmann::json::array();
   uint64_t total_dropped = 0;
+  int failed = 0;
   std::printf("  %-7s %8s %8s %10s %10s %14s %14s %10s\n", "camera", "frames", "dropped", "fps",
               "warm-up drops", "frame p99 ms", "event p99 ms", "VmHWM MB");
   for (size_t i = 0; i < cams.size(); ++i) {
@@ -529,7 +522,16 @@ int run_cameras(int n, double seconds, double warmup, const std::string& recordi
       if (s.name == cams[i].name) mine.push_back(s);
     const Latencies l = summarise(mine);
     if (summary.is_null()) {
-      std::printf("  %-7s no summary line (see %s.err)\n", cams[i].name.c_str(), cams[i].out.c_str());
+      // A daemon that did not end with its summary is a failure of the run, not a row to skip:
+      // say how it ended and keep its files for a look.
+      std::string last;
+      std::ifstream err(cams[i].out + ".err");
+      for (std::string line; std::getline(err, line);) last = line;
+      std::printf("  %-7s no summary line: %s %d; last of %s.err: %s\n", cams[i].name.c_str(),
+                  WIFSIGNALED(status[i]) ? "killed by signal" : "exit status",
+                  WIFSIGNALED(status[i]) ? WTERMSIG(status[i]) : WEXITSTATUS(status[i]), cams[i].out.c_str(),
+                  last.c_str());
+      ++failed;
       continue;
     }
     const uint64_t dropped = uint64_t(std::max(0.0, window_dropped[i]));
@@ -555,14 +557,19 @@ int run_cameras(int n, double seconds, double warmup, const std::string& recordi
                                               {"cameras", n},
                                               {"seconds", seconds},
                                               {"dropped_frames", total_dropped},
+                                              {"failed_cameras", failed},
                                               {"broker_cpu_percent_of_core", 100.0 * broker_cpu / seconds},
                                               {"per_camera", rows},
                                               {"load", load_average()}}
                                    .dump(2)
                             << "\n";
+  if (failed > 0) {
+    std::printf("  %d camera(s) failed; their files are kept in %s\n", failed, dir.c_str());
+    return 1;
+  }
   std::error_code ec;
   fs::remove_all(dir, ec);
-  return 0;
+  return total_dropped == 0 ? 0 : 1;
 }
 
 int bench_fleet(const std::vector<std::string>& args) {

@@ -136,10 +136,7 @@ long rss_kb(pid_t pid) {
   return 0;
 }
 
-double metric(const std::string& text, const std::string& name) {
-  const size_t at = text.find("\n" + name + " ");
-  return at == std::string::npos ? -1 : std::atof(text.c_str() + at + name.size() + 2);
-}
+double metric(const std::string& text, const std::string& name) { return prometheus_sample(text, name); }
 
 struct Shared {
   std::mutex mu;

@@ -74,6 +74,20 @@ struct TrackSnapshot {
   double first_seen = 0;  // Unix seconds: when the track appeared
 };
 
+// The MQTT publisher's counters, for /metrics, /health and tests (a copy, taken on any thread).
+struct MqttCounters {
+  bool connected = false;         // a session with the broker now (CONNACK accepted)
+  uint64_t connects = 0;          // sessions begun
+  uint64_t connect_failures = 0;  // attempts that failed (refused, unreachable, TLS, auth)
+  uint64_t events_sent = 0;       // event messages handed to the broker (resends by libmosquitto apart)
+  uint64_t events_acked = 0;      // acknowledged by the broker
+  uint64_t events_skipped = 0;    // dropped because more than queue_max waited
+  uint64_t state_messages = 0;    // tracks, action counts, availability, discovery
+  uint64_t cursor = 0;            // the last event acknowledged, in order
+  uint64_t queued = 0;            // events announced by notify() and not yet acknowledged
+  double disconnected_s = 0;      // seconds without a session (since start or since it was lost)
+};
+
 // What /health and /metrics report about the rest of the daemon.
 struct StatusSnapshot {
   std::string camera_state = "starting";  // e.g. "connected", "disconnected", "playing", "ended"
@@ -100,6 +114,8 @@ struct StatusSnapshot {
   bool floor_found = false;
   double camera_height_m = 0;  // above the floor
   double camera_tilt_deg = 0;  // pitched down
+  bool mqtt_enabled = false;   // [mqtt] enabled: `mqtt` is the publisher's
+  MqttCounters mqtt;
 };
 
 }  // namespace actiond::service

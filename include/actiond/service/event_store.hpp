@@ -74,8 +74,9 @@ class EventStore {
   std::optional<uint64_t> mqtt_cursor(const std::string& topic) const;  // nullopt: never set
   void set_mqtt_cursor(const std::string& topic, uint64_t event_id);
 
-  // Deletes events older than `max_age_s` before `now` (0 = no age limit), then the oldest
-  // while the database holds more than `max_bytes` (0 = no size limit). Returns the number
+  // Deletes events older than `max_age_s` before `now` (0 = no age limit), then, while the
+  // database holds more than `max_bytes` (0 = no size limit), the oldest snapshots, the oldest
+  // events without a pending webhook delivery, and last the oldest events. Returns the number
   // of events deleted.
   size_t apply_retention(double now, double max_age_s, int64_t max_bytes);
   int64_t size_bytes() const;  // bytes in use (pages not on the free list)

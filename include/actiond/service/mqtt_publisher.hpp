@@ -36,18 +36,6 @@
 
 namespace actiond::service {
 
-// Counters for /metrics and tests (a copy, taken on any thread).
-struct MqttCounters {
-  bool connected = false;         // a session with the broker now (CONNACK accepted)
-  uint64_t connects = 0;          // sessions begun
-  uint64_t connect_failures = 0;  // attempts that failed (refused, unreachable, TLS, auth)
-  uint64_t events_sent = 0;       // event messages handed to the broker (resends by libmosquitto apart)
-  uint64_t events_acked = 0;      // acknowledged by the broker
-  uint64_t events_skipped = 0;    // dropped because more than queue_max waited
-  uint64_t state_messages = 0;    // tracks, action counts, availability, discovery
-  uint64_t cursor = 0;            // the last event acknowledged, in order
-};
-
 class MqttPublisher {
  public:
   // `name`: the camera's name (resolved); `store_path`: the event store the service commits to;
