@@ -36,3 +36,35 @@ TEST_CASE("store full: /health is 503 naming it, the metrics count it, the event
   CHECK(m.find("actiond_store_commit_failures_total 0\n") == std::string::npos);
   CHECK(m.find("actiond_healthy 0\n") != std::string::npos);
 }
+
+// The 4-minute soak of 2026-12-21 found a livelock: a 0.25 MB store, full, with 248 events and
+// their pictures waiting; the whole batch was retried every second and never fit, retention
+// stopped at 90 % of the limit, and the events were lost at shutdown. A full store retries its
+// oldest half alone, gives up the waiting pictures and makes room for what waits.
+TEST_CASE("store full: a waiting burst larger than the room left is committed in the end") {
+  auto p = test::loopback_params("store_full_burst");
+  p.store_max_mb = 0.25;
+  p.retention_days = 0;
+  p.retention_max_mb = 0;
+  Server server(p);
+  server.start();
+  const int n = 300;
+  for (int i = 0; i < n; ++i) {
+    Event e = test::sample_event(EventType::action_started, uint64_t(i), "walking", 0.9, 1700000000.0 + i);
+    e.snapshot_png = std::string(20000, 'p');  // 300 x 20 kB: 24 times the store
+    server.publish(e);
+  }
+  REQUIRE(eventually([&] { return server.counters().events_committed == uint64_t(n); }, 30000));
+  StatusSnapshot st;
+  st.camera_state = "connected";
+  st.camera_ok = true;
+  server.update_status(st);
+  auto h = test::json_of(http_get(server.port(), "/api/v1/health"));
+  CHECK(h["store"]["waiting"] == 0);
+  CHECK(h["store"]["state"] == "ok");
+  // The newest events are kept (retention took the oldest); the store is within its limit.
+  auto ev = test::json_of(http_get(server.port(), "/api/v1/events?limit=1"));
+  REQUIRE(ev["events"].size() == 1);
+  CHECK(ev["events"][0]["track"] == n - 1);
+  server.stop();
+}
