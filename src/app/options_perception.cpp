@@ -85,7 +85,7 @@ void bind_perception_options(OptionTable& t, perception::PerceptionParams& p) {
 
   t.section("perception.background", "the learned empty room of a static camera (per-pixel depth)");
   t.add("enabled", p.background.enabled,
-        "only what stands in front of the learned room can be a person (off by default: docs/background.md)");
+        "only what stands in front of the learned room can be a person (docs/background.md)");
   t.add("learn_s", p.background.learn_s, 0.0, 3600.0,
         "seconds a depth must dominate a pixel (not under a person) to become its background");
   t.add("reveal_s", p.background.reveal_s, 0.0, 3600.0,

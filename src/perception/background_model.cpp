@@ -8,6 +8,9 @@ namespace actiond::perception {
 namespace {
 // Frames a depth behind where a tracked person was must be seen to be the room.
 constexpr int kRevealFrames = 3;
+// How far along its row (samples) the room beside a revealed sample is looked for: a person's
+// width at 1.5 m is about 70 samples of a VGA grid at stride 3.
+constexpr int kRoomGap = 96;
 }  // namespace
 
 BackgroundModel::BackgroundModel(const BackgroundParams& params, const CloudBuilder& builder, int stride)
@@ -99,6 +102,20 @@ void BackgroundModel::vote(size_t k, float z) {
   }
 }
 
+// Whether depth z at sample (r, c) lies on the room known beside it in its row: between the
+// nearest known samples left and right (within kRoomGap samples), interpolated in inverse depth,
+// which is exact for a plane (a wall, a cupboard front) seen by a pinhole camera.
+bool BackgroundModel::continues_room(int r, int c, float z) const {
+  const float* row = &bg_[size_t(r) * cols_];
+  int left = c - 1, right = c + 1;
+  while (left >= 0 && c - left <= kRoomGap && row[left] <= 0) --left;
+  while (right < cols_ && right - c <= kRoomGap && row[right] <= 0) ++right;
+  if (left < 0 || c - left > kRoomGap || right >= cols_ || right - c > kRoomGap) return false;
+  const float w = float(c - left) / float(right - left);
+  const float expected = 1.f / ((1.f - w) / row[left] + w / row[right]);
+  return std::abs(z - expected) <= 2.f * margin(expected);
+}
+
 void BackgroundModel::cover(std::span<const uint32_t> pixels) {
   for (uint32_t i : pixels) covered_[size_t(i / cloud_cols_ / stride_) * cols_ + (i % cloud_cols_) / stride_] = 1;
 }
@@ -137,12 +154,16 @@ void BackgroundModel::update(const Frame& frame, double t) {
       if (after_person_[k]) {
         after_person_[k] = 0;
         if (cand_[k] > 0 && z > cand_[k] + margin(cand_[k])) {
-          // Behind where the person was. Where nothing was known it is the room at once: within
-          // a few frames the tracker would take the person-shaped patch for a person and keep
-          // it from being learned. Where the room was known, it replaces it soon (reveal_s).
+          // Behind where the person was. Where nothing was known and it continues the room
+          // beside it, it is the room at once: within a few frames the tracker would take the
+          // person-shaped patch for a person and keep it from being learned. What does not
+          // continue the room may be another person who stood behind (seen merged with the
+          // first): that is learned only the slow way, so a track covers it first. Where the
+          // room was known, a farther depth replaces it soon (reveal_s).
           cand_[k] = z;
-          if (bg_[k] <= 0) bg_[k] = z;
-          else votes_[k] = uint16_t(std::max(1, int(n_reveal) - kRevealFrames));
+          if (bg_[k] <= 0 && continues_room(r, c, z)) bg_[k] = z;
+          else if (bg_[k] > 0) votes_[k] = uint16_t(std::max(1, int(n_reveal) - kRevealFrames));
+          else votes_[k] = 1;
           continue;
         }
       }

@@ -69,7 +69,7 @@ struct Tracked {
 
 PerceptionParams learning() {
   PerceptionParams p;
-  p.background.enabled = true;  // off by default (params.hpp)
+  p.background.enabled = true;  // the default too; said here because these tests are about it
   return p;
 }
 PerceptionParams fast_absorb() {
@@ -186,6 +186,30 @@ TEST_CASE("BackgroundModel: a person there from the first frame is not learned; 
       learned += std::abs(bg.depth()[size_t(v / s) * bg.cols() + u / s] - behind) < margin;
     }
   CHECK(double(learned) > 0.95 * double(person));
+}
+
+// Selection scene 801 (docs/background.md): a person stood behind another, seen merged with
+// them; when the one in front walked away, what appeared behind was learned as the room at once,
+// and the person standing there was never detected again.
+TEST_CASE("BackgroundModel: a person revealed behind one who leaves is not learned as the room") {
+  test::DepthScene room = furnished_room();
+  test::DepthScene behind = room;
+  behind.add_person(0.4f, 3.7f, 1.60f, 0.3f, kWhite, kTrousers, 2);
+  test::DepthScene both = behind;
+  both.add_person(0.4f, 3.3f, 1.80f, 0.3f, kShirt, kTrousers, 1);
+  Player there(both);
+  Tracked stage(room.intrinsics(), learning());
+  // Both there from the first frame, seen as one person (the one behind hidden but for a rim).
+  for (int k = 0; k < 90; ++k) REQUIRE(stage.process(there.next()).size() == 1);
+  Player left(behind);  // the one in front leaves
+  left.next_ns = there.next_ns;
+  int seen = 0;
+  for (int k = 0; k < 150; ++k) {
+    const auto& d = stage.process(left.next());
+    if (k >= 30)
+      for (const Detection& x : d) seen += std::abs(x.centroid.y() - 3.7f) < 0.3f && x.height > 1.4f;
+  }
+  CHECK(seen >= 110);  // of 120 frames
 }
 
 TEST_CASE("BackgroundModel::restore takes only a background of its own size") {

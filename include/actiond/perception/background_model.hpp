@@ -61,6 +61,7 @@ class BackgroundModel {
  private:
   float margin(float z) const { return margin0_ + margin2_ * z * z; }
   void vote(size_t k, float z);
+  bool continues_room(int r, int c, float z) const;
 
   BackgroundParams params_;
   int stride_, cloud_cols_, first_col_, first_row_;

@@ -89,10 +89,11 @@ struct DetectorParams {
 
 // The learned empty room of a static camera (BackgroundModel).
 struct BackgroundParams {
-  // Off by default: on the roaming 3-person selection scene (seed 801) it cost recall (0.923 ->
-  // 0.753): people the detector missed for a while (merged with another, seated) were learned
-  // into the room (docs/background.md). On the thesis-six clips it added precision 0.926 -> 0.934.
-  bool enabled = false;
+  // On by default since the room behind a person who leaves is learned at once only where it
+  // continues the room beside it (a person standing behind was learned before: recall 0.923 ->
+  // 0.753 on selection scene 801). Selection scenes 801-805, off -> on: MOTA up on all five,
+  // detection precision 0.982-0.997 -> 0.986-0.997 (docs/background.md).
+  bool enabled = true;
   double learn_s = 1.0;    // seconds a depth must dominate where no background is known yet
   double reveal_s = 1.0;   // ... where it is farther than the background (what stood there left)
   double absorb_s = 60.0;  // ... where it is nearer (a chair moved and left there)
