@@ -38,7 +38,14 @@ constexpr float kLowBody = 0.5f, kLowReach = 0.6f;
 constexpr float kMaxCutWidth = 1.0f;
 // Heads of two people are at least this far apart (shoulder to shoulder); a raised hand is nearer.
 constexpr float kHeadSpacing = 0.4f;
-constexpr float kCutHead = 2.0f;  // heads_[k].w() of a head above the image (real heads: their imbalance)  // metres: floor extent of a person cut by the image top
+constexpr float kCutHead = 2.0f;  // heads_[k].w() of a head above the image (real heads: their imbalance)
+// A person lying on the floor (a fall): no head above shoulders, top 0.25-0.6 m, 0.5-2.2 m long
+// on the floor (curled up to stretched out, arms ahead). Taken only within kLyingReach of a
+// confirmed track that no upright person takes this frame (the person who was standing there a
+// moment ago went down: a fall pivots the body about the feet, so the track's last position,
+// mid-fall, is up to a body length from where they lie); a bag or a low table is then no person.
+constexpr float kLyingMaxTop = 0.75f, kLyingMinLength = 0.5f, kLyingMaxLength = 2.6f, kLyingMaxWidth = 1.2f;
+constexpr float kLyingReach = 1.5f;
 }  // namespace
 
 PeopleDetector::PeopleDetector(const PerceptionParams& params)
@@ -306,8 +313,45 @@ void PeopleDetector::split_by_heads(const PointCloud& ground, std::span<const ui
     if (s.cut)
       for (uint32_t i : s.members) s.cut_bottom |= (edge_[i] & kBottom) != 0;
     if (!s.members.empty()) measure(ground, s, hints);
-    // Without a head there is no person, however tall and wide the rest is.
-    if (k == heads_.size() || s.members.empty()) s.person = false;
+    // Without a head there is no person, however tall and wide the rest is: unless the whole
+    // cluster lies on the floor like a person (take_lying() decides, next to a track). Not the
+    // headless rest of a cluster with heads: tried on the selection falls, one fall fewer.
+    s.lying = false;
+    if (k == heads_.size() || s.members.empty()) {
+      s.person = false;
+      s.lying = heads_.empty() && !s.members.empty() && lies_like_a_person(s);
+    }
+  }
+}
+
+bool PeopleDetector::lies_like_a_person(const Segment& s) const {
+  const Eigen::Vector3f ext = s.box.sizes();
+  const float length = std::max(ext.x(), ext.y()), width = std::min(ext.x(), ext.y());
+  return s.members.size() >= size_t(params_.detector.min_points) && s.top <= kLyingMaxTop &&
+         length >= kLyingMinLength && length <= kLyingMaxLength && width <= kLyingMaxWidth;
+}
+
+// A lying candidate becomes a person when a confirmed track is within kLyingReach of it and no
+// upright person of this frame is within track_radius of that track.
+void PeopleDetector::take_lying(std::span<const Eigen::Vector2f> hints) {
+  const float taken2 = float(params_.detector.track_radius * params_.detector.track_radius);
+  for (size_t c = 0; c < used_segments_; ++c) {
+    Segment& sc = segments_[c];
+    if (!sc.lying) continue;
+    const Eigen::AlignedBox3f& b = sc.box;
+    for (const Eigen::Vector2f& h : hints) {
+      const float dx = std::max({0.0f, b.min().x() - h.x(), h.x() - b.max().x()});
+      const float dy = std::max({0.0f, b.min().y() - h.y(), h.y() - b.max().y()});
+      if (std::hypot(dx, dy) > kLyingReach) continue;
+      bool upright = false;
+      for (size_t p = 0; p < used_segments_ && !upright; ++p)
+        upright = segments_[p].person && !segments_[p].lying && (segments_[p].head - h).squaredNorm() <= taken2;
+      if (!upright) {
+        sc.person = true;
+        break;
+      }
+    }
+    if (!sc.person) sc.lying = false;
   }
 }
 
@@ -349,6 +393,7 @@ const std::vector<Detection>& PeopleDetector::detect(const PointCloud& cloud, co
       sa.person = true;
     }
   }
+  take_lying(track_hints);
   // Fragments (an arm beyond a gap, legs below an occluder, the voxels out of a head's reach)
   // join the nearest person within merge_distance; the others are dropped.
   for (size_t f = 0; f < used_segments_; ++f) {

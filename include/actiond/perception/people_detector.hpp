@@ -9,6 +9,9 @@
 // so a tracked person who sits down (head 1.0-1.3 m) stays detected, while a new low object
 // (a chair, a table) does not become a person.
 //
+// People lying on the floor (a fall): a headless, low, body-long cluster is a person only next
+// to a confirmed track that no upright person takes this frame (take_lying).
+//
 // People close to the camera with the head above the image: a cluster seen in the top rows of
 // the image is cut by the view, not short; its top band stands in for the head (DetectorParams
 // cut_*), and the detection is marked truncated (its height is only the visible top).
@@ -53,12 +56,15 @@ class PeopleDetector {
     float top = 0, coverage = 0;
     bool person = false;
     bool cut = false, cut_bottom = false;  // its head is above the image; its feet below it
+    bool lying = false;  // a headless cluster shaped like a person lying on the floor
   };
   void split_by_heads(const PointCloud& ground, std::span<const uint32_t> cluster,
                       std::span<const Eigen::Vector2f> hints);
   void add_cut_heads(const PointCloud& ground, std::span<const uint32_t> cluster);
   void measure(const PointCloud& ground, Segment& s, std::span<const Eigen::Vector2f> hints) const;
   float min_height_at(const Eigen::Vector2f& xy, std::span<const Eigen::Vector2f> hints) const;
+  bool lies_like_a_person(const Segment& s) const;
+  void take_lying(std::span<const Eigen::Vector2f> hints);
   float shoulder_imbalance(int cx, int cy, int w, int h, int ring, float below) const;
   bool within_low_reach(float d2, float z, float head_top) const;
   void fill_detection(const PointCloud& cloud, const VoxelGrid& voxels, const PointCloud& ground,
