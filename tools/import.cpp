@@ -9,14 +9,14 @@
 #include "actiond/core/error.hpp"
 #include "actiond/io/msr3d.hpp"
 #include "actiond/io/rgbd_file.hpp"
+#include "common/cli.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <cmath>
 #include <fstream>
 #include <map>
 #include <random>
@@ -27,17 +27,6 @@ namespace fs = std::filesystem;
 using namespace actiond;
 
 namespace {
-
-int usage(int code) {
-  std::fprintf(code ? stderr : stdout,
-               "usage: actiond-import msr3d SRC_DIR OUT_DIR [--depth-scale S] [--continuous [--seed N]]\n"
-               "  Converts MSR Action3D depth sequences (SRC_DIR/aXX_sYY_eZZ_sdepth.mat) into OUT_DIR/*.rgbd\n"
-               "  plus OUT_DIR/manifest.json. S = millimetres per raw unit (default 5).\n"
-               "  --continuous: one recording per subject (OUT_DIR/sYY.rgbd), the subject's clips concatenated\n"
-               "  in an order shuffled with seed N (default 1), with per-frame truth and segments in the\n"
-               "  manifest as actiond-synth scene writes them.\n");
-  return code;
-}
 
 io::RgbdHeader msr3d_header(const std::string& metadata) {
   io::RgbdHeader h;
@@ -133,39 +122,30 @@ int import_continuous(const std::vector<fs::path>& files, const io::Msr3dParams&
   return clips.empty() ? 1 : 0;
 }
 
-int import_msr3d(const std::vector<std::string>& args) {
-  std::vector<std::string> pos;
+// The options of `actiond-import msr3d`.
+struct Msr3dArgs {
+  std::string src, out;
   io::Msr3dParams params;
   bool continuous = false;
   uint64_t seed = 1;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--continuous") {
-      continuous = true;
-    } else if (args[i] == "--seed") {
-      if (i + 1 >= args.size()) return usage(2);
-      const std::string& s = args[++i];
-      auto r = std::from_chars(s.data(), s.data() + s.size(), seed);
-      if (r.ec != std::errc() || r.ptr != s.data() + s.size()) {
-        std::fprintf(stderr, "actiond-import: --seed '%s': expected a non-negative integer\n", s.c_str());
-        return 2;
-      }
-    } else if (args[i] == "--depth-scale") {
-      if (i + 1 >= args.size()) return usage(2);
-      const std::string& s = args[++i];
-      auto r = std::from_chars(s.data(), s.data() + s.size(), params.depth_scale_mm);
-      if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !(params.depth_scale_mm > 0)) {
-        std::fprintf(stderr, "actiond-import: --depth-scale '%s': expected a number > 0 (mm per raw unit)\n",
-                     s.c_str());
-        return 2;
-      }
-    } else if (args[i] == "--help") {
-      return usage(0);
-    } else {
-      pos.push_back(args[i]);
-    }
-  }
-  if (pos.size() != 2) return usage(2);
-  const fs::path src = pos[0], out = pos[1];
+};
+
+void add_msr3d_options(CLI::App& sub, Msr3dArgs& o) {
+  sub.add_option("SRC_DIR", o.src, "the MSR Action3D depth sequences (aXX_sYY_eZZ_sdepth.mat)")->required();
+  sub.add_option("OUT_DIR", o.out, "the folder for the .rgbd clips and manifest.json")->required();
+  sub.add_option("--depth-scale", o.params.depth_scale_mm, "millimetres per raw unit (default 5)")
+      ->check(CLI::PositiveNumber);
+  sub.add_flag("--continuous", o.continuous,
+               "one recording per subject (OUT_DIR/sYY.rgbd), the subject's clips concatenated in a shuffled "
+               "order, with per-frame truth and segments in the manifest as actiond-synth scene writes them");
+  sub.add_option("--seed", o.seed, "the seed of the --continuous order (default 1)");
+}
+
+int import_msr3d(const Msr3dArgs& o) {
+  const io::Msr3dParams& params = o.params;
+  const bool continuous = o.continuous;
+  const uint64_t seed = o.seed;
+  const fs::path src = o.src, out = o.out;
   if (!fs::is_directory(src)) {
     std::fprintf(stderr, "actiond-import: '%s' is not a folder\n", src.c_str());
     return 1;
@@ -236,16 +216,18 @@ int import_msr3d(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) return usage(2);
-  const std::string cmd = argv[1];
-  std::vector<std::string> args(argv + 2, argv + argc);
+  CLI::App app{
+      "Converts public data sets into our data-set layout (a folder of .rgbd clips plus manifest.json).",
+      "actiond-import"};
+  app.require_subcommand(1);
+  Msr3dArgs msr3d;
+  add_msr3d_options(
+      *app.add_subcommand("msr3d", "MSR Action3D depth sequences (SRC_DIR/aXX_sYY_eZZ_sdepth.mat)"), msr3d);
+  if (auto code = tools::parse_args(app, argc, argv)) return *code;
   try {
-    if (cmd == "msr3d") return import_msr3d(args);
-    if (cmd == "--help" || cmd == "-h") return usage(0);
+    return import_msr3d(msr3d);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "actiond-import: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "actiond-import: unknown data set '%s'\n", cmd.c_str());
-  return usage(2);
 }

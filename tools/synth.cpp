@@ -10,67 +10,82 @@
 #include "actiond/io/source_uri.hpp"
 #include "actiond/sim/contact_sheet.hpp"
 #include "actiond/sim/recording.hpp"
+#include "common/cli.hpp"
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
 namespace {
 
-const char* kUsage =
-    "usage:\n"
-    "  actiond-synth dataset --actions thesis6|globalcues|ias15|all|LABEL,... --actors N --reps R --seed S\n"
-    "                        --out DIR [--size 640x480|320x240] [--preview] [--ideal]\n"
-    "  actiond-synth scene --people K --seconds T --seed S --out FILE.rgbd [--actions SET]\n"
-    "                      [--size 640x480|320x240] [--preview] [--ideal] [--no-flow-truth] [--in-view]\n"
-    "                      [--falls RATE]  (falls per person and minute; sets: thesis6, globalcues, ias15, falls,\n"
-    "                      fallfree = sitting, crouching, picking up, lying down on a sofa and no fall, all)\n"
-    "  actiond-synth preview --input URI --out FILE.png [--columns N] [--width PX]\n";
+using actiond::tools::at_least;
 
-struct Args {
-  std::vector<std::string> v;
-  size_t i = 0;
-  std::string value(const std::string& flag) {
-    if (i + 1 >= v.size()) throw actiond::InputError(flag + ": a value is expected");
-    return v[++i];
-  }
+// --size: one of the sizes the sensor model knows (intrinsics_for_size says which).
+void add_size_option(CLI::App& sub, int& width, int& height) {
+  sub.add_option_function<std::string>(
+         "--size",
+         [&width, &height](const std::string& s) {
+           const auto k = actiond::sim::intrinsics_for_size(s);
+           width = k.width, height = k.height;
+         },
+         "frame size (default 640x480)")
+      ->check(CLI::IsMember({"640x480", "320x240"}));
+}
+
+void add_dataset_options(CLI::App& sub, actiond::sim::DatasetOptions& o) {
+  sub.add_option("--actions", o.actions, "thesis6|globalcues|ias15|all|LABEL,... (default thesis6)");
+  sub.add_option("--actors", o.actors, "actors, each in a room of their own (default 6)")
+      ->check(CLI::Range(1, 999));
+  sub.add_option("--reps", o.reps, "repetitions of each action per actor (default 1)")
+      ->check(CLI::Range(1, 100));
+  sub.add_option("--seed", o.seed, "random seed (default 1)");
+  sub.add_option("--out", o.out, "folder for the .rgbd clips and manifest.json")->required();
+  add_size_option(sub, o.width, o.height);
+  sub.add_flag("--preview", o.preview, "also write contact-sheet previews");
+  sub.add_flag_callback(
+      "--ideal", [&o] { o.sensor = actiond::sim::SensorParams::ideal(); },
+      "a perfect sensor: no noise, shadows or dropouts");
+}
+
+void add_scene_options(CLI::App& sub, actiond::sim::SceneOptions& o) {
+  sub.add_option("--people", o.people, "people in the room (default 3)")->check(CLI::Range(0, 64));
+  sub.add_option("--seconds", o.seconds, "length of the recording, in (0, 3600] (default 20)")
+      ->check(at_least(0.0));
+  sub.add_option("--seed", o.seed, "random seed (default 1)");
+  sub.add_option("--out", o.out, "the FILE.rgbd to write")->required();
+  sub.add_option(
+      "--actions", o.actions,
+      "thesis6, globalcues, ias15, falls, fallfree (sitting, crouching, picking up, lying down on a "
+      "sofa and no fall), all, or LABEL,... (default thesis6)");
+  add_size_option(sub, o.width, o.height);
+  sub.add_flag("--preview", o.preview, "also write a contact-sheet preview");
+  sub.add_flag_callback(
+      "--ideal", [&o] { o.sensor = actiond::sim::SensorParams::ideal(); },
+      "a perfect sensor: no noise, shadows or dropouts");
+  sub.add_flag_callback(
+      "--no-flow-truth", [&o] { o.flow_truth = false; }, "no per-pixel scene-flow truth (most of the file)");
+  sub.add_flag("--in-view", o.in_view, "keep every person wholly in the image");
+  sub.add_option("--falls", o.falls_per_min, "falls per person and minute (default 0)")->check(at_least(0.0));
+}
+
+struct PreviewArgs {
+  std::string input, out;
+  int columns = 8, width = 160;
 };
 
-long to_long(const std::string& flag, const std::string& s) {
-  char* end = nullptr;
-  const long x = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end) throw actiond::InputError(flag + ": '" + s + "' is not an integer");
-  return x;
-}
-double to_double(const std::string& flag, const std::string& s) {
-  char* end = nullptr;
-  const double x = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end) throw actiond::InputError(flag + ": '" + s + "' is not a number");
-  return x;
-}
-void set_size(const std::string& s, int& w, int& h) {
-  const auto k = actiond::sim::intrinsics_for_size(s);
-  w = k.width, h = k.height;
+void add_preview_options(CLI::App& sub, PreviewArgs& o) {
+  sub.add_option("--input", o.input, "any source URI, real or synthetic")->required();
+  sub.add_option("--out", o.out, "the FILE.png to write")->required();
+  sub.add_option("--columns", o.columns, "frames on the sheet (default 8)")->check(CLI::Range(1, 64));
+  sub.add_option("--width", o.width, "width of one frame, pixels (default 160)")->check(CLI::Range(16, 1280));
 }
 
 // A contact sheet (rows: depth, colour, instance ids or person masks, true flow speed) of N frames
 // spread evenly over any source; rows the source has no data for stay black.
-int preview(Args& a) {
-  std::string input, out;
-  int columns = 8, width = 160;
-  for (; a.i < a.v.size(); ++a.i) {
-    const std::string f = a.v[a.i];
-    if (f == "--input") input = a.value(f);
-    else if (f == "--out") out = a.value(f);
-    else if (f == "--columns") columns = int(to_long(f, a.value(f)));
-    else if (f == "--width") width = int(to_long(f, a.value(f)));
-    else throw actiond::InputError("preview: unknown option '" + f + "'\n" + kUsage);
-  }
-  if (input.empty() || out.empty()) throw actiond::InputError(std::string("preview: --input and --out are required\n") + kUsage);
-  if (columns < 1 || columns > 64 || width < 16 || width > 1280)
-    throw actiond::InputError("preview: --columns 1..64 and --width 16..1280 expected");
+int preview(const PreviewArgs& o) {
+  const std::string &input = o.input, &out = o.out;
+  const int columns = o.columns, width = o.width;
   auto source = actiond::io::open_source(actiond::io::parse_source_uri(input), {});
   const long n = source->frame_count();
   if (n <= 0) throw actiond::InputError("preview: " + input + ": the number of frames is not known (a live source?)");
@@ -89,55 +104,17 @@ int preview(Args& a) {
   return 0;
 }
 
-int run(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
-    std::fputs(kUsage, argc < 2 ? stderr : stdout);
-    return argc < 2 ? 2 : 0;
-  }
-  const std::string cmd = argv[1];
-  Args a{std::vector<std::string>(argv + 2, argv + argc)};
-  if (cmd == "preview") return preview(a);
+// The summary line of dataset and scene ends with the time it took.
+int write_recordings(const actiond::sim::DatasetOptions* dataset, const actiond::sim::SceneOptions* scene) {
   const auto t0 = std::chrono::steady_clock::now();
-  actiond::sim::WriteSummary sum;
-  if (cmd == "dataset") {
-    actiond::sim::DatasetOptions o;
-    for (; a.i < a.v.size(); ++a.i) {
-      const std::string f = a.v[a.i];
-      if (f == "--actions") o.actions = a.value(f);
-      else if (f == "--actors") o.actors = int(to_long(f, a.value(f)));
-      else if (f == "--reps") o.reps = int(to_long(f, a.value(f)));
-      else if (f == "--seed") o.seed = uint64_t(to_long(f, a.value(f)));
-      else if (f == "--out") o.out = a.value(f);
-      else if (f == "--size") set_size(a.value(f), o.width, o.height);
-      else if (f == "--preview") o.preview = true;
-      else if (f == "--ideal") o.sensor = actiond::sim::SensorParams::ideal();
-      else throw actiond::InputError("dataset: unknown option '" + f + "'\n" + kUsage);
-    }
-    sum = actiond::sim::write_dataset(o);
-    std::printf("%s: %zu clips, %zu frames (%zu dropped by the sensor model)", o.out.c_str(), sum.clips, sum.frames,
-                sum.dropped);
-  } else if (cmd == "scene") {
-    actiond::sim::SceneOptions o;
-    for (; a.i < a.v.size(); ++a.i) {
-      const std::string f = a.v[a.i];
-      if (f == "--people") o.people = int(to_long(f, a.value(f)));
-      else if (f == "--seconds") o.seconds = to_double(f, a.value(f));
-      else if (f == "--seed") o.seed = uint64_t(to_long(f, a.value(f)));
-      else if (f == "--out") o.out = a.value(f);
-      else if (f == "--actions") o.actions = a.value(f);
-      else if (f == "--size") set_size(a.value(f), o.width, o.height);
-      else if (f == "--preview") o.preview = true;
-      else if (f == "--ideal") o.sensor = actiond::sim::SensorParams::ideal();
-      else if (f == "--no-flow-truth") o.flow_truth = false;
-      else if (f == "--in-view") o.in_view = true;
-      else if (f == "--falls") o.falls_per_min = to_double(f, a.value(f));
-      else throw actiond::InputError("scene: unknown option '" + f + "'\n" + kUsage);
-    }
-    sum = actiond::sim::write_scene(o);
-    std::printf("%s: %zu frames (%zu dropped by the sensor model)", o.out.c_str(), sum.frames, sum.dropped);
+  if (dataset) {
+    const actiond::sim::WriteSummary sum = actiond::sim::write_dataset(*dataset);
+    std::printf("%s: %zu clips, %zu frames (%zu dropped by the sensor model)", dataset->out.c_str(),
+                sum.clips, sum.frames, sum.dropped);
   } else {
-    std::fprintf(stderr, "actiond-synth: unknown command '%s'\n%s", cmd.c_str(), kUsage);
-    return 2;
+    const actiond::sim::WriteSummary sum = actiond::sim::write_scene(*scene);
+    std::printf("%s: %zu frames (%zu dropped by the sensor model)", scene->out.c_str(), sum.frames,
+                sum.dropped);
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf(" in %.1f s\n", s);
@@ -147,8 +124,24 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app{"Synthetic RGB-D recordings with exact ground truth (see include/actiond/sim/).",
+               "actiond-synth"};
+  app.require_subcommand(1);
+  actiond::sim::DatasetOptions dataset;
+  actiond::sim::SceneOptions scene;
+  PreviewArgs sheet;
+  CLI::App* ds =
+      app.add_subcommand("dataset", "a folder of labelled clips (one action each) and manifest.json");
+  add_dataset_options(*ds, dataset);
+  CLI::App* sc = app.add_subcommand("scene", "one continuous recording of people acting in a room");
+  add_scene_options(*sc, scene);
+  CLI::App* pv = app.add_subcommand(
+      "preview", "a contact sheet for any source, real or synthetic, so the two can be set side by side");
+  add_preview_options(*pv, sheet);
+  if (auto code = actiond::tools::parse_args(app, argc, argv)) return *code;
   try {
-    return run(argc, argv);
+    if (pv->parsed()) return preview(sheet);
+    return write_recordings(ds->parsed() ? &dataset : nullptr, &scene);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "actiond-synth: %s\n", e.what());
     return 1;
