@@ -28,6 +28,7 @@
 #include "actiond/core/log.hpp"
 #include "actiond/io/source_uri.hpp"
 #include "actiond/service/event.hpp"
+#include "common/cli.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -45,10 +46,6 @@ namespace {
 
 using namespace actiond;
 using nlohmann::json;
-
-const char* kUsage =
-    "usage: actiond-evalfalls --scene FILE.rgbd [--scene ...] [--masks] [--config FILE] [--model FILE]\n"
-    "                         [--set KEY=VALUE ...] [--json OUT.json] [--print-events]\n";
 
 constexpr double kFallingTolerance = 2.0;  // s after the person is down: a `falling` segment may start until then
 constexpr double kDownAfterLying = 1.0;    // s after the lying ends: person_down may come until then
@@ -224,27 +221,31 @@ SceneResult run_scene(const std::string& path, const app::Config& config,
   return r;
 }
 
-int main_impl(int argc, char** argv) {
+// The command line.
+struct FallEvalArgs {
   std::vector<std::string> scenes, sets;
   std::string config_path, model_path, json_path;
   bool masks = false, print = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw InputError(a + ": a value is expected\n" + kUsage);
-      return argv[++i];
-    };
-    if (a == "--scene") scenes.push_back(value());
-    else if (a == "--masks") masks = true;
-    else if (a == "--config") config_path = value();
-    else if (a == "--model") model_path = value();
-    else if (a == "--set") sets.push_back(value());
-    else if (a == "--json") json_path = value();
-    else if (a == "--print-events") print = true;
-    else if (a == "--help" || a == "-h") return std::printf("%s", kUsage), 0;
-    else throw InputError("unknown option '" + a + "'\n" + kUsage);
-  }
-  if (scenes.empty()) throw InputError(std::string("at least one --scene is required\n") + kUsage);
+};
+
+void add_fall_eval_options(CLI::App& cli, FallEvalArgs& o) {
+  cli.add_option("--scene", o.scenes,
+                 "a scene with per-frame truth (actiond-synth scene --falls RATE; repeatable)")
+      ->required();
+  cli.add_flag("--masks", o.masks, "take people from the instance masks instead of the detector");
+  cli.add_option("--config", o.config_path, "config file (default: the built-in defaults)");
+  cli.add_option("--model", o.model_path, "the model (default: the daemon's, located as the daemon does)");
+  cli.add_option("--set", o.sets, "KEY=VALUE: override one config key (repeatable)");
+  cli.add_option("--json", o.json_path, "also write the figures as JSON");
+  cli.add_flag("--print-events", o.print, "print the falling, person_down and person_up events as they come");
+}
+
+int main_impl(const FallEvalArgs& args) {
+  const std::vector<std::string>& scenes = args.scenes;
+  const std::vector<std::string>& sets = args.sets;
+  const std::string &config_path = args.config_path, &model_path = args.model_path,
+                    &json_path = args.json_path;
+  const bool masks = args.masks, print = args.print;
   log::set_level("warn");
   app::Config config = config_path.empty() ? app::Config{} : app::load_config(config_path);
   app::OptionTable table = app::make_option_table(config);
@@ -334,8 +335,13 @@ int main_impl(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  FallEvalArgs args;
+  if (auto code =
+          tools::parse_into("actiond-evalfalls", "Fall detection on synthetic scenes with per-frame truth.",
+                            add_fall_eval_options, args, argc, argv))
+    return *code;
   try {
-    return main_impl(argc, argv);
+    return main_impl(args);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "actiond-evalfalls: %s\n", e.what());
     return 2;

@@ -37,6 +37,7 @@
 #include "actiond/perception/perception_stage.hpp"
 #include "actiond/tracking/hungarian.hpp"
 #include "actiond/tracking/tracker.hpp"
+#include "common/cli.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -51,14 +52,6 @@
 using namespace actiond;
 
 namespace {
-
-const char* kUsage =
-    "usage: actiond-evaltrack --input FILE.rgbd [--config FILE.toml] [--frames N] [--json FILE] [--verbose] [--misses]\n"
-    "  --verbose: every id switch on stderr (frame, person, old and new track, swap or new track),\n"
-    "             and for each track the frames it covered each person and nobody\n"
-    "  --misses: every missed visible person on stderr, with the cluster and the detections that hold\n"
-    "            its pixels (in no cluster, in a cluster but no detection, or in another's detection),\n"
-    "            and every false positive detection with the people (or background) of its pixels\n";
 
 struct PersonView {
   int pixels = 0;
@@ -169,41 +162,41 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, size_t(q * (v.size() - 1) + 0.5))];
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line.
+struct TrackEvalArgs {
   std::string input, config, json_out;
   long max_frames = -1;
   bool verbose = false, misses = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw InputError(a + ": missing value\n" + kUsage);
-      return argv[++i];
-    };
-    try {
-      if (a == "--input")
-        input = value();
-      else if (a == "--config")
-        config = value();
-      else if (a == "--json")
-        json_out = value();
-      else if (a == "--frames")
-        max_frames = std::stol(value());
-      else if (a == "--verbose")
-        verbose = true;
-      else if (a == "--misses")
-        misses = true;
-      else if (a == "--help")
-        return std::printf("%s", kUsage), 0;
-      else
-        throw InputError("unknown option '" + a + "'\n" + kUsage);
-    } catch (const InputError& e) {
-      std::fprintf(stderr, "actiond-evaltrack: %s", e.what());
-      return 2;
-    }
-  }
-  if (input.empty()) return std::fprintf(stderr, "%s", kUsage), 2;
+};
+
+void add_track_eval_options(CLI::App& app, TrackEvalArgs& o) {
+  app.add_option("--input", o.input, "a recording with ground truth (actiond-synth scene)")->required();
+  app.add_option("--config", o.config, "config file (default: the built-in defaults)");
+  app.add_option("--frames", o.max_frames, "at most N frames")->check(actiond::tools::at_least(0L));
+  app.add_option("--json", o.json_out, "also write the figures as JSON");
+  app.add_flag(
+      "--verbose", o.verbose,
+      "every id switch on stderr (frame, person, old and new track, swap or new track), and for each "
+      "track the frames it covered each person and nobody");
+  app.add_flag(
+      "--misses", o.misses,
+      "every missed visible person on stderr, with the cluster and the detections that hold its pixels "
+      "(in no cluster, in a cluster but no detection, or in another's detection), and every false "
+      "positive detection with the people (or background) of its pixels");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  TrackEvalArgs args;
+  if (auto code = actiond::tools::parse_into("actiond-evaltrack",
+                                             "People detection and tracking against the ground truth of a "
+                                             "synthetic recording.",
+                                             add_track_eval_options, args, argc, argv))
+    return *code;
+  const std::string &input = args.input, &config = args.config, &json_out = args.json_out;
+  const long max_frames = args.max_frames;
+  const bool verbose = args.verbose, misses = args.misses;
   try {
     app::Config cfg = config.empty() ? app::Config{} : app::load_config(config);
     log::set_level(cfg.general.log_level);  // debug: the re-identification candidates

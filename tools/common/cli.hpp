@@ -8,8 +8,9 @@
 
 #include <cstdio>
 #include <optional>
-#include <type_traits>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 namespace actiond::tools {
 
@@ -29,6 +30,41 @@ CLI::Validator at_least(T min) {
       ">=" + bound);
 }
 
+// An option of integers >= `min` joined by 'x' (a grid "4x4x2", a HOG layout "6x8"), one per
+// pointer in `dims`, set only when the whole text is such a list.
+inline CLI::Option* add_dims_option(CLI::App& app, const std::string& name, std::vector<int*> dims,
+                                    const std::string& help, int min = 1) {
+  std::string form;
+  for (size_t i = 0; i < dims.size(); ++i) form += std::string(i ? "x" : "") + char('A' + i);
+  const auto split = [n = dims.size(), min](const std::string& text, std::vector<int>& v) {
+    v.clear();
+    for (size_t at = 0;;) {
+      const size_t x = text.find('x', at);
+      int d = 0;
+      if (!CLI::detail::lexical_cast(text.substr(at, x - at), d) || d < min) return false;
+      v.push_back(d);
+      if (x == std::string::npos) return v.size() == n;
+      at = x + 1;
+    }
+  };
+  const std::string expected = "expected " + form + " (integers >= " + std::to_string(min) + "), got '";
+  return app
+      .add_option_function<std::string>(
+          name,
+          [dims, split](const std::string& text) {
+            std::vector<int> v;
+            split(text, v);
+            for (size_t i = 0; i < dims.size(); ++i) *dims[i] = v[i];
+          },
+          help)
+      ->check(CLI::Validator(
+          [split, expected](std::string& text) {
+            std::vector<int> v;
+            return split(text, v) ? std::string() : expected + text + "'";
+          },
+          form));
+}
+
 // Parses argv into `app`. Returns an exit code when the tool should stop now (0 after --help, 2
 // after an argument error, printed as "NAME: what was wrong"), or nullopt to go on.
 inline std::optional<int> parse_args(CLI::App& app, int argc, char** argv) {
@@ -46,6 +82,16 @@ inline std::optional<int> parse_args(CLI::App& app, int argc, char** argv) {
                  failed == &app ? app.get_name().c_str() : (app.get_name() + " " + failed->get_name()).c_str());
     return 2;
   }
+}
+
+// A one-command tool's parse: `add` declares the options into `args`, then argv is parsed as
+// parse_args does (its exit code when the tool should stop now).
+template <class Args>
+std::optional<int> parse_into(const std::string& tool, const std::string& about,
+                              void (*add)(CLI::App&, Args&), Args& args, int argc, char** argv) {
+  CLI::App app{about, tool};
+  add(app, args);
+  return parse_args(app, argc, argv);
 }
 
 }  // namespace actiond::tools
