@@ -11,8 +11,8 @@
 // also on a loaded machine), and of the wall time for the total; allocations per frame and per
 // stage in the second (timed) pass, when every buffer has been warmed (issue #9: none expected).
 #include "bench/alloc_counter.hpp"
-#include "bench/bench_registry.hpp"
 #include "bench/bench_util.hpp"
+#include "common/subcommands.hpp"
 
 #include "../tests/perception/depth_scene.hpp"
 #include "actiond/core/error.hpp"
@@ -27,8 +27,8 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <memory>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -205,32 +205,16 @@ nlohmann::json report(const std::string& label, const Timings& t) {
           {"clustered_voxels_median", percentile(t.clustered, 0.5)}};
 }
 
-int bench_detect(const std::vector<std::string>& args) {
+struct DetectArgs {
   std::vector<int> people{1, 2, 3, 4, 5, 6};
   int frames = 60, stride = 0;
   std::string input, json_out;
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto value = [&]() {
-      if (i + 1 >= args.size()) throw InputError(args[i] + ": missing value");
-      return args[++i];
-    };
-    if (args[i] == "--people") {
-      people.clear();
-      std::stringstream ss(value());
-      for (std::string p; std::getline(ss, p, ',');) people.push_back(std::stoi(p));
-    } else if (args[i] == "--frames") {
-      frames = std::stoi(value());
-    } else if (args[i] == "--stride") {
-      stride = std::stoi(value());
-    } else if (args[i] == "--input") {
-      input = value();
-    } else if (args[i] == "--json") {
-      json_out = value();
-    } else {
-      throw InputError("detect: unknown option '" + args[i] +
-                       "' (options: --people LIST --frames N --stride S --input FILE.rgbd --json FILE)");
-    }
-  }
+};
+
+int bench_detect(const DetectArgs& a) {
+  const std::vector<int>& people = a.people;
+  const int frames = a.frames, stride = a.stride;
+  const std::string &input = a.input, &json_out = a.json_out;
   nlohmann::json out = {{"command", "detect"}, {"runs", nlohmann::json::array()}};
   std::printf("detection + tracking per frame, one core (Release build expected)\n");
   if (!input.empty()) {
@@ -250,7 +234,17 @@ int bench_detect(const std::vector<std::string>& args) {
   return 0;
 }
 
-actiond::bench::Register reg("detect", "people detection and tracking per VGA frame (1..6 people)",
-                             bench_detect);
+void add_detect_options(CLI::App& sub, DetectArgs& a) {
+  sub.add_option("--people", a.people, "LIST: the rendered scenes' numbers of people (default 1,2,3,4,5,6)")
+      ->delimiter(',');
+  sub.add_option("--frames", a.frames, "frames per scene (default 60)")->check(actiond::tools::at_least(1));
+  sub.add_option("--stride", a.stride, "the detection grid's pixel stride (default 0: auto)")
+      ->check(actiond::tools::at_least(0));
+  sub.add_option("--input", a.input, "FILE.rgbd: time this recording instead of rendered scenes");
+  sub.add_option("--json", a.json_out, "also write the figures as JSON");
+}
+
+actiond::tools::Register reg("detect", "people detection and tracking per VGA frame (1..6 people)",
+                             actiond::tools::options_then(add_detect_options, bench_detect));
 
 }  // namespace

@@ -9,7 +9,7 @@
 // person is a false one too. A person is visible in a frame when their pixel count times their
 // median depth squared is at least half the largest over the clip; detections of people less
 // visible are not counted.
-#include "bench/bench_registry.hpp"
+#include "common/subcommands.hpp"
 
 #include "actiond/core/error.hpp"
 #include "actiond/io/rgbd_file.hpp"
@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -100,21 +101,14 @@ std::array<Counts, 2> run_clip(const std::string& path) {
   return out;
 }
 
-int bench_detect_rooms(const std::vector<std::string>& args) {
+struct RoomsArgs {
   std::string manifest, json_out;
   std::vector<std::string> scenes;
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto value = [&]() {
-      if (i + 1 >= args.size()) throw InputError(args[i] + ": missing value");
-      return args[++i];
-    };
-    if (args[i] == "--manifest") manifest = value();
-    else if (args[i] == "--scene") scenes.push_back(value());
-    else if (args[i] == "--json") json_out = value();
-    else
-      throw InputError("detect-rooms: unknown option '" + args[i] +
-                       "' (options: --manifest FILE --scene FILE.rgbd ... --json FILE)");
-  }
+};
+
+int bench_detect_rooms(const RoomsArgs& a) {
+  const std::string &manifest = a.manifest, &json_out = a.json_out;
+  const std::vector<std::string>& scenes = a.scenes;
   if (manifest.empty() && scenes.empty()) throw InputError("detect-rooms: give --manifest or --scene");
   // Room name -> clips.
   std::map<std::string, std::vector<std::string>> rooms;
@@ -153,7 +147,14 @@ int bench_detect_rooms(const std::vector<std::string>& args) {
   return 0;
 }
 
-actiond::bench::Register reg("detect-rooms", "detection precision per room, with and without the learned background",
-                             bench_detect_rooms);
+void add_detect_rooms_options(CLI::App& sub, RoomsArgs& a) {
+  sub.add_option("--manifest", a.manifest, "DIR/manifest.json: clips grouped by actor, one room each");
+  sub.add_option("--scene", a.scenes, "FILE.rgbd: a room of its own (repeatable)");
+  sub.add_option("--json", a.json_out, "also write the figures as JSON");
+}
+
+actiond::tools::Register reg("detect-rooms",
+                             "detection precision per room, with and without the learned background",
+                             actiond::tools::options_then(add_detect_rooms_options, bench_detect_rooms));
 
 }  // namespace

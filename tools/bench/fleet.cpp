@@ -32,8 +32,8 @@
 #include "actiond/recognition/action_model.hpp"
 #include "actiond/service/mqtt_publisher.hpp"
 #include "actiond/service/server.hpp"
-#include "bench/bench_registry.hpp"
 #include "bench/bench_util.hpp"
+#include "common/subcommands.hpp"
 
 #include <mosquitto.h>
 #include <nlohmann/json.hpp>
@@ -50,6 +50,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -572,31 +573,17 @@ int run_cameras(int n, double seconds, double warmup, const std::string& recordi
   return total_dropped == 0 ? 0 : 1;
 }
 
-int bench_fleet(const std::vector<std::string>& args) {
+struct FleetArgs {
   int boxes = 0, cameras = 0;
   double seconds = 0, speed = 1.0, warmup = 5.0;
   std::string recording, json_out;
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw InputError("fleet: " + args[i] + " needs a value");
-      return args[++i];
-    };
-    if (args[i] == "--boxes")
-      boxes = std::stoi(value());
-    else if (args[i] == "--cameras")
-      cameras = std::stoi(value());
-    else if (args[i] == "--seconds")
-      seconds = std::stod(value());
-    else if (args[i] == "--speed")
-      speed = std::stod(value());
-    else if (args[i] == "--recording")
-      recording = value();
-    else if (args[i] == "--json")
-      json_out = value();
-    else
-      throw InputError("fleet: unknown argument '" + args[i] +
-                       "' (--boxes N | --cameras N, --seconds, --speed, --recording, --json)");
-  }
+};
+
+int bench_fleet(const FleetArgs& a) {
+  const int boxes = a.boxes, cameras = a.cameras;
+  const double seconds = a.seconds, speed = a.speed, warmup = a.warmup;
+  std::string recording = a.recording;
+  const std::string& json_out = a.json_out;
   if ((boxes > 0) == (cameras > 0)) throw InputError("fleet: give --boxes N or --cameras N");
   std::error_code ec;
   const fs::path self_dir = fs::read_symlink("/proc/self/exe", ec).parent_path();
@@ -606,8 +593,21 @@ int bench_fleet(const std::vector<std::string>& args) {
   return run_cameras(cameras, seconds > 0 ? seconds : 60.0, warmup, recording, self_dir, json_out);
 }
 
-actiond::bench::Register fleet_reg("fleet",
+void add_fleet_options(CLI::App& sub, FleetArgs& a) {
+  using actiond::tools::at_least;
+  sub.add_option("--boxes", a.boxes, "N camera boxes (the service side) in this process")->check(at_least(0));
+  sub.add_option("--cameras", a.cameras, "N real daemons, one process each")->check(at_least(0));
+  sub.add_option("--seconds", a.seconds, "measured seconds (default 30 with --boxes, 60 with --cameras)")
+      ->check(at_least(0.0));
+  sub.add_option("--speed", a.speed, "--boxes: replay pace, x the recorded one (default 1)");
+  sub.add_option("--warmup", a.warmup, "--cameras: seconds before measuring (default 5)")
+      ->check(at_least(0.0));
+  sub.add_option("--recording", a.recording, "FILE.rgbd (default: the end-to-end tests' scene)");
+  sub.add_option("--json", a.json_out, "also write the figures as JSON");
+}
+
+actiond::tools::Register fleet_reg("fleet",
                                    "many cameras through one local mosquitto: --boxes N | --cameras N",
-                                   bench_fleet);
+                                   actiond::tools::options_then(add_fleet_options, bench_fleet));
 
 }  // namespace

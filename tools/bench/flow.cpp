@@ -5,8 +5,8 @@
 #include "actiond/core/clock.hpp"
 #include "actiond/flow/person_flow.hpp"
 #include "bench/alloc_counter.hpp"
-#include "bench/bench_registry.hpp"
 #include "bench/svg_plot.hpp"
+#include "common/subcommands.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -94,23 +95,14 @@ Figures time_compute(const actiond::flow::FlowParams& params, size_t n, int fram
           double(allocations) / frames};
 }
 
-int bench_flow(const std::vector<std::string>& args) {
+struct FlowArgs {
   std::string json_path, svg_path, only;
   int frames = 400;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--json" && i + 1 < args.size())
-      json_path = args[++i];
-    else if (args[i] == "--frames" && i + 1 < args.size())
-      frames = std::max(10, std::stoi(args[++i]));
-    else if (args[i] == "--only" && i + 1 < args.size())
-      only = args[++i];
-    else if (args[i] == "--svg" && i + 1 < args.size())
-      svg_path = args[++i];
-    else {
-      std::fprintf(stderr, "usage: actiond-bench flow [--frames N] [--only CONFIG] [--json FILE] [--svg FILE]\n");
-      return 2;
-    }
-  }
+};
+
+int bench_flow(const FlowArgs& a) {
+  const std::string &json_path = a.json_path, &svg_path = a.svg_path, &only = a.only;
+  const int frames = std::max(10, a.frames);
   struct Config {
     const char* name;
     actiond::flow::FlowParams params;
@@ -175,6 +167,14 @@ int bench_flow(const std::vector<std::string>& args) {
   return 0;
 }
 
-actiond::bench::Register reg("flow", "3D optical flow of one person cloud (match + flow + rejection)", bench_flow);
+void add_flow_options(CLI::App& sub, FlowArgs& a) {
+  sub.add_option("--frames", a.frames, "frames per configuration (default 400, at least 10)");
+  sub.add_option("--only", a.only, "CONFIG: only this configuration (default, one_way, no_rejection, ...)");
+  sub.add_option("--json", a.json_path, "also write the figures as JSON");
+  sub.add_option("--svg", a.svg_path, "also plot time against cloud size");
+}
+
+actiond::tools::Register reg("flow", "3D optical flow of one person cloud (match + flow + rejection)",
+                             actiond::tools::options_then(add_flow_options, bench_flow));
 
 }  // namespace

@@ -9,7 +9,7 @@
 //   LD_LIBRARY_PATH=<layout> actiond-bench openni --camera openni://actiond-virtual-camera
 #include "actiond/io/oni_recorder.hpp"
 #include "actiond/io/openni_source.hpp"
-#include "bench/bench_registry.hpp"
+#include "common/subcommands.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -78,23 +79,16 @@ nlohmann::json report(const char* what, const Run& r) {
   return j;
 }
 
-int bench_openni(const std::vector<std::string>& args) {
+struct OpenNiArgs {
   double seconds = 3.0;
   std::string oni, json_path, camera = "openni://Dummy";
   SourceOptions live;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--seconds" && i + 1 < args.size()) seconds = std::stod(args[++i]);
-    else if (args[i] == "--camera" && i + 1 < args.size()) camera = args[++i];
-    else if (args[i] == "--width" && i + 1 < args.size()) live.width = std::stoi(args[++i]);
-    else if (args[i] == "--height" && i + 1 < args.size()) live.height = std::stoi(args[++i]);
-    else if (args[i] == "--oni" && i + 1 < args.size()) oni = args[++i];
-    else if (args[i] == "--json" && i + 1 < args.size()) json_path = args[++i];
-    else {
-      std::fprintf(stderr, "usage: actiond-bench openni [--seconds S] [--camera URI] [--width W --height H] "
-                           "[--oni FILE] [--json FILE]\n");
-      return 2;
-    }
-  }
+};
+
+int bench_openni(const OpenNiArgs& a) {
+  const double seconds = a.seconds;
+  const std::string &oni = a.oni, &json_path = a.json_path, &camera = a.camera;
+  const SourceOptions& live = a.live;
   nlohmann::json out;
   const std::string made = (std::filesystem::temp_directory_path() / "actiond-bench-openni.oni").string();
   {
@@ -121,6 +115,16 @@ int bench_openni(const std::vector<std::string>& args) {
   return 0;
 }
 
-actiond::bench::Register reg("openni", "OpenNI2 capture (Dummy or any camera) and .oni playback frames/s", bench_openni);
+void add_openni_options(CLI::App& sub, OpenNiArgs& a) {
+  sub.add_option("--seconds", a.seconds, "seconds per measurement (default 3)")->check(tools::at_least(0.0));
+  sub.add_option("--camera", a.camera, "URI of the OpenNI2 camera (default openni://Dummy)");
+  sub.add_option("--width", a.live.width, "camera mode width")->check(tools::at_least(1));
+  sub.add_option("--height", a.live.height, "camera mode height")->check(tools::at_least(1));
+  sub.add_option("--oni", a.oni, "FILE.oni to play (default: a recording of the camera)");
+  sub.add_option("--json", a.json_path, "also write the figures as JSON");
+}
+
+actiond::tools::Register reg("openni", "OpenNI2 capture (Dummy or any camera) and .oni playback frames/s",
+                             actiond::tools::options_then(add_openni_options, bench_openni));
 
 }  // namespace

@@ -25,8 +25,8 @@
 // Times: median of the thread's CPU time per call, one core. The ratio is peer / ours.
 #ifdef ACTIOND_BENCH_PEERS
 
-#include "bench/bench_registry.hpp"
 #include "bench/bench_util.hpp"
+#include "common/subcommands.hpp"
 
 #include "actiond/core/error.hpp"
 #include "actiond/flow/correspondence.hpp"
@@ -55,6 +55,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -141,23 +142,14 @@ struct Row {
   double ours = 0, pcl = 0, o3d = 0;  // ms; 0 = not applicable
 };
 
-int bench_peers(const std::vector<std::string>& args) {
+struct PeersArgs {
   int people = 3, frames = 30;
   std::string json_path;
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto value = [&] {
-      if (i + 1 >= args.size()) throw InputError(args[i] + ": a value is expected");
-      return args[++i];
-    };
-    if (args[i] == "--people")
-      people = std::stoi(value());
-    else if (args[i] == "--frames")
-      frames = std::stoi(value());
-    else if (args[i] == "--json")
-      json_path = value();
-    else
-      throw InputError("peers: unknown option " + args[i]);
-  }
+};
+
+int bench_peers(const PeersArgs& a) {
+  const int people = a.people, frames = a.frames;
+  const std::string& json_path = a.json_path;
   const fs::path dir = fs::temp_directory_path() / "actiond-bench-peers";
   fs::create_directories(dir);
   const fs::path scene = dir / ("scene_p" + std::to_string(people) + ".rgbd");
@@ -325,8 +317,14 @@ int bench_peers(const std::vector<std::string>& args) {
   return 0;
 }
 
-const actiond::bench::Register reg("peers", "our stages beside PCL 1.13 and Open3D 0.16 on the same frames",
-                                   bench_peers);
+void add_peers_options(CLI::App& sub, PeersArgs& a) {
+  sub.add_option("--people", a.people, "people in the scene (default 3)")->check(actiond::tools::at_least(0));
+  sub.add_option("--frames", a.frames, "timed frames (default 30)")->check(actiond::tools::at_least(1));
+  sub.add_option("--json", a.json_path, "also write the figures as JSON");
+}
+
+const actiond::tools::Register reg("peers", "our stages beside PCL 1.13 and Open3D 0.16 on the same frames",
+                                   actiond::tools::options_then(add_peers_options, bench_peers));
 
 }  // namespace
 

@@ -24,9 +24,9 @@
 // The first second of each case is a warm-up and not counted (buffers and trees grow there).
 // --svg FILE draws the per-stage median cost against the number of people (synth-1..6).
 #include "bench/alloc_counter.hpp"
-#include "bench/bench_registry.hpp"
-#include "bench/svg_plot.hpp"
 #include "bench/bench_util.hpp"
+#include "bench/svg_plot.hpp"
+#include "common/subcommands.hpp"
 
 #include "actiond/app/config.hpp"
 #include "actiond/app/model_locator.hpp"
@@ -45,6 +45,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -154,51 +155,18 @@ Result run_case(const Case& c, const app::Config& config,
   return r;
 }
 
-std::vector<int> parse_ints(const std::string& s) {
-  std::vector<int> out;
-  std::stringstream ss(s);
-  for (std::string t; std::getline(ss, t, ',');) {
-    char* end = nullptr;
-    const long v = std::strtol(t.c_str(), &end, 10);
-    if (t.empty() || *end || v < 1 || v > 12)
-      throw InputError("--people: expected a list of 1..12, got " + s);
-    out.push_back(int(v));
-  }
-  return out;
-}
-
-int bench_pipeline(const std::vector<std::string>& args) {
+struct PipelineArgs {
   std::vector<int> people{1, 3, 6};
   double seconds = 10, warmup = 1;
   std::string cases = "synth,roam,pcd-desk,person-turning", json_path, svg_path, config_path, model_path, data_dir;
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto value = [&] {
-      if (i + 1 >= args.size()) throw InputError(args[i] + ": a value is expected");
-      return args[++i];
-    };
-    if (args[i] == "--people")
-      people = parse_ints(value());
-    else if (args[i] == "--seconds")
-      seconds = std::atof(value().c_str());
-    else if (args[i] == "--warmup")
-      warmup = std::atof(value().c_str());
-    else if (args[i] == "--cases")
-      cases = value();
-    else if (args[i] == "--config")
-      config_path = value();
-    else if (args[i] == "--model")
-      model_path = value();
-    else if (args[i] == "--json")
-      json_path = value();
-    else if (args[i] == "--svg")
-      svg_path = value();
-    else if (args[i] == "--data")
-      data_dir = value();
-    else
-      throw InputError("pipeline: unknown option " + args[i]);
-  }
-  if (!(seconds >= 1 && seconds <= 600)) throw InputError("--seconds: expected 1..600");
-  if (!(warmup >= 0 && warmup <= 600)) throw InputError("--warmup: expected 0..600 seconds");
+};
+
+int bench_pipeline(const PipelineArgs& a) {
+  const std::vector<int>& people = a.people;
+  const double seconds = a.seconds, warmup = a.warmup;
+  const std::string &cases = a.cases, &json_path = a.json_path, &svg_path = a.svg_path,
+                    &config_path = a.config_path, &model_path = a.model_path;
+  std::string data_dir = a.data_dir;
   app::Config config;
   if (!config_path.empty()) config = app::load_config(config_path);
   // As the daemon: --model, else the config's `model`, else the shipped default; refused when it
@@ -306,8 +274,27 @@ int bench_pipeline(const std::vector<std::string>& args) {
   return 0;
 }
 
-const actiond::bench::Register reg(
+void add_pipeline_options(CLI::App& sub, PipelineArgs& a) {
+  sub.add_option("--people", a.people,
+                 "LIST of 1..12: the synthetic scenes' numbers of people (default 1,3,6)")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 12));
+  sub.add_option("--seconds", a.seconds, "measured seconds per case, 1..600 (default 10)")
+      ->check(CLI::Range(1.0, 600.0));
+  sub.add_option("--warmup", a.warmup, "untimed seconds first, 0..600 (default 1)")
+      ->check(CLI::Range(0.0, 600.0));
+  sub.add_option("--cases", a.cases, "LIST of synth, roam, pcd-desk, person-turning (default all)");
+  sub.add_option("--config", a.config_path, "FILE.toml (default: the built-in defaults)");
+  sub.add_option("--model", a.model_path,
+                 "the model (default: the config's, as the daemon locates it; none: the "
+                 "global cues only)");
+  sub.add_option("--data", a.data_dir, "the real data sets (default: ../shared/data or $ACTIOND_DATA)");
+  sub.add_option("--json", a.json_path, "also write the figures as JSON");
+  sub.add_option("--svg", a.svg_path, "also plot the per-stage cost against the number of people");
+}
+
+const actiond::tools::Register reg(
     "pipeline", "the whole pipeline per frame on synthetic 1/3/6-person VGA scenes and real data",
-    bench_pipeline);
+    actiond::tools::options_then(add_pipeline_options, bench_pipeline));
 
 }  // namespace

@@ -14,8 +14,8 @@
 #include "actiond/io/pcd_reader.hpp"
 #include "actiond/io/pcd_source.hpp"
 #include "actiond/io/tum_source.hpp"
-#include "bench/bench_registry.hpp"
 #include "bench/bench_util.hpp"
+#include "common/subcommands.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -28,6 +28,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -84,21 +85,14 @@ void write_pcd(const fs::path& p, const PointCloud& c, bool ascii) {
   }
 }
 
-int bench_readers(const std::vector<std::string>& args) {
+struct ReadersArgs {
   std::string data_arg, json_path;
   double seconds = 1.5;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--data" && i + 1 < args.size())
-      data_arg = args[++i];
-    else if (args[i] == "--seconds" && i + 1 < args.size())
-      seconds = std::stod(args[++i]);
-    else if (args[i] == "--json" && i + 1 < args.size())
-      json_path = args[++i];
-    else {
-      std::fprintf(stderr, "usage: actiond-bench readers [--data DIR] [--seconds S] [--json FILE]\n");
-      return 2;
-    }
-  }
+};
+
+int bench_readers(const ReadersArgs& a) {
+  const std::string &data_arg = a.data_arg, &json_path = a.json_path;
+  const double seconds = a.seconds;
   const std::string root = find_shared_data(data_arg);
   if (root.empty()) {
     std::fprintf(stderr, "actiond-bench readers: no data folder (give --data DIR or set ACTIOND_DATA)\n");
@@ -202,6 +196,14 @@ int bench_readers(const std::vector<std::string>& args) {
   return 0;
 }
 
-actiond::bench::Register reg("readers", "frames/s of the PCD, seq, TUM and MSR Action3D readers", bench_readers);
+void add_readers_options(CLI::App& sub, ReadersArgs& a) {
+  sub.add_option("--data", a.data_arg, "the real data sets (default: ../shared/data or $ACTIOND_DATA)");
+  sub.add_option("--seconds", a.seconds, "seconds per reader (default 1.5)")
+      ->check(actiond::tools::at_least(0.0));
+  sub.add_option("--json", a.json_path, "also write the figures as JSON");
+}
+
+actiond::tools::Register reg("readers", "frames/s of the PCD, seq, TUM and MSR Action3D readers",
+                             actiond::tools::options_then(add_readers_options, bench_readers));
 
 }  // namespace

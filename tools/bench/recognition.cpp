@@ -1,7 +1,7 @@
 // actiond-bench recognition: descriptor + rolling window + classification per track per frame,
 // with a model of N training sequences, for each classifier. Synthetic person flow clouds (a body
 // translating or still, an arm rotating about the shoulder) of about --points points.
-#include "bench/bench_registry.hpp"
+#include "common/subcommands.hpp"
 
 #include "actiond/recognition/action_model.hpp"
 #include "actiond/recognition/random.hpp"
@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,46 +45,25 @@ flow::FlowCloud person(int points, int motion, float phase, SplitMix64& rng) {
   return f;
 }
 
-int bench_recognition(const std::vector<std::string>& args) {
+// The shipped defaults (recognition/params.hpp) unless an option says otherwise; the thesis's
+// setting is --features mean --grid 3x3x4 --occ --facing cloud --window 10 --pooling concat --pca 64.
+struct RecognitionArgs {
   int train_n = 500, points = 2000, frames = 600;
   std::string json_path;
-  // The shipped defaults (recognition/params.hpp) unless an option says otherwise; the thesis's
-  // setting is --features mean --grid 3x3x4 --occ --facing cloud --window 10 --pooling concat --pca 64.
   DescriptorParams dp;
   WindowParams wp;
   int pca = ClassifierParams{}.pca_max_components;
   double test_turns = 0;  // > 0: classifier test_turns with augment_turn_deg this
   int block_components = ClassifierParams{}.kelm_block_components;  // kelm-blocks (hog pooling)
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto val = [&]() { return i + 1 < args.size() ? args[++i] : std::string(); };
-    if (args[i] == "--train") train_n = std::stoi(val());
-    else if (args[i] == "--points") points = std::stoi(val());
-    else if (args[i] == "--frames") frames = std::stoi(val());
-    else if (args[i] == "--features") dp.features = val();
-    else if (args[i] == "--grid") std::sscanf(val().c_str(), "%dx%dx%d", &dp.nx, &dp.ny, &dp.nz);
-    else if (args[i] == "--facing") dp.facing = val();
-    else if (args[i] == "--json") json_path = val();
-    else if (args[i] == "--window") wp.length = std::stoi(val());
-    else if (args[i] == "--pooling") wp.pooling = val();
-    else if (args[i] == "--hog") std::sscanf(val().c_str(), "%dx%d", &wp.hog_cells, &wp.hog_bins);
-    else if (args[i] == "--noocc") dp.occupancy = false;
-    else if (args[i] == "--occ") dp.occupancy = true;
-    else if (args[i] == "--split") wp.pyramid_split = val();
-    else if (args[i] == "--pca") pca = std::stoi(val());
-    else if (args[i] == "--test-turns") test_turns = std::stod(val());
-    else if (args[i] == "--profile") wp.hog_profile = true;
-    else if (args[i] == "--block-components") block_components = std::stoi(val());
-    else {
-      std::printf("usage: actiond-bench recognition [--train N] [--points N] [--frames N] [--features mean|median|kinematic|dmm]\n"
-                  "                                 [--grid NXxNYxNZ] [--facing none|cloud] [--window N]\n"
-                  "                                 [--pooling concat|pyramid|hog] [--hog CELLSxBINS] [--split frames|energy]\n"
-                  "                                 [--occ|--noocc] [--pca N] [--test-turns DEG] [--profile]\n"
-                  "                                 [--block-components N] [--json FILE]\n"
-                  "(default: the shipped recognition setting; with hog pooling also kelm-blocks, the block kernel\n"
-                  " without PCA, each block reduced to --block-components)\n");
-      return 2;
-    }
-  }
+};
+
+int bench_recognition(const RecognitionArgs& a) {
+  const int train_n = a.train_n, points = a.points, frames = a.frames, pca = a.pca;
+  const int block_components = a.block_components;
+  const std::string& json_path = a.json_path;
+  const DescriptorParams& dp = a.dp;
+  const WindowParams& wp = a.wp;
+  const double test_turns = a.test_turns;
   SplitMix64 rng(1);
 
   // Training sequences: 3 motions, random phases.
@@ -189,6 +169,39 @@ int bench_recognition(const std::vector<std::string>& args) {
   return 0;
 }
 
-actiond::bench::Register reg("recognition", "voxel descriptor + classification per track per frame", bench_recognition);
+void add_recognition_options(CLI::App& sub, RecognitionArgs& a) {
+  using actiond::tools::at_least;
+  DescriptorParams& dp = a.dp;
+  WindowParams& wp = a.wp;
+  sub.footer(
+      "(default: the shipped recognition setting; with hog pooling also kelm-blocks, the block kernel\n"
+      " without PCA, each block reduced to --block-components)");
+  sub.add_option("--train", a.train_n, "training sequences (default 500)")->check(at_least(1));
+  sub.add_option("--points", a.points, "points per cloud (default 2000)")->check(at_least(1));
+  sub.add_option("--frames", a.frames, "timed frames (default 600)")->check(at_least(1));
+  sub.add_option("--features", dp.features, "mean|median|kinematic|dmm");
+  actiond::tools::add_dims_option(sub, "--grid", {&dp.nx, &dp.ny, &dp.nz}, "NXxNYxNZ: the descriptor grid");
+  sub.add_option("--facing", dp.facing, "none|cloud");
+  sub.add_option("--window", wp.length, "frames per sequence")->check(at_least(1));
+  sub.add_option("--pooling", wp.pooling, "concat|pyramid|hog");
+  actiond::tools::add_dims_option(sub, "--hog", {&wp.hog_cells, &wp.hog_bins},
+                                  "CELLSxBINS: hog pooling's layout", 0);
+  sub.add_flag_callback(
+      "--noocc", [&dp] { dp.occupancy = false; }, "no occupancy value per cell");
+  sub.add_flag_callback(
+      "--occ", [&dp] { dp.occupancy = true; }, "one more value per cell: its share of the points");
+  sub.add_option("--split", wp.pyramid_split, "frames|energy: how hog's levels are cut");
+  sub.add_option("--pca", a.pca, "at most N PCA components")->check(at_least(0));
+  sub.add_option("--test-turns", a.test_turns, "DEG: classify turned copies too (augment_turn_deg)")
+      ->check(at_least(0.0));
+  sub.add_flag_callback(
+      "--profile", [&wp] { wp.hog_profile = true; }, "hog: also the window's motion profile");
+  sub.add_option("--block-components", a.block_components, "kelm-blocks: components per block")
+      ->check(at_least(0));
+  sub.add_option("--json", a.json_path, "also write the figures as JSON");
+}
+
+actiond::tools::Register reg("recognition", "voxel descriptor + classification per track per frame",
+                             actiond::tools::options_then(add_recognition_options, bench_recognition));
 
 }  // namespace

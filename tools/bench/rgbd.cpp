@@ -6,8 +6,8 @@
 #include "actiond/io/image_file.hpp"
 #include "actiond/io/rgbd_codec.hpp"
 #include "actiond/io/rgbd_file.hpp"
-#include "bench/bench_registry.hpp"
 #include "bench/bench_util.hpp"
+#include "common/subcommands.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -90,25 +91,14 @@ struct Config {
   int level;
 };
 
-int bench_rgbd(const std::vector<std::string>& args) {
+struct RgbdArgs {
   std::string json_path, data_dir, out_dir = "/tmp";
   int frames_n = 150;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--json" && i + 1 < args.size())
-      json_path = args[++i];
-    else if (args[i] == "--data" && i + 1 < args.size())
-      data_dir = args[++i];
-    else if (args[i] == "--out" && i + 1 < args.size())
-      out_dir = args[++i];
-    else if (args[i] == "--frames" && i + 1 < args.size())
-      frames_n = std::max(1, std::stoi(args[++i]));
-    else {
-      std::fprintf(stderr,
-                   "usage: actiond-bench rgbd [--frames N (150)] [--data KINECT_DIR|synthetic] [--out DIR "
-                   "(/tmp)] [--json FILE]\n");
-      return 2;
-    }
-  }
+};
+
+int bench_rgbd(const RgbdArgs& a) {
+  const std::string &json_path = a.json_path, &data_dir = a.data_dir, &out_dir = a.out_dir;
+  const int frames_n = std::max(1, a.frames_n);
   std::string content;
   std::vector<Frame> source = load_frames(data_dir == "synthetic" ? "" : find_kinect(data_dir), 30, content);
   if (source.empty()) throw std::runtime_error("no frames to measure");
@@ -197,8 +187,15 @@ int bench_rgbd(const std::vector<std::string>& args) {
   return 0;
 }
 
-const actiond::bench::Register reg("rgbd",
+void add_rgbd_options(CLI::App& sub, RgbdArgs& a) {
+  sub.add_option("--frames", a.frames_n, "frames per codec (default 150)");
+  sub.add_option("--data", a.data_dir, "KINECT_DIR, or synthetic (default: kinect-person-turning if found)");
+  sub.add_option("--out", a.out_dir, "folder for the files written (default /tmp)");
+  sub.add_option("--json", a.json_path, "also write the figures as JSON");
+}
+
+const actiond::tools::Register reg("rgbd",
                                    "write/read .rgbd VGA depth+colour: frames/s per codec, bytes vs raw",
-                                   bench_rgbd);
+                                   actiond::tools::options_then(add_rgbd_options, bench_rgbd));
 
 }  // namespace

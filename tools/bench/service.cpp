@@ -21,8 +21,8 @@
 #include "actiond/core/clock.hpp"
 #include "actiond/core/log.hpp"
 #include "actiond/service/server.hpp"
-#include "bench/bench_registry.hpp"
 #include "bench/bench_util.hpp"
+#include "common/subcommands.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -43,6 +43,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -61,54 +62,37 @@ struct Options {
   int clients = 100, rps = 1000, fps = 30;
   double seconds = 10, events_per_s = 30;
   std::string json, listen = "127.0.0.1:0";
-  bool serve = false, daemon = false;
+  std::string mode;  // "serve", "daemon", or empty: the synthetic publisher under load
   std::string recording;
   int send_buffer = 0;  // daemon: [service.websocket] send_buffer_bytes (0 = the default)
   double max_seconds = 120;
 };
 
-Options parse(const std::vector<std::string>& args) {
-  Options o;
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw std::runtime_error(args[i] + " needs a value");
-      return args[++i];
-    };
-    const std::string& a = args[i];
-    if (a == "serve")
-      o.serve = true;
-    else if (a == "daemon")
-      o.daemon = true;
-    else if (a == "--recording")
-      o.recording = value();
-    else if (a == "--send-buffer")
-      o.send_buffer = std::clamp(std::stoi(value()), 4096, 64 << 20);
-    else if (a == "--max-seconds")
-      o.max_seconds = std::clamp(std::stod(value()), 5.0, 600.0);
-    else if (a == "--clients")
-      o.clients = std::clamp(std::stoi(value()), 0, 1000);
-    else if (a == "--rps")
-      o.rps = std::clamp(std::stoi(value()), 0, 20000);
-    else if (a == "--seconds")
-      o.seconds = std::clamp(std::stod(value()), 0.5, 120.0);
-    else if (a == "--fps")
-      o.fps = std::clamp(std::stoi(value()), 1, 240);
-    else if (a == "--events-per-s")
-      o.events_per_s = std::clamp(std::stod(value()), 0.0, 10000.0);
-    else if (a == "--listen")
-      o.listen = value();
-    else if (a == "--json")
-      o.json = value();
-    else
-      throw std::runtime_error("unknown option '" + a +
-                               "' (see the comment at the top of tools/bench/service.cpp)");
-  }
-  if (o.listen.rfind("127.0.0.1:", 0) != 0)
-    throw std::runtime_error("--listen must be on 127.0.0.1 (loopback only)");
-  return o;
+// Out-of-range numbers are brought into range (CLI::Bound), as this bench always did.
+void add_service_options(CLI::App& sub, Options& o) {
+  sub.add_option("MODE", o.mode,
+                 "serve: a server publishing synthetic events, printing \"port N\"; daemon: the real "
+                 "daemon on a recording; none: a synthetic publisher under load")
+      ->check(CLI::IsMember({"serve", "daemon"}));
+  sub.add_option("--clients", o.clients, "WebSocket clients (default 100)")->transform(CLI::Bound(0, 1000));
+  sub.add_option("--rps", o.rps, "REST requests per second (default 1000)")->transform(CLI::Bound(0, 20000));
+  sub.add_option("--seconds", o.seconds, "seconds of load (default 10)")->transform(CLI::Bound(0.5, 120.0));
+  sub.add_option("--fps", o.fps, "frames/s of the synthetic publisher (default 30)")
+      ->transform(CLI::Bound(1, 240));
+  sub.add_option("--events-per-s", o.events_per_s, "synthetic events per second (default 30)")
+      ->transform(CLI::Bound(0.0, 10000.0));
+  sub.add_option("--listen", o.listen, "serve: 127.0.0.1:PORT (default 127.0.0.1:0, loopback only)")
+      ->check([](const std::string& s) {
+        return s.rfind("127.0.0.1:", 0) == 0 ? "" : "must be on 127.0.0.1 (loopback only)";
+      });
+  sub.add_option("--recording", o.recording, "daemon: FILE.rgbd (default: a 3-person 30 s synthetic scene)");
+  sub.add_option("--send-buffer", o.send_buffer,
+                 "daemon: the WebSocket send buffer, bytes (default: the daemon's)")
+      ->transform(CLI::Bound(4096, 64 << 20));
+  sub.add_option("--max-seconds", o.max_seconds, "daemon: at most this long (default 120)")
+      ->transform(CLI::Bound(5.0, 600.0));
+  sub.add_option("--json", o.json, "also write the figures as JSON");
 }
-
-
 
 const char* const actions[] = {"walking", "standing", "pointing", "waving", "sitting_down", "getting_up"};
 
@@ -779,17 +763,16 @@ int daemon_load(const Options& o) {
   return 0;
 }
 
-int bench_service(const std::vector<std::string>& args) {
-  Options o = parse(args);
+int bench_service(const Options& o) {
   log::set_level("warn");
   std::signal(SIGPIPE, SIG_IGN);
-  if (o.daemon) return daemon_load(o);
-  return o.serve ? serve(o) : load(o);
+  if (o.mode == "daemon") return daemon_load(o);
+  return o.mode == "serve" ? serve(o) : load(o);
 }
 
-actiond::bench::Register reg("service",
+actiond::tools::Register reg("service",
                              "REST + WebSocket under load on loopback: a synthetic publisher, the real "
                              "daemon on a recording ('daemon'), or a 'serve' mode",
-                             bench_service);
+                             actiond::tools::options_then(add_service_options, bench_service));
 
 }  // namespace

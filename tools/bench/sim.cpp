@@ -3,7 +3,7 @@
 #include "actiond/sim/recording.hpp"
 #include "actiond/sim/scene_builder.hpp"
 #include "actiond/sim/synthetic_camera.hpp"
-#include "bench/bench_registry.hpp"
+#include "common/subcommands.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 namespace {
 
@@ -18,20 +19,16 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-int bench_sim(const std::vector<std::string>& args) {
+struct SimArgs {
   std::string json_path, out_dir = "/tmp/actiond-bench-sim";
   double seconds = 4.0;
   bool dataset = true;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--json" && i + 1 < args.size()) json_path = args[++i];
-    else if (args[i] == "--out" && i + 1 < args.size()) out_dir = args[++i];
-    else if (args[i] == "--seconds" && i + 1 < args.size()) seconds = std::stod(args[++i]);
-    else if (args[i] == "--no-dataset") dataset = false;
-    else {
-      std::fprintf(stderr, "usage: actiond-bench sim [--seconds S] [--no-dataset] [--out DIR] [--json FILE]\n");
-      return 2;
-    }
-  }
+};
+
+int bench_sim(const SimArgs& a) {
+  const std::string &json_path = a.json_path, &out_dir = a.out_dir;
+  const double seconds = a.seconds;
+  const bool dataset = a.dataset;
   nlohmann::json out;
   using namespace actiond::sim;
   std::printf("sim: rendering %.0f s of scene per case (VGA, 30 fps, one core, sensor model and ground truth)\n", seconds);
@@ -73,6 +70,17 @@ int bench_sim(const std::vector<std::string>& args) {
   return 0;
 }
 
-actiond::bench::Register reg("sim", "synthetic world: VGA render rate with 1/3/6 people, thesis data set time", bench_sim);
+void add_sim_options(CLI::App& sub, SimArgs& a) {
+  sub.add_option("--seconds", a.seconds, "seconds of scene per measurement (default 4)")
+      ->check(actiond::tools::at_least(0.0));
+  sub.add_flag_callback(
+      "--no-dataset", [&a] { a.dataset = false; }, "do not time the thesis-size data set");
+  sub.add_option("--out", a.out_dir, "folder for the files written (default /tmp/actiond-bench-sim)");
+  sub.add_option("--json", a.json_path, "also write the figures as JSON");
+}
+
+actiond::tools::Register reg("sim",
+                             "synthetic world: VGA render rate with 1/3/6 people, thesis data set time",
+                             actiond::tools::options_then(add_sim_options, bench_sim));
 
 }  // namespace

@@ -11,8 +11,8 @@
 //       - /api/v1/health every 2 s (the states it went through).
 //     Reports the daemon's RSS over time, dropped frames, events lost (published but never on the
 //     stream, refused at publish, or never delivered to the webhook) and duplicates.
-#include "bench/bench_registry.hpp"
 #include "bench/bench_util.hpp"
+#include "common/subcommands.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -26,14 +26,15 @@
 
 #include <atomic>
 #include <cerrno>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -609,22 +610,16 @@ int run_soak(const Options& o) {
   return lost == 0 && growth <= 0.10 ? 0 : 1;
 }
 
-int bench_soak(const std::vector<std::string>& args) {
-  Options o;
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw std::runtime_error(args[i] + " needs a value");
-      return args[++i];
-    };
-    if (args[i] == "--minutes") o.minutes = std::stod(value());
-    else if (args[i] == "--people") o.people = std::stoi(value());
-    else if (args[i] == "--sample-s") o.sample_s = std::stod(value());
-    else if (args[i] == "--json") o.json_path = value();
-    else throw std::runtime_error("soak: unknown option '" + args[i] + "' (--minutes, --people, --sample-s, --json)");
-  }
-  return run_soak(o);
+void add_soak_options(CLI::App& sub, Options& o) {
+  using actiond::tools::at_least;
+  sub.add_option("--minutes", o.minutes, "length of the run (default 60)")->check(at_least(0.0));
+  sub.add_option("--people", o.people, "people in the synthetic camera's room (default 3)")
+      ->check(at_least(0));
+  sub.add_option("--sample-s", o.sample_s, "seconds between samples (default 30)")->check(at_least(0.0));
+  sub.add_option("--json", o.json_path, "also write the figures as JSON");
 }
 
-Register reg("soak", "the daemon for --minutes on a faulty live synthetic camera: RSS, drops, events lost", bench_soak);
-
+actiond::tools::Register reg(
+    "soak", "the daemon for --minutes on a faulty live synthetic camera: RSS, drops, events lost",
+    actiond::tools::options_then(add_soak_options, run_soak));
 }  // namespace

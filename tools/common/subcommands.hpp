@@ -3,6 +3,7 @@
 // with a setup function that declares its options on its CLI11 subcommand and returns the runner,
 // which reads the parsed values:
 //   static actiond::tools::Register reg("flow", "the 3D flow against the truth", setup_flow);
+// (options_then below makes the usual setup from an options function and a run function).
 #include "common/cli.hpp"
 
 #include <cstdio>
@@ -27,6 +28,18 @@ inline std::map<std::string, Subcommand>& subcommands() {
 struct Register {
   Register(const std::string& name, const std::string& help, Setup s) { subcommands()[name] = {help, std::move(s)}; }
 };
+
+// The usual setup: `add` declares the options into an Args of the subcommand's own, which `run`
+// reads once the command line is parsed:
+//   static Register reg("rgbd", "...", options_then(add_rgbd_options, bench_rgbd));
+template <class Args>
+Setup options_then(void (*add)(CLI::App&, Args&), int (*run)(const Args&)) {
+  return [add, run](CLI::App& sub) -> Runner {
+    auto args = std::make_shared<Args>();
+    add(sub, *args);
+    return [args, run] { return run(*args); };
+  };
+}
 
 // The main of a tool made of registered subcommands: parses, then runs the chosen one. An
 // exception from a runner is the tool's error (exit 1), printed as "TOOL SUB: what".
