@@ -166,6 +166,30 @@ TEST_CASE("A seated person is detected only near a tracked person (lower height 
   CHECK(run(s, PerceptionParams{}, 1, {Eigen::Vector2f(2.0f, 2.9f)}).empty());
 }
 
+// A person lying on the floor after a fall (body along x, 1.7 m, 0.35 m high): a person only
+// next to a track that no upright person takes (issue #20, falls).
+TEST_CASE("A person lying on the floor is detected only next to a track no upright person takes") {
+  const test::Rgb skin{220, 180, 150};
+  test::DepthScene s(CameraIntrinsics{}, 2.0f, 20.0f);
+  s.add_box({-0.6f, 3.0f, 0.0f}, {0.5f, 3.35f, 0.3f}, kRed, 1);   // trunk and legs
+  s.add_box({0.5f, 3.05f, 0.0f}, {1.1f, 3.3f, 0.2f}, kDark, 1);   // legs
+  s.add_sphere({-0.75f, 3.17f, 0.12f}, 0.11f, skin, 1);           // head
+  PerceptionParams p;
+  p.background.enabled = false;  // one frame: nothing to learn
+  CHECK(run(s, p).empty());      // no track: a low object, nobody
+  const auto d = run(s, p, 1, {Eigen::Vector2f(-0.9f, 3.8f)});  // where they stood, mid-fall
+  REQUIRE(d.size() == 1);
+  CHECK(d[0].height < 0.45f);
+  CHECK(std::abs(d[0].centroid.y() - 3.17f) < 0.15f);
+  CHECK(run(s, p, 1, {Eigen::Vector2f(-0.9f, 6.0f)}).empty());  // a track too far away
+  // A person standing at the track takes it: the low thing beside them is not a second person.
+  test::DepthScene t = s;
+  t.add_person(-0.9f, 3.9f, 1.75f, 0.0f, kBlue, kDark, 2);
+  const auto e = run(t, p, 1, {Eigen::Vector2f(-0.9f, 3.9f)});
+  REQUIRE(e.size() == 1);
+  CHECK(e[0].height > 1.6f);
+}
+
 TEST_CASE("No people on a scene with furniture only; nothing without a floor") {
   test::DepthScene s(CameraIntrinsics{}, 2.0f, 15.0f);
   s.add_box({-1.6f, 2.5f, 0}, {-0.9f, 3.2f, 0.75f}, {150, 100, 50});
