@@ -59,6 +59,7 @@ void usage() {
       "  --config FILE / --set KEY=VALUE   configuration (see actiond-train)\n"
       "  --masks              people from the instance masks\n"
       "  --print-segments     continuous: list the true and predicted segments per person\n"
+      "  --frames FILE        continuous: write the first variant's per-frame labels per track as CSV\n"
       "  --variant 'K=V;K=V'  continuous: also score this recogniser setting on the same run (repeatable;\n"
       "                       key model=FILE names another model); without --masks, tracks are matched\n"
       "                       to truth people by the instance ids under their detections\n"
@@ -345,7 +346,14 @@ void score_scene(const std::vector<Segment>& truth, const std::vector<Segment>& 
 
 // Runs the pipeline once per scene and every variant's recogniser on what it sees.
 void run_continuous(const std::vector<std::string>& scenes, std::vector<ContinuousVariant>& vars,
-                    const app::Config& config, const app::ClipOptions& options, bool print_segments) {
+                    const app::Config& config, const app::ClipOptions& options, bool print_segments,
+                    const std::string& frames_path) {
+  std::ofstream frames_csv;
+  if (!frames_path.empty()) {
+    frames_csv.open(frames_path);
+    if (!frames_csv) throw InputError(frames_path + ": cannot write");
+    frames_csv << "scene,t,track,person,truth,classifier,label,confidence,action,speed_kmh,cue\n";
+  }
   for (const auto& scene : scenes) {
     std::vector<recognition::ActionRecognizer> recs;
     for (const auto& v : vars) recs.emplace_back(v.config.recognition, v.model);
@@ -373,6 +381,13 @@ void run_continuous(const std::vector<std::string>& scenes, std::vector<Continuo
               ++vars[v].score.frames;
               vars[v].score.frames_right += st.frame_label == truth_action[p.truth];
             }
+        if (v == 0 && frames_csv.is_open())
+          for (const auto& p : f.people)
+            if (const auto* st = recs[v].status_of(p.track))
+              frames_csv << scene << ',' << f.t << ',' << p.track << ',' << p.truth << ','
+                         << (truth_action.count(p.truth) ? truth_action[p.truth] : "") << ',' << st->classifier_label << ','
+                         << st->frame_label << ',' << st->frame_confidence << ',' << st->action << ',' << st->speed_kmh << ','
+                         << st->cue_label << '\n';
       }
       last_t = f.t;
     });
@@ -423,6 +438,7 @@ int main(int argc, char** argv) {
   double fuse = 0;
   app::ClipOptions options;
   bool print_segments = false;
+  std::string frames_path;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -452,6 +468,7 @@ int main(int argc, char** argv) {
       else if (a == "--set") sets.push_back(next());
       else if (a == "--masks") options.use_masks = true;
       else if (a == "--print-segments") print_segments = true;
+      else if (a == "--frames") frames_path = next();
       else if (a == "--json") json_path = next();
       else if (a == "--svg") svg_path = next();
       else if (a == "--title") title = next();
@@ -478,7 +495,7 @@ int main(int argc, char** argv) {
       std::vector<ContinuousVariant> vars;
       if (variants.empty()) variants.push_back("");
       for (const auto& v : variants) vars.push_back(make_variant(v, config, sets, model_path));
-      run_continuous(scenes, vars, config, options, print_segments);
+      run_continuous(scenes, vars, config, options, print_segments, frames_path);
       report["segment_precision"] = vars[0].score.precision(), report["segment_recall"] = vars[0].score.recall();
       report["segment_f1"] = vars[0].score.f1(), report["accuracy"] = vars[0].score.f1();
       report["mean_delay_s"] = vars[0].score.mean_delay();

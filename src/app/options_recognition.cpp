@@ -96,6 +96,12 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
         {"run", "argmax", "gap"});
   t.add("locomotion_min_kmh", s.locomotion_min_kmh, 0.0, 100.0,
         "fusion: the global cues' locomotion label overrides the classifier only at this centroid speed or more");
+  t.add("locomotion_cue", s.locomotion_cue,
+        "fusion: what says a person walks or stands still: the global cues' label, or the centroid speed alone "
+        "(locomotion_min_kmh or more: the locomotion class of that speed; below still_max_kmh: no locomotion class)",
+        {"label", "speed"});
+  t.add("still_max_kmh", s.still_max_kmh, 0.0, 100.0,
+        "fusion with locomotion_cue = speed: below this centroid speed a person is still (no locomotion class)");
 
   auto& dc = p.decoder;
   t.section("recognition.decoder", "continuous recognition: the per-frame class scores decoded with a model of time "

@@ -9,6 +9,7 @@
 namespace actiond::recognition {
 
 namespace {
+const std::string kWalking = "walking", kJogging = "jogging", kRunning = "running", kStanding = "standing", kNone;
 const std::vector<std::string> kCueLabels = {"standing", "walking",  "jogging",    "running",
                                              "crouching", "standing_up", "sitting"};
 
@@ -176,10 +177,22 @@ void ActionRecognizer::fuse(Track& tr, Prediction& p) const {
     }
   }
   if (cues.label().empty()) return;
-  const std::string& cue = cues.label();
+  // The cues' label is one rule's answer, and the vertical-velocity and seated rules win over the
+  // speed: a walker's bobbing centroid reads as crouching or standing_up, a wave's raised arm
+  // lifts the standing height so the person reads as seated (on the selection scenes the label
+  // said walking on 47 % of the walking frames, while the speed was >= 2.5 km/h on 83 % of them
+  // and below 1 km/h on 72-97 % of every other class's). locomotion_cue = speed reads the speed.
+  const bool by_speed = params_.segmenter.locomotion_cue == "speed";
+  const float kmh = cues.speed_kmh();
+  const GlobalCuesParams& g = params_.global_cues;
+  const std::string& cue = !by_speed ? cues.label()
+                           : kmh >= params_.segmenter.locomotion_min_kmh
+                               ? (kmh < g.walking_max_kmh ? kWalking : kmh < g.jogging_max_kmh ? kJogging : kRunning)
+                           : kmh < params_.segmenter.still_max_kmh ? kStanding
+                                                                    : kNone;
   // A person who sits down, waves or points shifts the centroid too, at about 1 km/h: only a
   // clear walking speed overrides the classifier (whose own locomotion classes still count).
-  if (GlobalCues::is_locomotion(cue) && cues.speed_kmh() >= params_.segmenter.locomotion_min_kmh) {
+  if (GlobalCues::is_locomotion(cue) && kmh >= params_.segmenter.locomotion_min_kmh) {
     // The class of that name, else the next slower locomotion class the model knows.
     static constexpr const char* order[] = {"running", "jogging", "walking"};
     auto it = std::find(std::begin(order), std::end(order), cue);

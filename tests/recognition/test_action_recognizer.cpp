@@ -2,6 +2,7 @@
 #include "actiond/recognition/sequence_window.hpp"
 
 #include "synthetic_model.hpp"
+#include <cmath>
 #include "test_support.hpp"
 
 using namespace actiond;
@@ -93,6 +94,31 @@ TEST_CASE("fusion: centroid speed decides locomotion, a still centroid vetoes it
   }
   CHECK(rec2.status()[0].classifier_label == "walking");
   CHECK(rec2.status()[0].frame_label != "walking");
+}
+
+TEST_CASE("fusion locomotion_cue speed: a walker whose centroid bobs is walking, whatever the cues' label") {
+  // The centroid moves at 4 km/h and bobs 10 cm at 1 Hz: the cues' vertical-velocity rules
+  // call it crouching / standing_up, so with locomotion_cue = label the waving flow wins.
+  auto walking_frames = [](const std::string& cue) {
+    RecognitionParams params = test::thesis_params();
+    params.segmenter.fusion = "locomotion";
+    params.segmenter.locomotion_cue = cue;
+    ActionRecognizer rec(params, train_model(params));
+    std::vector<ActionEvent> events;
+    int walking = 0;
+    for (int f = 0; f < 90; ++f) {
+      double t = f / 30.0;
+      test::PersonPose a;
+      a.motion = test::Motion::wave, a.phase = float(t), a.points = 800;
+      auto fa = test::make_person(a, uint64_t(f));
+      const float z = 0.9f + 0.1f * float(std::sin(2 * 3.14159265 * t));
+      rec.update(t, {{1, {float(t) * 1.1f, 0, z}, {0.5f, 0.3f, 1.75f}, &fa}}, events);
+      walking += f >= 60 && rec.status()[0].frame_label == "walking";
+    }
+    return walking;
+  };
+  CHECK(walking_frames("speed") == 30);
+  CHECK(walking_frames("label") < 15);
 }
 
 TEST_CASE("fusion posture: the vertical velocity decides between sitting_down and getting_up") {

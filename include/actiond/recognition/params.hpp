@@ -91,6 +91,11 @@ struct SegmenterParams {
   // (gap); never before the previous segment's end.
   std::string start_from = "gap";
   double locomotion_min_kmh = 2.5;  // fusion: the cues' walking/jogging/running wins only at this speed or more
+  // fusion: what says a person walks or stands still: the global cues' label, or the centroid
+  // speed alone (>= locomotion_min_kmh: the locomotion class of that speed; below still_max_kmh:
+  // still, no locomotion class).
+  std::string locomotion_cue = "speed";  // label | speed (docs/recognition.md: speed is better)
+  double still_max_kmh = 1.0;
 };
 
 // From per-frame class scores to segments with a model of time (action_decoder.hpp), in place of
