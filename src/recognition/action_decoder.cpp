@@ -92,6 +92,15 @@ void ActionDecoder::update(double t, double label_t, const float* scores, std::v
     state = ring_back_[size_t(f % slots_) * s + size_t(state)];
   }
   path_[size_t((newest - lag_) % slots_)] = state;
+  // Each frame's best path may differ from the last one's, so the states committed one by one
+  // would not be one path: a segment could last a frame whatever its minimum length. Paths that
+  // disagree with what is now final are dropped, so every later path runs through it.
+  for (size_t k = 0; k < s; ++k) {
+    if (delta_[k] <= kImpossible) continue;
+    int at = int(k);
+    for (long f = newest; f > newest - lag_ && at >= 0; --f) at = ring_back_[size_t(f % slots_) * s + size_t(at)];
+    if (at != state) delta_[k] = kImpossible;
+  }
   // The confidence of a new segment: its class's mean score over the lag on that path.
   const int c = class_of_[size_t(state)];
   double sum = 0;
