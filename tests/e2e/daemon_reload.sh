@@ -21,7 +21,7 @@ confirm_hits = $2
 TOML
 }
 write_config info 3
-"$build_dir/actiond" --config "$tmp/actiond.toml" --set recognition.segmenter.agree_frames=20 \
+"$build_dir/actiond" --config "$tmp/actiond.toml" --set recognition.segmenter.agree_frames=30 \
   --input synth:people=1,seconds=600,size=320x240 >/dev/null 2>"$tmp/err.log" &
 pid=$!
 wait_for() {  # $1 pattern in the log, within 60 s
@@ -34,7 +34,7 @@ kill -HUP "$pid"
 wait_for "log_level is now debug"
 wait_for "confirm_hits changed (3 -> 4)"
 if grep -q "agree_frames changed" "$tmp/err.log"; then
-  echo "FAIL: the reload dropped --set recognition.segmenter.agree_frames=20:"; cat "$tmp/err.log"; exit 1
+  echo "FAIL: the reload dropped --set recognition.segmenter.agree_frames=30:"; cat "$tmp/err.log"; exit 1
 fi
 kill -TERM "$pid"
 wait "$pid" || { echo "FAIL: exit status $? after SIGTERM"; cat "$tmp/err.log"; exit 1; }

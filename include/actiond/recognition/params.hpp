@@ -79,9 +79,9 @@ struct ClassifierParams {
 // Continuous recognition (thesis 6.2.2, left for later there): from per-frame predictions to
 // action segments.
 struct SegmenterParams {
-  int agree_frames = 24;         // consecutive frames with the same confident label to start an action
+  int agree_frames = 20;         // consecutive frames with the same confident label to start an action
   double min_confidence = 0.55;  // a prediction below this counts as "no label"
-  int release_frames = 15;       // frames without the current label (confidently) before it ends
+  int release_frames = 25;       // frames without the current label (confidently) before it ends
   double track_timeout_s = 1.0;  // a track not seen for this long is ended
   std::string fusion = "posture";  // off | locomotion | posture (locomotion + vertical velocity: sitting_down vs getting_up) | state (posture + seated / standing state)
   double smoothing_s = 0.3;      // time constant of the per-track class-score average (0 = off)
