@@ -87,7 +87,10 @@ TEST_CASE("the defaults are the continuous DMM setting the README measured, and 
   CHECK(r.window.train_sampling == "sliding");
   CHECK(r.window.pooling == "hog");
   CHECK(r.classifier.type == "kelm");
-  CHECK(r.segmenter.agree_frames == 24);
+  // agree 20, release 25, speed-based locomotion since 2026-12-21 (docs/recognition.md)
+  CHECK(r.segmenter.agree_frames == 20);
+  CHECK(r.segmenter.release_frames == 25);
+  CHECK(r.segmenter.locomotion_cue == "speed");
   CHECK(r.segmenter.label_time == "window");
   CHECK(r.segmenter.start_from == "gap");
   CHECK(c.general.model.empty());  // the default model: models/scenes-dmm.model (test_model_locator)
