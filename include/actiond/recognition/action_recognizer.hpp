@@ -7,12 +7,13 @@
 // descriptor, e.g. a track's first frame, are skipped); once the window is full the model
 // classifies it; the global cues see the centroid and box on every frame. Fusion ("locomotion",
 // documented in the README): the centroid speed decides locomotion, which flow alone confuses
-// with limb motion: when the global cues report walking / jogging / running at
-// segmenter.locomotion_min_kmh or more (sitting down or waving moves the centroid at ~1 km/h,
+// with limb motion: when the centroid speed (segmenter.locomotion_cue = speed; = label: the global
+// cues' label) says walking / jogging / running at segmenter.locomotion_min_kmh or more (sitting down or waving moves the centroid at ~1 km/h,
 // which the thesis's 0.2 km/h standing limit calls walking) and the model has a
 // class of that name (or, for jogging and running, the next slower locomotion class it has), that
-// class is the frame's label with confidence max(classifier score, 0.9); when the global cues
-// report a still person (standing, sitting) and the classifier says a locomotion class, that
+// class is the frame's label with confidence max(classifier score, 0.9); when the speed is
+// below segmenter.still_max_kmh (label: the cues report standing or sitting) and the classifier
+// says a locomotion class, that
 // class is vetoed and the best other class is taken. Fusion "posture" adds, on top of that: the
 // centroid's vertical velocity decides between sitting_down and getting_up (lowering faster than
 // global_cues.vertical_rate: sitting_down; rising: getting_up), which the flow of a nearly still
