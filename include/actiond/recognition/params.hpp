@@ -79,9 +79,9 @@ struct ClassifierParams {
 // Continuous recognition (thesis 6.2.2, left for later there): from per-frame predictions to
 // action segments.
 struct SegmenterParams {
-  int agree_frames = 24;         // consecutive frames with the same confident label to start an action
+  int agree_frames = 20;         // consecutive frames with the same confident label to start an action
   double min_confidence = 0.55;  // a prediction below this counts as "no label"
-  int release_frames = 15;       // frames without the current label (confidently) before it ends
+  int release_frames = 25;       // frames without the current label (confidently) before it ends
   double track_timeout_s = 1.0;  // a track not seen for this long is ended
   std::string fusion = "posture";  // off | locomotion | posture (locomotion + vertical velocity: sitting_down vs getting_up) | state (posture + seated / standing state)
   double smoothing_s = 0.3;      // time constant of the per-track class-score average (0 = off)
@@ -91,6 +91,11 @@ struct SegmenterParams {
   // (gap); never before the previous segment's end.
   std::string start_from = "gap";
   double locomotion_min_kmh = 2.5;  // fusion: the cues' walking/jogging/running wins only at this speed or more
+  // fusion: what says a person walks or stands still: the global cues' label, or the centroid
+  // speed alone (>= locomotion_min_kmh: the locomotion class of that speed; below still_max_kmh:
+  // still, no locomotion class).
+  std::string locomotion_cue = "speed";  // label | speed (docs/recognition.md: speed is better)
+  double still_max_kmh = 1.0;
 };
 
 // From per-frame class scores to segments with a model of time (action_decoder.hpp), in place of
