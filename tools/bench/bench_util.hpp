@@ -2,16 +2,38 @@
 // Measuring helpers shared by the actiond-bench subcommands.
 #include <sys/types.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <string>
 #include <vector>
 
 namespace actiond::bench {
+
+// Reads a daemon's stderr until it closes: the API port from its "serving on ... (port N"
+// line and the last 4 KiB of the log, written under out.mu (out has mu, port and log_tail).
+template <class Out>
+void read_daemon_stderr(int fd, Out& out) {
+  std::string buf;
+  char tmp[8192];
+  for (ssize_t n; (n = ::read(fd, tmp, sizeof tmp)) > 0;) {
+    buf.append(tmp, size_t(n));
+    std::lock_guard l(out.mu);
+    if (!out.port) {
+      const size_t at = buf.find("serving on ");
+      const size_t p = at == std::string::npos ? at : buf.find("(port ", at);
+      if (p != std::string::npos) out.port = std::atoi(buf.c_str() + p + 6);
+    }
+    out.log_tail = buf.substr(buf.size() > 4096 ? buf.size() - 4096 : 0);
+    if (buf.size() > 65536) buf.erase(0, buf.size() - 8192);
+  }
+  ::close(fd);
+}
 
 // The value of an unlabelled sample in a Prometheus text page: `name VALUE`, or
 // `name{name="cam-00"} VALUE` (the daemon puts its camera's name on every sample); -1 if absent.

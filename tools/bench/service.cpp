@@ -559,23 +559,6 @@ void read_stdout(int fd, DaemonOutput& out) {
   ::close(fd);
 }
 
-void read_stderr(int fd, DaemonOutput& out) {
-  std::string buf;
-  char tmp[8192];
-  for (ssize_t n; (n = ::read(fd, tmp, sizeof tmp)) > 0;) {
-    buf.append(tmp, size_t(n));
-    std::lock_guard l(out.mu);
-    if (!out.port) {
-      size_t at = buf.find("serving on ");
-      size_t p = at == std::string::npos ? at : buf.find("(port ", at);
-      if (p != std::string::npos) out.port = std::atoi(buf.c_str() + p + 6);
-    }
-    out.log_tail = buf.substr(buf.size() > 4096 ? buf.size() - 4096 : 0);
-    if (buf.size() > 65536) buf.erase(0, buf.size() - 8192);
-  }
-  ::close(fd);
-}
-
 int daemon_load(const Options& o) {
   const std::string actiond = (self_dir() / "actiond").string();
   if (!std::filesystem::exists(actiond))
@@ -609,7 +592,7 @@ int daemon_load(const Options& o) {
   ::close(err_pipe[1]);
   DaemonOutput dout;
   std::thread out_reader([&] { read_stdout(out_pipe[0], dout); });
-  std::thread err_reader([&] { read_stderr(err_pipe[0], dout); });
+  std::thread err_reader([&] { bench::read_daemon_stderr(err_pipe[0], dout); });
   auto fail = [&](const std::string& why) {
     ::kill(child, SIGKILL);
     ::waitpid(child, nullptr, 0);

@@ -175,23 +175,6 @@ void read_daemon_stdout(int fd, Shared& sh) {
   ::close(fd);
 }
 
-void read_daemon_stderr(int fd, Shared& sh) {
-  std::string buf;
-  char tmp[8192];
-  for (ssize_t n; (n = ::read(fd, tmp, sizeof tmp)) > 0;) {
-    buf.append(tmp, size_t(n));
-    std::lock_guard l(sh.mu);
-    if (!sh.port) {
-      size_t at = buf.find("serving on ");
-      size_t p = at == std::string::npos ? at : buf.find("(port ", at);
-      if (p != std::string::npos) sh.port = std::atoi(buf.c_str() + p + 6);
-    }
-    sh.log_tail = buf.substr(buf.size() > 4096 ? buf.size() - 4096 : 0);
-    if (buf.size() > 65536) buf.erase(0, buf.size() - 8192);
-  }
-  ::close(fd);
-}
-
 // The reference client: reads every frame, answers pings, reconnects if it is ever dropped.
 void reading_client(int port, Shared& sh, const std::atomic<bool>& stop, const std::atomic<bool>& stopping) {
   std::string buf;
