@@ -39,12 +39,13 @@ constexpr float kMaxCutWidth = 1.0f;
 // Heads of two people are at least this far apart (shoulder to shoulder); a raised hand is nearer.
 constexpr float kHeadSpacing = 0.4f;
 constexpr float kCutHead = 2.0f;  // heads_[k].w() of a head above the image (real heads: their imbalance)
-// A person lying on the floor (a fall): no head above shoulders, top 0.25-0.6 m, 0.5-2.2 m long
-// on the floor (curled up to stretched out, arms ahead). Taken only within kLyingReach of a
+// A person lying on the floor (a fall): no head above shoulders, top 0.25-0.6 m, 0.9-2.6 m long
+// on the floor (curled on a side to stretched out, arms ahead; desk objects of the real pcd-desk
+// frames are 0.5-0.75 m). Taken only within kLyingReach of a
 // confirmed track that no upright person takes this frame (the person who was standing there a
 // moment ago went down: a fall pivots the body about the feet, so the track's last position,
 // mid-fall, is up to a body length from where they lie); a bag or a low table is then no person.
-constexpr float kLyingMaxTop = 0.75f, kLyingMinLength = 0.5f, kLyingMaxLength = 2.6f, kLyingMaxWidth = 1.2f;
+constexpr float kLyingMaxTop = 0.75f, kLyingMinLength = 0.9f, kLyingMaxLength = 2.6f, kLyingMaxWidth = 1.2f;
 constexpr float kLyingReach = 1.5f;
 }  // namespace
 
