@@ -32,6 +32,7 @@
 #include "actiond/recognition/action_model.hpp"
 #include "actiond/service/mqtt_publisher.hpp"
 #include "actiond/service/server.hpp"
+#include "bench/bench_daemon.hpp"
 #include "bench/bench_util.hpp"
 #include "common/subcommands.hpp"
 
@@ -115,14 +116,6 @@ double process_cpu_s(pid_t pid) {
   return (ut + st) / double(sysconf(_SC_CLK_TCK));
 }
 
-long vm_rss_kb(pid_t pid = 0) {
-  std::ifstream f(pid ? "/proc/" + std::to_string(long(pid)) + "/status" : std::string("/proc/self/status"));
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
-  return 0;
-}
-
 std::string load_average() {
   std::ifstream f("/proc/loadavg");
   std::string a, b, c;
@@ -132,22 +125,7 @@ std::string load_average() {
 
 // The value of a counter in a daemon's /api/v1/metrics (loopback), or -1.
 double metric_value(int port, const std::string& name) {
-  int s = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(uint16_t(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  timeval tv{5, 0};
-  ::setsockopt(s, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  std::string body;
-  if (::connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
-    const std::string req = "GET /api/v1/metrics HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
-    (void)!::write(s, req.data(), req.size());
-    char buf[4096];
-    for (ssize_t n; (n = ::read(s, buf, sizeof buf)) > 0;) body.append(buf, size_t(n));
-  }
-  ::close(s);
-  return bench::prometheus_sample(body, name);
+  return bench::prometheus_sample(bench::http_get(port, "/api/v1/metrics").second, name);
 }
 
 // The broker: mosquitto on a free loopback port, run as this user, no persistence.
@@ -320,7 +298,7 @@ int run_boxes(int n, double seconds, double speed, const std::string& recording,
       trace.length, trace.events.size(), trace.tracks.size(), n, seconds, speed, load_average().c_str());
   Broker broker(dir);
   Subscriber sub(broker.port);
-  const long rss0 = vm_rss_kb();
+  const long rss0 = bench::vm_rss_kb();
 
   struct Box {
     std::unique_ptr<service::Server> server;
@@ -401,12 +379,12 @@ int run_boxes(int n, double seconds, double speed, const std::string& recording,
         }
       }
     }
-    if (now - last_rss > 1.0) rss_peak = std::max(rss_peak, vm_rss_kb()), last_rss = now;
+    if (now - last_rss > 1.0) rss_peak = std::max(rss_peak, bench::vm_rss_kb()), last_rss = now;
     std::this_thread::sleep_for(std::chrono::duration<double>(std::max(0.0, next_due - wall_seconds())));
   }
   const double broker_cpu = process_cpu_s(broker.pid) - cpu0;
   const double bench_cpu = process_cpu_s(::getpid()) - bench_cpu0;
-  rss_peak = std::max(rss_peak, vm_rss_kb());
+  rss_peak = std::max(rss_peak, bench::vm_rss_kb());
   for (auto& b : boxes) b.server->stop(std::chrono::seconds(2)), b.mqtt->stop(std::chrono::seconds(5));
   // Whatever is still on its way to the subscriber.
   for (int i = 0; i < 50 && summarise(sub.snapshot()).unique < published; ++i)

@@ -21,6 +21,7 @@
 #include "actiond/core/clock.hpp"
 #include "actiond/core/log.hpp"
 #include "actiond/service/server.hpp"
+#include "bench/bench_daemon.hpp"
 #include "bench/bench_util.hpp"
 #include "common/subcommands.hpp"
 
@@ -450,49 +451,6 @@ int load(const Options& o) {
 
 // ---- daemon mode: the real actiond on a paced recording ----
 
-// A GET on a fresh connection (Connection: close); status 0 when the daemon did not answer.
-std::pair<int, std::string> get(int port, const std::string& target) {
-  try {
-    int fd = connect_to(port);
-    std::string req = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
-    std::string raw;
-    if (::send(fd, req.data(), req.size(), MSG_NOSIGNAL) == ssize_t(req.size())) {
-      char tmp[65536];
-      for (ssize_t n; (n = ::recv(fd, tmp, sizeof tmp, 0)) > 0;) raw.append(tmp, size_t(n));
-    }
-    ::close(fd);
-    const size_t he = raw.find("\r\n\r\n");
-    if (raw.size() < 12 || he == std::string::npos) return {0, ""};
-    return {std::atoi(raw.c_str() + 9), raw.substr(he + 4)};
-  } catch (const std::exception&) {
-    return {0, ""};
-  }
-}
-
-// The value of an unlabelled (or exactly labelled) sample in a Prometheus text page; -1 if absent.
-double metric_value(const std::string& page_in, const std::string& name) {
-  // Every sample carries the camera's label first ({name="...",...}): compare without it.
-  std::string page;
-  for (size_t i = 0; i < page_in.size();) {
-    if (page_in.compare(i, 7, "{name=\"") == 0) {
-      size_t close = page_in.find('"', i + 7);
-      if (close == std::string::npos) break;
-      i = close + 1;
-      if (i < page_in.size() && page_in[i] == ',') ++i;
-      if (i < page_in.size() && page_in[i] == '}') ++i;
-      else page += '{';
-      continue;
-    }
-    page += page_in[i++];
-  }
-  size_t pos = 0;
-  while ((pos = page.find(name + " ", pos)) != std::string::npos) {
-    if (pos == 0 || page[pos - 1] == '\n') return std::atof(page.c_str() + pos + name.size() + 1);
-    pos += name.size();
-  }
-  return -1;
-}
-
 std::filesystem::path self_dir() { return std::filesystem::read_symlink("/proc/self/exe").parent_path(); }
 
 // Runs a program to completion; throws with its name when it fails.
@@ -572,27 +530,12 @@ int daemon_load(const Options& o) {
         << "\"\n";
     if (o.send_buffer) cfg << "\n[service.websocket]\nsend_buffer_bytes = " << o.send_buffer << "\n";
   }
-  int out_pipe[2], err_pipe[2];
-  if (::pipe(out_pipe) != 0 || ::pipe(err_pipe) != 0) throw std::runtime_error("pipe");
-  const std::vector<std::string> argv = {
-      actiond, "--config", (dir / "actiond.toml").string(), "--input", recording, "--print", "frames"};
-  pid_t child = ::fork();
-  if (child < 0) throw std::runtime_error("fork");
-  if (child == 0) {
-    ::dup2(out_pipe[1], 1);
-    ::dup2(err_pipe[1], 2);
-    for (int fd : {out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1]}) ::close(fd);
-    std::vector<char*> a;
-    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
-    ::execv(a[0], a.data());
-    ::_exit(127);
-  }
-  ::close(out_pipe[1]);
-  ::close(err_pipe[1]);
+  int out_fd = -1, err_fd = -1;
+  const pid_t child = bench::spawn_piped(
+      {actiond, "--config", (dir / "actiond.toml").string(), "--input", recording, "--print", "frames"}, out_fd, err_fd);
   DaemonOutput dout;
-  std::thread out_reader([&] { read_stdout(out_pipe[0], dout); });
-  std::thread err_reader([&] { bench::read_daemon_stderr(err_pipe[0], dout); });
+  std::thread out_reader([&] { read_stdout(out_fd, dout); });
+  std::thread err_reader([&] { bench::read_daemon_stderr(err_fd, dout); });
   auto fail = [&](const std::string& why) {
     ::kill(child, SIGKILL);
     ::waitpid(child, nullptr, 0);
@@ -613,7 +556,7 @@ int daemon_load(const Options& o) {
   std::vector<int> fds;
   for (int i = 0; i < o.clients; ++i) fds.push_back(open_ws(port));
   const int stalled = open_ws(port, 4096);  // never reads
-  auto newest = nlohmann::json::parse(get(port, "/api/v1/events?limit=1").second, nullptr, false);
+  auto newest = nlohmann::json::parse(bench::http_get(port, "/api/v1/events?limit=1").second, nullptr, false);
   const uint64_t id0 =
       newest.is_object() && !newest["events"].empty() ? newest["events"][0]["id"].get<uint64_t>() : 0;
   std::atomic<bool> stop{false};
@@ -631,7 +574,7 @@ int daemon_load(const Options& o) {
   std::string camera;
   while (Clock::now() - load_start < std::chrono::duration<double>(o.max_seconds)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
-    auto h = nlohmann::json::parse(get(port, "/api/v1/health").second, nullptr, false);
+    auto h = nlohmann::json::parse(bench::http_get(port, "/api/v1/health").second, nullptr, false);
     camera = h.is_object() ? h.value("camera", "") : "";
     if (camera == "ended" || camera == "failed") break;
   }
@@ -640,12 +583,12 @@ int daemon_load(const Options& o) {
   stop = true;
   for (auto& t : workers) t.join();
   reader.join();
-  const std::string metrics = get(port, "/api/v1/metrics").second;
+  const std::string metrics = bench::http_get(port, "/api/v1/metrics").second;
   // Every event after the clients connected, from the store (oldest first, paged).
   std::vector<uint64_t> expected;
   for (uint64_t cursor = id0;;) {
     auto page = nlohmann::json::parse(
-        get(port, "/api/v1/events?order=asc&limit=1000&cursor=" + std::to_string(cursor)).second, nullptr,
+        bench::http_get(port, "/api/v1/events?order=asc&limit=1000&cursor=" + std::to_string(cursor)).second, nullptr,
         false);
     if (!page.is_object()) break;
     for (auto& e : page["events"]) expected.push_back(e["id"].get<uint64_t>());
@@ -695,9 +638,9 @@ int daemon_load(const Options& o) {
       {"rest_target_rps", o.rps},
       {"frames", sm.value("frames", uint64_t(0))},
       {"dropped_frames", sm.value("dropped_frames", uint64_t(0))},
-      {"dropped_frames_metric", metric_value(metrics, "actiond_dropped_frames_total")},
+      {"dropped_frames_metric", prometheus_sample(metrics, "actiond_dropped_frames_total")},
       {"pipeline_fps", sm.value("fps", 0.0)},
-      {"stage_total_ms", metric_value(metrics, "actiond_stage_latency_recent_seconds{stage=\"total\"}") * 1e3},
+      {"stage_total_ms", prometheus_sample(metrics, "actiond_stage_latency_recent_seconds{stage=\"total\"}") * 1e3},
       {"play_seconds", play_s},
       {"recording_seconds", dout.frames.empty() ? 0.0 : dout.frames.back().first},
       {"frame_late_ms_p50", percentile(late_ms, 0.5)},
@@ -708,7 +651,7 @@ int daemon_load(const Options& o) {
       {"events_total", dout.events},
       {"ws_clients_with_every_event", complete},
       {"ws_min_share", min_share},
-      {"ws_slow_disconnects", metric_value(metrics, "actiond_websocket_slow_disconnects_total")},
+      {"ws_slow_disconnects", prometheus_sample(metrics, "actiond_websocket_slow_disconnects_total")},
       {"rest_ok", rest.ok.load()},
       {"rest_errors", rest.errors.load()},
       {"rest_rps", double(rest.ok.load()) / load_s},

@@ -11,6 +11,7 @@
 //       - /api/v1/health every 2 s (the states it went through).
 //     Reports the daemon's RSS over time, dropped frames, events lost (published but never on the
 //     stream, refused at publish, or never delivered to the webhook) and duplicates.
+#include "bench/bench_daemon.hpp"
 #include "bench/bench_util.hpp"
 #include "common/subcommands.hpp"
 
@@ -55,46 +56,6 @@ struct Options {
   std::string json_path;
 };
 
-int soak_connect(int port, int rcvbuf = 0) {
-  int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (rcvbuf > 0) setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
-  timeval tv{5, 0};
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(uint16_t(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
-
-bool soak_send(int fd, const std::string& s) {
-  for (size_t off = 0; off < s.size();) {
-    ssize_t n = ::send(fd, s.data() + off, s.size() - off, MSG_NOSIGNAL);
-    if (n <= 0) return false;
-    off += size_t(n);
-  }
-  return true;
-}
-
-// GET on a fresh connection: status and body ("" / 0 when it failed).
-std::pair<int, std::string> soak_get(int port, const std::string& target) {
-  int fd = soak_connect(port);
-  if (fd < 0) return {0, ""};
-  soak_send(fd, "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
-  std::string raw;
-  char buf[65536];
-  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) raw.append(buf, size_t(n));
-  ::close(fd);
-  const size_t end = raw.find("\r\n\r\n");
-  if (raw.size() < 12 || end == std::string::npos) return {0, ""};
-  return {std::atoi(raw.c_str() + 9), raw.substr(end + 4)};
-}
-
 std::string client_frame(uint8_t first, const std::string& payload) {
   std::string f;
   f.push_back(char(first));
@@ -112,9 +73,9 @@ std::string client_frame(uint8_t first, const std::string& payload) {
 
 // Opens /api/v1/stream: the socket after the 101, or -1.
 int open_stream(int port, int rcvbuf = 0) {
-  int fd = soak_connect(port, rcvbuf);
+  int fd = loopback_connect(port, rcvbuf);
   if (fd < 0) return -1;
-  soak_send(fd, "GET /api/v1/stream HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+  send_all(fd, "GET /api/v1/stream HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
                 "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n");
   std::string head;
   char c;
@@ -129,15 +90,6 @@ int open_stream(int port, int rcvbuf = 0) {
   return fd;
 }
 
-long rss_kb(pid_t pid) {
-  std::ifstream f("/proc/" + std::to_string(long(pid)) + "/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
-  return 0;
-}
-
-double metric(const std::string& text, const std::string& name) { return prometheus_sample(text, name); }
 
 struct Shared {
   std::mutex mu;
@@ -175,6 +127,37 @@ void read_daemon_stdout(int fd, Shared& sh) {
   ::close(fd);
 }
 
+// Takes one complete server frame (never masked, RFC 6455 5.1) off the front of buf: its opcode
+// and payload; false when buf holds no whole frame yet.
+bool next_server_frame(std::string& buf, uint8_t& op, std::string& payload) {
+  if (buf.size() < 2) return false;
+  const auto* b = reinterpret_cast<const uint8_t*>(buf.data());
+  uint64_t len = b[1] & 0x7F;
+  size_t h = 2;
+  if (len == 126) {
+    if (buf.size() < 4) return false;
+    len = (uint64_t(b[2]) << 8) | b[3], h = 4;
+  } else if (len == 127) {
+    if (buf.size() < 10) return false;
+    len = 0;
+    for (int i = 0; i < 8; ++i) len = (len << 8) | b[2 + i];
+    h = 10;
+  }
+  if (buf.size() < h + len) return false;
+  op = b[0] & 0x0F;
+  payload = buf.substr(h, size_t(len));
+  buf.erase(0, h + size_t(len));
+  return true;
+}
+
+// An event seen on the stream (its id; a repeat is counted).
+void note_streamed(const std::string& payload, Shared& sh) {
+  auto j = nlohmann::json::parse(payload, nullptr, false);
+  if (!j.is_object() || !j.contains("id")) return;
+  std::lock_guard l(sh.mu);
+  if (!sh.streamed.insert(j["id"].get<uint64_t>()).second) ++sh.stream_duplicates;
+}
+
 // The reference client: reads every frame, answers pings, reconnects if it is ever dropped.
 void reading_client(int port, Shared& sh, const std::atomic<bool>& stop, const std::atomic<bool>& stopping) {
   std::string buf;
@@ -198,32 +181,13 @@ void reading_client(int port, Shared& sh, const std::atomic<bool>& stop, const s
       continue;
     }
     buf.append(tmp, size_t(n));
-    while (buf.size() >= 2) {
-      const auto* b = reinterpret_cast<const uint8_t*>(buf.data());
-      uint64_t len = b[1] & 0x7F;
-      size_t h = 2;
-      if (len == 126) {
-        if (buf.size() < 4) break;
-        len = (uint64_t(b[2]) << 8) | b[3], h = 4;
-      } else if (len == 127) {
-        if (buf.size() < 10) break;
-        len = 0;
-        for (int i = 0; i < 8; ++i) len = (len << 8) | b[2 + i];
-        h = 10;
-      }
-      if (buf.size() < h + len) break;
-      const uint8_t op = b[0] & 0x0F;
-      const std::string payload = buf.substr(h, size_t(len));
-      buf.erase(0, h + size_t(len));
+    uint8_t op = 0;
+    std::string payload;
+    while (next_server_frame(buf, op, payload)) {
       if (op == 0x9) {
-        soak_send(fd, client_frame(0x8A, payload));  // pong
+        send_all(fd, client_frame(0x8A, payload));  // pong
       } else if (op == 0x1) {
-        auto j = nlohmann::json::parse(payload, nullptr, false);
-        if (j.is_object() && j.contains("id")) {
-          const uint64_t id = j["id"].get<uint64_t>();
-          std::lock_guard l(sh.mu);
-          if (!sh.streamed.insert(id).second) ++sh.stream_duplicates;
-        }
+        note_streamed(payload, sh);
       } else if (op == 0x8) {
         ::close(fd);
         fd = -1;
@@ -241,25 +205,10 @@ void reading_client(int port, Shared& sh, const std::atomic<bool>& stop, const s
       ssize_t n = ::recv(fd, tmp, sizeof tmp, 0);
       if (n <= 0) break;
       buf.append(tmp, size_t(n));
-      while (buf.size() >= 2) {
-        const auto* b = reinterpret_cast<const uint8_t*>(buf.data());
-        uint64_t len = b[1] & 0x7F;
-        size_t h = 2;
-        if (len == 126) {
-          if (buf.size() < 4) break;
-          len = (uint64_t(b[2]) << 8) | b[3], h = 4;
-        }
-        if (buf.size() < h + len) break;
-        const uint8_t op = b[0] & 0x0F;
-        const std::string payload = buf.substr(h, size_t(len));
-        buf.erase(0, h + size_t(len));
-        if (op != 0x1) continue;
-        auto j = nlohmann::json::parse(payload, nullptr, false);
-        if (j.is_object() && j.contains("id")) {
-          std::lock_guard l(sh.mu);
-          if (!sh.streamed.insert(j["id"].get<uint64_t>()).second) ++sh.stream_duplicates;
-        }
-      }
+      uint8_t op = 0;
+      std::string payload;
+      while (next_server_frame(buf, op, payload))
+        if (op == 0x1) note_streamed(payload, sh);
     }
     ::close(fd);
   }
@@ -300,11 +249,11 @@ void flood_once(int port, pid_t daemon, Shared& sh) {
   bool dropped = false;
   long peak = 0;
   while (Clock::now() < end) {
-    if (!soak_send(fd, batch)) {
+    if (!send_all(fd, batch)) {
       dropped = true;  // the daemon stopped reading it (closed with 1008)
       break;
     }
-    peak = std::max(peak, rss_kb(daemon));
+    peak = std::max(peak, vm_rss_kb(daemon));
   }
   ::close(fd);
   std::lock_guard l(sh.mu);
@@ -381,11 +330,11 @@ class FlappingReceiver {
       }
       const bool busy = !always_up_ && phase >= 80;
       if (busy) {
-        soak_send(c, "HTTP/1.1 503 Busy\r\nRetry-After: 2\r\nContent-Length: 0\r\nConnection: close\r\n\r\n");
+        send_all(c, "HTTP/1.1 503 Busy\r\nRetry-After: 2\r\nContent-Length: 0\r\nConnection: close\r\n\r\n");
       } else {
         const size_t end = data.find("\r\n\r\n");
         auto j = end == std::string::npos ? nlohmann::json() : nlohmann::json::parse(data.substr(end + 4), nullptr, false);
-        soak_send(c, "HTTP/1.1 200 OK\r\nContent-Length: 2\r\nConnection: close\r\n\r\nok");
+        send_all(c, "HTTP/1.1 200 OK\r\nContent-Length: 2\r\nConnection: close\r\n\r\nok");
         std::lock_guard l(sh_.mu);
         ++sh_.hook_requests;
         if (j.is_object() && j.contains("data") && j["data"].contains("id")) {
@@ -424,25 +373,11 @@ int run_soak(const Options& o) {
   const std::string input = "synth:people=" + std::to_string(o.people) +
                             ",size=320x240,seed=5,stall_after=120,stall_for=8,stall_every=600,unplug_after=420,unplug_for=6,"
                             "unplug_every=600";
-  int out_pipe[2], err_pipe[2];
-  if (::pipe(out_pipe) != 0 || ::pipe(err_pipe) != 0) throw std::runtime_error("pipe");
-  const std::vector<std::string> argv = {actiond, "--config", (dir / "actiond.toml").string(), "--input", input};
-  pid_t child = ::fork();
-  if (child < 0) throw std::runtime_error("fork");
-  if (child == 0) {
-    ::dup2(out_pipe[1], 1);
-    ::dup2(err_pipe[1], 2);
-    for (int fd : {out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1]}) ::close(fd);
-    std::vector<char*> a;
-    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
-    ::execv(a[0], a.data());
-    ::_exit(127);
-  }
-  ::close(out_pipe[1]);
-  ::close(err_pipe[1]);
-  std::thread out_reader([&] { read_daemon_stdout(out_pipe[0], sh); });
-  std::thread err_reader([&] { read_daemon_stderr(err_pipe[0], sh); });
+  int out_fd = -1, err_fd = -1;
+  const pid_t child =
+      spawn_piped({actiond, "--config", (dir / "actiond.toml").string(), "--input", input}, out_fd, err_fd);
+  std::thread out_reader([&] { read_daemon_stdout(out_fd, sh); });
+  std::thread err_reader([&] { read_daemon_stderr(err_fd, sh); });
   int port = 0;
   for (int i = 0; i < 1200 && !port; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -465,7 +400,7 @@ int run_soak(const Options& o) {
   std::thread stalled([&] { stalled_client(port, sh, stop); });
   std::thread poller([&] {
     while (!stop) {
-      auto [status, body] = soak_get(port, "/api/v1/health");
+      auto [status, body] = http_get(port, "/api/v1/health");
       auto j = nlohmann::json::parse(body, nullptr, false);
       if (j.is_object()) {
         std::lock_guard l(sh.mu);
@@ -492,9 +427,9 @@ int run_soak(const Options& o) {
   auto next_flood = t0 + std::chrono::seconds(150);
   while (Clock::now() < end) {
     if (Clock::now() >= next_sample) {
-      const std::string m = soak_get(port, "/metrics").second;
-      Sample s{std::chrono::duration<double>(Clock::now() - t0).count() / 60.0, rss_kb(child),
-               metric(m, "actiond_frames_total"), metric(m, "actiond_dropped_frames_total"), metric(m, "actiond_fps")};
+      const std::string m = http_get(port, "/metrics").second;
+      Sample s{std::chrono::duration<double>(Clock::now() - t0).count() / 60.0, vm_rss_kb(child),
+               prometheus_sample(m, "actiond_frames_total"), prometheus_sample(m, "actiond_dropped_frames_total"), prometheus_sample(m, "actiond_fps")};
       samples.push_back(s);
       std::printf("  %6.1f min  RSS %7.1f MiB  frames %8.0f  dropped %7.0f  fps %5.1f\n", s.t_min, s.rss_kb / 1024.0,
                   s.frames, s.dropped, s.fps);
@@ -511,11 +446,11 @@ int run_soak(const Options& o) {
   receiver.always_up();
   uint64_t last_before_stop = 0;
   for (int i = 0; i < 180; ++i) {
-    const std::string m = soak_get(port, "/metrics").second;
-    if (metric(m, "actiond_webhook_queue") == 0 && metric(m, "actiond_events_waiting") == 0) break;
+    const std::string m = http_get(port, "/metrics").second;
+    if (prometheus_sample(m, "actiond_webhook_queue") == 0 && prometheus_sample(m, "actiond_events_waiting") == 0) break;
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
-  const std::string final_metrics = soak_get(port, "/metrics").second;
+  const std::string final_metrics = http_get(port, "/metrics").second;
   {
     std::lock_guard l(sh.mu);
     last_before_stop = sh.published.empty() ? 0 : *sh.published.rbegin();
@@ -544,8 +479,8 @@ int run_soak(const Options& o) {
     if (warm) peak = std::max(peak, s.rss_kb);
   }
   const double growth = warm ? double(peak - warm) / double(warm) : 0;
-  const double dropped = metric(final_metrics, "actiond_dropped_frames_total");
-  const double frames = metric(final_metrics, "actiond_frames_total");
+  const double dropped = prometheus_sample(final_metrics, "actiond_dropped_frames_total");
+  const double frames = prometheus_sample(final_metrics, "actiond_frames_total");
   const uint64_t lost = sh.refused + stream_missing + hook_missing;
   std::printf("soak result after %.0f minutes (exit status %d):\n", o.minutes, WIFEXITED(status) ? WEXITSTATUS(status) : -1);
   std::printf("  RSS: %.1f MiB after warm-up, peak %.1f MiB after it (%+.1f %%), last %.1f MiB; flood peak %.1f MiB\n",
@@ -564,9 +499,9 @@ int run_soak(const Options& o) {
   std::printf("\n  problems seen:");
   for (auto& [k, n] : sh.problems) std::printf(" [%s] x%llu", k.c_str(), (unsigned long long)n);
   std::printf("\n  metrics: store commit failures %.0f, webhook attempt failures %.0f, websocket slow disconnects %.0f\n",
-              metric(final_metrics, "actiond_store_commit_failures_total"),
-              metric(final_metrics, "actiond_webhook_attempt_failures_total"),
-              metric(final_metrics, "actiond_websocket_slow_disconnects_total"));
+              prometheus_sample(final_metrics, "actiond_store_commit_failures_total"),
+              prometheus_sample(final_metrics, "actiond_webhook_attempt_failures_total"),
+              prometheus_sample(final_metrics, "actiond_websocket_slow_disconnects_total"));
   if (!o.json_path.empty()) {
     nlohmann::json j;
     j["minutes"] = o.minutes;
