@@ -488,7 +488,7 @@ int run_daemon(Config config, const RunOptions& options) {
       st.floor_found = floor_known;
       st.camera_height_m = floor_height;
       st.camera_tilt_deg = floor_tilt;
-      if (mqtt) st.mqtt_enabled = true, st.mqtt = mqtt->counters();
+      if (mqtt) st.mqtt = mqtt->counters();
       server->update_status(std::move(st));
     }
   }

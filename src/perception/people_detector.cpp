@@ -341,9 +341,8 @@ void PeopleDetector::take_lying(std::span<const Eigen::Vector2f> hints) {
     if (!sc.lying) continue;
     const Eigen::AlignedBox3f& b = sc.box;
     for (const Eigen::Vector2f& h : hints) {
-      const float dx = std::max({0.0f, b.min().x() - h.x(), h.x() - b.max().x()});
-      const float dy = std::max({0.0f, b.min().y() - h.y(), h.y() - b.max().y()});
-      if (std::hypot(dx, dy) > kLyingReach) continue;
+      const Eigen::Vector3f at(h.x(), h.y(), 0.0f);
+      if (floor_gap(b, Eigen::AlignedBox3f(at, at)) > kLyingReach) continue;
       bool upright = false;
       for (size_t p = 0; p < used_segments_ && !upright; ++p)
         upright = segments_[p].person && !segments_[p].lying && (segments_[p].head - h).squaredNorm() <= taken2;

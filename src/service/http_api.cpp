@@ -182,9 +182,9 @@ std::vector<std::string> health_problems(const ApiContext& c) {
     if (w.state == "disabled") out.push_back("webhook '" + w.name + "' disabled: " + w.last_error);
   // A broker away for a moment (a restart, a reconnect) is what the store's queue is for; one
   // away for longer means MQTT consumers are not getting events.
-  if (s.mqtt_enabled && !s.mqtt.connected && s.mqtt.disconnected_s > kMqttAwayProblemS)
+  if (s.mqtt && !s.mqtt->connected && s.mqtt->disconnected_s > kMqttAwayProblemS)
     out.push_back(fmt::format("MQTT broker not connected for {:.0f} s ({} events queued in the store)",
-                              s.mqtt.disconnected_s, s.mqtt.queued));
+                              s.mqtt->disconnected_s, s.mqtt->queued));
   return out;
 }
 
@@ -217,11 +217,11 @@ HttpResponse get_health(const ApiContext& c) {
                        {"waiting", c.metrics.events_waiting}}},
             {"stream", {{"clients", c.metrics.ws_clients}}},
             {"webhooks", hooks},
-            {"mqtt", s.mqtt_enabled ? json{{"connected", s.mqtt.connected},
-                                           {"disconnected_s", s.mqtt.disconnected_s},
-                                           {"queued", s.mqtt.queued},
-                                           {"acknowledged", s.mqtt.events_acked}}
-                                    : json(nullptr)},
+            {"mqtt", s.mqtt ? json{{"connected", s.mqtt->connected},
+                                   {"disconnected_s", s.mqtt->disconnected_s},
+                                   {"queued", s.mqtt->queued},
+                                   {"acknowledged", s.mqtt->events_acked}}
+                            : json(nullptr)},
             {"uptime_s", c.uptime_s},
             {"version", kVersion}};
   return json_response(ok ? 200 : 503, j);
@@ -588,8 +588,8 @@ std::string prometheus_metrics(const ApiContext& c) {
   o += fmt::format("actiond_store_commit_failures_total {}\n", m.store_failures);
   metric("actiond_events_waiting", "gauge", "events published but not yet committed");
   o += fmt::format("actiond_events_waiting {}\n", m.events_waiting);
-  if (s.mqtt_enabled) {
-    const auto& q = s.mqtt;
+  if (s.mqtt) {
+    const auto& q = *s.mqtt;
     metric("actiond_mqtt_connected", "gauge", "1 while a session with the MQTT broker is up");
     o += fmt::format("actiond_mqtt_connected {}\n", q.connected ? 1 : 0);
     metric("actiond_mqtt_disconnected_seconds", "gauge", "seconds without a broker session (0 while connected)");

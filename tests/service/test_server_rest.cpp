@@ -133,13 +133,13 @@ TEST_CASE("REST: the MQTT publisher in /health and /metrics; a broker away for l
   CHECK(hj["mqtt"].is_null());  // [mqtt] off: no block, no metrics
   CHECK(http_get(port, "/metrics").body.find("actiond_mqtt_") == std::string::npos);
 
-  st.mqtt_enabled = true;
-  st.mqtt.connected = false;
-  st.mqtt.connects = 1;
-  st.mqtt.connect_failures = 4;
-  st.mqtt.events_acked = 40;
-  st.mqtt.queued = 12;
-  st.mqtt.disconnected_s = 5;  // a broker restart: the store queues, nothing to report yet
+  st.mqtt.emplace();
+  st.mqtt->connected = false;
+  st.mqtt->connects = 1;
+  st.mqtt->connect_failures = 4;
+  st.mqtt->events_acked = 40;
+  st.mqtt->queued = 12;
+  st.mqtt->disconnected_s = 5;  // a broker restart: the store queues, nothing to report yet
   server.update_status(st);
   auto h = http_get(port, "/api/v1/health");
   CHECK(h.status == 200);
@@ -153,15 +153,15 @@ TEST_CASE("REST: the MQTT publisher in /health and /metrics; a broker away for l
   CHECK(m.find("actiond_mqtt_connect_failures_total 4\n") != std::string::npos);
   CHECK(m.find("# TYPE actiond_mqtt_events_acked_total counter") != std::string::npos);
 
-  st.mqtt.disconnected_s = 45;
+  st.mqtt->disconnected_s = 45;
   server.update_status(st);
   h = http_get(port, "/api/v1/health");
   CHECK(h.status == 503);
   const std::string problem = json_of(h)["problems"][0];
   CHECK(problem.find("MQTT broker not connected for 45 s (12 events queued") == 0);
 
-  st.mqtt.connected = true;
-  st.mqtt.disconnected_s = 0;
+  st.mqtt->connected = true;
+  st.mqtt->disconnected_s = 0;
   server.update_status(st);
   CHECK(http_get(port, "/api/v1/health").status == 200);
   CHECK(http_get(port, "/metrics").body.find("actiond_mqtt_connected 1\n") != std::string::npos);

@@ -114,8 +114,7 @@ struct StatusSnapshot {
   bool floor_found = false;
   double camera_height_m = 0;  // above the floor
   double camera_tilt_deg = 0;  // pitched down
-  bool mqtt_enabled = false;   // [mqtt] enabled: `mqtt` is the publisher's
-  MqttCounters mqtt;
+  std::optional<MqttCounters> mqtt;  // the publisher's, when [mqtt] is enabled
 };
 
 }  // namespace actiond::service
