@@ -38,6 +38,7 @@
 #include "actiond/tracking/hungarian.hpp"
 #include "actiond/tracking/tracker.hpp"
 #include "common/cli.hpp"
+#include "common/truth.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -78,15 +79,6 @@ std::map<uint16_t, PersonView> views(const Frame& f, std::vector<std::vector<flo
     out[id] = {int(z.size()), z[z.size() / 2]};
   }
   return out;
-}
-
-uint16_t owner(const perception::Detection& d, const Frame& f) {
-  std::map<uint16_t, int> votes;
-  for (uint32_t px : d.pixels)
-    if (px < f.truth.instance.size()) ++votes[f.truth.instance[px]];
-  for (auto [id, n] : votes)
-    if (id != 0 && 2 * n >= int(d.pixels.size())) return id;
-  return 0;
 }
 
 // Why each visible person of this frame has no detection (--misses): where its pixels went. The
@@ -275,7 +267,7 @@ int main(int argc, char** argv) {
       std::vector<uint16_t> det_owner(dets.size());
       std::map<uint16_t, int> found;
       for (size_t j = 0; j < dets.size(); ++j) {
-        const uint16_t id = det_owner[j] = owner(dets[j], f);
+        const uint16_t id = det_owner[j] = actiond::tools::truth_owner(dets[j], f);
         if (id == 0) {
           ++fp;
         } else if (!visible[id]) {

@@ -10,6 +10,7 @@
 // median depth squared is at least half the largest over the clip; detections of people less
 // visible are not counted.
 #include "common/subcommands.hpp"
+#include "common/truth.hpp"
 
 #include "actiond/core/error.hpp"
 #include "actiond/io/rgbd_file.hpp"
@@ -54,15 +55,6 @@ std::map<uint16_t, double> person_areas(const Frame& f) {
   return out;
 }
 
-uint16_t owner(const perception::Detection& d, const Frame& f) {
-  std::map<uint16_t, int> votes;
-  for (uint32_t px : d.pixels)
-    if (px < f.truth.instance.size()) ++votes[f.truth.instance[px]];
-  for (auto [id, n] : votes)
-    if (id != 0 && 2 * n >= int(d.pixels.size())) return id;
-  return 0;
-}
-
 // Both runs of one clip: [0] background on, [1] off.
 std::array<Counts, 2> run_clip(const std::string& path) {
   io::RgbdReader reader(path);
@@ -88,7 +80,7 @@ std::array<Counts, 2> run_clip(const std::string& path) {
       for (auto [id, a] : person_areas(f)) visible[id] = a >= 0.5 * full[id];
       std::map<uint16_t, int> found;
       for (const auto& d : dets) {
-        const uint16_t id = owner(d, f);
+        const uint16_t id = actiond::tools::truth_owner(d, f);
         if (id == 0) ++c.fp;
         else if (!visible[id]) continue;
         else if (found[id]++ == 0) ++c.tp;
