@@ -75,7 +75,9 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
 
   auto& s = p.segmenter;
   t.section("recognition.segmenter", "continuous recognition: per-frame predictions to action events");
-  t.add("agree_frames", s.agree_frames, 1, 1000, "consecutive confident agreeing frames that start an action");
+  t.add("agree_frames", s.agree_frames, 1, 1000, "confident agreeing frames that start an action");
+  t.add("agree_window", s.agree_window, 0, 128, "... among the last this many frames (0 = agree_frames: consecutive; "
+        "longer: a label that flickers with another still starts)");
   t.add("min_confidence", s.min_confidence, 0.0, 1.0, "predictions below this confidence count as no label");
   t.add("release_frames", s.release_frames, 1, 1000, "frames without the current action before it ends");
   t.add("track_timeout_s", s.track_timeout_s, 0.0, 60.0, "a track unseen this long ends its action");

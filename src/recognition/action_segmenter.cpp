@@ -27,7 +27,9 @@ void ActionSegmenter::update(double t, double label_t, int label, float confiden
   if (label < 0 && (prev_label_ >= 0 || !seen_)) nolabel_start_ = label_t;
   if (label >= 0 && label != gap_label_) gap_label_ = label, gap_start_ = prev_label_ < 0 && seen_ ? nolabel_start_ : label_t;
   prev_label_ = label, seen_ = true;
-  if (confident && label == run_label_) {
+  if (window_ > 0) {
+    vote(label_t, confident ? label : -1, confidence);
+  } else if (confident && label == run_label_) {
     ++run_len_, run_conf_ += confidence;
   } else if (confident) {
     run_label_ = label, run_len_ = 1, run_start_ = label_t, run_conf_ = confidence;
@@ -56,9 +58,24 @@ void ActionSegmenter::update(double t, double label_t, int label, float confiden
   }
 }
 
+// The vote: the run becomes this frame's label with its count, start (first occurrence) and
+// summed confidence over the window. Only the label just added can newly reach agree_frames.
+void ActionSegmenter::vote(double label_t, int label, float confidence) {
+  ring_[ring_pos_] = {label, confidence, label_t};
+  ring_pos_ = (ring_pos_ + 1) % window_, ring_n_ = std::min(ring_n_ + 1, window_);
+  run_label_ = label, run_len_ = 0, run_conf_ = 0;
+  if (label < 0) return;
+  for (int i = ring_n_; i >= 1; --i) {  // oldest first
+    const Vote& v = ring_[(ring_pos_ - i + window_) % window_];
+    if (v.label != label) continue;
+    if (run_len_++ == 0) run_start_ = v.t;
+    run_conf_ += v.confidence;
+  }
+}
+
 void ActionSegmenter::finish(double t, std::vector<SegmentEvent>& events) {
   end(t, events);
-  run_label_ = -1, run_len_ = 0;
+  run_label_ = -1, run_len_ = 0, ring_n_ = 0;
   arg_label_ = gap_label_ = prev_label_ = -1, seen_ = false, prev_end_ = -1e300;
 }
 

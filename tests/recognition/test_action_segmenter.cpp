@@ -102,3 +102,34 @@ TEST_CASE("start_from: a segment may start where its label became the best class
   REQUIRE(ev.size() == 1);
   CHECK(ev[0].start_t == doctest::Approx(0.0));
 }
+
+TEST_CASE("with agree_window, a label that flickers with another starts once it holds agree_frames of the window") {
+  SegmenterParams p;
+  p.agree_frames = 4, p.min_confidence = 0.5, p.release_frames = 10, p.start_from = "run";
+  std::vector<SegmentEvent> consecutive, voted;
+  for (int window : {0, 6}) {
+    p.agree_window = window;
+    ActionSegmenter s(p);
+    auto& ev = window ? voted : consecutive;
+    // 1 1 0 1 1 0 1 1 ...: never 4 in a row, but 4 of any 6.
+    for (int f = 0; f < 12; ++f) s.update(f * 0.1, f % 3 == 2 ? 0 : 1, 0.9f, ev);
+  }
+  CHECK(consecutive.empty());
+  REQUIRE(voted.size() == 1);
+  CHECK(voted[0].label == 1);
+  CHECK(voted[0].t == doctest::Approx(0.4));        // frames 0 1 3 4: the fourth vote at frame 4
+  CHECK(voted[0].start_t == doctest::Approx(0.0));  // its first frame in the window
+}
+
+TEST_CASE("agree_window equal to agree_frames is the consecutive rule") {
+  SegmenterParams p;
+  p.agree_frames = 3, p.min_confidence = 0.5, p.release_frames = 3;
+  std::vector<int> labels = {0, 0, 1, 1, 1, 1, 2, 1, 1, 1, 0, 0, 0, 0, 2, 2};
+  std::vector<SegmentEvent> a, b;
+  ActionSegmenter s0(p);
+  p.agree_window = 3;
+  ActionSegmenter s1(p);
+  for (size_t f = 0; f < labels.size(); ++f) s0.update(f * 0.1, labels[f], 0.9f, a), s1.update(f * 0.1, labels[f], 0.9f, b);
+  REQUIRE(a.size() == b.size());
+  for (size_t i = 0; i < a.size(); ++i) CHECK((a[i].label == b[i].label && a[i].t == b[i].t && a[i].start_t == b[i].start_t));
+}

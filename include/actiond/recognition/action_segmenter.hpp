@@ -1,13 +1,16 @@
 #pragma once
 // Continuous recognition for one track (thesis 6.2.2 sketches both rules and leaves them for
 // later): a per-frame prediction becomes an action segment when the same label comes with at
-// least min_confidence on agree_frames consecutive frames; the segment ends when another label
-// starts that way, when release_frames frames pass without its label (confidently), or when the
-// track ends. Each segment gives an action_started event (when it is decided, with the time of
+// least min_confidence on agree_frames consecutive frames (or on agree_frames of the last
+// agree_window frames: a vote that a label flickering with another still wins); the segment
+// ends when another label starts that way, when release_frames frames pass without its label
+// (confidently), or when the track ends. Each segment gives an action_started event (when it is decided, with the time of
 // the first agreeing frame as its start) and an action_ended event (with duration and the mean
 // confidence of the frames that carried its label).
 #include "actiond/recognition/params.hpp"
 
+#include <algorithm>
+#include <array>
 #include <vector>
 
 namespace actiond::recognition {
@@ -23,7 +26,12 @@ struct SegmentEvent {
 
 class ActionSegmenter {
  public:
-  explicit ActionSegmenter(const SegmenterParams& params) : params_(params) {}
+  static constexpr int kMaxWindow = 128;  // agree_window's bound: a fixed ring, no allocation per track
+  explicit ActionSegmenter(const SegmenterParams& params)
+      : params_(params),
+        window_(params.agree_window >= params.agree_frames && params.agree_frames <= kMaxWindow
+                    ? std::min(params.agree_window, kMaxWindow)
+                    : 0) {}
 
   // label -1 = no prediction this frame. `label_t` (<= t): the time the label describes, e.g. the
   // middle of a classified window, which lags the frame by half the window. Segments start and end
@@ -38,6 +46,9 @@ class ActionSegmenter {
 
  private:
   void end(double t, std::vector<SegmentEvent>& events);
+  void vote(double label_t, int label, float confidence);
+
+  struct Vote { int label; float confidence; double t; };
 
   SegmenterParams params_;
   int run_label_ = -1, run_len_ = 0;
@@ -50,6 +61,9 @@ class ActionSegmenter {
   int current_ = -1, misses_ = 0;
   double start_t_ = 0, last_seen_t_ = 0, conf_sum_ = 0;
   int conf_n_ = 0;
+  // agree_window >= agree_frames: the last `window_` labels (-1 = none or not confident).
+  std::array<Vote, kMaxWindow> ring_{};
+  int window_ = 0, ring_pos_ = 0, ring_n_ = 0;
 };
 
 }  // namespace actiond::recognition

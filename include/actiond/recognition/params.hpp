@@ -79,7 +79,10 @@ struct ClassifierParams {
 // Continuous recognition (thesis 6.2.2, left for later there): from per-frame predictions to
 // action segments.
 struct SegmenterParams {
-  int agree_frames = 20;         // consecutive frames with the same confident label to start an action
+  int agree_frames = 20;         // frames with the same confident label that start an action ...
+  int agree_window = 0;          // ... among the last this many frames (0 or fewer than agree_frames: consecutive); at most
+                                 // ActionSegmenter::kMaxWindow. A window longer than agree_frames lets a
+                                 // label that flickers with another start anyway.
   double min_confidence = 0.55;  // a prediction below this counts as "no label"
   int release_frames = 25;       // frames without the current label (confidently) before it ends
   double track_timeout_s = 1.0;  // a track not seen for this long is ended
