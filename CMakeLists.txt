@@ -159,9 +159,10 @@ foreach(src ${tool_srcs})
   add_dependencies(actiond-${name} actiond_models)
 endforeach()
 
-# The bench's subcommands (tools/bench/*.cpp) each register themselves through the same names in
-# their anonymous namespaces: compiled one by one, also in a unity build.
-set_target_properties(actiond-bench PROPERTIES UNITY_BUILD OFF)
+# The subcommands of the bench and the eval tool (tools/bench/*.cpp, tools/eval/*.cpp) each register
+# themselves through the same names in their anonymous namespaces: compiled one by one, also in a
+# unity build.
+set_target_properties(actiond-bench actiond-eval PROPERTIES UNITY_BUILD OFF)
 
 # The PCL / Open3D peers of `actiond-bench peers` (tools/bench/peers.cpp compiles to nothing
 # without them). Only the bench links them; the daemon never does.

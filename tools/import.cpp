@@ -5,7 +5,7 @@
 // --continuous: per subject, one recording of all that subject's clips one after the other in a
 // seeded shuffled order, each frame's truth naming the clip's action, and a manifest entry with
 // the per-person segments as actiond-synth scene writes them: the only real data for
-// actiond-eval --protocol continuous.
+// actiond-eval continuous.
 #include "actiond/core/error.hpp"
 #include "actiond/io/msr3d.hpp"
 #include "actiond/io/rgbd_file.hpp"

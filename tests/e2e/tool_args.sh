@@ -15,13 +15,11 @@ expect() {  # expect CODE PATTERN -- COMMAND...
     fail=1
   fi
 }
-for tool in record view evalflow evalcues synth train import evaltrack evalfalls bench; do
+for tool in record view synth train import eval bench; do
   expect 0 "Usage: actiond-$tool" -- "$build/actiond-$tool" --help
 done
 expect 2 "actiond-record: .*not expected: --no-such-flag" -- "$build/actiond-record" --input a --out b.rgbd --no-such-flag
 expect 2 "actiond-view: .*not expected: --no-such-flag" -- "$build/actiond-view" flow --input a --out b --no-such-flag
-expect 2 "actiond-evalflow: .*not expected: --no-such-flag" -- "$build/actiond-evalflow" --manifest m --no-such-flag
-expect 2 "actiond-evalcues: .*not expected: --no-such-flag" -- "$build/actiond-evalcues" --manifest m --no-such-flag
 expect 0 "Usage: actiond-view flow" -- "$build/actiond-view" flow --help
 expect 2 "A subcommand is required" -- "$build/actiond-view"
 expect 2 "\-\-frames: expected an integer, got 'x'" -- "$build/actiond-record" --input a --out b.rgbd --frames x
@@ -30,9 +28,6 @@ expect 2 "\-\-seconds: must be at least 0, got -1" -- "$build/actiond-record" --
 expect 2 "\-\-out: must end in .rgbd or .oni" -- "$build/actiond-record" --input a --out b.txt
 expect 2 "\-\-input is required" -- "$build/actiond-record" --out b.rgbd
 expect 2 "\-\-every: must be at least 1, got 0" -- "$build/actiond-view" flow --input a --out b --every 0
-expect 2 "\-\-leaf: expected a number, got 'abc'" -- "$build/actiond-evalflow" --manifest m --leaf abc
-expect 2 "\-\-matching: .*one_way" -- "$build/actiond-evalflow" --manifest m --matching two_way
-expect 2 "\-\-every: Value 40 not in range 1 to 30" -- "$build/actiond-evalcues" --manifest m --every 40
 # actiond-synth: three subcommands, --size from a set, and a tiny scene written with --flag=value.
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -63,12 +58,30 @@ expect 2 "\-\-depth-scale: .*abc" -- "$import" msr3d a b --depth-scale abc
 expect 2 "\-\-seed = x" -- "$import" msr3d --continuous --seed=x a b
 expect 2 "OUT_DIR is required" -- "$import" msr3d a
 expect 1 "'$tmp/none' is not a folder" -- "$import" msr3d --depth-scale=4 "$tmp/none" "$tmp/out"
-# actiond-evaltrack, actiond-evalfalls
-expect 2 "actiond-evaltrack: .*not expected: --no-such-flag" -- "$build/actiond-evaltrack" --input a --no-such-flag
-expect 2 "\-\-frames: expected an integer, got 'x'" -- "$build/actiond-evaltrack" --input a --frames x
-expect 0 "s.rgbd: 3 frames" -- "$build/actiond-evaltrack" --input="$tmp/s.rgbd" --frames=3 --config=/dev/null
-expect 2 "actiond-evalfalls: .*not expected: --no-such-flag" -- "$build/actiond-evalfalls" --scene a --no-such-flag
-expect 2 "\-\-scene is required" -- "$build/actiond-evalfalls" --masks
+# actiond-eval: one subcommand per measurement (tools/eval/*.cpp), the old --protocol form mapped.
+eval=$build/actiond-eval
+for sub in clips continuous track flow cues falls; do
+  expect 0 "Usage: actiond-eval $sub" -- "$eval" $sub --help
+done
+for args in "clips" "continuous --scene a" "track --input a" "flow --manifest m" "cues --manifest m" "falls --scene a"; do
+  expect 2 "actiond-eval: .*not expected: --no-such-flag" -- "$eval" $args --no-such-flag
+done
+expect 0 "track" -- "$eval" --help
+expect 2 "A subcommand is required" -- "$eval"
+expect 2 "\-\-scene-stride: expected an integer, got '2x'" -- "$eval" clips --manifest m --scene-stride 2x
+expect 2 "\-\-fuse: expected a weight in (0, 1), got '1'" -- "$eval" clips --manifest m --fuse=1
+expect 1 "actiond-eval clips: .*expected a grid NXxNYxNZ.*got 3x3x4x" -- "$eval" clips --manifest m --descriptors mean:3x3x4x
+expect 1 "actiond-eval clips: .*loao: needs --manifest" -- "$eval" clips --config=/dev/null
+expect 2 "\-\-scene is required" -- "$eval" continuous --masks
+expect 2 "\-\-frames: expected an integer, got 'x'" -- "$eval" track --input a --frames x
+expect 0 "s.rgbd: 3 frames" -- "$eval" track --input="$tmp/s.rgbd" --frames=3 --config=/dev/null
+expect 2 "\-\-leaf: expected a number, got 'abc'" -- "$eval" flow --manifest m --leaf abc
+expect 2 "\-\-matching: .*one_way" -- "$eval" flow --manifest m --matching two_way
+expect 2 "\-\-every: Value 40 not in range 1 to 30" -- "$eval" cues --manifest m --every 40
+expect 2 "\-\-scene is required" -- "$eval" falls --masks
+expect 0 "protocol loao is deprecated, use 'actiond-eval clips'" -- "$eval" --protocol loao --help
+expect 0 "Usage: actiond-eval continuous" -- "$eval" --protocol=continuous --help
+expect 2 "\-\-protocol: expected loao, split or continuous" -- "$eval" --protocol loa --manifest m
 # actiond-bench: one subcommand per area (tools/bench/*.cpp).
 bench=$build/actiond-bench
 expect 0 "pipeline" -- "$bench" --help

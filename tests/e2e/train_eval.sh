@@ -46,7 +46,7 @@ grep -q '"action":"hand_waving".*"type":"action_started"' "$tmp/events.jsonl" ||
 # Leave-one-actor-out from the saved descriptors (no second pipeline run; features files hold no
 # turned copies, so these folds train without them). svm, not lda, beside kelm: the config fits no
 # PCA (the block kernel reduces its blocks itself), and lda would fit a 6,076-value covariance.
-"$build_dir/actiond-eval" --protocol loao --features "$tmp/features.bin" --config "$config" \
+"$build_dir/actiond-eval" clips --features "$tmp/features.bin" --config "$config" \
   --classifiers kelm,svm --json "$tmp/loao.json" >/dev/null
 python3 - "$tmp/loao.json" <<'PY'
 import json, sys

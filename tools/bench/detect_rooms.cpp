@@ -4,7 +4,7 @@
 // A manifest's clips are grouped by actor (each actor of `actiond-synth dataset` has one room);
 // each --scene file is its own room. Every clip runs the perception stage and the tracker from a
 // fresh start (a clip has no empty room to learn beforehand), twice: background on and off.
-// Counted as actiond-evaltrack counts detections: a detection belongs to the person whose
+// Counted as actiond-eval track counts detections: a detection belongs to the person whose
 // instance id holds >= 50 % of its pixels, else it is a false person; a second detection of one
 // person is a false one too. A person is visible in a frame when their pixel count times their
 // median depth squared is at least half the largest over the clip; detections of people less
@@ -40,7 +40,7 @@ struct Counts {
 };
 
 // Per instance id: visible pixels times median depth squared (an area that does not depend on the
-// distance), as actiond-evaltrack's visibility proxy.
+// distance), as actiond-eval track's visibility proxy.
 std::map<uint16_t, double> person_areas(const Frame& f) {
   std::map<uint16_t, std::vector<float>> z;
   if (f.truth.instance.size() != f.depth.data.size()) return {};

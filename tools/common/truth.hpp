@@ -1,5 +1,5 @@
 #pragma once
-// Scoring detections against the synthetic world's truth (actiond-evaltrack, actiond-bench
+// Scoring detections against the synthetic world's truth (actiond-eval track, actiond-bench
 // detect-rooms).
 #include "actiond/core/frame.hpp"
 #include "actiond/perception/detection.hpp"

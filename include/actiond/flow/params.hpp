@@ -1,7 +1,7 @@
 #pragma once
 // Parameters of the flow module, loaded from the [flow] section of the config file
 // (bound in src/app/options_flow.cpp; defaults here are the shipped defaults, chosen from the
-// actiond-evalflow figures in the README's flow section).
+// actiond-eval flow figures in the README's flow section).
 #include <string>
 
 namespace actiond::flow {

@@ -1,6 +1,6 @@
-// actiond-evalcues: frame accuracy per class of the global-cues recogniser (thesis chapter 4) on
+// actiond-eval cues: frame accuracy per class of the global-cues recogniser (thesis chapter 4) on
 // labelled clips, e.g. `actiond-synth dataset --actions globalcues`.
-//   actiond-evalcues --manifest DATA/manifest.json [--masks] [--every N] [--config FILE] [--json FILE] [--trace ACTION]
+//   actiond-eval cues --manifest DATA/manifest.json [--masks] [--every N] [--config FILE] [--json FILE] [--trace ACTION]
 // Every clip goes through the real pipeline (app::run_clip: detection, tracking; --masks takes the
 // person from the instance ids); per frame, the clip's truth person's track feeds a GlobalCues and
 // its reported label is compared with the frame's truth label, mapped to the rule it should give:
@@ -14,7 +14,8 @@
 #include "actiond/core/error.hpp"
 #include "actiond/recognition/global_cues.hpp"
 #include "actiond/recognition/manifest.hpp"
-#include "common/cli.hpp"
+#include "common/subcommands.hpp"
+#include "eval/common.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -82,7 +83,7 @@ void run(const std::string& manifest, bool masks, int every, const std::string& 
   }
 }
 
-// The command line of actiond-evalcues.
+// The command line.
 struct CuesEvalArgs {
   std::string manifest, config_path, json_path, trace;
   bool masks = false;
@@ -132,25 +133,11 @@ int eval_cues(const CuesEvalArgs& o) {
   std::printf("all %ld frames: %.1f %%\n", all, 100 * acc);
   out["accuracy"] = acc;
   out["frames"] = all;
-  if (!json_path.empty()) {
-    std::ofstream f(json_path);
-    if (!(f << out.dump(2) << "\n")) throw InputError("cannot write " + json_path);
-  }
+  if (!json_path.empty()) actiond::tools::eval::write_json(json_path, out);
   return 0;
 }
 
-}  // namespace
+actiond::tools::Register reg("cues", "frame accuracy per class of the global-cues recogniser (thesis chapter 4)",
+                             actiond::tools::options_then(add_cues_eval_options, eval_cues));
 
-int main(int argc, char** argv) {
-  CLI::App app{"Frame accuracy per class of the global-cues recogniser (thesis chapter 4) on labelled clips.",
-               "actiond-evalcues"};
-  CuesEvalArgs args;
-  add_cues_eval_options(app, args);
-  if (auto code = actiond::tools::parse_args(app, argc, argv)) return *code;
-  try {
-    return eval_cues(args);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "actiond-evalcues: %s\n", e.what());
-    return 1;
-  }
-}
+}  // namespace

@@ -1,10 +1,10 @@
-// actiond-evalflow: the 3D flow against the synthetic ground-truth scene flow.
+// actiond-eval flow: the 3D flow against the synthetic ground-truth scene flow.
 //
-//   actiond-evalflow --manifest DATASET/manifest.json [--clips N] [--frames N] [--sweep]
-//                    [--sweep-weights] [--sweep-rejection] [--leaf M] [--matching one_way|reciprocal] [--color-space rgb|hsv]
-//                    [--color-weight W] [--no-rejection] [--min-speed V] [--reference R]
-//                    [--prediction centroid|none] [--search grid|kdtree] [--grid-cell M] [--sweep-search]
-//                    [--json FILE] [--markdown FILE]
+//   actiond-eval flow --manifest DATASET/manifest.json [--clips N] [--frames N] [--sweep]
+//                     [--sweep-weights] [--sweep-rejection] [--leaf M] [--matching one_way|reciprocal] [--color-space rgb|hsv]
+//                     [--color-weight W] [--no-rejection] [--min-speed V] [--reference R]
+//                     [--prediction centroid|none] [--search grid|kdtree] [--grid-cell M] [--sweep-search]
+//                     [--json FILE] [--markdown FILE]
 //
 // Each person is taken from the clip's instance mask and unprojected in the camera frame, where
 // the truth lives (Frame::truth.flow, m/s, per pixel), voxel filtered by centroid at the leaf
@@ -27,7 +27,7 @@
 #include "actiond/flow/masked_cloud.hpp"
 #include "actiond/flow/person_flow.hpp"
 #include "actiond/io/rgbd_file.hpp"
-#include "common/cli.hpp"
+#include "common/subcommands.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -320,7 +320,8 @@ void report(const FlowEvalArgs& o, const std::vector<Config>& configs, const std
   if (!o.md_path.empty()) std::ofstream(o.md_path) << md;
 }
 
-int eval_flow(FlowEvalArgs& o) {
+int eval_flow(const FlowEvalArgs& args) {
+  FlowEvalArgs o = args;
   if (!o.support.empty()) {
     const auto c = o.support.find(':');
     auto& r = o.single.params.rejection;
@@ -335,17 +336,7 @@ int eval_flow(FlowEvalArgs& o) {
   return 0;
 }
 
-}  // namespace
+actiond::tools::Register reg("flow", "the 3D flow against the synthetic ground-truth scene flow",
+                             actiond::tools::options_then(add_flow_eval_options, eval_flow));
 
-int main(int argc, char** argv) {
-  CLI::App app{"The 3D flow against the synthetic ground-truth scene flow.", "actiond-evalflow"};
-  FlowEvalArgs args;
-  add_flow_eval_options(app, args);
-  if (auto code = actiond::tools::parse_args(app, argc, argv)) return *code;
-  try {
-    return eval_flow(args);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "actiond-evalflow: %s\n", e.what());
-    return 1;
-  }
-}
+}  // namespace
