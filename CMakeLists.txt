@@ -68,6 +68,7 @@ find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 # new (tests/alloc_count.hpp), whose inlined new would meet other files' deletes
 # (-Wmismatched-new-delete).
 set_source_files_properties(src/app/pipeline.cpp src/io/mat_file.cpp src/io/rgbd_file.cpp src/service/server.cpp
+                            src/service/server_listen.cpp
                             src/service/frame_picture.cpp tests/service/test_frame_picture.cpp
                             src/sim/actions.cpp src/sim/falls.cpp src/sim/renderer.cpp src/sim/scene.cpp
                             src/sim/scene_builder.cpp

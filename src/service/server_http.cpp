@@ -188,47 +188,4 @@ void Server::Impl::handle(evhttp_request* req) {
   send_response(req, r, responses_by_class, http_errors);
 }
 
-void Server::Impl::handle_stream(evhttp_request* req, const HttpQuery& q) {
-  if (shutting_down || sessions.size() >= size_t(p.ws_max_clients)) {
-    if (InputGuard* guard = guard_of(req)) guard->resume();  // the connection stays HTTP
-    send_response(req, api_error(503, "too_many_clients", "the stream has its maximum number of clients"),
-                  responses_by_class, http_errors);
-    return;
-  }
-  WebSocketFilter filter;
-  filter.actions = q.list("action");
-  for (auto& t : q.list("type")) filter.types.push_back(event_type_from_string(t));
-  const char* key = evhttp_find_header(evhttp_request_get_input_headers(req), "Sec-WebSocket-Key");
-  evkeyvalq* out = evhttp_request_get_output_headers(req);
-  evhttp_add_header(out, "Upgrade", "websocket");
-  evhttp_add_header(out, "Connection", "Upgrade");
-  evhttp_add_header(out, "Sec-WebSocket-Accept", websocket_accept_key(key).c_str());
-  // A client that offers subprotocols must get one back (browsers fail the connection otherwise).
-  const char* offered = evhttp_find_header(evhttp_request_get_input_headers(req), "Sec-WebSocket-Protocol");
-  if (offered && offers_stream_protocol(offered)) evhttp_add_header(out, "Sec-WebSocket-Protocol", kStreamProtocol);
-  evhttp_send_reply_start(req, 101, "Switching Protocols");
-  ++responses_by_class[1];
-  evhttp_connection* conn = evhttp_request_get_connection(req);
-  watches.erase(bufferevent_getfd(evhttp_connection_get_bufferevent(conn)));
-  if (auto it = guards.find(evhttp_connection_get_bufferevent(conn)); it != guards.end()) {
-    it->second->detach();  // WebSocket frames are not HTTP heads
-    guards.erase(it);
-  }
-  auto session =
-      std::make_unique<WebSocketSession>(conn, size_t(p.ws_send_buffer_bytes), size_t(p.ws_max_message_bytes),
-                                         std::move(filter), [this](WebSocketSession* s) {
-                                           // Deleted from a fresh callback, never inside its own.
-                                           auto it = sessions.find(s);
-                                           if (it == sessions.end()) return;
-                                           dead_sessions.push_back(std::move(it->second));
-                                           sessions.erase(it);
-                                           --ws_clients;
-                                           event_active(reap, 0, 0);
-                                         });
-  session->set_overflow_counter(&ws_slow);
-  WebSocketSession* ptr = session.get();
-  sessions.emplace(ptr, std::move(session));
-  ++ws_clients;
-}
-
 }  // namespace actiond::service

@@ -1,10 +1,17 @@
 #pragma once
-// Server::Impl, shared by the files of the server (server.cpp: the lifecycle, the inbox and the
-// tick; server_http.cpp: the HTTP connections and the WebSocket takeover). Not installed.
+// Server::Impl, shared by the files of the server (not installed):
+//   server.cpp            construction, start(), the producer threads' calls, the loop's timer
+//   server_params.cpp     the checks of the parameters, the store path
+//   server_listen.cpp     the listening socket: evhttp's setup, the bind, accept() errors
+//   server_commit.cpp     publish(), the inbox committed to the store, retention
+//   server_websocket.cpp  the WebSocket clients: takeover, broadcast, pings
+//   server_http.cpp       the HTTP connections and their requests
+//   server_shutdown.cpp   stop(), the drain, teardown()
 #include "actiond/core/clock.hpp"
 #include "actiond/service/event_store.hpp"
 #include "actiond/service/http_api.hpp"
 #include "actiond/service/latest_frame.hpp"
+#include "actiond/service/listen_address.hpp"
 #include "actiond/service/request_guard.hpp"
 #include "actiond/service/server.hpp"
 #include "actiond/service/webhook_dispatcher.hpp"
@@ -86,33 +93,47 @@ struct Server::Impl {
   std::vector<Event> uncommitted;  // a failed commit keeps them here to retry (read under mu too)
   std::string store_state = "ok", store_error;  // of the last commit
   double last_store_log = -1e9;
-  uint64_t store_failures_logged = 0;
   double status_mono = 0;  // when the app last updated the status (under mu)
   event* accept_resume = nullptr;
   struct evconnlistener* listener = nullptr;  // of `bound`
   double last_accept_log = -1e9;
-  uint64_t accept_errors_logged = 0;
   double last_full_retention = -1e9;
-  void on_accept_error();
-  void store_failed(const std::string& what, std::vector<Event>& waiting);
   double last_retention = 0, last_ping = 0;
   bool shutting_down = false;
   double shutdown_deadline = 0;
   std::thread thread;
   LatestFrame latest_frame;  // offered by the pipeline thread, encoded by the loop (its own lock)
 
-  void teardown();
+  // server.cpp
+  void open_loop();
+  void add_loop_events();
   void loop();
-  size_t round_events() const;
-  void process_inbox(bool all = false);
-  void broadcast(const Event& e);
-  void begin_shutdown();
+  void on_wake();
   void on_tick_();
+  // server_listen.cpp
+  void listen(const ListenAddress& addr);
+  void on_accept_error();
+  void forget_listener();
+  void stop_listening();
+  // server_commit.cpp
+  void open_store();
+  void apply_retention();
+  size_t round_events() const;
+  std::vector<Event> next_batch();
+  void process_inbox(bool all = false);
+  void store_failed(const std::string& what, std::vector<Event>& waiting);
+  // server_websocket.cpp
+  void handle_stream(evhttp_request* req, const HttpQuery& q);
+  void broadcast(const Event& e);
+  void ping_clients(double now);
+  // server_http.cpp
   void sweep_connections(double now);
   void handle(evhttp_request* req);
   InputGuard* guard_of(evhttp_request* req);
-  void handle_stream(evhttp_request* req, const HttpQuery& q);
   ApiContext context();
+  // server_shutdown.cpp
+  void begin_shutdown();
+  void teardown();
 };
 
 }  // namespace actiond::service
