@@ -429,185 +429,210 @@ float gait_phase_at_end(const ActionParams& p) {
   return float(std::remainder(p.phase0 + 2 * kPi * dist * p.freq / std::max(1e-3f, p.travel_speed), 2 * kPi));
 }
 
+namespace {
+
+// A moment of an action, what its pose is made from.
+struct Moment {
+  const Style& s;
+  const ActionParams& p;
+  double tau;  // seconds into the action
+  float x;     // tau / duration, in [0, 1]
+  float amp;   // the style's amplitude
+  int d;       // the dominant side
+  float ds;    // side_of(d)
+};
+
+// Gestures made on the feet: each changes the rest pose of the moment (standing() puts the
+// result on the floor).
+void look_around(Pose& q, const Moment& m) {  // now and then
+  q.neck_yaw += 0.35f * m.amp * envelope(m.x, 0.3f, 0.45f, 0.6f, 0.8f) * (m.p.phase0 > kPi ? 1.0f : -1.0f);
+}
+
+void wave_hand(Pose& q, const Moment& m) {
+  const ActionParams& p = m.p;
+  const float e = envelope(m.x, 0.02f, p.t_in, p.t_out, 0.98f);
+  const float w = std::sin(2 * kPi * p.freq * float(m.tau));
+  const Limb target{deg(18), deg(80) * m.amp, deg(90), deg(95) + deg(28) * m.amp * w, deg(12) * w};
+  blend_limb(q.arm[1], target, e);
+  q.chest_roll -= deg(3) * e;
+}
+
+void point(Pose& q, const Moment& m) {
+  const ActionParams& p = m.p;
+  const float e = envelope(m.x, 0.02f, p.t_in, p.t_out, 0.98f);
+  const Limb target{deg(85) + p.aim_pitch, deg(12) - 0.7f * p.aim_yaw, deg(10), deg(8), deg(-5)};
+  blend_limb(q.arm[1], target, e);
+  q.chest_yaw += 0.3f * p.aim_yaw * e;
+  q.neck_yaw += 0.5f * p.aim_yaw * e;
+  q.neck_pitch -= 0.5f * p.aim_pitch * e;
+}
+
+void check_watch(Pose& q, const Moment& m) {
+  const int w = 1 - m.d;  // the watch is on the non-dominant wrist
+  const float e = envelope(m.x, 0.02f, m.p.t_in, m.p.t_out, 0.98f);
+  blend_limb(q.arm[w], Limb{deg(45), deg(-8), deg(-70), deg(112), deg(15)}, e);
+  q.neck_pitch += deg(28) * e;
+  q.neck_yaw += side_of(w) * deg(15) * e;
+}
+
+void cross_arms(Pose& q, const Moment& m) {
+  const float e = envelope(m.x, 0.02f, m.p.t_in, m.p.t_out, 0.98f);
+  blend_limb(q.arm[0], Limb{deg(28), deg(12), deg(-75), deg(108), 0}, e);
+  blend_limb(q.arm[1], Limb{deg(36), deg(12), deg(-78), deg(102), 0}, e);
+}
+
+void scratch_head(Pose& q, const Moment& m) {
+  const ActionParams& p = m.p;
+  const float e = envelope(m.x, 0.02f, p.t_in, p.t_out, 0.98f);
+  const float w = std::sin(2 * kPi * p.freq * float(m.tau));
+  blend_limb(q.arm[m.d], Limb{deg(130), deg(20), deg(-40), deg(125) + deg(7) * w, deg(20) * w}, e);
+  q.neck_roll += -m.ds * deg(8) * e;
+  q.neck_pitch += deg(8) * e;
+}
+
+void kick(Pose& q, const Moment& m) {
+  const float x = m.x;
+  Limb& k = q.leg[m.d];
+  k.flex = m.amp * track(x, {{0, 0}, {0.25f, -0.35f}, {0.45f, 1.25f}, {0.58f, 0.95f}, {0.85f, 0}, {1, 0}});
+  k.bend = track(x, {{0, 0.04f}, {0.25f, 1.3f}, {0.42f, 0.3f}, {0.5f, 0.08f}, {0.66f, 0.7f}, {0.86f, 0.08f}, {1, 0.04f}});
+  k.end = flat_ankle(q, k) * (1 - envelope(x, 0.2f, 0.35f, 0.6f, 0.85f)) - 0.35f * envelope(x, 0.2f, 0.35f, 0.6f, 0.85f);
+  Limb& st = q.leg[1 - m.d];
+  st.bend = 0.18f * envelope(x, 0.1f, 0.3f, 0.7f, 0.9f);
+  st.flex = 0.09f * envelope(x, 0.1f, 0.3f, 0.7f, 0.9f);
+  st.end = flat_ankle(q, st);
+  q.pelvis_pitch = -0.15f * envelope(x, 0.2f, 0.45f, 0.55f, 0.85f);
+  for (int i = 0; i < 2; ++i) q.arm[i].abd += 0.35f * envelope(x, 0.15f, 0.4f, 0.6f, 0.9f);
+}
+
+void punch(Pose& q, const Moment& m) {
+  const ActionParams& p = m.p;
+  const float x = m.x;
+  const float g = envelope(x, 0.0f, 0.18f, 0.85f, 1.0f);
+  const Limb guard{deg(45), deg(18), deg(-35), deg(115), 0};
+  blend_limb(q.arm[0], guard, g);
+  blend_limb(q.arm[1], guard, g);
+  float ext = 0;
+  const float span = 0.62f;  // punches fall in [0.2, 0.82] of the duration
+  for (int r = 0; r < p.reps; ++r) {
+    const float c = 0.2f + span * (r + 0.5f) / float(p.reps);
+    const float hw = std::min(0.45f * span / float(p.reps), 0.25f / float(p.duration) + 0.02f);
+    ext = std::max(ext, track(x, {{c - hw, 0}, {c - 0.2f * hw, 1}, {c + 0.1f * hw, 1}, {c + hw, 0}}));
+  }
+  const Limb reach{deg(88), deg(6), deg(-10), deg(8), 0};
+  blend_limb(q.arm[m.d], reach, ext * m.amp > 1 ? 1.0f : ext);
+  q.chest_yaw += -m.ds * deg(18) * ext;
+  q.spine_yaw += -m.ds * deg(8) * ext;
+  q.leg[0].bend = q.leg[1].bend = 0.12f * g;
+  q.leg[0].flex = q.leg[1].flex = 0.06f * g;
+  for (int i = 0; i < 2; ++i) q.leg[i].end = flat_ankle(q, q.leg[i]);
+}
+
+void turn_around(Pose& q, const Moment& m) {
+  const ActionParams& p = m.p;
+  const float x = m.x;
+  const float u = smoothstep(0.08f, 0.92f, x);
+  q.yaw = p.turn * u;
+  const float steps = 2.0f + std::floor(std::abs(p.turn) * 1.0f);
+  const float ph = kPi * steps * smoothstep(0.05f, 0.95f, x);
+  for (int i = 0; i < 2; ++i) {
+    const float lift = std::max(0.0f, std::sin(ph + (i == 0 ? 0.0f : kPi / 2)));
+    q.leg[i].flex = deg(22) * lift * m.amp;
+    q.leg[i].bend = deg(40) * lift * m.amp;
+    q.leg[i].end = flat_ankle(q, q.leg[i]);
+  }
+  q.neck_yaw += 0.25f * (p.turn > 0 ? 1.0f : -1.0f) * envelope(x, 0.0f, 0.2f, 0.7f, 0.95f);
+}
+
+void throw_bottom_up(Pose& q, const Moment& m) {
+  const Style& s = m.s;
+  const float x = m.x;
+  Limb& arm = q.arm[m.d];
+  arm.flex = m.amp * track(x, {{0, 0}, {0.32f, -0.75f}, {0.52f, 1.7f}, {0.6f, 1.95f}, {0.9f, 0.05f}, {1, 0}});
+  arm.bend = track(x, {{0, s.elbow_rest}, {0.3f, 0.25f}, {0.5f, 0.12f}, {0.9f, s.elbow_rest}});
+  arm.end = track(x, {{0, 0}, {0.32f, -0.4f}, {0.55f, 0.5f}, {0.9f, 0}});
+  const float dip = track(x, {{0, 0}, {0.32f, 1}, {0.55f, 0.2f}, {0.9f, 0}});
+  q.pelvis_pitch = 0.15f * dip;
+  q.spine_pitch = 0.15f * dip;
+  for (int i = 0; i < 2; ++i) {
+    q.leg[i].bend = 0.35f * dip;
+    q.leg[i].flex = 0.17f * dip + q.pelvis_pitch;
+    q.leg[i].end = flat_ankle(q, q.leg[i]);
+  }
+  q.chest_yaw += m.ds * 0.2f * track(x, {{0, 0}, {0.32f, 1}, {0.55f, -0.6f}, {0.9f, 0}});
+}
+
+void throw_over_head(Pose& q, const Moment& m) {
+  const Style& s = m.s;
+  const float x = m.x;
+  const int d = m.d;
+  Limb& arm = q.arm[d];
+  arm.flex = m.amp * track(x, {{0, 0}, {0.35f, 2.7f}, {0.52f, 2.65f}, {0.68f, 1.3f}, {0.8f, 0.7f}, {1, 0}});
+  arm.bend = track(x, {{0, s.elbow_rest}, {0.35f, 1.9f}, {0.52f, 2.0f}, {0.66f, 0.35f}, {0.8f, 0.2f}, {1, s.elbow_rest}});
+  arm.abd = track(x, {{0, s.arm_rest_abd}, {0.35f, 0.4f}, {0.68f, 0.2f}, {1, s.arm_rest_abd}});
+  arm.twist = track(x, {{0, 0}, {0.35f, 0.5f}, {0.68f, 0}, {1, 0}});
+  const float lean = track(x, {{0, 0}, {0.45f, -0.18f}, {0.72f, 0.3f}, {1, 0}});
+  q.pelvis_pitch = 0.4f * lean;
+  q.spine_pitch = 0.6f * lean;
+  q.chest_yaw += m.ds * track(x, {{0, 0}, {0.45f, 0.35f}, {0.72f, -0.3f}, {1, 0}});
+  q.arm[1 - d].flex = 0.6f * track(x, {{0, 0}, {0.45f, 0.8f}, {0.75f, 0.2f}, {1, 0}});
+  for (int i = 0; i < 2; ++i) q.leg[i].end = flat_ankle(q, q.leg[i]);
+}
+
+// The rest pose of the moment with `gesture` made, on the floor.
+Pose standing(const Actor& a, const Moment& m, void (*gesture)(Pose&, const Moment&)) {
+  Pose q = rest_pose(m.s, m.tau + m.p.clock);
+  gesture(q, m);
+  ground_contact(a, q);
+  return q;
+}
+
+Pose pick_up(const Actor& a, const Moment& m) {
+  const ActionParams& p = m.p;
+  const float w = envelope(m.x, 0.05f, 0.4f, 0.6f, 0.95f);
+  Pose q = crouch_transition(a, m.s, p, m.tau, w);
+  Limb& arm = q.arm[m.d];
+  arm.flex = (0.55f * p.lean + 0.3f * p.lean + 0.15f * p.lean) * w + deg(20) * w;
+  arm.bend = deg(10);
+  q.arm[1 - m.d].flex = deg(30) * w;
+  q.arm[1 - m.d].bend = deg(50) * w + m.s.elbow_rest;
+  return q;
+}
+
+}  // namespace
+
 Pose action_pose(const Actor& a, const Style& s, const ActionParams& p, double tau) {
   const float x = std::clamp(float(tau / p.duration), 0.0f, 1.0f);
-  const float amp = s.amplitude;
   const int d = dominant(s);
-  const float ds = side_of(d);
-  Pose q;
+  const Moment m{s, p, tau, x, s.amplitude, d, side_of(d)};
   switch (p.action) {
-    case Action::Standing: {
-      q = rest_pose(s, tau + p.clock);
-      // Now and then a look around.
-      q.neck_yaw += 0.35f * amp * envelope(x, 0.3f, 0.45f, 0.6f, 0.8f) * (p.phase0 > kPi ? 1.0f : -1.0f);
-      ground_contact(a, q);
-      break;
-    }
-    case Action::HandWaving: {
-      q = rest_pose(s, tau + p.clock);
-      const float e = envelope(x, 0.02f, p.t_in, p.t_out, 0.98f);
-      const float w = std::sin(2 * kPi * p.freq * float(tau));
-      const Limb target{deg(18), deg(80) * amp, deg(90), deg(95) + deg(28) * amp * w, deg(12) * w};
-      blend_limb(q.arm[1], target, e);
-      q.chest_roll -= deg(3) * e;
-      ground_contact(a, q);
-      break;
-    }
-    case Action::Pointing: {
-      q = rest_pose(s, tau + p.clock);
-      const float e = envelope(x, 0.02f, p.t_in, p.t_out, 0.98f);
-      const Limb target{deg(85) + p.aim_pitch, deg(12) - 0.7f * p.aim_yaw, deg(10), deg(8), deg(-5)};
-      blend_limb(q.arm[1], target, e);
-      q.chest_yaw += 0.3f * p.aim_yaw * e;
-      q.neck_yaw += 0.5f * p.aim_yaw * e;
-      q.neck_pitch -= 0.5f * p.aim_pitch * e;
-      ground_contact(a, q);
-      break;
-    }
-    case Action::SittingDown: q = sit_transition(a, s, p, tau, true); break;
-    case Action::GettingUp: q = sit_transition(a, s, p, tau, false); break;
+    case Action::Standing: return standing(a, m, look_around);
+    case Action::HandWaving: return standing(a, m, wave_hand);
+    case Action::Pointing: return standing(a, m, point);
+    case Action::SittingDown: return sit_transition(a, s, p, tau, true);
+    case Action::GettingUp: return sit_transition(a, s, p, tau, false);
     case Action::Walking:
     case Action::Jogging:
-    case Action::Running: q = gait(a, s, p, tau); break;
+    case Action::Running: return gait(a, s, p, tau);
     case Action::Crouching:
-      q = crouch_transition(a, s, p, tau, smoothstep(0.05f, std::max(0.3f, p.t_in + 0.25f), x));
-      break;
+      return crouch_transition(a, s, p, tau, smoothstep(0.05f, std::max(0.3f, p.t_in + 0.25f), x));
     case Action::StandingUp:
-      q = crouch_transition(a, s, p, tau, 1.0f - smoothstep(std::min(0.6f, p.t_out - 0.3f), 0.95f, x));
-      break;
-    case Action::PickUp: {
-      const float w = envelope(x, 0.05f, 0.4f, 0.6f, 0.95f);
-      q = crouch_transition(a, s, p, tau, w);
-      Limb& arm = q.arm[d];
-      arm.flex = (0.55f * p.lean + 0.3f * p.lean + 0.15f * p.lean) * w + deg(20) * w;
-      arm.bend = deg(10);
-      q.arm[1 - d].flex = deg(30) * w;
-      q.arm[1 - d].bend = deg(50) * w + s.elbow_rest;
-      break;
-    }
-    case Action::CheckWatch: {
-      q = rest_pose(s, tau + p.clock);
-      const int w = 1 - d;  // the watch is on the non-dominant wrist
-      const float e = envelope(x, 0.02f, p.t_in, p.t_out, 0.98f);
-      blend_limb(q.arm[w], Limb{deg(45), deg(-8), deg(-70), deg(112), deg(15)}, e);
-      q.neck_pitch += deg(28) * e;
-      q.neck_yaw += side_of(w) * deg(15) * e;
-      ground_contact(a, q);
-      break;
-    }
-    case Action::CrossArms: {
-      q = rest_pose(s, tau + p.clock);
-      const float e = envelope(x, 0.02f, p.t_in, p.t_out, 0.98f);
-      blend_limb(q.arm[0], Limb{deg(28), deg(12), deg(-75), deg(108), 0}, e);
-      blend_limb(q.arm[1], Limb{deg(36), deg(12), deg(-78), deg(102), 0}, e);
-      ground_contact(a, q);
-      break;
-    }
-    case Action::ScratchHead: {
-      q = rest_pose(s, tau + p.clock);
-      const float e = envelope(x, 0.02f, p.t_in, p.t_out, 0.98f);
-      const float w = std::sin(2 * kPi * p.freq * float(tau));
-      blend_limb(q.arm[d], Limb{deg(130), deg(20), deg(-40), deg(125) + deg(7) * w, deg(20) * w}, e);
-      q.neck_roll += -ds * deg(8) * e;
-      q.neck_pitch += deg(8) * e;
-      ground_contact(a, q);
-      break;
-    }
-    case Action::Kick: {
-      q = rest_pose(s, tau + p.clock);
-      Limb& k = q.leg[d];
-      k.flex = amp * track(x, {{0, 0}, {0.25f, -0.35f}, {0.45f, 1.25f}, {0.58f, 0.95f}, {0.85f, 0}, {1, 0}});
-      k.bend = track(x, {{0, 0.04f}, {0.25f, 1.3f}, {0.42f, 0.3f}, {0.5f, 0.08f}, {0.66f, 0.7f}, {0.86f, 0.08f}, {1, 0.04f}});
-      k.end = flat_ankle(q, k) * (1 - envelope(x, 0.2f, 0.35f, 0.6f, 0.85f)) - 0.35f * envelope(x, 0.2f, 0.35f, 0.6f, 0.85f);
-      Limb& st = q.leg[1 - d];
-      st.bend = 0.18f * envelope(x, 0.1f, 0.3f, 0.7f, 0.9f);
-      st.flex = 0.09f * envelope(x, 0.1f, 0.3f, 0.7f, 0.9f);
-      st.end = flat_ankle(q, st);
-      q.pelvis_pitch = -0.15f * envelope(x, 0.2f, 0.45f, 0.55f, 0.85f);
-      for (int i = 0; i < 2; ++i) q.arm[i].abd += 0.35f * envelope(x, 0.15f, 0.4f, 0.6f, 0.9f);
-      ground_contact(a, q);
-      break;
-    }
-    case Action::Punch: {
-      q = rest_pose(s, tau + p.clock);
-      const float g = envelope(x, 0.0f, 0.18f, 0.85f, 1.0f);
-      const Limb guard{deg(45), deg(18), deg(-35), deg(115), 0};
-      blend_limb(q.arm[0], guard, g);
-      blend_limb(q.arm[1], guard, g);
-      float ext = 0;
-      const float span = 0.62f;  // punches fall in [0.2, 0.82] of the duration
-      for (int r = 0; r < p.reps; ++r) {
-        const float c = 0.2f + span * (r + 0.5f) / float(p.reps);
-        const float hw = std::min(0.45f * span / float(p.reps), 0.25f / float(p.duration) + 0.02f);
-        ext = std::max(ext, track(x, {{c - hw, 0}, {c - 0.2f * hw, 1}, {c + 0.1f * hw, 1}, {c + hw, 0}}));
-      }
-      const Limb reach{deg(88), deg(6), deg(-10), deg(8), 0};
-      blend_limb(q.arm[d], reach, ext * amp > 1 ? 1.0f : ext);
-      q.chest_yaw += -ds * deg(18) * ext;
-      q.spine_yaw += -ds * deg(8) * ext;
-      q.leg[0].bend = q.leg[1].bend = 0.12f * g;
-      q.leg[0].flex = q.leg[1].flex = 0.06f * g;
-      for (int i = 0; i < 2; ++i) q.leg[i].end = flat_ankle(q, q.leg[i]);
-      ground_contact(a, q);
-      break;
-    }
-    case Action::TurnAround: {
-      q = rest_pose(s, tau + p.clock);
-      const float u = smoothstep(0.08f, 0.92f, x);
-      q.yaw = p.turn * u;
-      const float steps = 2.0f + std::floor(std::abs(p.turn) * 1.0f);
-      const float ph = kPi * steps * smoothstep(0.05f, 0.95f, x);
-      for (int i = 0; i < 2; ++i) {
-        const float lift = std::max(0.0f, std::sin(ph + (i == 0 ? 0.0f : kPi / 2)));
-        q.leg[i].flex = deg(22) * lift * amp;
-        q.leg[i].bend = deg(40) * lift * amp;
-        q.leg[i].end = flat_ankle(q, q.leg[i]);
-      }
-      q.neck_yaw += 0.25f * (p.turn > 0 ? 1.0f : -1.0f) * envelope(x, 0.0f, 0.2f, 0.7f, 0.95f);
-      ground_contact(a, q);
-      break;
-    }
-    case Action::ThrowBottomUp: {
-      q = rest_pose(s, tau + p.clock);
-      Limb& arm = q.arm[d];
-      arm.flex = amp * track(x, {{0, 0}, {0.32f, -0.75f}, {0.52f, 1.7f}, {0.6f, 1.95f}, {0.9f, 0.05f}, {1, 0}});
-      arm.bend = track(x, {{0, s.elbow_rest}, {0.3f, 0.25f}, {0.5f, 0.12f}, {0.9f, s.elbow_rest}});
-      arm.end = track(x, {{0, 0}, {0.32f, -0.4f}, {0.55f, 0.5f}, {0.9f, 0}});
-      const float dip = track(x, {{0, 0}, {0.32f, 1}, {0.55f, 0.2f}, {0.9f, 0}});
-      q.pelvis_pitch = 0.15f * dip;
-      q.spine_pitch = 0.15f * dip;
-      for (int i = 0; i < 2; ++i) {
-        q.leg[i].bend = 0.35f * dip;
-        q.leg[i].flex = 0.17f * dip + q.pelvis_pitch;
-        q.leg[i].end = flat_ankle(q, q.leg[i]);
-      }
-      q.chest_yaw += ds * 0.2f * track(x, {{0, 0}, {0.32f, 1}, {0.55f, -0.6f}, {0.9f, 0}});
-      ground_contact(a, q);
-      break;
-    }
-    case Action::ThrowOverHead: {
-      q = rest_pose(s, tau + p.clock);
-      Limb& arm = q.arm[d];
-      arm.flex = amp * track(x, {{0, 0}, {0.35f, 2.7f}, {0.52f, 2.65f}, {0.68f, 1.3f}, {0.8f, 0.7f}, {1, 0}});
-      arm.bend = track(x, {{0, s.elbow_rest}, {0.35f, 1.9f}, {0.52f, 2.0f}, {0.66f, 0.35f}, {0.8f, 0.2f}, {1, s.elbow_rest}});
-      arm.abd = track(x, {{0, s.arm_rest_abd}, {0.35f, 0.4f}, {0.68f, 0.2f}, {1, s.arm_rest_abd}});
-      arm.twist = track(x, {{0, 0}, {0.35f, 0.5f}, {0.68f, 0}, {1, 0}});
-      const float lean = track(x, {{0, 0}, {0.45f, -0.18f}, {0.72f, 0.3f}, {1, 0}});
-      q.pelvis_pitch = 0.4f * lean;
-      q.spine_pitch = 0.6f * lean;
-      q.chest_yaw += ds * track(x, {{0, 0}, {0.45f, 0.35f}, {0.72f, -0.3f}, {1, 0}});
-      q.arm[1 - d].flex = 0.6f * track(x, {{0, 0}, {0.45f, 0.8f}, {0.75f, 0.2f}, {1, 0}});
-      for (int i = 0; i < 2; ++i) q.leg[i].end = flat_ankle(q, q.leg[i]);
-      ground_contact(a, q);
-      break;
-    }
-    case Action::Falling: q = fall_pose(a, s, p, tau); break;
-    case Action::Lying: q = lying_pose(a, s, p, tau); break;
-    case Action::LyingDown: q = lie_down_pose(a, s, p, tau); break;
-    case Action::Rising: q = rising_pose(a, s, p, tau); break;
+      return crouch_transition(a, s, p, tau, 1.0f - smoothstep(std::min(0.6f, p.t_out - 0.3f), 0.95f, x));
+    case Action::PickUp: return pick_up(a, m);
+    case Action::CheckWatch: return standing(a, m, check_watch);
+    case Action::CrossArms: return standing(a, m, cross_arms);
+    case Action::ScratchHead: return standing(a, m, scratch_head);
+    case Action::Kick: return standing(a, m, kick);
+    case Action::Punch: return standing(a, m, punch);
+    case Action::TurnAround: return standing(a, m, turn_around);
+    case Action::ThrowBottomUp: return standing(a, m, throw_bottom_up);
+    case Action::ThrowOverHead: return standing(a, m, throw_over_head);
+    case Action::Falling: return fall_pose(a, s, p, tau);
+    case Action::Lying: return lying_pose(a, s, p, tau);
+    case Action::LyingDown: return lie_down_pose(a, s, p, tau);
+    case Action::Rising: return rising_pose(a, s, p, tau);
     case Action::kCount: break;
   }
-  return q;
+  return Pose{};
 }
 
 }  // namespace actiond::sim
