@@ -8,10 +8,12 @@
 #include <sys/time.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -58,6 +60,18 @@ void read_daemon_stderr(int fd, Out& out) {
     if (buf.size() > 65536) buf.erase(0, buf.size() - 8192);
   }
   ::close(fd);
+}
+
+// The API port read_daemon_stderr() found, polled every 50 ms for at most `seconds`; 0 when the
+// daemon did not start serving by then.
+template <class Out>
+int wait_for_port(Out& out, double seconds) {
+  for (int i = 0; i < int(seconds * 20); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::lock_guard l(out.mu);
+    if (out.port) return out.port;
+  }
+  return 0;
 }
 
 // A TCP connection to 127.0.0.1:port with 5 s send and receive timeouts, and a receive buffer

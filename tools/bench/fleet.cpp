@@ -285,6 +285,139 @@ Latencies summarise(const std::vector<Subscriber::Seen>& seen) {
   return l;
 }
 
+// One camera box of --boxes: the daemon's service side, replaying the trace from its own point.
+struct Box {
+  std::unique_ptr<service::Server> server;
+  std::unique_ptr<service::MqttPublisher> mqtt;
+  std::string name;
+  double phase;  // seconds into the trace at the start
+  size_t next_event = 0, next_tracks = 0;
+  double loop_start = 0;  // wall time the current pass of the trace began
+
+  // Publishes what is due by `now` (the trace loops); returns when the next is due.
+  double play(const Trace& trace, double now, double speed, uint64_t& published);
+};
+
+std::vector<Box> open_boxes(int n, const fs::path& dir, int broker_port, const Trace& trace) {
+  std::vector<Box> boxes(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    Box& b = boxes[size_t(i)];
+    char name[32];
+    std::snprintf(name, sizeof name, "box-%03d", i);
+    b.name = name;
+    service::ServiceParams sp;
+    sp.listen = "127.0.0.1:0";
+    sp.store_path = (dir / (b.name + ".db")).string();
+    b.server = std::make_unique<service::Server>(sp);
+    b.server->start();
+    service::MqttParams mp;
+    mp.enabled = true;
+    mp.port = broker_port;
+    b.mqtt = std::make_unique<service::MqttPublisher>(mp, b.name, sp.store_path, trace.actions);
+    b.mqtt->start();
+    b.phase = trace.length * double(i) / double(n);
+  }
+  return boxes;
+}
+
+double Box::play(const Trace& trace, double now, double speed, uint64_t& published) {
+  const double pass = trace.length / speed;
+  for (;;) {
+    if (next_event >= trace.events.size() && next_tracks >= trace.tracks.size()) {
+      loop_start += pass;
+      next_event = next_tracks = 0;
+    }
+    const double te =
+        next_event < trace.events.size() ? loop_start + trace.events[next_event].t / speed : 1e300;
+    const double tt =
+        next_tracks < trace.tracks.size() ? loop_start + trace.tracks[next_tracks].t / speed : 1e300;
+    const double due = std::min(te, tt);
+    if (due > now) return due;
+    if (te <= tt) {
+      service::Event e = trace.events[next_event++].e;
+      // Stamped now: the latency measured is the delivery's alone.
+      const double d = e.duration().value_or(0.0);
+      if (e.end_time)
+        e.end_time = now, e.start_time = now - d;
+      else
+        e.start_time = now;
+      if (uint64_t id = server->publish(e)) {
+        mqtt->notify(id);
+        ++published;
+      }
+    } else {
+      auto tracks = trace.tracks[next_tracks++].tracks;
+      mqtt->update_tracks(tracks, now);
+      server->update_tracks(std::move(tracks));
+    }
+  }
+}
+
+// One replay thread for every box from wall time t0 for `seconds`: each box's next due event or
+// tracks update, in time order. Returns the events published; `rss_peak` is sampled every second.
+uint64_t replay(std::vector<Box>& boxes, const Trace& trace, double t0, double seconds, double speed,
+                long& rss_peak) {
+  std::this_thread::sleep_until(std::chrono::system_clock::time_point(
+      std::chrono::duration_cast<std::chrono::system_clock::duration>(std::chrono::duration<double>(t0))));
+  uint64_t published = 0;
+  double last_rss = 0;
+  while (true) {
+    const double now = wall_seconds();
+    if (now >= t0 + seconds) break;
+    double next_due = now + 0.05;
+    for (auto& b : boxes) next_due = std::min(next_due, b.play(trace, now, speed, published));
+    if (now - last_rss > 1.0) rss_peak = std::max(rss_peak, bench::vm_rss_kb()), last_rss = now;
+    std::this_thread::sleep_for(std::chrono::duration<double>(std::max(0.0, next_due - wall_seconds())));
+  }
+  return published;
+}
+
+struct BoxFigures {
+  int n = 0;
+  double seconds = 0, speed = 0;
+  uint64_t published = 0, acked = 0, states = 0;
+  Latencies l;
+  double per_box_kb = 0, broker_cpu = 0, bench_cpu = 0;
+};
+
+void report_boxes(const BoxFigures& f, const std::string& json_out) {
+  const Latencies& l = f.l;
+  const double seconds = f.seconds;
+  std::printf(
+      "fleet --boxes %d: %llu events published, %zu received (%zu duplicates), %llu acknowledged by the "
+      "broker\n",
+      f.n, (unsigned long long)f.published, l.unique, l.duplicates, (unsigned long long)f.acked);
+  std::printf("  events/s end to end %.1f; delivery latency p50 %.1f ms, p99 %.1f ms, max %.1f ms\n",
+              double(l.unique) / seconds, 1e3 * bench::percentile(l.values, 0.5),
+              1e3 * bench::percentile(l.values, 0.99), 1e3 * bench::percentile(l.values, 1.0));
+  std::printf("  the broker also carried %.1f retained state messages/s (tracks, counts, availability)\n",
+              double(f.states) / seconds);
+  std::printf("  memory per box %.0f kB (service + store + MQTT client; the bench's VmRSS growth / %d)\n",
+              f.per_box_kb, f.n);
+  std::printf(
+      "  broker CPU %.1f %% of one core (%.2f s in %.0f s); the bench (boxes + subscriber) %.1f %%; load "
+      "%s\n",
+      100.0 * f.broker_cpu / seconds, f.broker_cpu, seconds, 100.0 * f.bench_cpu / seconds,
+      load_average().c_str());
+  if (json_out.empty()) return;
+  nlohmann::json j = {{"mode", "boxes"},
+                      {"boxes", f.n},
+                      {"seconds", seconds},
+                      {"speed", f.speed},
+                      {"published", f.published},
+                      {"received", l.unique},
+                      {"duplicates", l.duplicates},
+                      {"events_per_s", double(l.unique) / seconds},
+                      {"latency_p50_ms", 1e3 * bench::percentile(l.values, 0.5)},
+                      {"latency_p99_ms", 1e3 * bench::percentile(l.values, 0.99)},
+                      {"memory_per_box_kb", f.per_box_kb},
+                      {"state_messages_per_s", double(f.states) / seconds},
+                      {"broker_cpu_percent_of_core", 100.0 * f.broker_cpu / seconds},
+                      {"bench_cpu_percent_of_core", 100.0 * f.bench_cpu / seconds},
+                      {"load", load_average()}};
+  std::ofstream(json_out) << j.dump(2) << "\n";
+}
+
 int run_boxes(int n, double seconds, double speed, const std::string& recording,
               const std::string& json_out) {
   const fs::path dir =
@@ -299,138 +432,119 @@ int run_boxes(int n, double seconds, double speed, const std::string& recording,
   Broker broker(dir);
   Subscriber sub(broker.port);
   const long rss0 = bench::vm_rss_kb();
-
-  struct Box {
-    std::unique_ptr<service::Server> server;
-    std::unique_ptr<service::MqttPublisher> mqtt;
-    std::string name;
-    double phase;  // seconds into the trace at the start
-    size_t next_event = 0, next_tracks = 0;
-    double loop_start = 0;  // wall time the current pass of the trace began
-  };
-  std::vector<Box> boxes(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    Box& b = boxes[size_t(i)];
-    char name[32];
-    std::snprintf(name, sizeof name, "box-%03d", i);
-    b.name = name;
-    service::ServiceParams sp;
-    sp.listen = "127.0.0.1:0";
-    sp.store_path = (dir / (b.name + ".db")).string();
-    b.server = std::make_unique<service::Server>(sp);
-    b.server->start();
-    service::MqttParams mp;
-    mp.enabled = true;
-    mp.port = broker.port;
-    b.mqtt = std::make_unique<service::MqttPublisher>(mp, b.name, sp.store_path, trace.actions);
-    b.mqtt->start();
-    b.phase = trace.length * double(i) / double(n);
-  }
-  // One replay thread for every box: each box's next due event or tracks update, in time order.
+  std::vector<Box> boxes = open_boxes(n, dir, broker.port, trace);
   const double t0 = wall_seconds() + 1.0;  // a second for the connections
-  const double pass = trace.length / speed;
   for (auto& b : boxes) {
     b.loop_start = t0 - b.phase / speed;
     while (b.next_event < trace.events.size() && trace.events[b.next_event].t < b.phase) ++b.next_event;
     while (b.next_tracks < trace.tracks.size() && trace.tracks[b.next_tracks].t < b.phase) ++b.next_tracks;
   }
+  BoxFigures f;
+  f.n = n, f.seconds = seconds, f.speed = speed;
   const double cpu0 = process_cpu_s(broker.pid), bench_cpu0 = process_cpu_s(::getpid());
-  std::this_thread::sleep_until(std::chrono::system_clock::time_point(
-      std::chrono::duration_cast<std::chrono::system_clock::duration>(std::chrono::duration<double>(t0))));
-  uint64_t published = 0;
   long rss_peak = 0;
-  double last_rss = 0;
-  while (true) {
-    const double now = wall_seconds();
-    if (now >= t0 + seconds) break;
-    double next_due = now + 0.05;
-    for (auto& b : boxes) {
-      for (;;) {
-        if (b.next_event >= trace.events.size() && b.next_tracks >= trace.tracks.size()) {
-          b.loop_start += pass;
-          b.next_event = b.next_tracks = 0;
-        }
-        const double te =
-            b.next_event < trace.events.size() ? b.loop_start + trace.events[b.next_event].t / speed : 1e300;
-        const double tt = b.next_tracks < trace.tracks.size()
-                              ? b.loop_start + trace.tracks[b.next_tracks].t / speed
-                              : 1e300;
-        const double due = std::min(te, tt);
-        if (due > now) {
-          next_due = std::min(next_due, due);
-          break;
-        }
-        if (te <= tt) {
-          service::Event e = trace.events[b.next_event++].e;
-          // Stamped now: the latency measured is the delivery's alone.
-          const double d = e.duration().value_or(0.0);
-          if (e.end_time)
-            e.end_time = now, e.start_time = now - d;
-          else
-            e.start_time = now;
-          if (uint64_t id = b.server->publish(e)) {
-            b.mqtt->notify(id);
-            ++published;
-          }
-        } else {
-          auto tracks = trace.tracks[b.next_tracks++].tracks;
-          b.mqtt->update_tracks(tracks, now);
-          b.server->update_tracks(std::move(tracks));
-        }
-      }
-    }
-    if (now - last_rss > 1.0) rss_peak = std::max(rss_peak, bench::vm_rss_kb()), last_rss = now;
-    std::this_thread::sleep_for(std::chrono::duration<double>(std::max(0.0, next_due - wall_seconds())));
-  }
-  const double broker_cpu = process_cpu_s(broker.pid) - cpu0;
-  const double bench_cpu = process_cpu_s(::getpid()) - bench_cpu0;
+  f.published = replay(boxes, trace, t0, seconds, speed, rss_peak);
+  f.broker_cpu = process_cpu_s(broker.pid) - cpu0;
+  f.bench_cpu = process_cpu_s(::getpid()) - bench_cpu0;
   rss_peak = std::max(rss_peak, bench::vm_rss_kb());
   for (auto& b : boxes) b.server->stop(std::chrono::seconds(2)), b.mqtt->stop(std::chrono::seconds(5));
   // Whatever is still on its way to the subscriber.
-  for (int i = 0; i < 50 && summarise(sub.snapshot()).unique < published; ++i)
+  for (int i = 0; i < 50 && summarise(sub.snapshot()).unique < f.published; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  const Latencies l = summarise(sub.snapshot());
-  const double per_box_kb = double(rss_peak - rss0) / double(n);
-  uint64_t acked = 0, states = 0;
-  for (auto& b : boxes) acked += b.mqtt->counters().events_acked, states += b.mqtt->counters().state_messages;
+  f.l = summarise(sub.snapshot());
+  f.per_box_kb = double(rss_peak - rss0) / double(n);
+  for (auto& b : boxes)
+    f.acked += b.mqtt->counters().events_acked, f.states += b.mqtt->counters().state_messages;
   boxes.clear();
   std::error_code ec;
   fs::remove_all(dir, ec);
+  report_boxes(f, json_out);
+  return f.l.unique == f.published ? 0 : 1;
+}
 
-  std::printf(
-      "fleet --boxes %d: %llu events published, %zu received (%zu duplicates), %llu acknowledged by the "
-      "broker\n",
-      n, (unsigned long long)published, l.unique, l.duplicates, (unsigned long long)acked);
-  std::printf("  events/s end to end %.1f; delivery latency p50 %.1f ms, p99 %.1f ms, max %.1f ms\n",
-              double(l.unique) / seconds, 1e3 * bench::percentile(l.values, 0.5),
-              1e3 * bench::percentile(l.values, 0.99), 1e3 * bench::percentile(l.values, 1.0));
-  std::printf("  the broker also carried %.1f retained state messages/s (tracks, counts, availability)\n",
-              double(states) / seconds);
-  std::printf("  memory per box %.0f kB (service + store + MQTT client; the bench's VmRSS growth / %d)\n",
-              per_box_kb, n);
-  std::printf(
-      "  broker CPU %.1f %% of one core (%.2f s in %.0f s); the bench (boxes + subscriber) %.1f %%; load "
-      "%s\n",
-      100.0 * broker_cpu / seconds, broker_cpu, seconds, 100.0 * bench_cpu / seconds, load_average().c_str());
-  if (!json_out.empty()) {
-    nlohmann::json j = {{"mode", "boxes"},
-                        {"boxes", n},
-                        {"seconds", seconds},
-                        {"speed", speed},
-                        {"published", published},
-                        {"received", l.unique},
-                        {"duplicates", l.duplicates},
-                        {"events_per_s", double(l.unique) / seconds},
-                        {"latency_p50_ms", 1e3 * bench::percentile(l.values, 0.5)},
-                        {"latency_p99_ms", 1e3 * bench::percentile(l.values, 0.99)},
-                        {"memory_per_box_kb", per_box_kb},
-                        {"state_messages_per_s", double(states) / seconds},
-                        {"broker_cpu_percent_of_core", 100.0 * broker_cpu / seconds},
-                        {"bench_cpu_percent_of_core", 100.0 * bench_cpu / seconds},
-                        {"load", load_average()}};
-    std::ofstream(json_out) << j.dump(2) << "\n";
+// One camera of --cameras: a real daemon, and its counters when the measured window began.
+struct Camera {
+  std::string name;
+  pid_t pid;
+  std::string out;
+  int port;
+  double frames0 = -1, dropped0 = -1;
+};
+
+std::vector<Camera> start_cameras(int n, const fs::path& dir, const std::string& recording,
+                                  const fs::path& self_dir, int broker_port) {
+  std::vector<Camera> cams;
+  for (int i = 0; i < n; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "cam-%02d", i);
+    const std::string conf = (dir / (std::string(name) + ".toml")).string();
+    const int port = fleet_free_port();
+    std::ofstream(conf) << "name = \"" << name << "\"\ninput = \"" << recording
+                        << "\"\nlog_level = \"warn\"\n"
+                        << "[source]\npaced = true\nloop = true\ndrop_when_behind = true\n"
+                        << "[service]\nlisten = \"127.0.0.1:" << port << "\"\n[service.store]\npath = \""
+                        << (dir / (std::string(name) + ".db")).string() << "\"\n"
+                        << "[mqtt]\nenabled = true\nport = " << broker_port << "\n";
+    const std::string out = (dir / (std::string(name) + ".out")).string();
+    cams.push_back(
+        {name, spawn({(self_dir / "actiond").string(), "--config", conf}, out, out + ".err"), out, port});
   }
-  return l.unique == published ? 0 : 1;
+  return cams;
+}
+
+// What a camera's daemon did in the window, and how it ended.
+struct CameraResult {
+  double frames = 0, dropped = 0;  // in the window
+  long hwm_kb = 0;
+  int status = 0;
+};
+
+// The daemon's summary line (null when it has none).
+nlohmann::json summary_of(const Camera& c) {
+  nlohmann::json summary;
+  std::ifstream f(c.out);
+  for (std::string line; std::getline(f, line);)
+    if (line.find("\"summary\"") != std::string::npos) summary = nlohmann::json::parse(line);
+  return summary;
+}
+
+// A daemon that did not end with its summary is a failure of the run, not a row to skip: say how
+// it ended and keep its files for a look.
+void print_failed_camera(const Camera& c, int status) {
+  std::string last;
+  std::ifstream err(c.out + ".err");
+  for (std::string line; std::getline(err, line);) last = line;
+  std::printf("  %-7s no summary line: %s %d; last of %s.err: %s\n", c.name.c_str(),
+              WIFSIGNALED(status) ? "killed by signal" : "exit status",
+              WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status), c.out.c_str(), last.c_str());
+}
+
+// Prints the camera's row and returns it (null: the camera failed).
+nlohmann::json camera_row(const Camera& c, const CameraResult& r, double seconds,
+                          const std::vector<Subscriber::Seen>& seen) {
+  const nlohmann::json summary = summary_of(c);
+  std::vector<Subscriber::Seen> mine;
+  for (const auto& s : seen)
+    if (s.name == c.name) mine.push_back(s);
+  const Latencies l = summarise(mine);
+  if (summary.is_null()) {
+    print_failed_camera(c, r.status);
+    return nullptr;
+  }
+  const uint64_t dropped = uint64_t(std::max(0.0, r.dropped));
+  std::printf("  %-7s %8.0f %8llu %10.1f %10.0f %14.1f %14.1f %10.1f\n", c.name.c_str(), r.frames,
+              (unsigned long long)dropped, r.frames / seconds, c.dropped0,
+              1e3 * summary.value("frame_latency_p99_s", 0.0), 1e3 * bench::percentile(l.values, 0.99),
+              double(r.hwm_kb) / 1024.0);
+  return {{"camera", c.name},
+          {"frames", r.frames},
+          {"dropped_frames", dropped},
+          {"warmup_dropped_frames", c.dropped0},
+          {"frame_latency_p50_ms", 1e3 * summary.value("frame_latency_p50_s", 0.0)},
+          {"frame_latency_p99_ms", 1e3 * summary.value("frame_latency_p99_s", 0.0)},
+          {"events", l.unique},
+          {"event_latency_p99_ms", 1e3 * bench::percentile(l.values, 0.99)},
+          {"vm_hwm_kb", r.hwm_kb}};
 }
 
 int run_cameras(int n, double seconds, double warmup, const std::string& recording, const fs::path& self_dir,
@@ -443,29 +557,7 @@ int run_cameras(int n, double seconds, double warmup, const std::string& recordi
   std::fflush(stdout);
   Broker broker(dir);
   Subscriber sub(broker.port);
-  struct Camera {
-    std::string name;
-    pid_t pid;
-    std::string out;
-    int port;
-    double frames0 = -1, dropped0 = -1;
-  };
-  std::vector<Camera> cams;
-  for (int i = 0; i < n; ++i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "cam-%02d", i);
-    const std::string conf = (dir / (std::string(name) + ".toml")).string();
-    const int port = fleet_free_port();
-    std::ofstream(conf) << "name = \"" << name << "\"\ninput = \"" << recording
-                        << "\"\nlog_level = \"warn\"\n"
-                        << "[source]\npaced = true\nloop = true\ndrop_when_behind = true\n"
-                        << "[service]\nlisten = \"127.0.0.1:" << port << "\"\n[service.store]\npath = \""
-                        << (dir / (std::string(name) + ".db")).string() << "\"\n"
-                        << "[mqtt]\nenabled = true\nport = " << broker.port << "\n";
-    const std::string out = (dir / (std::string(name) + ".out")).string();
-    cams.push_back(
-        {name, spawn({(self_dir / "actiond").string(), "--config", conf}, out, out + ".err"), out, port});
-  }
+  std::vector<Camera> cams = start_cameras(n, dir, recording, self_dir, broker.port);
   // The window measured starts after `warmup` s: model loading and the pipeline's first frames
   // (buffers growing to the scene's size) are not what a camera does all day.
   std::this_thread::sleep_for(std::chrono::duration<double>(warmup));
@@ -475,15 +567,14 @@ int run_cameras(int n, double seconds, double warmup, const std::string& recordi
   const double cpu0 = process_cpu_s(broker.pid);
   std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
   const double broker_cpu = process_cpu_s(broker.pid) - cpu0;
-  std::vector<double> window_frames, window_dropped;
-  for (auto& c : cams) {
-    window_frames.push_back(metric_value(c.port, "actiond_frames_total") - c.frames0);
-    window_dropped.push_back(metric_value(c.port, "actiond_dropped_frames_total") - c.dropped0);
+  std::vector<CameraResult> results(cams.size());
+  for (size_t i = 0; i < cams.size(); ++i) {
+    results[i].frames = metric_value(cams[i].port, "actiond_frames_total") - cams[i].frames0;
+    results[i].dropped = metric_value(cams[i].port, "actiond_dropped_frames_total") - cams[i].dropped0;
   }
-  std::vector<long> hwm;
-  for (auto& c : cams) hwm.push_back(bench::vm_hwm_kb(c.pid)), ::kill(c.pid, SIGTERM);
-  std::vector<int> status(cams.size(), 0);
-  for (size_t i = 0; i < cams.size(); ++i) ::waitpid(cams[i].pid, &status[i], 0);
+  for (size_t i = 0; i < cams.size(); ++i)
+    results[i].hwm_kb = bench::vm_hwm_kb(cams[i].pid), ::kill(cams[i].pid, SIGTERM);
+  for (size_t i = 0; i < cams.size(); ++i) ::waitpid(cams[i].pid, &results[i].status, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const auto seen = sub.snapshot();
   nlohmann::json rows = nlohmann::json::array();
@@ -492,42 +583,13 @@ int run_cameras(int n, double seconds, double warmup, const std::string& recordi
   std::printf("  %-7s %8s %8s %10s %10s %14s %14s %10s\n", "camera", "frames", "dropped", "fps",
               "warm-up drops", "frame p99 ms", "event p99 ms", "VmHWM MB");
   for (size_t i = 0; i < cams.size(); ++i) {
-    nlohmann::json summary;
-    std::ifstream f(cams[i].out);
-    for (std::string line; std::getline(f, line);)
-      if (line.find("\"summary\"") != std::string::npos) summary = nlohmann::json::parse(line);
-    std::vector<Subscriber::Seen> mine;
-    for (const auto& s : seen)
-      if (s.name == cams[i].name) mine.push_back(s);
-    const Latencies l = summarise(mine);
-    if (summary.is_null()) {
-      // A daemon that did not end with its summary is a failure of the run, not a row to skip:
-      // say how it ended and keep its files for a look.
-      std::string last;
-      std::ifstream err(cams[i].out + ".err");
-      for (std::string line; std::getline(err, line);) last = line;
-      std::printf("  %-7s no summary line: %s %d; last of %s.err: %s\n", cams[i].name.c_str(),
-                  WIFSIGNALED(status[i]) ? "killed by signal" : "exit status",
-                  WIFSIGNALED(status[i]) ? WTERMSIG(status[i]) : WEXITSTATUS(status[i]), cams[i].out.c_str(),
-                  last.c_str());
+    nlohmann::json row = camera_row(cams[i], results[i], seconds, seen);
+    if (row.is_null()) {
       ++failed;
       continue;
     }
-    const uint64_t dropped = uint64_t(std::max(0.0, window_dropped[i]));
-    total_dropped += dropped;
-    std::printf("  %-7s %8.0f %8llu %10.1f %10.0f %14.1f %14.1f %10.1f\n", cams[i].name.c_str(),
-                window_frames[i], (unsigned long long)dropped, window_frames[i] / seconds, cams[i].dropped0,
-                1e3 * summary.value("frame_latency_p99_s", 0.0), 1e3 * bench::percentile(l.values, 0.99),
-                double(hwm[i]) / 1024.0);
-    rows.push_back({{"camera", cams[i].name},
-                    {"frames", window_frames[i]},
-                    {"dropped_frames", dropped},
-                    {"warmup_dropped_frames", cams[i].dropped0},
-                    {"frame_latency_p50_ms", 1e3 * summary.value("frame_latency_p50_s", 0.0)},
-                    {"frame_latency_p99_ms", 1e3 * summary.value("frame_latency_p99_s", 0.0)},
-                    {"events", l.unique},
-                    {"event_latency_p99_ms", 1e3 * bench::percentile(l.values, 0.99)},
-                    {"vm_hwm_kb", hwm[i]}});
+    total_dropped += row["dropped_frames"].get<uint64_t>();
+    rows.push_back(std::move(row));
   }
   std::printf("  dropped frames in all: %llu; broker CPU %.1f %% of one core; load %s\n",
               (unsigned long long)total_dropped, 100.0 * broker_cpu / seconds, load_average().c_str());

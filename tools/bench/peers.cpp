@@ -147,141 +147,121 @@ struct PeersArgs {
   std::string json_path;
 };
 
-int bench_peers(const PeersArgs& a) {
-  const int people = a.people, frames = a.frames;
-  const std::string& json_path = a.json_path;
-  const fs::path dir = fs::temp_directory_path() / "actiond-bench-peers";
-  fs::create_directories(dir);
-  const fs::path scene = dir / ("scene_p" + std::to_string(people) + ".rgbd");
-  if (!fs::exists(scene)) {
-    sim::SceneOptions o;
-    o.people = people, o.seconds = 4, o.seed = 1, o.flow_truth = false, o.out = scene.string();
-    sim::write_scene(o);
-  }
-  auto source = io::open_source(io::parse_source_uri(scene.string()), {});
-  const perception::PerceptionParams pp;
-  perception::PerceptionStage stage(source->intrinsics(), pp);
-  perception::CloudBuilder builder(source->intrinsics(), pp.cloud);  // stride 1: the full frame
-  // Kept across frames, as in the daemon (their tables are sized once).
-  perception::VoxelFilter ours_voxel(pp.voxel.detection_leaf), ours_cloud_voxel(pp.voxel.detection_leaf);
+using Times = std::map<std::string, std::vector<double>>;  // "stage/lib" -> per-frame ms
 
-  std::map<std::string, std::vector<double>> t;  // "stage/lib" -> per-frame ms
-  std::vector<double> voxels_n, above_n, person_n;
-  Frame f;
-  PointCloud prev_person;
-  for (int n = 0; n < frames + 30 && source->next(f) == io::ReadStatus::Frame; ++n) {
-    stage.process(f);      // the 6 cm voxels, the ground frame and the person clouds
-    if (n < 30) continue;  // let the ground plane and the tracks settle
-    const PointCloud& cloud = builder.build(f);  // the whole frame (the stage builds people's boxes only)
-    // voxel, from the depth frame: every library builds its points inside the timed call
-    const float leaf = float(pp.voxel.detection_leaf);
-    t["voxel/ours"].push_back(time_ms([&] { ours_voxel.filter(f, builder, 1); }));
-    pcl::PointCloud<pcl::PointXYZRGB> pv;
-    t["voxel/pcl"].push_back(time_ms([&] {
-      pcl::VoxelGrid<pcl::PointXYZRGB> vg;
-      vg.setInputCloud(pcl_from_depth(f, builder));
-      vg.setLeafSize(leaf, leaf, leaf);
-      vg.filter(pv);
-    }));
-    t["voxel/open3d"].push_back(time_ms([&] { o3d_from_depth(f, builder)->VoxelDownSample(leaf); }));
-    // voxel-cloud: from the organised cloud (ours) and the same points converted (peers), untimed
-    t["voxel-cloud/ours"].push_back(time_ms([&] { ours_cloud_voxel.filter(cloud, 1); }));
-    auto pc = to_pcl(cloud);
+// voxel, from the depth frame: every library builds its points inside the timed call; voxel-cloud:
+// from the organised cloud (ours) and the same points converted (peers), untimed.
+void time_voxel(const Frame& f, const perception::CloudBuilder& builder, const PointCloud& cloud, float leaf,
+                perception::VoxelFilter& ours_voxel, perception::VoxelFilter& ours_cloud_voxel, Times& t) {
+  t["voxel/ours"].push_back(time_ms([&] { ours_voxel.filter(f, builder, 1); }));
+  pcl::PointCloud<pcl::PointXYZRGB> pv;
+  t["voxel/pcl"].push_back(time_ms([&] {
     pcl::VoxelGrid<pcl::PointXYZRGB> vg;
-    vg.setInputCloud(pc);
+    vg.setInputCloud(pcl_from_depth(f, builder));
     vg.setLeafSize(leaf, leaf, leaf);
-    t["voxel-cloud/pcl"].push_back(time_ms([&] { vg.filter(pv); }));
-    auto oc = to_o3d(cloud);
-    t["voxel-cloud/open3d"].push_back(time_ms([&] { oc->VoxelDownSample(leaf); }));
-    const PointCloud& vox = ours_voxel.grid().cloud;
-    voxels_n.push_back(double(vox.size()));
+    vg.filter(pv);
+  }));
+  t["voxel/open3d"].push_back(time_ms([&] { o3d_from_depth(f, builder)->VoxelDownSample(leaf); }));
+  t["voxel-cloud/ours"].push_back(time_ms([&] { ours_cloud_voxel.filter(cloud, 1); }));
+  auto pc = to_pcl(cloud);
+  pcl::VoxelGrid<pcl::PointXYZRGB> vg;
+  vg.setInputCloud(pc);
+  vg.setLeafSize(leaf, leaf, leaf);
+  t["voxel-cloud/pcl"].push_back(time_ms([&] { vg.filter(pv); }));
+  auto oc = to_o3d(cloud);
+  t["voxel-cloud/open3d"].push_back(time_ms([&] { oc->VoxelDownSample(leaf); }));
+}
 
-    // ground: the same 6 cm voxels
-    t["ground/ours"].push_back(time_ms([&] {
-      perception::GroundPlane g(pp.ground);
-      g.update(vox);
-    }));
-    auto pvox = to_pcl(vox);
-    pcl::SACSegmentation<pcl::PointXYZRGB> sac;
-    sac.setModelType(pcl::SACMODEL_PLANE), sac.setMethodType(pcl::SAC_RANSAC);
-    sac.setDistanceThreshold(0.02), sac.setMaxIterations(200), sac.setOptimizeCoefficients(true);
-    sac.setInputCloud(pvox);
-    pcl::PointIndices inliers;
-    pcl::ModelCoefficients coeff;
-    t["ground/pcl"].push_back(time_ms([&] { sac.segment(inliers, coeff); }));
+// ground: the same 6 cm voxels
+void time_ground(const PointCloud& vox, const perception::PerceptionParams& pp, Times& t) {
+  t["ground/ours"].push_back(time_ms([&] {
+    perception::GroundPlane g(pp.ground);
+    g.update(vox);
+  }));
+  auto pvox = to_pcl(vox);
+  pcl::SACSegmentation<pcl::PointXYZRGB> sac;
+  sac.setModelType(pcl::SACMODEL_PLANE), sac.setMethodType(pcl::SAC_RANSAC);
+  sac.setDistanceThreshold(0.02), sac.setMaxIterations(200), sac.setOptimizeCoefficients(true);
+  sac.setInputCloud(pvox);
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients coeff;
+  t["ground/pcl"].push_back(time_ms([&] { sac.segment(inliers, coeff); }));
+}
 
-    // cluster: voxels above the floor, in the ground frame
-    PointCloud ground_vox;
-    perception::transform_cloud(vox, stage.ground_frame().camera_to_ground, ground_vox);
-    PointCloud above;
-    for (size_t i = 0; i < ground_vox.size(); ++i)
-      if (ground_vox.z[i] > pp.cluster.min_height && ground_vox.z[i] < pp.cluster.max_height) {
-        above.resize(above.size() + 1);
-        above.set(above.size() - 1, ground_vox.x[i], ground_vox.y[i], ground_vox.z[i], ground_vox.r[i],
-                  ground_vox.g[i], ground_vox.b[i]);
-      }
-    above.width = int(above.size()), above.height = 1;
-    above_n.push_back(double(above.size()));
-    const double tol = pp.cluster.tolerance_leaves * pp.voxel.detection_leaf;
-    perception::Clusterer clusterer(pp.cluster, pp.voxel.detection_leaf);
-    t["cluster/ours"].push_back(time_ms([&] { clusterer.cluster(above); }));
-    auto pabove = to_pcl(above);
-    t["cluster/pcl"].push_back(time_ms([&] {
-      auto tree = pcl::make_shared<pcl::search::KdTree<pcl::PointXYZRGB>>();
-      tree->setInputCloud(pabove);
-      pcl::EuclideanClusterExtraction<pcl::PointXYZRGB> ec;
-      ec.setClusterTolerance(tol), ec.setMinClusterSize(pp.cluster.min_points);
-      ec.setMaxClusterSize(pp.cluster.max_points), ec.setSearchMethod(tree), ec.setInputCloud(pabove);
-      std::vector<pcl::PointIndices> out;
-      ec.extract(out);
-    }));
-    auto oabove = to_o3d(above);
-    t["cluster/open3d"].push_back(time_ms([&] { oabove->ClusterDBSCAN(tol, 1, false); }, 3));
-
-    // match: the first detection's person cloud against the previous frame's
-    if (!stage.detections().empty()) {
-      const PointCloud& person = stage.detections()[0].cloud;
-      if (prev_person.size() > 100 && person.size() > 100) {
-        person_n.push_back(double(person.size()));
-        flow::MatchScratch scratch;
-        std::vector<flow::Correspondence> corr;
-        flow::ColorPointGrid gp(0.06f), gc(0.06f);
-        t["match/ours-grid"].push_back(time_ms([&] {
-          gp.build(prev_person, flow::ColorSpace::Rgb, 0.3f);
-          gc.build(person, flow::ColorSpace::Rgb, 0.3f);
-          flow::estimate_correspondences(gp, gc, flow::MatchMode::Reciprocal, 0.1f, nullptr, scratch, corr);
-        }));
-        flow::ColorPointTree tp, tc;
-        t["match/ours-kdtree"].push_back(time_ms([&] {
-          tp.build(prev_person, flow::ColorSpace::Rgb, 0.3f);
-          tc.build(person, flow::ColorSpace::Rgb, 0.3f);
-          flow::estimate_correspondences(tp, tc, flow::MatchMode::Reciprocal, 0.1f, nullptr, scratch, corr);
-        }));
-        auto a = to_pcl(prev_person), b = to_pcl(person);
-        t["match/pcl"].push_back(time_ms([&] {
-          pcl::registration::CorrespondenceEstimation<pcl::PointXYZRGB, pcl::PointXYZRGB> est;
-          est.setInputSource(b), est.setInputTarget(a);
-          pcl::Correspondences out;
-          est.determineReciprocalCorrespondences(out, 0.1);
-        }));
-        auto oa = to_o3d(prev_person), ob = to_o3d(person);
-        t["match/open3d"].push_back(time_ms([&] {
-          open3d::geometry::KDTreeFlann ta(*oa), tb(*ob);
-          std::vector<int> idx(1), back(1);
-          std::vector<double> d2(1);
-          int kept = 0;
-          for (size_t i = 0; i < ob->points_.size(); ++i) {
-            if (ta.SearchKNN(ob->points_[i], 1, idx, d2) < 1 || d2[0] > 0.01) continue;
-            if (tb.SearchKNN(oa->points_[size_t(idx[0])], 1, back, d2) == 1 && size_t(back[0]) == i) ++kept;
-          }
-          (void)kept;
-        }));
-      }
-      prev_person = person;
+// The voxels above the floor, in the ground frame.
+PointCloud above_floor(const PointCloud& vox, const perception::PerceptionStage& stage,
+                       const perception::PerceptionParams& pp) {
+  PointCloud ground_vox;
+  perception::transform_cloud(vox, stage.ground_frame().camera_to_ground, ground_vox);
+  PointCloud above;
+  for (size_t i = 0; i < ground_vox.size(); ++i)
+    if (ground_vox.z[i] > pp.cluster.min_height && ground_vox.z[i] < pp.cluster.max_height) {
+      above.resize(above.size() + 1);
+      above.set(above.size() - 1, ground_vox.x[i], ground_vox.y[i], ground_vox.z[i], ground_vox.r[i],
+                ground_vox.g[i], ground_vox.b[i]);
     }
-  }
+  above.width = int(above.size()), above.height = 1;
+  return above;
+}
 
-  const std::vector<Row> rows = {
+// cluster: the voxels above the floor
+void time_cluster(const PointCloud& above, const perception::PerceptionParams& pp, Times& t) {
+  const double tol = pp.cluster.tolerance_leaves * pp.voxel.detection_leaf;
+  perception::Clusterer clusterer(pp.cluster, pp.voxel.detection_leaf);
+  t["cluster/ours"].push_back(time_ms([&] { clusterer.cluster(above); }));
+  auto pabove = to_pcl(above);
+  t["cluster/pcl"].push_back(time_ms([&] {
+    auto tree = pcl::make_shared<pcl::search::KdTree<pcl::PointXYZRGB>>();
+    tree->setInputCloud(pabove);
+    pcl::EuclideanClusterExtraction<pcl::PointXYZRGB> ec;
+    ec.setClusterTolerance(tol), ec.setMinClusterSize(pp.cluster.min_points);
+    ec.setMaxClusterSize(pp.cluster.max_points), ec.setSearchMethod(tree), ec.setInputCloud(pabove);
+    std::vector<pcl::PointIndices> out;
+    ec.extract(out);
+  }));
+  auto oabove = to_o3d(above);
+  t["cluster/open3d"].push_back(time_ms([&] { oabove->ClusterDBSCAN(tol, 1, false); }, 3));
+}
+
+// match: one person's cloud against the previous frame's
+void time_match(const PointCloud& prev_person, const PointCloud& person, Times& t) {
+  flow::MatchScratch scratch;
+  std::vector<flow::Correspondence> corr;
+  flow::ColorPointGrid gp(0.06f), gc(0.06f);
+  t["match/ours-grid"].push_back(time_ms([&] {
+    gp.build(prev_person, flow::ColorSpace::Rgb, 0.3f);
+    gc.build(person, flow::ColorSpace::Rgb, 0.3f);
+    flow::estimate_correspondences(gp, gc, flow::MatchMode::Reciprocal, 0.1f, nullptr, scratch, corr);
+  }));
+  flow::ColorPointTree tp, tc;
+  t["match/ours-kdtree"].push_back(time_ms([&] {
+    tp.build(prev_person, flow::ColorSpace::Rgb, 0.3f);
+    tc.build(person, flow::ColorSpace::Rgb, 0.3f);
+    flow::estimate_correspondences(tp, tc, flow::MatchMode::Reciprocal, 0.1f, nullptr, scratch, corr);
+  }));
+  auto a = to_pcl(prev_person), b = to_pcl(person);
+  t["match/pcl"].push_back(time_ms([&] {
+    pcl::registration::CorrespondenceEstimation<pcl::PointXYZRGB, pcl::PointXYZRGB> est;
+    est.setInputSource(b), est.setInputTarget(a);
+    pcl::Correspondences out;
+    est.determineReciprocalCorrespondences(out, 0.1);
+  }));
+  auto oa = to_o3d(prev_person), ob = to_o3d(person);
+  t["match/open3d"].push_back(time_ms([&] {
+    open3d::geometry::KDTreeFlann ta(*oa), tb(*ob);
+    std::vector<int> idx(1), back(1);
+    std::vector<double> d2(1);
+    int kept = 0;
+    for (size_t i = 0; i < ob->points_.size(); ++i) {
+      if (ta.SearchKNN(ob->points_[i], 1, idx, d2) < 1 || d2[0] > 0.01) continue;
+      if (tb.SearchKNN(oa->points_[size_t(idx[0])], 1, back, d2) == 1 && size_t(back[0]) == i) ++kept;
+    }
+    (void)kept;
+  }));
+}
+
+std::vector<Row> rows_of(Times& t) {
+  return {
       {"voxel", "6 cm, VGA depth frame -> voxels", percentile(t["voxel/ours"], 0.5),
        percentile(t["voxel/pcl"], 0.5), percentile(t["voxel/open3d"], 0.5)},
       {"voxel-cloud", "6 cm, from the VGA cloud", percentile(t["voxel-cloud/ours"], 0.5),
@@ -295,12 +275,10 @@ int bench_peers(const PeersArgs& a) {
       {"match-kdtree", "reciprocal NN, ours = k-d tree", percentile(t["match/ours-kdtree"], 0.5),
        percentile(t["match/pcl"], 0.5), percentile(t["match/open3d"], 0.5)},
   };
-  std::printf(
-      "peers: %d people, %d frames; medians of CPU ms per call; cloud %d x %d, voxels %.0f, above floor "
-      "%.0f, "
-      "person %.0f points\n",
-      people, frames, source->intrinsics().width, source->intrinsics().height, percentile(voxels_n, 0.5),
-      percentile(above_n, 0.5), percentile(person_n, 0.5));
+}
+
+// Prints the table; the figures as JSON.
+nlohmann::json print_rows(const std::vector<Row>& rows) {
   std::printf("%-13s %-32s %9s %9s %9s %8s %8s\n", "stage", "", "ours", "PCL", "Open3D", "PCL/us", "O3D/us");
   nlohmann::json out;
   for (const Row& r : rows) {
@@ -313,7 +291,64 @@ int bench_peers(const PeersArgs& a) {
                               {"pcl_ratio", r.ours > 0 ? r.pcl / r.ours : 0},
                               {"open3d_ratio", r.ours > 0 ? r.o3d / r.ours : 0}};
   }
-  if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
+  return out;
+}
+
+// The scene of `people` (made once in the temp folder).
+fs::path peers_scene(int people) {
+  const fs::path dir = fs::temp_directory_path() / "actiond-bench-peers";
+  fs::create_directories(dir);
+  const fs::path scene = dir / ("scene_p" + std::to_string(people) + ".rgbd");
+  if (!fs::exists(scene)) {
+    sim::SceneOptions o;
+    o.people = people, o.seconds = 4, o.seed = 1, o.flow_truth = false, o.out = scene.string();
+    sim::write_scene(o);
+  }
+  return scene;
+}
+
+int bench_peers(const PeersArgs& a) {
+  const int people = a.people, frames = a.frames;
+  auto source = io::open_source(io::parse_source_uri(peers_scene(people).string()), {});
+  const perception::PerceptionParams pp;
+  perception::PerceptionStage stage(source->intrinsics(), pp);
+  perception::CloudBuilder builder(source->intrinsics(), pp.cloud);  // stride 1: the full frame
+  // Kept across frames, as in the daemon (their tables are sized once).
+  perception::VoxelFilter ours_voxel(pp.voxel.detection_leaf), ours_cloud_voxel(pp.voxel.detection_leaf);
+
+  Times t;
+  std::vector<double> voxels_n, above_n, person_n;
+  Frame f;
+  PointCloud prev_person;
+  for (int n = 0; n < frames + 30 && source->next(f) == io::ReadStatus::Frame; ++n) {
+    stage.process(f);                            // the 6 cm voxels, the ground frame and the person clouds
+    if (n < 30) continue;                        // let the ground plane and the tracks settle
+    const PointCloud& cloud = builder.build(f);  // the whole frame (the stage builds people's boxes only)
+    time_voxel(f, builder, cloud, float(pp.voxel.detection_leaf), ours_voxel, ours_cloud_voxel, t);
+    const PointCloud& vox = ours_voxel.grid().cloud;
+    voxels_n.push_back(double(vox.size()));
+    time_ground(vox, pp, t);
+    const PointCloud above = above_floor(vox, stage, pp);
+    above_n.push_back(double(above.size()));
+    time_cluster(above, pp, t);
+    if (stage.detections().empty()) continue;
+    // match: the first detection's person cloud against the previous frame's
+    const PointCloud& person = stage.detections()[0].cloud;
+    if (prev_person.size() > 100 && person.size() > 100) {
+      person_n.push_back(double(person.size()));
+      time_match(prev_person, person, t);
+    }
+    prev_person = person;
+  }
+
+  std::printf(
+      "peers: %d people, %d frames; medians of CPU ms per call; cloud %d x %d, voxels %.0f, above floor "
+      "%.0f, "
+      "person %.0f points\n",
+      people, frames, source->intrinsics().width, source->intrinsics().height, percentile(voxels_n, 0.5),
+      percentile(above_n, 0.5), percentile(person_n, 0.5));
+  const nlohmann::json out = print_rows(rows_of(t));
+  if (!a.json_path.empty()) std::ofstream(a.json_path) << out.dump(2) << "\n";
   return 0;
 }
 

@@ -327,7 +327,49 @@ int serve(const Options& o) {
   return 0;
 }
 
-int load(const Options& o) {
+// The load on a server: --clients WebSocket clients read on one thread, one client that never
+// reads, and REST workers sharing --rps requests per second.
+class ClientLoad {
+ public:
+  // Connects the clients, the one that never reads last.
+  ClientLoad(int port, int clients) : port_(port) {
+    for (int i = 0; i < clients; ++i) fds_.push_back(open_ws(port));
+    stalled_ = open_ws(port, 4096);  // never reads
+  }
+  // Reads the clients until `ws_until` and runs the REST workers until `rest_until`; both also
+  // end once `*stop` is set.
+  void start(int rps, Clock::time_point ws_until, Clock::time_point rest_until,
+             const std::atomic<bool>* stop) {
+    reader_ = std::thread([=, this] { ws = read_clients(fds_, ws_until, stop, /*keep_ids=*/true); });
+    const int n_workers = rps > 0 ? std::max(1, std::min(8, rps / 100)) : 0;
+    for (int w = 0; w < n_workers; ++w)
+      workers_.emplace_back(
+          [=, this] { rest_worker(port_, double(rps) / n_workers, rest_until, rest, w, stop); });
+  }
+  // The workers, then the reader.
+  void join() {
+    for (auto& t : workers_) t.join();
+    reader_.join();
+  }
+  void close() {
+    for (int fd : fds_) ::close(fd);
+    ::close(stalled_);
+  }
+
+  WsStats ws;
+  RestStats rest;
+
+ private:
+  int port_;
+  std::vector<int> fds_;
+  int stalled_ = -1;
+  std::thread reader_;
+  std::vector<std::thread> workers_;
+};
+
+// Forks the synthetic publisher (run_server): returns its pid; it writes its port, then its
+// figures (a length and the JSON), to `from_child`.
+pid_t fork_server(const Options& o, int& from_child) {
   int to_parent[2];
   if (::pipe(to_parent) != 0) throw std::runtime_error("pipe");
   pid_t child = ::fork();
@@ -351,59 +393,43 @@ int load(const Options& o) {
     ::_exit(code);
   }
   ::close(to_parent[1]);
-  int port = 0;
-  if (::read(to_parent[0], &port, sizeof port) != sizeof port)
-    throw std::runtime_error("the server did not start");
-  // REST load ends just before the server stops (refused connections are not its latency); the
-  // clients read until the server has closed them after its last event.
-  const auto start = Clock::now();
-  const auto rest_until =
-      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds - 0.3));
-  const auto until =
-      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds + 3.0));
+  from_child = to_parent[0];
+  return child;
+}
 
-  std::vector<int> fds;
-  for (int i = 0; i < o.clients; ++i) fds.push_back(open_ws(port));
-  int stalled = open_ws(port, 4096);  // never reads
-  WsStats ws;
-  std::thread reader([&] { ws = read_clients(fds, until, nullptr, /*keep_ids=*/true); });
-  RestStats rest;
-  std::vector<std::thread> workers;
-  const int n_workers = o.rps > 0 ? std::max(1, std::min(8, o.rps / 100)) : 0;
-  for (int w = 0; w < n_workers; ++w)
-    workers.emplace_back([&, w] { rest_worker(port, double(o.rps) / n_workers, rest_until, rest, w); });
-  for (auto& t : workers) t.join();
-  reader.join();
+// The publisher's figures, once it has stopped (a length, then the JSON); closes `fd`.
+std::string read_server_report(int fd) {
   uint32_t len = 0;
   std::string server_json;
-  if (::read(to_parent[0], &len, sizeof len) == sizeof len) {
+  if (::read(fd, &len, sizeof len) == sizeof len) {
     server_json.resize(len);
     size_t off = 0;
     while (off < len) {
-      ssize_t n = ::read(to_parent[0], server_json.data() + off, len - off);
+      ssize_t n = ::read(fd, server_json.data() + off, len - off);
       if (n <= 0) break;
       off += size_t(n);
     }
   }
-  ::close(to_parent[0]);
-  int status = 0;
-  ::waitpid(child, &status, 0);
-  for (int fd : fds) ::close(fd);
-  ::close(stalled);
-  auto srv = nlohmann::json::parse(server_json, nullptr, false);
-  if (!srv.is_object()) throw std::runtime_error("the server process reported nothing");
+  ::close(fd);
+  return server_json;
+}
 
+double max_of(const std::vector<double>& v) { return v.empty() ? 0 : *std::max_element(v.begin(), v.end()); }
+
+nlohmann::json load_figures(const Options& o, const nlohmann::json& srv, const ClientLoad& load) {
   const uint64_t committed = srv["committed"];
   // Complete: from its first message on, a client got every event up to the last one (ids of a
   // fresh store are 1, 2, ...; events published while the 100 clients were connecting are
   // not counted against the late ones).
   uint64_t complete = 0, min_msgs = UINT64_MAX;
-  for (size_t i = 0; i < ws.ids.size(); ++i) {
-    const auto& ids = ws.ids[i];
+  for (size_t i = 0; i < load.ws.ids.size(); ++i) {
+    const auto& ids = load.ws.ids[i];
     complete += !ids.empty() && ids.back() == committed && ids.size() == committed - ids.front() + 1;
-    min_msgs = std::min(min_msgs, ws.messages[i]);
+    min_msgs = std::min(min_msgs, load.ws.messages[i]);
   }
-  nlohmann::json out = {
+  const auto& ws = load.ws;
+  const auto& rest = load.rest;
+  return {
       {"clients", o.clients},
       {"seconds", o.seconds},
       {"fps", o.fps},
@@ -414,16 +440,18 @@ int load(const Options& o) {
       {"ws_min_messages", o.clients ? min_msgs : 0},
       {"ws_delivery_ms_p50", percentile(ws.latency_ms, 0.5)},
       {"ws_delivery_ms_p99", percentile(ws.latency_ms, 0.99)},
-      {"ws_delivery_ms_max",
-       ws.latency_ms.empty() ? 0 : *std::max_element(ws.latency_ms.begin(), ws.latency_ms.end())},
+      {"ws_delivery_ms_max", max_of(ws.latency_ms)},
       {"rest_ok", rest.ok.load()},
       {"rest_errors", rest.errors.load()},
       {"rest_rps", double(rest.ok.load()) / (o.seconds - 0.3)},
       {"rest_ms_p50", percentile(rest.latency_ms, 0.5)},
       {"rest_ms_p99", percentile(rest.latency_ms, 0.99)},
-      {"rest_ms_max",
-       rest.latency_ms.empty() ? 0 : *std::max_element(rest.latency_ms.begin(), rest.latency_ms.end())},
+      {"rest_ms_max", max_of(rest.latency_ms)},
   };
+}
+
+void print_load(const Options& o, const nlohmann::json& out) {
+  const nlohmann::json& srv = out["server"];
   std::printf(
       "service load: %d WebSocket clients + 1 stalled, %d REST req/s target, %d fps, %.0f events/s, %.1f s\n",
       o.clients, o.rps, o.fps, o.events_per_s, o.seconds);
@@ -435,16 +463,42 @@ int load(const Options& o) {
   std::printf(
       "  WebSocket:        %llu/%d clients got all %llu events; delivery p50 %.2f ms p99 %.2f ms max %.2f "
       "ms\n",
-      (unsigned long long)complete, o.clients, (unsigned long long)committed,
-      out["ws_delivery_ms_p50"].get<double>(), out["ws_delivery_ms_p99"].get<double>(),
-      out["ws_delivery_ms_max"].get<double>());
+      (unsigned long long)out["ws_clients_with_every_event"].get<uint64_t>(), o.clients,
+      (unsigned long long)srv["committed"].get<uint64_t>(), out["ws_delivery_ms_p50"].get<double>(),
+      out["ws_delivery_ms_p99"].get<double>(), out["ws_delivery_ms_max"].get<double>());
   std::printf("  stalled client:   %llu slow disconnect(s)\n",
               (unsigned long long)srv["ws_slow_disconnects"].get<uint64_t>());
   std::printf("  REST:             %.0f req/s ok, %llu errors; p50 %.2f ms p99 %.2f ms max %.2f ms\n",
-              out["rest_rps"].get<double>(), (unsigned long long)rest.errors.load(),
+              out["rest_rps"].get<double>(), (unsigned long long)out["rest_errors"].get<uint64_t>(),
               out["rest_ms_p50"].get<double>(), out["rest_ms_p99"].get<double>(),
               out["rest_ms_max"].get<double>());
   std::printf("  server peak RSS:  %.1f MiB (VmHWM)\n", srv["server_vm_hwm_kb"].get<double>() / 1024.0);
+}
+
+int load(const Options& o) {
+  int from_server = -1;
+  const pid_t child = fork_server(o, from_server);
+  int port = 0;
+  if (::read(from_server, &port, sizeof port) != sizeof port)
+    throw std::runtime_error("the server did not start");
+  // REST load ends just before the server stops (refused connections are not its latency); the
+  // clients read until the server has closed them after its last event.
+  const auto start = Clock::now();
+  const auto rest_until =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds - 0.3));
+  const auto until =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds + 3.0));
+  ClientLoad load(port, o.clients);
+  load.start(o.rps, until, rest_until, nullptr);
+  load.join();
+  const std::string server_json = read_server_report(from_server);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  load.close();
+  auto srv = nlohmann::json::parse(server_json, nullptr, false);
+  if (!srv.is_object()) throw std::runtime_error("the server process reported nothing");
+  const nlohmann::json out = load_figures(o, srv, load);
+  print_load(o, out);
   if (!o.json.empty()) std::ofstream(o.json) << out.dump(2) << "\n";
   return 0;
 }
@@ -484,7 +538,6 @@ std::string default_recording() {
   return file.string();
 }
 
-
 // What the daemon prints, read as it comes: frame lines (timed on arrival), events, the summary.
 struct DaemonOutput {
   std::mutex mu;
@@ -517,153 +570,136 @@ void read_stdout(int fd, DaemonOutput& out) {
   ::close(fd);
 }
 
-int daemon_load(const Options& o) {
-  const std::string actiond = (self_dir() / "actiond").string();
-  if (!std::filesystem::exists(actiond))
-    throw std::runtime_error(actiond + " not built (cmake --build ... --target actiond)");
-  const std::string recording = o.recording.empty() ? default_recording() : o.recording;
-  auto dir = std::filesystem::temp_directory_path() / ("actiond-bench-daemon-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  {
-    std::ofstream cfg(dir / "actiond.toml");
-    cfg << "[service]\nlisten = \"127.0.0.1:0\"\n\n[service.store]\npath = \"" << (dir / "events.db").string()
-        << "\"\n";
-    if (o.send_buffer) cfg << "\n[service.websocket]\nsend_buffer_bytes = " << o.send_buffer << "\n";
-  }
-  int out_fd = -1, err_fd = -1;
-  const pid_t child = bench::spawn_piped(
-      {actiond, "--config", (dir / "actiond.toml").string(), "--input", recording, "--print", "frames"}, out_fd, err_fd);
-  DaemonOutput dout;
-  std::thread out_reader([&] { read_stdout(out_fd, dout); });
-  std::thread err_reader([&] { bench::read_daemon_stderr(err_fd, dout); });
-  auto fail = [&](const std::string& why) {
-    ::kill(child, SIGKILL);
-    ::waitpid(child, nullptr, 0);
-    out_reader.join();
-    err_reader.join();
-    std::filesystem::remove_all(dir);
-    throw std::runtime_error(why + "; the daemon's log ends with:\n" + dout.log_tail);
-  };
-  int port = 0;
-  for (int i = 0; i < 600 && !port; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    std::lock_guard l(dout.mu);
-    port = dout.port;
-  }
-  if (!port) fail("the daemon did not start serving within 30 s");
+void write_daemon_config(const std::filesystem::path& dir, int send_buffer) {
+  std::ofstream cfg(dir / "actiond.toml");
+  cfg << "[service]\nlisten = \"127.0.0.1:0\"\n\n[service.store]\npath = \"" << (dir / "events.db").string()
+      << "\"\n";
+  if (send_buffer) cfg << "\n[service.websocket]\nsend_buffer_bytes = " << send_buffer << "\n";
+}
 
-  // The load: clients first (the recording is already playing), then the REST workers.
-  std::vector<int> fds;
-  for (int i = 0; i < o.clients; ++i) fds.push_back(open_ws(port));
-  const int stalled = open_ws(port, 4096);  // never reads
+// The id of the newest stored event (0: none).
+uint64_t newest_event_id(int port) {
   auto newest = nlohmann::json::parse(bench::http_get(port, "/api/v1/events?limit=1").second, nullptr, false);
-  const uint64_t id0 =
-      newest.is_object() && !newest["events"].empty() ? newest["events"][0]["id"].get<uint64_t>() : 0;
-  std::atomic<bool> stop{false};
-  const auto never = Clock::now() + std::chrono::hours(1);
-  WsStats ws;
-  std::thread reader([&] { ws = read_clients(fds, never, &stop, /*keep_ids=*/true); });
-  RestStats rest;
-  std::vector<std::thread> workers;
-  const int n_workers = o.rps > 0 ? std::max(1, std::min(8, o.rps / 100)) : 0;
-  for (int w = 0; w < n_workers; ++w)
-    workers.emplace_back([&, w] { rest_worker(port, double(o.rps) / n_workers, never, rest, w, &stop); });
-  const auto load_start = Clock::now();
+  return newest.is_object() && !newest["events"].empty() ? newest["events"][0]["id"].get<uint64_t>() : 0;
+}
 
-  // Until the recording has ended (the daemon keeps serving it).
+// Waits until the recording has ended (the daemon keeps serving it), at most `max_seconds`: the
+// camera state last seen.
+std::string wait_for_end(int port, double max_seconds) {
+  const auto start = Clock::now();
   std::string camera;
-  while (Clock::now() - load_start < std::chrono::duration<double>(o.max_seconds)) {
+  while (Clock::now() - start < std::chrono::duration<double>(max_seconds)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
     auto h = nlohmann::json::parse(bench::http_get(port, "/api/v1/health").second, nullptr, false);
     camera = h.is_object() ? h.value("camera", "") : "";
     if (camera == "ended" || camera == "failed") break;
   }
-  const double load_s = std::chrono::duration<double>(Clock::now() - load_start).count();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the last events reach the clients
-  stop = true;
-  for (auto& t : workers) t.join();
-  reader.join();
-  const std::string metrics = bench::http_get(port, "/api/v1/metrics").second;
-  // Every event after the clients connected, from the store (oldest first, paged).
-  std::vector<uint64_t> expected;
+  return camera;
+}
+
+// Every stored event after `id0`, oldest first (paged).
+std::vector<uint64_t> stored_ids_after(int port, uint64_t id0) {
+  std::vector<uint64_t> ids;
   for (uint64_t cursor = id0;;) {
     auto page = nlohmann::json::parse(
-        bench::http_get(port, "/api/v1/events?order=asc&limit=1000&cursor=" + std::to_string(cursor)).second, nullptr,
-        false);
+        bench::http_get(port, "/api/v1/events?order=asc&limit=1000&cursor=" + std::to_string(cursor)).second,
+        nullptr, false);
     if (!page.is_object()) break;
-    for (auto& e : page["events"]) expected.push_back(e["id"].get<uint64_t>());
+    for (auto& e : page["events"]) ids.push_back(e["id"].get<uint64_t>());
     if (page["next_cursor"].is_null()) break;
     cursor = page["next_cursor"].get<uint64_t>();
   }
-  const long hwm_kb = vm_hwm_kb(child);
-  ::kill(child, SIGTERM);
-  int status = 0;
-  ::waitpid(child, &status, 0);
-  out_reader.join();
-  err_reader.join();
-  for (int fd : fds) ::close(fd);
-  ::close(stalled);
-  std::filesystem::remove_all(dir);
-  if (camera != "ended")
-    throw std::runtime_error("the recording did not end within --max-seconds (camera: " + camera + ")");
+  return ids;
+}
 
-  // Lateness of each frame against the recording's clock. A paced frame is never done before it
-  // is due, so the least late frame fixes the origin (it is late by its processing time only).
+// Lateness of each frame against the recording's clock. A paced frame is never done before it is
+// due, so the least late frame fixes the origin (it is late by its processing time only).
+struct Pacing {
   std::vector<double> late_ms;
-  double origin = INFINITY;
-  for (auto& [t, arrival] : dout.frames) origin = std::min(origin, arrival - t);
-  for (auto& [t, arrival] : dout.frames) late_ms.push_back((arrival - t - origin) * 1e3);
-  double period_s = 1.0 / 30;
-  if (dout.frames.size() > 1)
-    period_s = (dout.frames.back().first - dout.frames.front().first) / double(dout.frames.size() - 1);
   size_t would_drop = 0;  // a live camera's queue holds 4 frames: later than that, frames are lost
-  for (double l : late_ms) would_drop += l > 4 * period_s * 1e3;
-  const double play_s = dout.frames.size() > 1 ? dout.frames.back().second - dout.frames.front().second : 0;
+  double play_s = 0;
+};
+
+Pacing pacing_of(const std::vector<std::pair<double, double>>& frames) {
+  Pacing p;
+  double origin = INFINITY;
+  for (auto& [t, arrival] : frames) origin = std::min(origin, arrival - t);
+  for (auto& [t, arrival] : frames) p.late_ms.push_back((arrival - t - origin) * 1e3);
+  double period_s = 1.0 / 30;
+  if (frames.size() > 1) period_s = (frames.back().first - frames.front().first) / double(frames.size() - 1);
+  for (double l : p.late_ms) p.would_drop += l > 4 * period_s * 1e3;
+  p.play_s = frames.size() > 1 ? frames.back().second - frames.front().second : 0;
+  return p;
+}
+
+// How many clients got exactly the `expected` events after `id0`, and the lowest share of them
+// any client got.
+std::pair<size_t, double> completeness(const WsStats& ws, uint64_t id0,
+                                       const std::vector<uint64_t>& expected) {
   size_t complete = 0;
   double min_share = 1;
   for (auto& got : ws.ids) {
     std::vector<uint64_t> after;
     for (uint64_t id : got)
       if (id > id0) after.push_back(id);
-    const bool same = after == expected;
-    complete += same;
+    complete += after == expected;
     size_t hit = 0;
     for (uint64_t id : expected) hit += std::binary_search(after.begin(), after.end(), id);
     min_share = std::min(min_share, expected.empty() ? 1.0 : double(hit) / double(expected.size()));
   }
+  return {complete, min_share};
+}
+
+struct DaemonRun {
+  std::string recording, metrics;
+  uint64_t id0 = 0;
+  std::vector<uint64_t> expected;  // the events stored while the clients were connected
+  double load_s = 0;
+  long hwm_kb = 0;
+  int status = 0;
+};
+
+nlohmann::json daemon_figures(const Options& o, const DaemonRun& run, const DaemonOutput& dout,
+                              const ClientLoad& load) {
+  const Pacing pacing = pacing_of(dout.frames);
+  const auto [complete, min_share] = completeness(load.ws, run.id0, run.expected);
   const nlohmann::json sm = dout.summary.is_object() ? dout.summary : nlohmann::json::object();
-  nlohmann::json out = {
-      {"recording", recording},
+  const auto& rest = load.rest;
+  return {
+      {"recording", run.recording},
       {"clients", o.clients},
       {"rest_target_rps", o.rps},
       {"frames", sm.value("frames", uint64_t(0))},
       {"dropped_frames", sm.value("dropped_frames", uint64_t(0))},
-      {"dropped_frames_metric", prometheus_sample(metrics, "actiond_dropped_frames_total")},
+      {"dropped_frames_metric", prometheus_sample(run.metrics, "actiond_dropped_frames_total")},
       {"pipeline_fps", sm.value("fps", 0.0)},
-      {"stage_total_ms", prometheus_sample(metrics, "actiond_stage_latency_recent_seconds{stage=\"total\"}") * 1e3},
-      {"play_seconds", play_s},
+      {"stage_total_ms",
+       prometheus_sample(run.metrics, "actiond_stage_latency_recent_seconds{stage=\"total\"}") * 1e3},
+      {"play_seconds", pacing.play_s},
       {"recording_seconds", dout.frames.empty() ? 0.0 : dout.frames.back().first},
-      {"frame_late_ms_p50", percentile(late_ms, 0.5)},
-      {"frame_late_ms_p99", percentile(late_ms, 0.99)},
-      {"frame_late_ms_max", late_ms.empty() ? 0 : *std::max_element(late_ms.begin(), late_ms.end())},
-      {"frames_late_beyond_queue", would_drop},
-      {"events_during_load", expected.size()},
+      {"frame_late_ms_p50", percentile(pacing.late_ms, 0.5)},
+      {"frame_late_ms_p99", percentile(pacing.late_ms, 0.99)},
+      {"frame_late_ms_max", max_of(pacing.late_ms)},
+      {"frames_late_beyond_queue", pacing.would_drop},
+      {"events_during_load", run.expected.size()},
       {"events_total", dout.events},
       {"ws_clients_with_every_event", complete},
       {"ws_min_share", min_share},
-      {"ws_slow_disconnects", prometheus_sample(metrics, "actiond_websocket_slow_disconnects_total")},
+      {"ws_slow_disconnects", prometheus_sample(run.metrics, "actiond_websocket_slow_disconnects_total")},
       {"rest_ok", rest.ok.load()},
       {"rest_errors", rest.errors.load()},
-      {"rest_rps", double(rest.ok.load()) / load_s},
+      {"rest_rps", double(rest.ok.load()) / run.load_s},
       {"rest_ms_p50", percentile(rest.latency_ms, 0.5)},
       {"rest_ms_p99", percentile(rest.latency_ms, 0.99)},
-      {"rest_ms_max",
-       rest.latency_ms.empty() ? 0 : *std::max_element(rest.latency_ms.begin(), rest.latency_ms.end())},
-      {"daemon_vm_hwm_kb", hwm_kb},
-      {"daemon_exit", WIFEXITED(status) ? WEXITSTATUS(status) : -1},
+      {"rest_ms_max", max_of(rest.latency_ms)},
+      {"daemon_vm_hwm_kb", run.hwm_kb},
+      {"daemon_exit", WIFEXITED(run.status) ? WEXITSTATUS(run.status) : -1},
   };
+}
+
+void print_daemon_load(const Options& o, const nlohmann::json& out) {
   std::printf("daemon under load: %s, %d WebSocket clients + 1 stalled, %d REST req/s target\n",
-              recording.c_str(), o.clients, o.rps);
+              out["recording"].get<std::string>().c_str(), o.clients, o.rps);
   std::printf(
       "  frames:           %llu processed, %llu dropped (metric %.0f); pipeline %.1f fps, %.1f ms/frame\n",
       (unsigned long long)out["frames"].get<uint64_t>(),
@@ -673,18 +709,74 @@ int daemon_load(const Options& o) {
       "  pacing:           %.1f s of recording played in %.1f s; frame done late p50 %.1f ms p99 %.1f ms max "
       "%.1f ms;"
       " %zu frames later than the 4-frame queue\n",
-      out["recording_seconds"].get<double>(), play_s, out["frame_late_ms_p50"].get<double>(),
-      out["frame_late_ms_p99"].get<double>(), out["frame_late_ms_max"].get<double>(), would_drop);
+      out["recording_seconds"].get<double>(), out["play_seconds"].get<double>(),
+      out["frame_late_ms_p50"].get<double>(), out["frame_late_ms_p99"].get<double>(),
+      out["frame_late_ms_max"].get<double>(), out["frames_late_beyond_queue"].get<size_t>());
   std::printf(
       "  WebSocket:        %zu/%d clients got all %zu events published while connected (lowest share %.3f); "
       "%.0f slow disconnect(s)\n",
-      complete, o.clients, expected.size(), min_share, out["ws_slow_disconnects"].get<double>());
+      out["ws_clients_with_every_event"].get<size_t>(), o.clients, out["events_during_load"].get<size_t>(),
+      out["ws_min_share"].get<double>(), out["ws_slow_disconnects"].get<double>());
   std::printf("  REST:             %.0f req/s ok, %llu errors; p50 %.2f ms p99 %.2f ms max %.2f ms\n",
-              out["rest_rps"].get<double>(), (unsigned long long)rest.errors.load(),
+              out["rest_rps"].get<double>(), (unsigned long long)out["rest_errors"].get<uint64_t>(),
               out["rest_ms_p50"].get<double>(), out["rest_ms_p99"].get<double>(),
               out["rest_ms_max"].get<double>());
-  std::printf("  daemon peak RSS:  %.1f MiB (VmHWM); exit status %d\n", double(hwm_kb) / 1024.0,
-              out["daemon_exit"].get<int>());
+  std::printf("  daemon peak RSS:  %.1f MiB (VmHWM); exit status %d\n",
+              double(out["daemon_vm_hwm_kb"].get<long>()) / 1024.0, out["daemon_exit"].get<int>());
+}
+
+int daemon_load(const Options& o) {
+  const std::string actiond = (self_dir() / "actiond").string();
+  if (!std::filesystem::exists(actiond))
+    throw std::runtime_error(actiond + " not built (cmake --build ... --target actiond)");
+  DaemonRun run;
+  run.recording = o.recording.empty() ? default_recording() : o.recording;
+  auto dir = std::filesystem::temp_directory_path() / ("actiond-bench-daemon-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  write_daemon_config(dir, o.send_buffer);
+  int out_fd = -1, err_fd = -1;
+  const pid_t child = bench::spawn_piped(
+      {actiond, "--config", (dir / "actiond.toml").string(), "--input", run.recording, "--print", "frames"},
+      out_fd, err_fd);
+  DaemonOutput dout;
+  std::thread out_reader([&] { read_stdout(out_fd, dout); });
+  std::thread err_reader([&] { bench::read_daemon_stderr(err_fd, dout); });
+  const int port = bench::wait_for_port(dout, 30.0);
+  if (!port) {
+    ::kill(child, SIGKILL);
+    ::waitpid(child, nullptr, 0);
+    out_reader.join();
+    err_reader.join();
+    std::filesystem::remove_all(dir);
+    throw std::runtime_error("the daemon did not start serving within 30 s; the daemon's log ends with:\n" +
+                             dout.log_tail);
+  }
+
+  // The load: clients first (the recording is already playing), then the REST workers.
+  ClientLoad load(port, o.clients);
+  run.id0 = newest_event_id(port);
+  std::atomic<bool> stop{false};
+  const auto never = Clock::now() + std::chrono::hours(1);
+  load.start(o.rps, never, never, &stop);
+  const auto load_start = Clock::now();
+  const std::string camera = wait_for_end(port, o.max_seconds);
+  run.load_s = std::chrono::duration<double>(Clock::now() - load_start).count();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the last events reach the clients
+  stop = true;
+  load.join();
+  run.metrics = bench::http_get(port, "/api/v1/metrics").second;
+  run.expected = stored_ids_after(port, run.id0);
+  run.hwm_kb = vm_hwm_kb(child);
+  ::kill(child, SIGTERM);
+  ::waitpid(child, &run.status, 0);
+  out_reader.join();
+  err_reader.join();
+  load.close();
+  std::filesystem::remove_all(dir);
+  if (camera != "ended")
+    throw std::runtime_error("the recording did not end within --max-seconds (camera: " + camera + ")");
+  const nlohmann::json out = daemon_figures(o, run, dout, load);
+  print_daemon_load(o, out);
   if (!o.json.empty()) std::ofstream(o.json) << out.dump(2) << "\n";
   return 0;
 }

@@ -75,8 +75,9 @@ std::string client_frame(uint8_t first, const std::string& payload) {
 int open_stream(int port, int rcvbuf = 0) {
   int fd = loopback_connect(port, rcvbuf);
   if (fd < 0) return -1;
-  send_all(fd, "GET /api/v1/stream HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n");
+  send_all(fd,
+           "GET /api/v1/stream HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+           "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n");
   std::string head;
   char c;
   while (head.size() < 8192 && ::recv(fd, &c, 1, 0) == 1) {
@@ -90,14 +91,13 @@ int open_stream(int port, int rcvbuf = 0) {
   return fd;
 }
 
-
 struct Shared {
   std::mutex mu;
   std::set<uint64_t> published;  // ids on the daemon's stdout
   uint64_t refused = 0;          // events printed with id 0 (publish() refused them)
   std::set<uint64_t> streamed;   // ids the reading client got
   uint64_t stream_duplicates = 0;
-  std::set<uint64_t> hooked;     // ids the webhook receiver acknowledged
+  std::set<uint64_t> hooked;  // ids the webhook receiver acknowledged
   uint64_t hook_duplicates = 0;
   uint64_t hook_requests = 0;
   std::map<std::string, uint64_t> health_states;  // "status/camera" -> times seen
@@ -120,8 +120,10 @@ void read_daemon_stdout(int fd, Shared& sh) {
       if (!j.is_object() || !j.contains("id") || !j.contains("track")) continue;
       const uint64_t id = j["id"].get<uint64_t>();
       std::lock_guard l(sh.mu);
-      if (id == 0) ++sh.refused;
-      else sh.published.insert(id);
+      if (id == 0)
+        ++sh.refused;
+      else
+        sh.published.insert(id);
     }
   }
   ::close(fd);
@@ -333,7 +335,8 @@ class FlappingReceiver {
         send_all(c, "HTTP/1.1 503 Busy\r\nRetry-After: 2\r\nContent-Length: 0\r\nConnection: close\r\n\r\n");
       } else {
         const size_t end = data.find("\r\n\r\n");
-        auto j = end == std::string::npos ? nlohmann::json() : nlohmann::json::parse(data.substr(end + 4), nullptr, false);
+        auto j = end == std::string::npos ? nlohmann::json()
+                                          : nlohmann::json::parse(data.substr(end + 4), nullptr, false);
         send_all(c, "HTTP/1.1 200 OK\r\nContent-Length: 2\r\nConnection: close\r\n\r\nok");
         std::lock_guard l(sh_.mu);
         ++sh_.hook_requests;
@@ -352,74 +355,45 @@ class FlappingReceiver {
   std::thread thread_;
 };
 
-int run_soak(const Options& o) {
-  const fs::path self = fs::read_symlink("/proc/self/exe").parent_path();
-  const std::string actiond = (self / "actiond").string();
-  if (!fs::exists(actiond)) throw std::runtime_error(actiond + " not built (cmake --build ... --target actiond)");
-  const fs::path dir = fs::temp_directory_path() / ("actiond-soak-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  Shared sh;
-  FlappingReceiver receiver(sh);
-  {
-    std::ofstream cfg(dir / "actiond.toml");
-    cfg << "[service]\nlisten = \"127.0.0.1:0\"\n\n"
-        << "[[service.webhooks]]\nname = \"flapping\"\nurl = \"http://127.0.0.1:" << receiver.port()
-        << "/hook\"\nevents = [\"track_new\", \"track_lost\", \"action_started\", \"action_ended\"]\n\n"
-        << "[service.websocket]\nping_interval_s = 10\n\n"
-        << "[service.store]\npath = \"" << (dir / "events.db").string() << "\"\nmax_mb = 0.25\n"
-        << "retention_days = 0.007\n\n"  // about 10 minutes
-        << "[service.webhook_delivery]\nbackoff_initial_s = 0.5\nbackoff_max_s = 10.0\nmax_attempts = 1000\n";
-  }
-  const std::string input = "synth:people=" + std::to_string(o.people) +
-                            ",size=320x240,seed=5,stall_after=120,stall_for=8,stall_every=600,unplug_after=420,unplug_for=6,"
-                            "unplug_every=600";
-  int out_fd = -1, err_fd = -1;
-  const pid_t child =
-      spawn_piped({actiond, "--config", (dir / "actiond.toml").string(), "--input", input}, out_fd, err_fd);
-  std::thread out_reader([&] { read_daemon_stdout(out_fd, sh); });
-  std::thread err_reader([&] { read_daemon_stderr(err_fd, sh); });
-  int port = 0;
-  for (int i = 0; i < 1200 && !port; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    std::lock_guard l(sh.mu);
-    port = sh.port;
-  }
-  if (!port) {
-    ::kill(child, SIGKILL);
-    ::waitpid(child, nullptr, 0);
-    out_reader.join();
-    err_reader.join();
-    throw std::runtime_error("the daemon did not start serving within 60 s; its log ends with:\n" + sh.log_tail);
-  }
-  std::printf("soak: %.0f minutes on %s, daemon pid %d port %d, webhook receiver port %d\n", o.minutes,
-              input.c_str(), int(child), port, receiver.port());
-  std::fflush(stdout);
+void write_soak_config(const fs::path& dir, int receiver_port) {
+  std::ofstream cfg(dir / "actiond.toml");
+  cfg << "[service]\nlisten = \"127.0.0.1:0\"\n\n"
+      << "[[service.webhooks]]\nname = \"flapping\"\nurl = \"http://127.0.0.1:" << receiver_port
+      << "/hook\"\nevents = [\"track_new\", \"track_lost\", \"action_started\", \"action_ended\"]\n\n"
+      << "[service.websocket]\nping_interval_s = 10\n\n"
+      << "[service.store]\npath = \"" << (dir / "events.db").string() << "\"\nmax_mb = 0.25\n"
+      << "retention_days = 0.007\n\n"  // about 10 minutes
+      << "[service.webhook_delivery]\nbackoff_initial_s = 0.5\nbackoff_max_s = 10.0\nmax_attempts = 1000\n";
+}
 
-  std::atomic<bool> stop{false}, stopping{false};
-  std::thread reader([&] { reading_client(port, sh, stop, stopping); });
-  std::thread stalled([&] { stalled_client(port, sh, stop); });
-  std::thread poller([&] {
-    while (!stop) {
-      auto [status, body] = http_get(port, "/api/v1/health");
-      auto j = nlohmann::json::parse(body, nullptr, false);
-      if (j.is_object()) {
-        std::lock_guard l(sh.mu);
-        ++sh.health_states[std::to_string(status) + " " + j.value("status", "?") + "/" + j.value("camera", "?")];
-        if (j.contains("problems"))
-          for (auto& p : j["problems"]) {
-            std::string s = p.get<std::string>();
-            ++sh.problems[s.substr(0, std::min(s.find(':'), s.find(" (")))];
-          }
-      }
-      std::this_thread::sleep_for(std::chrono::seconds(2));
+// /api/v1/health every 2 s: the states it went through and the problems it named.
+void poll_health(int port, Shared& sh, const std::atomic<bool>& stop) {
+  while (!stop) {
+    auto [status, body] = http_get(port, "/api/v1/health");
+    auto j = nlohmann::json::parse(body, nullptr, false);
+    if (j.is_object()) {
+      std::lock_guard l(sh.mu);
+      ++sh.health_states[std::to_string(status) + " " + j.value("status", "?") + "/" +
+                         j.value("camera", "?")];
+      if (j.contains("problems"))
+        for (auto& p : j["problems"]) {
+          std::string s = p.get<std::string>();
+          ++sh.problems[s.substr(0, std::min(s.find(':'), s.find(" (")))];
+        }
     }
-  });
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+  }
+}
 
-  struct Sample {
-    double t_min;
-    long rss_kb;
-    double frames, dropped, fps;
-  };
+struct Sample {
+  double t_min;
+  long rss_kb;
+  double frames, dropped, fps;
+};
+
+// The run itself: a sample of the daemon every --sample-s (printed as it comes), a ping flood
+// every 5 minutes from 2.5 minutes on.
+std::vector<Sample> sample_and_flood(const Options& o, int port, pid_t daemon, Shared& sh) {
   std::vector<Sample> samples;
   const auto t0 = Clock::now();
   const auto end = t0 + std::chrono::duration<double>(o.minutes * 60.0);
@@ -428,29 +402,166 @@ int run_soak(const Options& o) {
   while (Clock::now() < end) {
     if (Clock::now() >= next_sample) {
       const std::string m = http_get(port, "/metrics").second;
-      Sample s{std::chrono::duration<double>(Clock::now() - t0).count() / 60.0, vm_rss_kb(child),
-               prometheus_sample(m, "actiond_frames_total"), prometheus_sample(m, "actiond_dropped_frames_total"), prometheus_sample(m, "actiond_fps")};
+      Sample s{std::chrono::duration<double>(Clock::now() - t0).count() / 60.0, vm_rss_kb(daemon),
+               prometheus_sample(m, "actiond_frames_total"),
+               prometheus_sample(m, "actiond_dropped_frames_total"), prometheus_sample(m, "actiond_fps")};
       samples.push_back(s);
-      std::printf("  %6.1f min  RSS %7.1f MiB  frames %8.0f  dropped %7.0f  fps %5.1f\n", s.t_min, s.rss_kb / 1024.0,
-                  s.frames, s.dropped, s.fps);
+      std::printf("  %6.1f min  RSS %7.1f MiB  frames %8.0f  dropped %7.0f  fps %5.1f\n", s.t_min,
+                  s.rss_kb / 1024.0, s.frames, s.dropped, s.fps);
       std::fflush(stdout);
       next_sample += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.sample_s));
     }
     if (Clock::now() >= next_flood) {
-      flood_once(port, child, sh);
+      flood_once(port, daemon, sh);
       next_flood += std::chrono::minutes(5);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
-  // Drain: the receiver stays up until the daemon's webhook queue is empty (at most 3 minutes).
-  receiver.always_up();
-  uint64_t last_before_stop = 0;
+  return samples;
+}
+
+// Waits (at most 3 minutes) until the daemon's webhook queue and inbox are empty; its metrics then.
+std::string drain(int port) {
   for (int i = 0; i < 180; ++i) {
     const std::string m = http_get(port, "/metrics").second;
-    if (prometheus_sample(m, "actiond_webhook_queue") == 0 && prometheus_sample(m, "actiond_events_waiting") == 0) break;
+    if (prometheus_sample(m, "actiond_webhook_queue") == 0 &&
+        prometheus_sample(m, "actiond_events_waiting") == 0)
+      break;
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
-  const std::string final_metrics = http_get(port, "/metrics").second;
+  return http_get(port, "/metrics").second;
+}
+
+// What the run comes to, from what this process saw and the daemon's last metrics.
+struct SoakFigures {
+  uint64_t stream_missing = 0, hook_missing = 0, lost = 0;
+  long warm = 0, peak = 0, last = 0;  // RSS kB
+  double growth = 0, frames = 0, dropped = 0;
+};
+
+SoakFigures soak_figures(const Options& o, const Shared& sh, const std::vector<Sample>& samples,
+                         const std::string& final_metrics, uint64_t last_before_stop) {
+  SoakFigures f;
+  for (uint64_t id : sh.published) {
+    f.stream_missing += !sh.streamed.count(id);
+    f.hook_missing += id <= last_before_stop && !sh.hooked.count(id);
+  }
+  // RSS: after the first quarter (warm-up: the store, the model, the scene) against the rest.
+  f.last = samples.empty() ? 0 : samples.back().rss_kb;
+  for (auto& s : samples) {
+    if (s.t_min >= o.minutes / 4 && f.warm == 0) f.warm = s.rss_kb;
+    if (f.warm) f.peak = std::max(f.peak, s.rss_kb);
+  }
+  f.growth = f.warm ? double(f.peak - f.warm) / double(f.warm) : 0;
+  f.dropped = prometheus_sample(final_metrics, "actiond_dropped_frames_total");
+  f.frames = prometheus_sample(final_metrics, "actiond_frames_total");
+  f.lost = sh.refused + f.stream_missing + f.hook_missing;
+  return f;
+}
+
+void print_soak(const Options& o, const Shared& sh, const SoakFigures& f, const std::string& final_metrics,
+                int status) {
+  std::printf("soak result after %.0f minutes (exit status %d):\n", o.minutes,
+              WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+  std::printf(
+      "  RSS: %.1f MiB after warm-up, peak %.1f MiB after it (%+.1f %%), last %.1f MiB; flood peak %.1f "
+      "MiB\n",
+      f.warm / 1024.0, f.peak / 1024.0, f.growth * 100, f.last / 1024.0, sh.flood_peak_rss_kb / 1024.0);
+  std::printf("  frames %.0f, dropped %.0f\n", f.frames, f.dropped);
+  std::printf(
+      "  events published %zu; lost %llu (refused %llu, missing on the stream %llu, never delivered to the "
+      "webhook %llu)\n",
+      sh.published.size(), (unsigned long long)f.lost, (unsigned long long)sh.refused,
+      (unsigned long long)f.stream_missing, (unsigned long long)f.hook_missing);
+  std::printf("  duplicates: stream %llu, webhook %llu (at-least-once; %llu webhook requests acknowledged)\n",
+              (unsigned long long)sh.stream_duplicates, (unsigned long long)sh.hook_duplicates,
+              (unsigned long long)sh.hook_requests);
+  std::printf(
+      "  faults: %d floods (%d dropped by the daemon), stalled client dropped %d times, reading client "
+      "reconnected %d times\n",
+      sh.floods, sh.floods_dropped, sh.stalled_drops, sh.reader_reconnects);
+  std::printf("  /health seen:");
+  for (auto& [k, n] : sh.health_states) std::printf(" [%s] x%llu", k.c_str(), (unsigned long long)n);
+  std::printf("\n  problems seen:");
+  for (auto& [k, n] : sh.problems) std::printf(" [%s] x%llu", k.c_str(), (unsigned long long)n);
+  std::printf(
+      "\n  metrics: store commit failures %.0f, webhook attempt failures %.0f, websocket slow disconnects "
+      "%.0f\n",
+      prometheus_sample(final_metrics, "actiond_store_commit_failures_total"),
+      prometheus_sample(final_metrics, "actiond_webhook_attempt_failures_total"),
+      prometheus_sample(final_metrics, "actiond_websocket_slow_disconnects_total"));
+}
+
+void write_soak_json(const Options& o, const std::string& input, const Shared& sh,
+                     const std::vector<Sample>& samples, const SoakFigures& f) {
+  nlohmann::json j;
+  j["minutes"] = o.minutes;
+  j["input"] = input;
+  nlohmann::json rss = nlohmann::json::array();
+  for (auto& s : samples)
+    rss.push_back({{"t_min", s.t_min},
+                   {"rss_kb", s.rss_kb},
+                   {"frames", s.frames},
+                   {"dropped", s.dropped},
+                   {"fps", s.fps}});
+  j["samples"] = rss;
+  j["rss_growth"] = f.growth;
+  j["flood_peak_rss_kb"] = sh.flood_peak_rss_kb;
+  j["events_published"] = sh.published.size();
+  j["events_lost"] = f.lost;
+  j["refused"] = sh.refused;
+  j["stream_missing"] = f.stream_missing;
+  j["webhook_missing"] = f.hook_missing;
+  j["stream_duplicates"] = sh.stream_duplicates;
+  j["webhook_duplicates"] = sh.hook_duplicates;
+  j["health_states"] = sh.health_states;
+  j["problems"] = sh.problems;
+  j["frames"] = f.frames;
+  j["dropped_frames"] = f.dropped;
+  std::ofstream(o.json_path) << j.dump(2) << "\n";
+}
+
+int run_soak(const Options& o) {
+  const fs::path self = fs::read_symlink("/proc/self/exe").parent_path();
+  const std::string actiond = (self / "actiond").string();
+  if (!fs::exists(actiond))
+    throw std::runtime_error(actiond + " not built (cmake --build ... --target actiond)");
+  const fs::path dir = fs::temp_directory_path() / ("actiond-soak-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Shared sh;
+  FlappingReceiver receiver(sh);
+  write_soak_config(dir, receiver.port());
+  const std::string input =
+      "synth:people=" + std::to_string(o.people) +
+      ",size=320x240,seed=5,stall_after=120,stall_for=8,stall_every=600,unplug_after=420,unplug_for=6,"
+      "unplug_every=600";
+  int out_fd = -1, err_fd = -1;
+  const pid_t child =
+      spawn_piped({actiond, "--config", (dir / "actiond.toml").string(), "--input", input}, out_fd, err_fd);
+  std::thread out_reader([&] { read_daemon_stdout(out_fd, sh); });
+  std::thread err_reader([&] { read_daemon_stderr(err_fd, sh); });
+  const int port = wait_for_port(sh, 60.0);
+  if (!port) {
+    ::kill(child, SIGKILL);
+    ::waitpid(child, nullptr, 0);
+    out_reader.join();
+    err_reader.join();
+    throw std::runtime_error("the daemon did not start serving within 60 s; its log ends with:\n" +
+                             sh.log_tail);
+  }
+  std::printf("soak: %.0f minutes on %s, daemon pid %d port %d, webhook receiver port %d\n", o.minutes,
+              input.c_str(), int(child), port, receiver.port());
+  std::fflush(stdout);
+
+  std::atomic<bool> stop{false}, stopping{false};
+  std::thread reader([&] { reading_client(port, sh, stop, stopping); });
+  std::thread stalled([&] { stalled_client(port, sh, stop); });
+  std::thread poller([&] { poll_health(port, sh, stop); });
+  const std::vector<Sample> samples = sample_and_flood(o, port, child, sh);
+  // Drain: the receiver stays up until the daemon's webhook queue is empty.
+  receiver.always_up();
+  const std::string final_metrics = drain(port);
+  uint64_t last_before_stop = 0;
   {
     std::lock_guard l(sh.mu);
     last_before_stop = sh.published.empty() ? 0 : *sh.published.rbegin();
@@ -460,72 +571,14 @@ int run_soak(const Options& o) {
   int status = 0;
   ::waitpid(child, &status, 0);
   stop = true;
-  reader.join();
-  stalled.join();
-  poller.join();
-  out_reader.join();
-  err_reader.join();
+  for (std::thread* t : {&reader, &stalled, &poller, &out_reader, &err_reader}) t->join();
 
   std::lock_guard l(sh.mu);
-  uint64_t stream_missing = 0, hook_missing = 0;
-  for (uint64_t id : sh.published) {
-    stream_missing += !sh.streamed.count(id);
-    hook_missing += id <= last_before_stop && !sh.hooked.count(id);
-  }
-  // RSS: after the first quarter (warm-up: the store, the model, the scene) against the rest.
-  long warm = 0, peak = 0, last = samples.empty() ? 0 : samples.back().rss_kb;
-  for (auto& s : samples) {
-    if (s.t_min >= o.minutes / 4 && warm == 0) warm = s.rss_kb;
-    if (warm) peak = std::max(peak, s.rss_kb);
-  }
-  const double growth = warm ? double(peak - warm) / double(warm) : 0;
-  const double dropped = prometheus_sample(final_metrics, "actiond_dropped_frames_total");
-  const double frames = prometheus_sample(final_metrics, "actiond_frames_total");
-  const uint64_t lost = sh.refused + stream_missing + hook_missing;
-  std::printf("soak result after %.0f minutes (exit status %d):\n", o.minutes, WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-  std::printf("  RSS: %.1f MiB after warm-up, peak %.1f MiB after it (%+.1f %%), last %.1f MiB; flood peak %.1f MiB\n",
-              warm / 1024.0, peak / 1024.0, growth * 100, last / 1024.0, sh.flood_peak_rss_kb / 1024.0);
-  std::printf("  frames %.0f, dropped %.0f\n", frames, dropped);
-  std::printf("  events published %zu; lost %llu (refused %llu, missing on the stream %llu, never delivered to the webhook %llu)\n",
-              sh.published.size(), (unsigned long long)lost, (unsigned long long)sh.refused,
-              (unsigned long long)stream_missing, (unsigned long long)hook_missing);
-  std::printf("  duplicates: stream %llu, webhook %llu (at-least-once; %llu webhook requests acknowledged)\n",
-              (unsigned long long)sh.stream_duplicates, (unsigned long long)sh.hook_duplicates,
-              (unsigned long long)sh.hook_requests);
-  std::printf("  faults: %d floods (%d dropped by the daemon), stalled client dropped %d times, reading client reconnected %d times\n",
-              sh.floods, sh.floods_dropped, sh.stalled_drops, sh.reader_reconnects);
-  std::printf("  /health seen:");
-  for (auto& [k, n] : sh.health_states) std::printf(" [%s] x%llu", k.c_str(), (unsigned long long)n);
-  std::printf("\n  problems seen:");
-  for (auto& [k, n] : sh.problems) std::printf(" [%s] x%llu", k.c_str(), (unsigned long long)n);
-  std::printf("\n  metrics: store commit failures %.0f, webhook attempt failures %.0f, websocket slow disconnects %.0f\n",
-              prometheus_sample(final_metrics, "actiond_store_commit_failures_total"),
-              prometheus_sample(final_metrics, "actiond_webhook_attempt_failures_total"),
-              prometheus_sample(final_metrics, "actiond_websocket_slow_disconnects_total"));
-  if (!o.json_path.empty()) {
-    nlohmann::json j;
-    j["minutes"] = o.minutes;
-    j["input"] = input;
-    nlohmann::json rss = nlohmann::json::array();
-    for (auto& s : samples) rss.push_back({{"t_min", s.t_min}, {"rss_kb", s.rss_kb}, {"frames", s.frames}, {"dropped", s.dropped}, {"fps", s.fps}});
-    j["samples"] = rss;
-    j["rss_growth"] = growth;
-    j["flood_peak_rss_kb"] = sh.flood_peak_rss_kb;
-    j["events_published"] = sh.published.size();
-    j["events_lost"] = lost;
-    j["refused"] = sh.refused;
-    j["stream_missing"] = stream_missing;
-    j["webhook_missing"] = hook_missing;
-    j["stream_duplicates"] = sh.stream_duplicates;
-    j["webhook_duplicates"] = sh.hook_duplicates;
-    j["health_states"] = sh.health_states;
-    j["problems"] = sh.problems;
-    j["frames"] = frames;
-    j["dropped_frames"] = dropped;
-    std::ofstream(o.json_path) << j.dump(2) << "\n";
-  }
+  const SoakFigures f = soak_figures(o, sh, samples, final_metrics, last_before_stop);
+  print_soak(o, sh, f, final_metrics, status);
+  if (!o.json_path.empty()) write_soak_json(o, input, sh, samples, f);
   fs::remove_all(dir);
-  return lost == 0 && growth <= 0.10 ? 0 : 1;
+  return f.lost == 0 && f.growth <= 0.10 ? 0 : 1;
 }
 
 void add_soak_options(CLI::App& sub, Options& o) {
