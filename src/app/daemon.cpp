@@ -1,37 +1,36 @@
 #include "actiond/app/daemon.hpp"
 
 #include "actiond/app/background_file.hpp"
+#include "actiond/app/capture_thread.hpp"
 #include "actiond/app/frame_picture_source.hpp"
-#include "actiond/app/frame_queue.hpp"
 #include "actiond/app/latency_histogram.hpp"
 #include "actiond/app/model_locator.hpp"
 #include "actiond/app/open_input.hpp"
 #include "actiond/app/pipeline.hpp"
+#include "actiond/app/rate_meter.hpp"
+#include "actiond/app/stage_histograms.hpp"
 #include "actiond/core/clock.hpp"
 #include "actiond/core/error.hpp"
 #include "actiond/core/log.hpp"
 #include "actiond/io/source_uri.hpp"
 #include "actiond/recognition/action_model.hpp"
-#include "actiond/service/camera_name.hpp"
 #include "actiond/recognition/action_recognizer.hpp"
-#include "actiond/sim/synth_source.hpp"
+#include "actiond/service/camera_name.hpp"
 #include "actiond/service/event_json.hpp"
 #include "actiond/service/mqtt_publisher.hpp"
 #include "actiond/service/server.hpp"
 #include "actiond/service/systemd_notify.hpp"
+#include "actiond/sim/synth_source.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <array>
 #include <atomic>
-#include <deque>
-#include <filesystem>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <set>
-#include <thread>
+#include <optional>
 
 namespace actiond::app {
 namespace {
@@ -118,56 +117,6 @@ void reload(const RunOptions& options, Config& current, service::Server* server)
   service::sd_notify("READY=1");
 }
 
-// Frames per second over the last `window_s` of wall time (0 when none came in it).
-class RateMeter {
- public:
-  explicit RateMeter(double window_s) : window_ns_(int64_t(window_s * 1e9)) {}
-  void add(int64_t now_ns) {
-    if (first_ns_ == 0) first_ns_ = now_ns;
-    times_.push_back(now_ns);
-    trim(now_ns);
-  }
-  double rate(int64_t now_ns) {
-    trim(now_ns);
-    if (times_.empty()) return 0.0;
-    // Over the window, or over the time since the first frame while the run is younger.
-    const double span = double(std::min(window_ns_, now_ns - first_ns_)) * 1e-9;
-    return span > 0.05 ? double(times_.size()) / span : 0.0;
-  }
-
- private:
-  void trim(int64_t now_ns) {
-    while (!times_.empty() && times_.front() <= now_ns - window_ns_) times_.pop_front();
-  }
-  int64_t window_ns_;
-  int64_t first_ns_ = 0;
-  std::deque<int64_t> times_;
-};
-
-// Per stage latency histograms (Prometheus buckets, seconds).
-struct StageHistograms {
-  static constexpr double bounds[] = {0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5};
-  std::vector<std::pair<std::string, service::StatusSnapshot::Histogram>> h;
-  StageHistograms() {
-    for (const char* name : {"perception", "tracking", "flow", "recognition", "total"}) {
-      service::StatusSnapshot::Histogram x;
-      x.bounds.assign(std::begin(bounds), std::end(bounds));
-      x.counts.assign(x.bounds.size() + 1, 0);
-      h.emplace_back(name, std::move(x));
-    }
-  }
-  void add(const StageTimes& t) {
-    const double v[] = {t.perception, t.tracking, t.flow, t.recognition, t.total};
-    for (size_t i = 0; i < h.size(); ++i) {
-      auto& x = h[i].second;
-      const size_t b = size_t(std::lower_bound(x.bounds.begin(), x.bounds.end(), v[i]) - x.bounds.begin());
-      ++x.counts[b];
-      x.sum += v[i];
-      ++x.count;
-    }
-  }
-};
-
 }  // namespace
 
 void request_daemon_stop() { g_stop = true; }
@@ -226,297 +175,380 @@ Config effective_config(const RunOptions& options) {
   for (const auto& s : options.overrides) table.load_override(s);
   if (!options.input.empty()) c.general.input = options.input;
   if (!options.model.empty()) c.general.model = options.model;
-  if (!options.log_level.empty()) table.load_override("log_level=" + options.log_level);  // checked like the file's
+  if (!options.log_level.empty())
+    table.load_override("log_level=" + options.log_level);  // checked like the file's
   return c;
 }
 
-int run_daemon(Config config, const RunOptions& options) {
-  auto logger = log::get("app");
-  install_signal_handlers();
-  g_stop = false;
-  const std::string camera_name = service::resolve_camera_name(config.general.name);
-  config.service.name = camera_name;  // in every API answer, event and metric
+namespace {
 
-  // The model first: a box without one refuses to start before it opens the camera.
-  const LocatedModel located = load_located_model(config.general.model, config.recognition);
-  const std::string& model_path = located.path;
-  const std::shared_ptr<const recognition::ActionModel>& model = located.model;
-  if (!model)
+LocatedModel load_model(const Config& config) {
+  LocatedModel located = load_located_model(config.general.model, config.recognition);
+  auto logger = log::get("app");
+  if (!located.model)
     logger->warn("model = \"none\": no action model, only the global cues label actions");
   else
-    logger->info("model: {} ({} classes)", model_path, model->classes.size());
+    logger->info("model: {} ({} classes)", located.path, located.model->classes.size());
+  return located;
+}
 
-  io::SourceOptions source_options = config.source;
-  if (options.fast) source_options.paced = false;
-  std::unique_ptr<io::FrameSource> source = open_input(config.general.input, source_options);
-  logger->info("input: {}", source->describe());
+std::unique_ptr<io::FrameSource> open_source(const std::string& input, const io::SourceOptions& options) {
+  std::unique_ptr<io::FrameSource> source = open_input(input, options);
+  log::get("app")->info("input: {}", source->describe());
+  return source;
+}
 
-  const double time_base = wall_seconds();
-  PipelineOptions pipeline_options;
-  pipeline_options.use_masks = options.use_masks;
-  Pipeline pipeline(config, source->intrinsics(), model, time_base, pipeline_options);
-
-  // The learned empty room, kept across restarts (not with --masks: people there are not
-  // detected, so nothing keeps them out of it).
-  const std::string background_path =
-      config.perception.background.enabled && !options.use_masks ? resolve_background_path(config.perception.background) : "";
-  const std::string background_key = config.general.input;
-  if (!background_path.empty()) {
-    if (!std::filesystem::exists(background_path))
-      logger->info("background: no {} yet, learning the room from scratch", background_path);
-    else if (std::string why = load_background(background_path, pipeline.background(), background_key); !why.empty())
-      logger->warn("background: {}; learning the room from scratch", why);
-    else
-      logger->info("background: restored from {}", background_path);
-  }
-  auto save_room = [&] {
-    if (background_path.empty()) return;
-    if (std::string why = save_background(background_path, pipeline.background(), background_key); !why.empty())
-      logger->warn("background: {}", why);
-  };
-  int64_t last_background_save = monotonic_ns();
-
-  check_webhook_actions(config.service, action_names(config, model.get()));
-  std::unique_ptr<service::Server> server;
-  uint64_t track_offset = 0;  // track ids continue above the store's: `?track=` never means two people
-  if (!options.headless && config.service.enabled) {
-    server = std::make_unique<service::Server>(config.service, make_option_table(config).values());
-    server->set_model({model_path, model ? model->classes : std::vector<std::string>{}});
-    server->start();
-    logger->info("serving on {} (port {})", config.service.listen, server->port());
-    const auto& prev = server->previous_run();
-    track_offset = prev.max_track;
-    // A killed run's open actions, then its open tracks, end where it was last heard of. (Two
-    // passes, not std::stable_partition: its temporary buffer comes from the nothrow operator new,
-    // which the allocation-counting tests do not replace.)
-    for (const bool actions : {true, false})
-      for (service::Event e : prev.open) {
-        if ((e.type == service::EventType::action_started) != actions) continue;
-        e.id = 0;
-        e.type = e.type == service::EventType::track_new ? service::EventType::track_lost
-                                                           : service::EventType::action_ended;
-        e.end_time = std::max(e.start_time, prev.last_event_time);
-        e.reason = "restart";
-        e.id = server->publish(e);
-        print_line(service::to_json(e));
-      }
-    if (!prev.open.empty())
-      logger->warn("the last run ended without closing {} tracks and actions: closed now (reason \"restart\")",
-                   prev.open.size());
-  }
-  // MQTT sends what the service committed: the store is its queue, so it needs the service.
-  std::unique_ptr<service::MqttPublisher> mqtt;
-  if (config.mqtt.enabled && !options.headless) {
-    if (!server) throw InputError("mqtt.enabled needs service.enabled = true (the event store is the MQTT queue)");
-    mqtt = std::make_unique<service::MqttPublisher>(config.mqtt, camera_name, service::resolve_store_path(config.service),
-                                                    model ? model->classes : std::vector<std::string>{});
-    mqtt->start();
-  }
-
-  // Capture thread: owns the source; never blocks the pipeline. It tells the pipeline thread when
-  // the last frame arrived and whether the source failed since, which is what the status reports
-  // (a stall is no frame for stall_timeout_s; an error of a live source is a reconnect).
-  const bool like_live = source->is_live() || (source_options.paced && source_options.drop_when_behind);
-  FrameQueue queue(4, /*wait_when_full=*/!like_live);
-  std::atomic<bool> source_ended{false}, source_failed{false};
-  std::atomic<int64_t> last_frame_ns{0};
-  std::atomic<bool> error_since_frame{false};
-  const bool live = source->is_live();
-  // When each frame left the source (by index, in a ring longer than the queue): the summary's
-  // frame latency is from there to the end of its processing, queueing included.
-  std::array<std::atomic<int64_t>, 64> arrival_ns{};
-  LatencyHistogram frame_latency;
-  std::thread capture([&] {
-    std::string last_error;
-    while (!g_stop) {
-      Frame f = queue.take_free();
-      io::ReadStatus st = source->next(f);
-      if (st == io::ReadStatus::Frame) {
-        arrival_ns[f.index % arrival_ns.size()] = monotonic_ns();
-        last_frame_ns = monotonic_ns();
-        if (error_since_frame.exchange(false)) {
-          logger->info("input: frames again");
-          last_error.clear();
-        }
-        queue.push(std::move(f));
-        continue;
-      }
-      queue.recycle(std::move(f));
-      if (st == io::ReadStatus::Timeout) continue;
-      if (st == io::ReadStatus::Error && live) {
-        error_since_frame = true;
-        if (std::string e = source->error(); e != last_error) {
-          logger->warn("input: {}; reconnecting", e);
-          last_error = e;
-        }
-        continue;  // the reconnecting source reopens it with backoff
-      }
-      if (st == io::ReadStatus::Error) {
-        logger->error("input: {}", source->error());
-        source_failed = true;
-      }
-      break;  // End, or an error in a recording
+// The learned empty room, kept across restarts in a file (none: nothing is kept). Not with
+// --masks: people there are not detected, so nothing keeps them out of it.
+class RoomFile {
+ public:
+  RoomFile(const Config& config, bool use_masks, perception::BackgroundModel& model)
+      : path_(config.perception.background.enabled && !use_masks
+                  ? resolve_background_path(config.perception.background)
+                  : ""),
+        key_(config.general.input),
+        model_(model) {
+    auto logger = log::get("app");
+    if (!path_.empty()) {
+      if (!std::filesystem::exists(path_))
+        logger->info("background: no {} yet, learning the room from scratch", path_);
+      else if (std::string why = load_background(path_, model_, key_); !why.empty())
+        logger->warn("background: {}; learning the room from scratch", why);
+      else
+        logger->info("background: restored from {}", path_);
     }
-    source_ended = true;
-    queue.close();
-  });
+    last_save_ns_ = monotonic_ns();
+  }
+  void save() {
+    if (path_.empty()) return;
+    if (std::string why = save_background(path_, model_, key_); !why.empty())
+      log::get("app")->warn("background: {}", why);
+  }
+  void save_when_due(double interval_s) {
+    if (monotonic_ns() - last_save_ns_ <= int64_t(interval_s * 1e9)) return;
+    save();
+    last_save_ns_ = monotonic_ns();
+  }
 
-  service::sd_notify("READY=1\nSTATUS=processing " + source->describe());
-  auto watchdog = service::sd_watchdog_interval();
-  int64_t last_watchdog = monotonic_ns();
-  int64_t last_status = 0;
-  const int64_t started_ns = monotonic_ns();
-  const int64_t stall_ns = int64_t(std::max(0.1, config.source.stall_timeout_s) * 1e9);
-  double busy_s = 0;
-  uint64_t frames = 0, events = 0, headless_ids = 0;
-  bool finished = false;
-  RateMeter rate(5.0);
-  StageHistograms histograms;
-  bool floor_known = false;
-  double floor_height = 0, floor_tilt = 0;
-  std::string logged_state;
+ private:
+  const std::string path_, key_;  // key: the input the room was learned from
+  perception::BackgroundModel& model_;
+  int64_t last_save_ns_ = 0;
+};
 
+// One run of the daemon: the model, the input, the pipeline and the service, opened in that order
+// by the constructor; the capture thread and the pipeline loop (start(), run()); the shutdown in
+// its order (stop()).
+class Daemon {
+ public:
+  Daemon(Config config, const RunOptions& options);
+  // Starts the capture thread; the daemon is ready.
+  void start();
+  // The pipeline thread's loop, until SIGTERM/SIGINT, or the input's end when headless or with
+  // --exit-at-end.
+  void run();
+  // The capture thread, what the pipeline still holds open, the room, the service (which commits
+  // what is left), MQTT (which sends it), then the summary line. Returns the exit code.
+  int stop();
+
+ private:
+  void open_service();
+  void close_previous_run();
+  void serve_signals();
+  void process(Frame& frame);
+  void note_floor();
+  bool input_ended();
+  void emit(const std::vector<service::Event>& events, const service::FramePicture* frame_picture);
+  void publish_status(int64_t now);
+  service::StatusSnapshot status(int64_t now);
+  std::string camera_state(int64_t now) const;
+  nlohmann::json summary() const;
+  const recognition::ActionModel* model() const { return located_.model.get(); }
+  std::vector<std::string> classes() const { return model() ? model()->classes : std::vector<std::string>{}; }
+
+  const RunOptions& options_;
+  Config config_;  // reload() changes its log level
+  std::shared_ptr<spdlog::logger> logger_ = log::get("app");
+  const std::string camera_name_ = config_.service.name;
+  // The model first: a box without one refuses to start before it opens the camera.
+  const LocatedModel located_ = load_model(config_);
+  const io::SourceOptions source_options_;
+  const std::unique_ptr<io::FrameSource> source_ = open_source(config_.general.input, source_options_);
+  const double time_base_ = wall_seconds();
+  Pipeline pipeline_;
+  RoomFile room_;
+  std::unique_ptr<service::Server> server_;
+  uint64_t track_offset_ = 0;  // track ids continue above the store's: `?track=` never means two people
+  // MQTT sends what the service committed: the store is its queue, so it needs the service.
+  std::unique_ptr<service::MqttPublisher> mqtt_;
+  CaptureThread capture_;
+
+  // The pipeline loop's.
+  const std::optional<std::chrono::microseconds> watchdog_ = service::sd_watchdog_interval();
+  int64_t last_watchdog_ns_ = 0, last_status_ns_ = 0, started_ns_ = 0;
+  const int64_t stall_ns_ = int64_t(std::max(0.1, config_.source.stall_timeout_s) * 1e9);
+  double busy_s_ = 0;
+  uint64_t frames_ = 0, events_ = 0, headless_ids_ = 0;
+  bool finished_ = false;
+  RateMeter rate_{5.0};
+  StageHistograms histograms_;
+  LatencyHistogram frame_latency_;
+  bool floor_known_ = false;
+  double floor_height_ = 0, floor_tilt_ = 0;
+  std::string logged_state_;
   // The newest frame's picture (the web view's depth view, at most 5 a second) and the pictures
   // kept with action_started and alert events. Buffers reused: no allocation per frame.
-  service::FramePicture picture;
-  std::vector<uint32_t> picture_pixels;
-  int64_t last_picture_ns = 0;
+  service::FramePicture picture_;
+  std::vector<uint32_t> picture_pixels_;
+  int64_t last_picture_ns_ = 0;
+};
 
-  // `frame_picture`: the picture of the frame the events happened at (null: none, e.g. at the end).
-  auto emit = [&](const std::vector<service::Event>& evs, const service::FramePicture* frame_picture) {
-    for (const auto& e : evs) {
-      service::Event copy = e;
-      copy.track += track_offset;
-      if (server && frame_picture && service::keeps_snapshot(e.type))
-        copy.snapshot_png = event_snapshot_png(*frame_picture, e.track);
-      copy.id = server ? server->publish(copy) : ++headless_ids;  // headless: ids of this run
-      if (mqtt) mqtt->notify(copy.id);
-      ++events;
-      nlohmann::json line = service::to_json(copy);
-      line["name"] = camera_name;
-      print_line(line);
+io::SourceOptions source_options(const Config& config, const RunOptions& options) {
+  io::SourceOptions o = config.source;
+  if (options.fast) o.paced = false;
+  return o;
+}
+
+Daemon::Daemon(Config config, const RunOptions& options)
+    : options_(options),
+      config_(std::move(config)),
+      source_options_(source_options(config_, options)),
+      pipeline_(config_, source_->intrinsics(), located_.model, time_base_,
+                PipelineOptions{options.use_masks, {}}),
+      room_(config_, options.use_masks, pipeline_.background()),
+      capture_(*source_, /*wait_when_full=*/!(source_->is_live() ||
+                                              (source_options_.paced && source_options_.drop_when_behind))) {
+  open_service();
+}
+
+void Daemon::open_service() {
+  check_webhook_actions(config_.service, action_names(config_, model()));
+  if (!options_.headless && config_.service.enabled) {
+    server_ = std::make_unique<service::Server>(config_.service, make_option_table(config_).values());
+    server_->set_model({located_.path, classes()});
+    server_->start();
+    logger_->info("serving on {} (port {})", config_.service.listen, server_->port());
+    track_offset_ = server_->previous_run().max_track;
+    close_previous_run();
+  }
+  if (config_.mqtt.enabled && !options_.headless) {
+    if (!server_)
+      throw InputError("mqtt.enabled needs service.enabled = true (the event store is the MQTT queue)");
+    mqtt_ = std::make_unique<service::MqttPublisher>(config_.mqtt, camera_name_,
+                                                     service::resolve_store_path(config_.service), classes());
+    mqtt_->start();
+  }
+}
+
+// A killed run's open actions, then its open tracks, end where it was last heard of. (Two passes,
+// not std::stable_partition: its temporary buffer comes from the nothrow operator new, which the
+// allocation-counting tests do not replace.)
+void Daemon::close_previous_run() {
+  const auto& prev = server_->previous_run();
+  for (const bool actions : {true, false})
+    for (service::Event e : prev.open) {
+      if ((e.type == service::EventType::action_started) != actions) continue;
+      e.id = 0;
+      e.type = e.type == service::EventType::track_new ? service::EventType::track_lost
+                                                       : service::EventType::action_ended;
+      e.end_time = std::max(e.start_time, prev.last_event_time);
+      e.reason = "restart";
+      e.id = server_->publish(e);
+      print_line(service::to_json(e));
     }
-  };
+  if (!prev.open.empty())
+    logger_->warn("the last run ended without closing {} tracks and actions: closed now (reason \"restart\")",
+                  prev.open.size());
+}
 
-  // What the input is doing now (also without frames: the status is refreshed on a timer).
-  auto camera_state = [&](int64_t now) -> std::string {
-    if (finished) return source_failed ? "failed" : "ended";
-    const int64_t last = last_frame_ns;
-    if (!live) return last ? "playing" : "starting";
-    if (error_since_frame) return "reconnecting";
-    if (last == 0) return now - started_ns > stall_ns ? "stalled" : "starting";
-    return now - last > stall_ns ? "stalled" : "connected";
-  };
+void Daemon::start() {
+  capture_.start(g_stop);
+  service::sd_notify("READY=1\nSTATUS=processing " + source_->describe());
+  last_watchdog_ns_ = monotonic_ns();
+  started_ns_ = monotonic_ns();
+}
 
+void Daemon::run() {
   while (!g_stop) {
-    if (g_reload.exchange(false)) reload(options, config, server.get());
-    if (watchdog && monotonic_ns() - last_watchdog > watchdog->count() * 500) {
-      service::sd_notify("WATCHDOG=1");  // the loop iterates at least every 100 ms: the heartbeat
-      last_watchdog = monotonic_ns();
-    }
+    serve_signals();
     // Waits up to 100 ms, also once the input has ended (FrameQueue::pop never returns at once
     // on a closed queue), so the loop never spins.
-    std::optional<Frame> frame = queue.pop(std::chrono::milliseconds(100));
+    std::optional<Frame> frame = capture_.queue().pop(std::chrono::milliseconds(100));
     if (frame) {
-      const int64_t t0 = monotonic_ns();
-      pipeline.process(*frame);
-      const int64_t t1 = monotonic_ns();
-      busy_s += (t1 - t0) * 1e-9;
-      frame_latency.add((t1 - arrival_ns[frame->index % arrival_ns.size()]) * 1e-9);
-      ++frames;
-      rate.add(t1);
-      histograms.add(pipeline.times());
-      double h, tilt;
-      if (pipeline.floor_seen(h, tilt)) {
-        if (!floor_known)
-          logger->info("floor found: the camera is {:.2f} m above it, pitched down {:.1f} degrees", h, tilt);
-        floor_known = true, floor_height = h, floor_tilt = tilt;
-      }
-      if (options.print_frames) print_line(frame_line(frame->index, pipeline.stream_time(), pipeline.people()));
-      const bool snapshots = std::any_of(pipeline.events().begin(), pipeline.events().end(),
-                                         [](const service::Event& e) { return service::keeps_snapshot(e.type); });
-      const bool picture_due = monotonic_ns() - last_picture_ns >= 200'000'000;
-      if (server && (snapshots || picture_due))
-        fill_frame_picture(*frame, pipeline, time_base + pipeline.stream_time(), picture, picture_pixels);
-      if (server && picture_due) {
-        server->update_frame(picture);
-        last_picture_ns = monotonic_ns();
-      }
-      emit(pipeline.events(), server && snapshots ? &picture : nullptr);
-      queue.recycle(std::move(*frame));
-      if (monotonic_ns() - last_background_save > int64_t(config.perception.background.save_interval_s * 1e9)) {
-        save_room();
-        last_background_save = monotonic_ns();
-      }
-    } else if (queue.closed_and_empty() && !finished) {
-      pipeline.finish();  // the recording ended: close open actions and tracks
-      emit(pipeline.events(), nullptr);
-      finished = true;
-      const std::string state = source_failed ? "failed" : "ended";
-      logger->info("input {} after {} frames", state, frames);
-      if (options.headless || options.exit_at_end) break;
-      service::sd_notify("STATUS=input " + state + "; serving stored events");
+      process(*frame);
+    } else if (capture_.queue().closed_and_empty() && !finished_ && input_ended()) {
+      break;
     }
+    // The status is refreshed on a timer, also without frames.
     const int64_t now = monotonic_ns();
-    if (server && now - last_status > 250'000'000) {
-      last_status = now;
-      std::vector<service::TrackSnapshot> tracks;
-      for (auto& p : pipeline.people()) tracks.push_back(snapshot(p, track_offset));
-      if (mqtt) mqtt->update_tracks(tracks, wall_seconds());
-      server->update_tracks(std::move(tracks));
-      service::StatusSnapshot st;
-      st.camera_state = camera_state(now);
-      if (st.camera_state != logged_state) {
-        if (st.camera_state == "stalled")
-          logger->warn("input: no frame for {:.1f} s (stalled)", config.source.stall_timeout_s);
-        logged_state = st.camera_state;
-      }
-      st.camera_ok = st.camera_state == "connected" || st.camera_state == "playing" || st.camera_state == "ended";
-      st.source = config.general.input;
-      st.model = model_path.empty() ? "none" : model_path;
-      // Frames over the last 5 s of wall time; 0 as soon as the input stalls or ends.
-      st.fps = st.camera_state == "connected" || st.camera_state == "playing" ? rate.rate(now) : 0.0;
-      st.frames = frames;
-      st.dropped_frames = queue.dropped();
-      st.people = int(pipeline.people().size());
-      const int64_t last = last_frame_ns;
-      st.last_frame_age_s = last ? (now - last) * 1e-9 : -1.0;
-      const auto& tm = pipeline.times();
-      st.stage_latency_s = {{"perception", tm.perception}, {"tracking", tm.tracking}, {"flow", tm.flow},
-                            {"recognition", tm.recognition}, {"total", tm.total}};
-      st.stage_histograms = histograms.h;
-      st.floor_found = floor_known;
-      st.camera_height_m = floor_height;
-      st.camera_tilt_deg = floor_tilt;
-      if (mqtt) st.mqtt = mqtt->counters();
-      server->update_status(std::move(st));
+    if (server_ && now - last_status_ns_ > 250'000'000) {
+      last_status_ns_ = now;
+      publish_status(now);
     }
   }
+}
 
+// A SIGHUP's reload, and the watchdog's heartbeat (run() passes here at least every 100 ms).
+void Daemon::serve_signals() {
+  if (g_reload.exchange(false)) reload(options_, config_, server_.get());
+  if (watchdog_ && monotonic_ns() - last_watchdog_ns_ > watchdog_->count() * 500) {
+    service::sd_notify("WATCHDOG=1");
+    last_watchdog_ns_ = monotonic_ns();
+  }
+}
+
+void Daemon::process(Frame& frame) {
+  const int64_t t0 = monotonic_ns();
+  pipeline_.process(frame);
+  const int64_t t1 = monotonic_ns();
+  busy_s_ += (t1 - t0) * 1e-9;
+  frame_latency_.add((t1 - capture_.arrival_ns(frame.index)) * 1e-9);
+  ++frames_;
+  rate_.add(t1);
+  histograms_.add(pipeline_.times());
+  note_floor();
+  if (options_.print_frames) print_line(frame_line(frame.index, pipeline_.stream_time(), pipeline_.people()));
+  const auto& events = pipeline_.events();
+  const bool snapshots = std::any_of(events.begin(), events.end(),
+                                     [](const service::Event& e) { return service::keeps_snapshot(e.type); });
+  const bool picture_due = monotonic_ns() - last_picture_ns_ >= 200'000'000;
+  if (server_ && (snapshots || picture_due))
+    fill_frame_picture(frame, pipeline_, time_base_ + pipeline_.stream_time(), picture_, picture_pixels_);
+  if (server_ && picture_due) {
+    server_->update_frame(picture_);
+    last_picture_ns_ = monotonic_ns();
+  }
+  emit(events, server_ && snapshots ? &picture_ : nullptr);
+  capture_.queue().recycle(std::move(frame));
+  room_.save_when_due(config_.perception.background.save_interval_s);
+}
+
+void Daemon::note_floor() {
+  double h, tilt;
+  if (!pipeline_.floor_seen(h, tilt)) return;
+  if (!floor_known_)
+    logger_->info("floor found: the camera is {:.2f} m above it, pitched down {:.1f} degrees", h, tilt);
+  floor_known_ = true, floor_height_ = h, floor_tilt_ = tilt;
+}
+
+// The recording ended (or the input failed): closes open actions and tracks. True when the run
+// ends with it (headless, --exit-at-end); else the daemon keeps serving the stored events.
+bool Daemon::input_ended() {
+  pipeline_.finish();
+  emit(pipeline_.events(), nullptr);
+  finished_ = true;
+  const std::string state = capture_.failed() ? "failed" : "ended";
+  logger_->info("input {} after {} frames", state, frames_);
+  if (options_.headless || options_.exit_at_end) return true;
+  service::sd_notify("STATUS=input " + state + "; serving stored events");
+  return false;
+}
+
+// `frame_picture`: the picture of the frame the events happened at (null: none, e.g. at the end).
+void Daemon::emit(const std::vector<service::Event>& events, const service::FramePicture* frame_picture) {
+  for (const auto& e : events) {
+    service::Event copy = e;
+    copy.track += track_offset_;
+    if (server_ && frame_picture && service::keeps_snapshot(e.type))
+      copy.snapshot_png = event_snapshot_png(*frame_picture, e.track);
+    copy.id = server_ ? server_->publish(copy) : ++headless_ids_;  // headless: ids of this run
+    if (mqtt_) mqtt_->notify(copy.id);
+    ++events_;
+    nlohmann::json line = service::to_json(copy);
+    line["name"] = camera_name_;
+    print_line(line);
+  }
+}
+
+void Daemon::publish_status(int64_t now) {
+  std::vector<service::TrackSnapshot> tracks;
+  for (auto& p : pipeline_.people()) tracks.push_back(snapshot(p, track_offset_));
+  if (mqtt_) mqtt_->update_tracks(tracks, wall_seconds());
+  server_->update_tracks(std::move(tracks));
+  server_->update_status(status(now));
+}
+
+service::StatusSnapshot Daemon::status(int64_t now) {
+  service::StatusSnapshot st;
+  st.camera_state = camera_state(now);
+  if (st.camera_state != logged_state_) {
+    if (st.camera_state == "stalled")
+      logger_->warn("input: no frame for {:.1f} s (stalled)", config_.source.stall_timeout_s);
+    logged_state_ = st.camera_state;
+  }
+  st.camera_ok = st.camera_state == "connected" || st.camera_state == "playing" || st.camera_state == "ended";
+  st.source = config_.general.input;
+  st.model = located_.path.empty() ? "none" : located_.path;
+  // Frames over the last 5 s of wall time; 0 as soon as the input stalls or ends.
+  st.fps = st.camera_state == "connected" || st.camera_state == "playing" ? rate_.rate(now) : 0.0;
+  st.frames = frames_;
+  st.dropped_frames = capture_.queue().dropped();
+  st.people = int(pipeline_.people().size());
+  const int64_t last = capture_.last_frame_ns();
+  st.last_frame_age_s = last ? (now - last) * 1e-9 : -1.0;
+  const auto& tm = pipeline_.times();
+  st.stage_latency_s = {{"perception", tm.perception},
+                        {"tracking", tm.tracking},
+                        {"flow", tm.flow},
+                        {"recognition", tm.recognition},
+                        {"total", tm.total}};
+  st.stage_histograms = histograms_.h;
+  st.floor_found = floor_known_;
+  st.camera_height_m = floor_height_;
+  st.camera_tilt_deg = floor_tilt_;
+  if (mqtt_) st.mqtt = mqtt_->counters();
+  return st;
+}
+
+// What the input is doing now.
+std::string Daemon::camera_state(int64_t now) const {
+  if (finished_) return capture_.failed() ? "failed" : "ended";
+  const int64_t last = capture_.last_frame_ns();
+  if (!source_->is_live()) return last ? "playing" : "starting";
+  if (capture_.reconnecting()) return "reconnecting";
+  if (last == 0) return now - started_ns_ > stall_ns_ ? "stalled" : "starting";
+  return now - last > stall_ns_ ? "stalled" : "connected";
+}
+
+int Daemon::stop() {
   service::sd_notify("STOPPING=1");
   g_stop = true;
-  source->interrupt();
-  queue.close();
-  capture.join();
-  if (!finished) {
-    pipeline.finish();
-    emit(pipeline.events(), nullptr);
+  capture_.stop();
+  if (!finished_) {
+    pipeline_.finish();
+    emit(pipeline_.events(), nullptr);
   }
-  save_room();
-  if (server) server->stop(std::chrono::seconds(5));  // commits what is left, then MQTT sends it
-  if (mqtt) mqtt->stop(std::chrono::seconds(2));
-  const double wall_s = (monotonic_ns() - started_ns) * 1e-9;
-  print_line({{"type", "summary"},
-              {"frames", frames},
-              {"people_seen", pipeline.people_seen()},
-              {"events", events},
-              {"dropped_frames", queue.dropped()},
-              {"fps", busy_s > 0 ? frames / busy_s : 0.0},
-              {"frame_latency_p50_s", frame_latency.quantile(0.50)},
-              {"frame_latency_p99_s", frame_latency.quantile(0.99)},
-              {"wall_seconds", wall_s},
-              {"input_failed", bool(source_failed)}});
-  return source_failed ? 1 : 0;
+  room_.save();
+  if (server_) server_->stop(std::chrono::seconds(5));  // commits what is left, then MQTT sends it
+  if (mqtt_) mqtt_->stop(std::chrono::seconds(2));
+  print_line(summary());
+  return capture_.failed() ? 1 : 0;
+}
+
+nlohmann::json Daemon::summary() const {
+  return {{"type", "summary"},
+          {"frames", frames_},
+          {"people_seen", pipeline_.people_seen()},
+          {"events", events_},
+          {"dropped_frames", capture_.queue().dropped()},
+          {"fps", busy_s_ > 0 ? frames_ / busy_s_ : 0.0},
+          {"frame_latency_p50_s", frame_latency_.quantile(0.50)},
+          {"frame_latency_p99_s", frame_latency_.quantile(0.99)},
+          {"wall_seconds", (monotonic_ns() - started_ns_) * 1e-9},
+          {"input_failed", capture_.failed()}};
+}
+
+}  // namespace
+
+int run_daemon(Config config, const RunOptions& options) {
+  install_signal_handlers();
+  g_stop = false;
+  config.service.name =
+      service::resolve_camera_name(config.general.name);  // in every API answer, event and metric
+  Daemon daemon(std::move(config), options);
+  daemon.start();
+  daemon.run();
+  return daemon.stop();
 }
 
 }  // namespace actiond::app
