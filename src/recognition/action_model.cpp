@@ -284,8 +284,11 @@ ActionModel ActionModel::load(const std::string& path) {
       m.classifier_params.k = c.value("k", m.classifier_params.k);
       m.classifier_params.pca_variance = c.value("pca_variance", m.classifier_params.pca_variance);
       m.classifier_params.pca_max_components = c.value("pca_max_components", m.classifier_params.pca_max_components);
+      m.classifier_params.mahalanobis_shrinkage = c.value("mahalanobis_shrinkage", m.classifier_params.mahalanobis_shrinkage);
       m.classifier_params.gmm_components = c.value("gmm_components", m.classifier_params.gmm_components);
       m.classifier_params.gmm_covariance = c.value("gmm_covariance", m.classifier_params.gmm_covariance);
+      m.classifier_params.gmm_regularisation = c.value("gmm_regularisation", m.classifier_params.gmm_regularisation);
+      m.classifier_params.gmm_iterations = c.value("gmm_iterations", m.classifier_params.gmm_iterations);
       m.classifier_params.seed = c.value("seed", m.classifier_params.seed);
       m.classifier_params.crc_lambda = c.value("crc_lambda", m.classifier_params.crc_lambda);
       m.classifier_params.svm_c = c.value("svm_c", m.classifier_params.svm_c);

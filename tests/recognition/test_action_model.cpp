@@ -98,6 +98,85 @@ void blocks_to_arrays(nlohmann::json& j) {
 
 }  // namespace
 
+TEST_CASE("every descriptor, window and classifier setting comes back from the model file") {
+  // Each field away from its default (and from thesis_setting), so a field the loader forgets
+  // (or reads under another name) comes back as its default and fails here.
+  ActionModel m;
+  DescriptorParams& d = m.descriptor;
+  d.nx = 2, d.ny = 3, d.nz = 2;
+  d.features = "kinematic";
+  d.occupancy = true;
+  d.occupancy_weight = 0.75;
+  d.facing = "cloud";
+  d.min_points = 11;
+  d.min_kinematic_points = 7;
+  d.motion_threshold = 0.125;
+  // turn_deg is not a model setting: a model's descriptor is the camera's view (params.hpp).
+  WindowParams& w = m.window;
+  w.length = 4;
+  w.train_sampling = "mixed";
+  w.mixed_span = 3;
+  w.sliding_stride = 5;
+  w.normalisation = "l2";
+  w.pooling = "pyramid";  // hog's settings below are saved and loaded all the same
+  w.pyramid_levels = 2;
+  w.hog_cells = 4;
+  w.hog_bins = 5;
+  w.hog_crop = "box";
+  w.pyramid_split = "frames";
+  w.hog_profile = true;
+  ClassifierParams& c = m.classifier_params;
+  c.type = "gmm";
+  c.metric = "mahalanobis";
+  c.k = 3;
+  c.pca_variance = 0.9;
+  c.pca_max_components = 6;
+  c.mahalanobis_shrinkage = 0.3;
+  c.gmm_components = 1;
+  c.gmm_covariance = "full";
+  c.gmm_regularisation = 0.05;
+  c.gmm_iterations = 7;
+  c.seed = 9;
+  c.crc_lambda = 0.02;
+  c.svm_c = 2.5;
+  c.svm_iterations = 30;
+  c.kelm_c = 10;
+  c.kelm_gamma = 0.5;
+  c.kelm_kernel = "blocks";
+  c.kelm_block_components = 8;
+  c.augment_turn_deg = 10;
+  c.test_turns = true;
+  CHECK_FALSE(d == DescriptorParams{});
+  CHECK_FALSE(w == WindowParams{});
+  m.classes = {"a", "b"};
+  SplitMix64 rng(3);
+  std::vector<Eigen::VectorXf> seqs;
+  std::vector<int> labels;
+  for (int i = 0; i < 40; ++i) {
+    Eigen::VectorXf s(m.sequence_size());
+    for (int k = 0; k < s.size(); ++k) s(k) = 0.1f * float(rng.normal()) + ((k % 2) == i % 2 ? 1.f : 0.f);
+    seqs.push_back(s);
+    labels.push_back(i % 2);
+  }
+  m.train(seqs, labels);
+  const auto path = (test::scratch_dir("action_model") / "every_field.model").string();
+  m.save(path);
+  const ActionModel back = ActionModel::load(path);
+  CHECK(back.descriptor == m.descriptor);
+  CHECK(back.window == m.window);
+  CHECK(back.classifier_params == m.classifier_params);
+  // The fields one by one, for a message that names the one that is lost.
+  const ClassifierParams& b = back.classifier_params;
+  CHECK(b.mahalanobis_shrinkage == c.mahalanobis_shrinkage);
+  CHECK(b.gmm_regularisation == c.gmm_regularisation);
+  CHECK(b.gmm_iterations == c.gmm_iterations);
+  CHECK(b.kelm_kernel == c.kelm_kernel);
+  CHECK(b.augment_turn_deg == c.augment_turn_deg);
+  CHECK(back.window.hog_crop == w.hog_crop);
+  CHECK(back.window.pyramid_split == w.pyramid_split);
+  CHECK(back.descriptor.motion_threshold == d.motion_threshold);
+}
+
 TEST_CASE("loading a broken model file gives a clear error") {
   auto dir = test::scratch_dir("action_model_errors");
   auto path = (dir / "m.model").string();

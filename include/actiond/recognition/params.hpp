@@ -74,6 +74,7 @@ struct ClassifierParams {
   int kelm_block_components = 32;      // kelm blocks: each block's distances over its first principal components
   double augment_turn_deg = 0.0;       // each training clip also seen turned by +- this about the vertical (0 = off)
   bool test_turns = false;             // recognition also classifies those two turned views and averages the scores
+  bool operator==(const ClassifierParams&) const = default;
 };
 
 // Continuous recognition (thesis 6.2.2, left for later there): from per-frame predictions to
