@@ -115,6 +115,30 @@ void OptionTable::add(const std::string& key, std::string& field, const std::str
                       [f] { return toml_quote(*f); }});
 }
 
+void OptionTable::add_choice(const std::string& key, const std::string& comment, std::vector<std::string> choices,
+                             std::function<void(size_t)> set, std::function<size_t()> get) {
+  std::string full_comment = comment + " (";
+  for (size_t i = 0; i < choices.size(); ++i) full_comment += (i ? " | " : "") + choices[i];
+  full_comment += ")";
+  entries_.push_back({current_, key, full_comment,
+                      [choices, set](const toml::node& n) -> std::string {
+                        if (!n.is_string()) return std::string("expected a string, got ") + type_name(n);
+                        const std::string v = n.as_string()->get();
+                        for (size_t i = 0; i < choices.size(); ++i)
+                          if (choices[i] == v) {
+                            set(i);
+                            return "";
+                          }
+                        std::string list;
+                        for (size_t i = 0; i < choices.size(); ++i) list += (i ? ", " : "") + choices[i];
+                        return "'" + v + "' is not one of " + list;
+                      },
+                      [choices, get] {
+                        const size_t i = get();
+                        return toml_quote(i < choices.size() ? choices[i] : "?");
+                      }});
+}
+
 void OptionTable::add(const std::string& key, std::vector<std::string>& field, const std::string& comment) {
   auto* f = &field;
   entries_.push_back({current_, key, comment,

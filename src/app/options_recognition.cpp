@@ -15,12 +15,10 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("ny", d.ny, 1, 96, "cells along the facing direction");
   t.add("nz", d.nz, 1, 96, "cells up the body");
   t.add("features", d.features, "per cell: mean velocity (3), median velocity (3), or kinematic (15: mean velocity, min/max/mean divergence and curl); "
-        "or dmm: depth motion maps (front nx x nz, side ny x nz, top nx x ny; with occupancy also the maps)",
-        {"mean", "median", "kinematic", "dmm"});
+        "or dmm: depth motion maps (front nx x nz, side ny x nz, top nx x ny; with occupancy also the maps)");
   t.add("occupancy", d.occupancy, "add per cell the fraction of the person's points in it");
   t.add("occupancy_weight", d.occupancy_weight, 0.0, 100.0, "weight of the occupancy values (m/s per unit fraction)");
-  t.add("facing", d.facing, "grid axes: ground axes, or turned to the person's estimated facing (view invariance)",
-        {"none", "cloud"});
+  t.add("facing", d.facing, "grid axes: ground axes, or turned to the person's estimated facing (view invariance)");
   t.add("min_points", d.min_points, 1, 100000, "fewer valid points: no descriptor for that frame");
   t.add("min_kinematic_points", d.min_kinematic_points, 4, 1000, "points needed for a least-squares velocity gradient");
   t.add("motion_threshold", d.motion_threshold, 0.0, 1.0, "dmm: a map cell's change below this (fraction of the box) is no motion (0 = off)");
@@ -28,34 +26,31 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   auto& w = p.window;
   t.section("recognition.window", "sequence of frame descriptors (thesis 6.2.2); must match the model");
   t.add("length", w.length, 1, 200, "frames per sequence");
-  t.add("train_sampling", w.train_sampling, "training: how a longer clip becomes sequences (Table 6.1, plus sliding windows)",
-        {"window", "uniform", "mixed", "sliding"});
+  t.add("train_sampling", w.train_sampling, "training: how a longer clip becomes sequences (Table 6.1, plus sliding windows)");
   t.add("mixed_span", w.mixed_span, 1, 20, "mixed sampling: centred window of this many sequence lengths, sampled uniformly");
   t.add("sliding_stride", w.sliding_stride, 1, 100, "sliding sampling: frames between training windows");
-  t.add("normalisation", w.normalisation, "normalisation of the whole sequence vector", {"none", "l2", "zscore"});
+  t.add("normalisation", w.normalisation, "normalisation of the whole sequence vector");
   t.add("pooling", w.pooling, "the window's frames concatenated (thesis), a temporal pyramid of their means, "
-        "or (features = dmm) gradient histograms of the window's depth motion maps (DMM-HOG)", {"concat", "pyramid", "hog"});
+        "or (features = dmm) gradient histograms of the window's depth motion maps (DMM-HOG)");
   t.add("pyramid_levels", w.pyramid_levels, 1, 6, "pyramid and hog pooling: levels (1 + 2 + 4 parts for 3)");
   t.add("hog_cells", w.hog_cells, 1, 64, "hog pooling: each map's crop is cut into this many x this many cells");
   t.add("hog_bins", w.hog_bins, 0, 36, "hog pooling: orientation bins per cell (0 = the cells' mean motion, a resized map)");
-  t.add("hog_crop", w.hog_crop, "hog pooling: crop each view to its bounding box of motion over the window, or keep the box",
-        {"motion", "box"});
+  t.add("hog_crop", w.hog_crop, "hog pooling: crop each view to its bounding box of motion over the window, or keep the box");
   t.add("pyramid_split", w.pyramid_split, "hog pooling: a level's parts hold equal numbers of frames, or equal shares of the "
-        "window's motion (aligns the phases of an action done at another pace)", {"frames", "energy"});
+        "window's motion (aligns the phases of an action done at another pace)");
   t.add("hog_profile", w.hog_profile, "hog pooling: also each part's motion profile (the views' shares of its motion, "
         "its share of the frames), which the unit-length histograms leave out");
 
   auto& c = p.classifier;
   t.section("recognition.classifier", "classifier fitted by actiond-train (the model file records what was used)");
-  t.add("type", c.type, "nearest neighbour, distance-weighted k-NN, a Gaussian mixture per class, linear discriminants, collaborative representation, one-vs-rest linear SVMs, or kernel ridge regression (kernel ELM)",
-        {"nn", "knn", "gmm", "lda", "crc", "svm", "kelm"});
-  t.add("metric", c.metric, "nn/knn distance (Mahalanobis uses a shrunk covariance after PCA)", {"euclidean", "mahalanobis"});
+  t.add("type", c.type, "nearest neighbour, distance-weighted k-NN, a Gaussian mixture per class, linear discriminants, collaborative representation, one-vs-rest linear SVMs, or kernel ridge regression (kernel ELM)");
+  t.add("metric", c.metric, "nn/knn distance (Mahalanobis uses a shrunk covariance after PCA)");
   t.add("k", c.k, 1, 100, "knn: neighbours that vote");
   t.add("pca_variance", c.pca_variance, 0.0, 1.0, "PCA keeps this fraction of the variance (0 = no PCA)");
   t.add("pca_max_components", c.pca_max_components, 1, 4096, "PCA: at most this many components");
   t.add("mahalanobis_shrinkage", c.mahalanobis_shrinkage, 0.0, 1.0, "covariance shrinkage towards a scaled identity (mahalanobis metric and lda)");
   t.add("gmm_components", c.gmm_components, 1, 32, "gmm: Gaussians per class");
-  t.add("gmm_covariance", c.gmm_covariance, "gmm: covariance form", {"diagonal", "full"});
+  t.add("gmm_covariance", c.gmm_covariance, "gmm: covariance form");
   t.add("gmm_regularisation", c.gmm_regularisation, 0.0, 10.0, "gmm: variance floor relative to the mean variance");
   t.add("gmm_iterations", c.gmm_iterations, 1, 1000, "gmm: EM iterations");
   t.add("seed", c.seed, 0, 1 << 30, "gmm: seed of the k-means++ initialisation");
@@ -65,7 +60,7 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("kelm_c", c.kelm_c, 1e-6, 1e9, "kelm: cost of the regression's errors (larger: fits the training windows more closely)");
   t.add("kelm_gamma", c.kelm_gamma, 1e-6, 1e6, "kelm: Gaussian kernel width, relative to the mean squared distance between training samples");
   t.add("kelm_kernel", c.kelm_kernel, "kelm: one Gaussian kernel over the whole vector, or the mean of one per block of the "
-        "hog pooling (each part's maps, the profile), each on its own scale (needs pca_variance = 0)", {"gaussian", "blocks"});
+        "hog pooling (each part's maps, the profile), each on its own scale (needs pca_variance = 0)");
   t.add("kelm_block_components", c.kelm_block_components, 1, 4096,
         "kelm blocks: each block's distances over its first this many principal components (fewer values than this: all)");
   t.add("augment_turn_deg", c.augment_turn_deg, 0.0, 60.0, "training: each clip also enters turned by +- this many degrees "
@@ -82,24 +77,20 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.add("fusion", s.fusion,
         "combine with the global cues: off; locomotion (centroid speed decides locomotion classes); posture "
         "(locomotion, and vertical velocity decides sitting_down vs getting_up); state (posture, and while still: "
-        "seated -> the last vertical motion decides, standing tall -> neither)",
-        {"off", "locomotion", "posture", "state"});
+        "seated -> the last vertical motion decides, standing tall -> neither)");
   t.add("smoothing_s", s.smoothing_s, 0.0, 10.0, "time constant of the class-score average per track (0 = off)");
   t.add("label_time", s.label_time,
         "the time a window's label describes, where segments start and end: window (the middle of the window, half "
-        "a window before the frame) or frame (the newest frame); events are emitted at the frame either way",
-        {"window", "frame"});
+        "a window before the frame) or frame (the newest frame); events are emitted at the frame either way");
   t.add("start_from", s.start_from,
         "where a new action's segment starts: run (its first agreeing frame), argmax (where its label became the best "
         "class, confident or not) or gap (argmax, and across the frames without a label before it); never before "
-        "the previous action's end",
-        {"run", "argmax", "gap"});
+        "the previous action's end");
   t.add("locomotion_min_kmh", s.locomotion_min_kmh, 0.0, 100.0,
         "fusion: the global cues' locomotion label overrides the classifier only at this centroid speed or more");
   t.add("locomotion_cue", s.locomotion_cue,
         "fusion: what says a person walks or stands still: the global cues' label, or the centroid speed alone "
-        "(locomotion_min_kmh or more: the locomotion class of that speed; below still_max_kmh: no locomotion class)",
-        {"label", "speed"});
+        "(locomotion_min_kmh or more: the locomotion class of that speed; below still_max_kmh: no locomotion class)");
   t.add("still_max_kmh", s.still_max_kmh, 0.0, 100.0,
         "fusion with locomotion_cue = speed: below this centroid speed a person is still (no locomotion class)");
 
@@ -107,7 +98,7 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
   t.section("recognition.decoder", "continuous recognition: the per-frame class scores decoded with a model of time "
             "(durations and which action follows which, learned by actiond-train from the training scenes)");
   t.add("type", dc.type, "hsmm (fixed-lag Viterbi over chains of states, one chain per class: a minimum length, then "
-        "a geometric tail) or counters (the segmenter's agree / release frames)", {"hsmm", "counters"});
+        "a geometric tail) or counters (the segmenter's agree / release frames)");
   t.add("lag_frames", dc.lag_frames, 0, 300, "hsmm: a frame's label is final this many frames later (action_started "
         "comes this many frames after the decoded start)");
   t.add("min_fraction", dc.min_fraction, 0.0, 10.0, "hsmm: a segment lasts at least this fraction of its class's short "
@@ -120,7 +111,7 @@ void bind_recognition_options(OptionTable& t, recognition::RecognitionParams& p)
 
   auto& g = p.global_cues;
   t.section("recognition.global_cues", "rules on centroid speed and box (thesis chapter 4), per second");
-  t.add("velocity_search", g.velocity_search, "backward search for the centroid velocity", {"seconds", "frames"});
+  t.add("velocity_search", g.velocity_search, "backward search for the centroid velocity");
   t.add("back_seconds", g.back_seconds, 0.01, 10.0, "seconds to look back for the velocity");
   t.add("back_frames", g.back_frames, 1, 1000, "frames to look back for the velocity");
   t.add("standing_max_kmh", g.standing_max_kmh, 0.0, 100.0, "below: standing (thesis 0.2 km/h)");

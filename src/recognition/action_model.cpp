@@ -19,10 +19,10 @@ nlohmann::json descriptor_json(const DescriptorParams& d) {
   return {{"nx", d.nx},
           {"ny", d.ny},
           {"nz", d.nz},
-          {"features", d.features},
+          {"features", json_io::name(d.features)},
           {"occupancy", d.occupancy},
           {"occupancy_weight", d.occupancy_weight},
-          {"facing", d.facing},
+          {"facing", json_io::name(d.facing)},
           {"min_points", d.min_points},
           {"min_kinematic_points", d.min_kinematic_points},
           {"motion_threshold", d.motion_threshold}};
@@ -30,28 +30,28 @@ nlohmann::json descriptor_json(const DescriptorParams& d) {
 
 nlohmann::json window_json(const WindowParams& w) {
   return {{"length", w.length},
-          {"train_sampling", w.train_sampling},
+          {"train_sampling", json_io::name(w.train_sampling)},
           {"mixed_span", w.mixed_span},
           {"sliding_stride", w.sliding_stride},
-          {"normalisation", w.normalisation},
-          {"pooling", w.pooling},
+          {"normalisation", json_io::name(w.normalisation)},
+          {"pooling", json_io::name(w.pooling)},
           {"pyramid_levels", w.pyramid_levels},
           {"hog_cells", w.hog_cells},
           {"hog_bins", w.hog_bins},
-          {"hog_crop", w.hog_crop},
-          {"pyramid_split", w.pyramid_split},
+          {"hog_crop", json_io::name(w.hog_crop)},
+          {"pyramid_split", json_io::name(w.pyramid_split)},
           {"hog_profile", w.hog_profile}};
 }
 
 nlohmann::json classifier_params_json(const ClassifierParams& c) {
-  return {{"type", c.type},
-          {"metric", c.metric},
+  return {{"type", json_io::name(c.type)},
+          {"metric", json_io::name(c.metric)},
           {"k", c.k},
           {"pca_variance", c.pca_variance},
           {"pca_max_components", c.pca_max_components},
           {"mahalanobis_shrinkage", c.mahalanobis_shrinkage},
           {"gmm_components", c.gmm_components},
-          {"gmm_covariance", c.gmm_covariance},
+          {"gmm_covariance", json_io::name(c.gmm_covariance)},
           {"gmm_regularisation", c.gmm_regularisation},
           {"gmm_iterations", c.gmm_iterations},
           {"seed", c.seed},
@@ -60,7 +60,7 @@ nlohmann::json classifier_params_json(const ClassifierParams& c) {
           {"svm_iterations", c.svm_iterations},
           {"kelm_c", c.kelm_c},
           {"kelm_gamma", c.kelm_gamma},
-          {"kelm_kernel", c.kelm_kernel},
+          {"kelm_kernel", json_io::name(c.kelm_kernel)},
           {"kelm_block_components", c.kelm_block_components},
           {"augment_turn_deg", c.augment_turn_deg},
           {"test_turns", c.test_turns}};
@@ -70,18 +70,18 @@ nlohmann::json classifier_params_json(const ClassifierParams& c) {
 
 int ActionModel::sequence_size() const { return VoxelDescriptor(descriptor).size() * window.length; }
 int ActionModel::feature_size() const {
-  if (window.pooling == "hog") return MotionMapHog(descriptor, window).size();
+  if (window.pooling == Pooling::hog) return MotionMapHog(descriptor, window).size();
   return pooled_size(window, VoxelDescriptor(descriptor).size());
 }
 
 void ActionModel::pool(const Eigen::VectorXf& sequence, Eigen::VectorXf& out) const {
-  if (window.pooling != "hog") return pool_sequence(window, int(sequence.size()) / std::max(1, window.length), sequence, out);
+  if (window.pooling != Pooling::hog) return pool_sequence(window, int(sequence.size()) / std::max(1, window.length), sequence, out);
   if (!hog_) hog_ = std::make_unique<MotionMapHog>(descriptor, window);  // once: its buffers are reused
   hog_->pool(sequence, out);
 }
 
 std::vector<int> ActionModel::feature_blocks() const {
-  if (window.pooling == "hog") return MotionMapHog(descriptor, window).blocks();
+  if (window.pooling == Pooling::hog) return MotionMapHog(descriptor, window).blocks();
   return {feature_size()};
 }
 
@@ -93,7 +93,7 @@ int ActionModel::class_index(const std::string& name) const {
 
 void ActionModel::train(const std::vector<Eigen::VectorXf>& seqs, const std::vector<int>& labels) {
   const int d = sequence_size();
-  if (window.pooling == "hog" && descriptor.features != "dmm")
+  if (window.pooling == Pooling::hog && descriptor.features != Features::dmm)
     throw InputError("training: window.pooling = \"hog\" needs descriptor.features = \"dmm\"");
   hog_.reset();
   if (seqs.empty()) throw InputError("training: no sequences");
@@ -191,8 +191,8 @@ void ActionModel::save(const std::string& path) const {
   j["classifier_params"] = classifier_params_json(classifier_params);
   j["trained_on"] = trained_on;
   j["sequences"] = sequences;
-  j["normaliser"] = {{"kind", normaliser.kind}};
-  if (normaliser.kind == "zscore") {
+  j["normaliser"] = {{"kind", json_io::name(normaliser.kind)}};
+  if (normaliser.kind == Normalisation::zscore) {
     j["normaliser"]["mean"] = json_io::matrix(normaliser.mean);
     j["normaliser"]["inv_std"] = json_io::matrix(normaliser.inv_std);
   }
@@ -233,10 +233,10 @@ ActionModel ActionModel::load(const std::string& path) {
     m.descriptor.nx = get<int>(d, "nx", "descriptor");
     m.descriptor.ny = get<int>(d, "ny", "descriptor");
     m.descriptor.nz = get<int>(d, "nz", "descriptor");
-    m.descriptor.features = get<std::string>(d, "features", "descriptor");
+    m.descriptor.features = get<Features>(d, "features", "descriptor");
     m.descriptor.occupancy = get<bool>(d, "occupancy", "descriptor");
     m.descriptor.occupancy_weight = get<double>(d, "occupancy_weight", "descriptor");
-    m.descriptor.facing = get<std::string>(d, "facing", "descriptor");
+    m.descriptor.facing = get<Facing>(d, "facing", "descriptor");
     m.descriptor.min_points = get<int>(d, "min_points", "descriptor");
     m.descriptor.min_kinematic_points = get<int>(d, "min_kinematic_points", "descriptor");
     // Models written before the motion threshold existed had none.
@@ -244,49 +244,43 @@ ActionModel ActionModel::load(const std::string& path) {
     {
       // dmm has three maps of the grid's faces, not a grid of cells: its limit is on the maps.
       const auto& g = m.descriptor;
-      const long cells = g.features == "dmm" ? long(g.nx) * g.nz + long(g.ny) * g.nz + long(g.nx) * g.ny
+      const long cells = g.features == Features::dmm ? long(g.nx) * g.nz + long(g.ny) * g.nz + long(g.nx) * g.ny
                                              : long(g.nx) * g.ny * g.nz;
       if (g.nx < 1 || g.ny < 1 || g.nz < 1 || g.nx > 4096 || g.ny > 4096 || g.nz > 4096 ||
-          cells > (g.features == "dmm" ? 16384 : 4096))
+          cells > (g.features == Features::dmm ? 16384 : 4096))
         throw InputError("model file: descriptor: grid size out of range");
     }
     const auto& w = json_io::field(j, "window", "model");
     m.window.length = get<int>(w, "length", "window");
-    m.window.train_sampling = get<std::string>(w, "train_sampling", "window");
+    m.window.train_sampling = get<Sampling>(w, "train_sampling", "window");
     m.window.mixed_span = get<int>(w, "mixed_span", "window");
     m.window.sliding_stride = get<int>(w, "sliding_stride", "window");
-    m.window.normalisation = get<std::string>(w, "normalisation", "window");
+    m.window.normalisation = get<Normalisation>(w, "normalisation", "window");
     // Models written before temporal pooling existed concatenate (the thesis window).
-    m.window.pooling = w.value("pooling", std::string("concat"));
+    m.window.pooling = w.contains("pooling") ? get<Pooling>(w, "pooling", "window") : Pooling::concat;
     m.window.pyramid_levels = w.value("pyramid_levels", m.window.pyramid_levels);
     m.window.hog_cells = w.value("hog_cells", m.window.hog_cells);
     m.window.hog_bins = w.value("hog_bins", m.window.hog_bins);
-    m.window.hog_crop = w.value("hog_crop", m.window.hog_crop);
-    m.window.pyramid_split = w.value("pyramid_split", std::string("frames"));
+    if (w.contains("hog_crop")) m.window.hog_crop = get<HogCrop>(w, "hog_crop", "window");
+    m.window.pyramid_split = w.contains("pyramid_split") ? get<PyramidSplit>(w, "pyramid_split", "window") : PyramidSplit::frames;
     m.window.hog_profile = w.value("hog_profile", false);  // absent before the profile
-    if (m.window.pyramid_split != "frames" && m.window.pyramid_split != "energy")
-      throw InputError("model file: window.pyramid_split: expected frames or energy");
-    if (m.window.pooling != "concat" && m.window.pooling != "pyramid" && m.window.pooling != "hog")
-      throw InputError("model file: window.pooling: expected concat, pyramid or hog");
-    if (m.window.pooling == "hog" && m.descriptor.features != "dmm")
+    if (m.window.pooling == Pooling::hog && m.descriptor.features != Features::dmm)
       throw InputError("model file: window.pooling hog needs descriptor.features dmm");
     if (m.window.hog_cells < 1 || m.window.hog_cells > 64 || m.window.hog_bins < 0 || m.window.hog_bins > 36)
       throw InputError("model file: window.hog_cells or hog_bins out of range");
-    if (m.window.hog_crop != "motion" && m.window.hog_crop != "box")
-      throw InputError("model file: window.hog_crop: expected motion or box");
     if (m.window.pyramid_levels < 1 || m.window.pyramid_levels > 6)
       throw InputError("model file: window.pyramid_levels out of range");
     if (m.window.length < 1 || m.window.length > 1000) throw InputError("model file: window.length out of range");
     if (j.contains("classifier_params")) {
       const auto& c = j["classifier_params"];
-      m.classifier_params.type = c.value("type", m.classifier_params.type);
-      m.classifier_params.metric = c.value("metric", m.classifier_params.metric);
+      if (c.contains("type")) m.classifier_params.type = get<ClassifierType>(c, "type", "classifier_params");
+      if (c.contains("metric")) m.classifier_params.metric = get<Metric>(c, "metric", "classifier_params");
       m.classifier_params.k = c.value("k", m.classifier_params.k);
       m.classifier_params.pca_variance = c.value("pca_variance", m.classifier_params.pca_variance);
       m.classifier_params.pca_max_components = c.value("pca_max_components", m.classifier_params.pca_max_components);
       m.classifier_params.mahalanobis_shrinkage = c.value("mahalanobis_shrinkage", m.classifier_params.mahalanobis_shrinkage);
       m.classifier_params.gmm_components = c.value("gmm_components", m.classifier_params.gmm_components);
-      m.classifier_params.gmm_covariance = c.value("gmm_covariance", m.classifier_params.gmm_covariance);
+      if (c.contains("gmm_covariance")) m.classifier_params.gmm_covariance = get<Covariance>(c, "gmm_covariance", "classifier_params");
       m.classifier_params.gmm_regularisation = c.value("gmm_regularisation", m.classifier_params.gmm_regularisation);
       m.classifier_params.gmm_iterations = c.value("gmm_iterations", m.classifier_params.gmm_iterations);
       m.classifier_params.seed = c.value("seed", m.classifier_params.seed);
@@ -295,7 +289,7 @@ ActionModel ActionModel::load(const std::string& path) {
       m.classifier_params.svm_iterations = c.value("svm_iterations", m.classifier_params.svm_iterations);
       m.classifier_params.kelm_c = c.value("kelm_c", m.classifier_params.kelm_c);
       m.classifier_params.kelm_gamma = c.value("kelm_gamma", m.classifier_params.kelm_gamma);
-      m.classifier_params.kelm_kernel = c.value("kelm_kernel", std::string("gaussian"));
+      if (c.contains("kelm_kernel")) m.classifier_params.kelm_kernel = get<KelmKernel>(c, "kelm_kernel", "classifier_params");
       m.classifier_params.kelm_block_components = c.value("kelm_block_components", m.classifier_params.kelm_block_components);
       m.classifier_params.augment_turn_deg = c.value("augment_turn_deg", 0.0);
       m.classifier_params.test_turns = c.value("test_turns", false);  // absent before test_turns
@@ -304,10 +298,8 @@ ActionModel ActionModel::load(const std::string& path) {
     m.sequences = j.value("sequences", 0);
     const int dim = m.feature_size();
     const auto& nj = json_io::field(j, "normaliser", "model");
-    m.normaliser.kind = get<std::string>(nj, "kind", "normaliser");
-    if (m.normaliser.kind != "none" && m.normaliser.kind != "l2" && m.normaliser.kind != "zscore")
-      throw InputError("model file: normaliser.kind: expected none, l2 or zscore");
-    if (m.normaliser.kind == "zscore") {
+    m.normaliser.kind = get<Normalisation>(nj, "kind", "normaliser");
+    if (m.normaliser.kind == Normalisation::zscore) {
       m.normaliser.mean = json_io::read_matrix<Eigen::VectorXf>(nj, "mean", "normaliser");
       m.normaliser.inv_std = json_io::read_matrix<Eigen::VectorXf>(nj, "inv_std", "normaliser");
       if (m.normaliser.mean.size() != dim || m.normaliser.inv_std.size() != dim)
@@ -343,9 +335,13 @@ ActionModel ActionModel::load(const std::string& path) {
 
 void ActionModel::check_fits(const RecognitionParams& params, const std::string& origin) const {
   std::ostringstream diff;
+  auto text = [](const auto& v) {
+    if constexpr (NamedEnum<std::decay_t<decltype(v)>>) return enum_name(v);
+    else return v;
+  };
   auto cmp = [&](const std::string& key, const auto& model_value, const auto& config_value) {
     if (!(model_value == config_value))
-      diff << "\n  recognition." << key << ": model " << model_value << ", config " << config_value;
+      diff << "\n  recognition." << key << ": model " << text(model_value) << ", config " << text(config_value);
   };
   const auto& d = params.descriptor;
   cmp("descriptor.nx", descriptor.nx, d.nx);
@@ -361,8 +357,8 @@ void ActionModel::check_fits(const RecognitionParams& params, const std::string&
   cmp("window.length", window.length, params.window.length);
   cmp("window.normalisation", window.normalisation, params.window.normalisation);
   cmp("window.pooling", window.pooling, params.window.pooling);
-  if (window.pooling != "concat") cmp("window.pyramid_levels", window.pyramid_levels, params.window.pyramid_levels);
-  if (window.pooling == "hog") {
+  if (window.pooling != Pooling::concat) cmp("window.pyramid_levels", window.pyramid_levels, params.window.pyramid_levels);
+  if (window.pooling == Pooling::hog) {
     cmp("window.hog_cells", window.hog_cells, params.window.hog_cells);
     cmp("window.hog_bins", window.hog_bins, params.window.hog_bins);
     cmp("window.hog_crop", window.hog_crop, params.window.hog_crop);

@@ -150,10 +150,10 @@ void ActionRecognizer::smooth(Track& tr, double t, Prediction& p) const {
 
 void ActionRecognizer::fuse(Track& tr, Prediction& p) const {
   const GlobalCues& cues = tr.cues;
-  const std::string& fusion = params_.segmenter.fusion;
-  if (fusion == "off" || p.label < 0) return;
+  const Fusion fusion = params_.segmenter.fusion;
+  if (fusion == Fusion::off || p.label < 0) return;
   const int sit = label_index("sitting_down"), up = label_index("getting_up");
-  if ((fusion == "posture" || fusion == "state") && cues.has_velocity() && sit >= 0 && up >= 0) {
+  if ((fusion == Fusion::posture || fusion == Fusion::state) && cues.has_velocity() && sit >= 0 && up >= 0) {
     // Sitting down lowers the centroid and getting up raises it; the flow of a nearly still
     // seated person is the same for both.
     const float vz = cues.velocity().z(), rate = float(params_.global_cues.vertical_rate);
@@ -161,7 +161,7 @@ void ActionRecognizer::fuse(Track& tr, Prediction& p) const {
     else if (vz > rate) tr.moved = 1;
     if (p.label == sit || p.label == up) {
       int want = vz < -rate ? sit : vz > rate ? up : p.label;
-      if (fusion == "state" && want == p.label) {
+      if (fusion == Fusion::state && want == p.label) {
         // Still: a seated person (low box) is at the end of sitting down or the start of getting
         // up, whichever the last vertical motion says; a person standing tall and still does
         // neither (getting up needs a seat, sitting down a lowering).
@@ -182,7 +182,7 @@ void ActionRecognizer::fuse(Track& tr, Prediction& p) const {
   // lifts the standing height so the person reads as seated (on the selection scenes the label
   // said walking on 47 % of the walking frames, while the speed was >= 2.5 km/h on 83 % of them
   // and below 1 km/h on 72-97 % of every other class's). locomotion_cue = speed reads the speed.
-  const bool by_speed = params_.segmenter.locomotion_cue == "speed";
+  const bool by_speed = params_.segmenter.locomotion_cue == LocomotionCue::speed;
   const float kmh = cues.speed_kmh();
   const GlobalCuesParams& g = params_.global_cues;
   const std::string& cue = !by_speed ? cues.label()
@@ -258,7 +258,7 @@ void ActionRecognizer::update(double t, const std::vector<TrackInput>& inputs, s
         for (size_t v = 0; v < tr.descriptors.size(); ++v)
           if (tr.descriptors[v].compute(*in.flow, tr.frame.data())) tr.windows[v].push(tr.frame.data(), t);
       if (tr.windows[0].full()) {
-        if (params_.segmenter.label_time == "window") tr.label_t = tr.windows[0].middle_time();
+        if (params_.segmenter.label_time == LabelTime::window) tr.label_t = tr.windows[0].middle_time();
         tr.sequences.resize(tr.windows.size());
         batch = int(batch_sequences_.size() / tr.windows.size());
         for (size_t v = 0; v < tr.windows.size(); ++v) {

@@ -45,8 +45,8 @@ void ActionSegmenter::update(double t, double label_t, int label, float confiden
   if (run_len_ >= params_.agree_frames && run_label_ != current_) {
     end(t, events);
     current_ = run_label_, start_t_ = run_start_, last_seen_t_ = label_t, misses_ = 0;
-    if (params_.start_from == "argmax" && arg_label_ == current_) start_t_ = std::max(std::min(start_t_, arg_start_), prev_end_);
-    if (params_.start_from == "gap" && gap_label_ == current_) start_t_ = std::max(std::min(start_t_, gap_start_), prev_end_);
+    if (params_.start_from == StartFrom::argmax && arg_label_ == current_) start_t_ = std::max(std::min(start_t_, arg_start_), prev_end_);
+    if (params_.start_from == StartFrom::gap && gap_label_ == current_) start_t_ = std::max(std::min(start_t_, gap_start_), prev_end_);
     start_t_ = std::min(start_t_, run_start_);  // the previous end may lie inside the run: keep the run
     conf_sum_ = run_conf_, conf_n_ = run_len_;
     SegmentEvent e;

@@ -59,7 +59,7 @@ std::vector<int> kmeans(const Eigen::MatrixXd& X, int k, SplitMix64& rng) {
 }  // namespace
 
 void GaussianMixtureClassifier::fit(const Eigen::MatrixXf& Xf, const std::vector<int>& y, int classes) {
-  full_ = params_.gmm_covariance == "full";
+  full_ = params_.gmm_covariance == Covariance::full;
   dims_ = int(Xf.cols());
   const int d = dims_;
   classes_.assign(size_t(classes), {});
@@ -170,7 +170,7 @@ void GaussianMixtureClassifier::predict(const Eigen::VectorXf& x, Prediction& ou
 
 void GaussianMixtureClassifier::to_json(nlohmann::json& j) const {
   j["kind"] = "gmm";
-  j["covariance"] = full_ ? "full" : "diagonal";
+  j["covariance"] = json_io::name(full_ ? Covariance::full : Covariance::diagonal);
   j["dims"] = dims_;
   auto& cls = j["classes"] = nlohmann::json::array();
   for (const auto& comps : classes_) {
@@ -192,9 +192,7 @@ void GaussianMixtureClassifier::to_json(nlohmann::json& j) const {
 
 void GaussianMixtureClassifier::from_json(const nlohmann::json& j) {
   const std::string w = "classifier";
-  const std::string cov = json_io::get<std::string>(j, "covariance", w);
-  if (cov != "full" && cov != "diagonal") throw InputError("model file: classifier.covariance: expected full or diagonal");
-  full_ = cov == "full";
+  full_ = json_io::get<Covariance>(j, "covariance", w) == Covariance::full;
   dims_ = json_io::get<int>(j, "dims", w);
   const auto& cls = json_io::field(j, "classes", w);
   if (!cls.is_array()) throw InputError("model file: classifier.classes: expected an array");

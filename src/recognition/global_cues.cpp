@@ -22,7 +22,7 @@ const std::string& GlobalCues::update(double t, const Eigen::Vector3f& centroid,
 
   // Backward search (thesis 4.1.1).
   has_velocity_ = false;
-  const bool by_frames = params_.velocity_search == "frames";
+  const bool by_frames = params_.velocity_search == VelocitySearch::frames;
   if (by_frames) {
     const size_t back = size_t(std::max(1, params_.back_frames));
     while (stored() > back + 1) ++first_;

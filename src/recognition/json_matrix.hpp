@@ -2,6 +2,7 @@
 // Matrices and vectors in the model file: {"rows": R, "cols": C, "data": row-major values}.
 // Reading checks the shape and names the field in the InputError.
 #include "actiond/core/error.hpp"
+#include "actiond/core/named_enum.hpp"
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -38,8 +39,20 @@ inline const nlohmann::json& field(const nlohmann::json& j, const std::string& k
   return j.at(key);
 }
 
+// A choice (named_enum.hpp) is written by its name, never by its number.
+template <NamedEnum E>
+std::string name(E e) {
+  return std::string(enum_name(e));
+}
+template <NamedEnum E>
+E choice(const nlohmann::json& v, const std::string& where) {
+  if (!v.is_string()) throw InputError("model file: " + where + ": expected one of " + enum_names_text<E>() + ", got " + v.dump());
+  return parse_choice<E>(v.get<std::string>(), "model file: " + where);
+}
+
 template <class T>
 T get(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  if constexpr (NamedEnum<T>) return choice<T>(field(j, key, where), where + "." + key);
   try {
     return field(j, key, where).get<T>();
   } catch (const nlohmann::json::exception& e) {

@@ -169,7 +169,7 @@ void KernelRidgeClassifier::predict_columns(const float* Z, int cols, std::span<
 void KernelRidgeClassifier::to_json(nlohmann::json& j) const {
   j["kind"] = "kelm";
   j["c"] = c_, j["gamma_scale"] = gamma_scale_, j["gamma"] = gamma_;
-  j["kernel"] = blocks_.empty() ? "gaussian" : "blocks";
+  j["kernel"] = json_io::name(blocks_.empty() ? KelmKernel::gaussian : KelmKernel::blocks);
   if (!blocks_.empty()) {
     j["block_components"] = block_components_;
     nlohmann::json& bj = j["blocks"] = nlohmann::json::array();
@@ -191,13 +191,13 @@ void KernelRidgeClassifier::from_json(const nlohmann::json& j) {
   if (alpha_.rows() != samples_.rows() || alpha_.cols() < 1)
     throw InputError("model file: classifier.alpha: expected " + std::to_string(samples_.rows()) + " rows");
   if (!(gamma_ > 0)) throw InputError("model file: classifier.gamma: expected > 0");
-  const std::string kernel = j.value("kernel", std::string("gaussian"));  // absent before the block kernel
+  const KelmKernel kernel =  // absent before the block kernel
+      j.contains("kernel") ? json_io::get<KelmKernel>(j, "kernel", w) : KelmKernel::gaussian;
   blocks_.clear();
   block_components_ = 0;
   input_dims_ = int(samples_.cols());
   sq_norms_ = samples_.rowwise().squaredNorm();
-  if (kernel == "gaussian") return;
-  if (kernel != "blocks") throw InputError("model file: classifier.kernel: expected gaussian or blocks");
+  if (kernel == KelmKernel::gaussian) return;
   block_components_ = json_io::get<int>(j, "block_components", w);
   const auto& bj = json_io::field(j, "blocks", w);
   if (!bj.is_array() || bj.empty()) throw InputError("model file: classifier.blocks: expected a non-empty array");

@@ -48,8 +48,8 @@ MotionMapHog::MotionMapHog(const DescriptorParams& d, const WindowParams& w)
       levels_(std::max(1, w.pyramid_levels)),
       cells_(std::max(1, w.hog_cells)),
       bins_(std::max(0, w.hog_bins)),
-      crop_motion_(w.hog_crop == "motion"),
-      energy_split_(w.pyramid_split == "energy"),
+      crop_motion_(w.hog_crop == HogCrop::motion),
+      energy_split_(w.pyramid_split == PyramidSplit::energy),
       profile_(w.hog_profile) {
   const int nx = std::max(1, d.nx), ny = std::max(1, d.ny), nz = std::max(1, d.nz);
   const View views[3] = {{0, nx, nz}, {nx * nz, ny, nz}, {nx * nz + ny * nz, nx, ny}};

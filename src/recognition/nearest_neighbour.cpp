@@ -15,7 +15,7 @@ void NearestNeighbourClassifier::fit(const Eigen::MatrixXf& X, const std::vector
   labels_ = y;
   const Eigen::Index n = X.rows(), d = X.cols();
   whiten_.resize(0, 0);
-  if (metric_ == "mahalanobis" && n > 1) {
+  if (metric_ == Metric::mahalanobis && n > 1) {
     // Pooled within-class covariance, in double for the Cholesky factor.
     Eigen::MatrixXd means = Eigen::MatrixXd::Zero(classes, d);
     std::vector<int> count(size_t(classes), 0);
@@ -97,7 +97,7 @@ void NearestNeighbourClassifier::predict(const Eigen::VectorXf& x, Prediction& o
 void NearestNeighbourClassifier::to_json(nlohmann::json& j) const {
   j["kind"] = kind();
   j["k"] = k_;
-  j["metric"] = metric_;
+  j["metric"] = json_io::name(metric_);
   j["shrinkage"] = shrinkage_;
   j["classes"] = classes_;
   j["tau"] = tau_;
@@ -109,7 +109,7 @@ void NearestNeighbourClassifier::to_json(nlohmann::json& j) const {
 void NearestNeighbourClassifier::from_json(const nlohmann::json& j) {
   const std::string w = "classifier";
   k_ = json_io::get<int>(j, "k", w);
-  metric_ = json_io::get<std::string>(j, "metric", w);
+  metric_ = json_io::get<Metric>(j, "metric", w);
   shrinkage_ = json_io::get<double>(j, "shrinkage", w);
   classes_ = json_io::get<int>(j, "classes", w);
   tau_ = json_io::get<float>(j, "tau", w);
@@ -123,8 +123,7 @@ void NearestNeighbourClassifier::from_json(const nlohmann::json& j) {
     if (l < 0 || l >= classes_) throw InputError("model file: classifier.labels: label out of range");
   if (whiten_.size() && (whiten_.rows() != samples_.cols() || whiten_.cols() != samples_.cols()))
     throw InputError("model file: classifier.whiten: expected a square matrix of the samples' dimension");
-  if (k_ < 1 || (metric_ != "euclidean" && metric_ != "mahalanobis"))
-    throw InputError("model file: classifier: bad k or metric");
+  if (k_ < 1) throw InputError("model file: classifier: bad k");
   sq_norms_ = samples_.rowwise().squaredNorm();
 }
 

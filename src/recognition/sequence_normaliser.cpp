@@ -5,7 +5,7 @@
 namespace actiond::recognition {
 
 void SequenceNormaliser::fit(const Eigen::MatrixXf& X) {
-  if (kind != "zscore" || X.rows() == 0) return;
+  if (kind != Normalisation::zscore || X.rows() == 0) return;
   mean = X.colwise().mean().transpose();
   Eigen::VectorXf sd = ((X.rowwise() - mean.transpose()).array().square().colwise().sum() /
                         float(std::max<Eigen::Index>(1, X.rows() - 1)))
@@ -16,21 +16,21 @@ void SequenceNormaliser::fit(const Eigen::MatrixXf& X) {
 }
 
 void SequenceNormaliser::apply(Eigen::VectorXf& x) const {
-  if (kind == "l2") {
+  if (kind == Normalisation::l2) {
     float nrm = x.norm();
     if (nrm > 1e-12f) x /= nrm;
-  } else if (kind == "zscore" && mean.size() == x.size()) {
+  } else if (kind == Normalisation::zscore && mean.size() == x.size()) {
     x = (x - mean).cwiseProduct(inv_std);
   }
 }
 
 void SequenceNormaliser::apply_rows(Eigen::MatrixXf& X) const {
-  if (kind == "l2") {
+  if (kind == Normalisation::l2) {
     for (Eigen::Index i = 0; i < X.rows(); ++i) {
       float nrm = X.row(i).norm();
       if (nrm > 1e-12f) X.row(i) /= nrm;
     }
-  } else if (kind == "zscore" && mean.size() == X.cols()) {
+  } else if (kind == Normalisation::zscore && mean.size() == X.cols()) {
     X = (X.rowwise() - mean.transpose()).array().rowwise() * inv_std.transpose().array();
   }
 }

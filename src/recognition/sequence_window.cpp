@@ -52,7 +52,7 @@ std::vector<Eigen::VectorXf> training_sequences(const FrameDescriptors& clip, co
   if (n == 0) return out;
   if (n < L) {
     out.push_back(interpolate_sequence(clip, L));
-  } else if (p.train_sampling == "sliding") {
+  } else if (p.train_sampling == Sampling::sliding) {
     const int stride = std::max(1, p.sliding_stride);
     // Windows spread evenly so that the clip's end is covered as well as its start.
     const int count = (n - L) / stride + 1;
@@ -62,9 +62,9 @@ std::vector<Eigen::VectorXf> training_sequences(const FrameDescriptors& clip, co
       for (int i = 0; i < L; ++i) idx[size_t(i)] = slack / 2 + k * stride + i;
       out.push_back(gather_sequence(clip, idx));
     }
-  } else if (p.train_sampling == "uniform") {
+  } else if (p.train_sampling == Sampling::uniform) {
     out.push_back(gather_sequence(clip, uniform_indices(n, L)));
-  } else if (p.train_sampling == "mixed") {
+  } else if (p.train_sampling == Sampling::mixed) {
     out.push_back(gather_sequence(clip, mixed_indices(n, L, p.mixed_span)));
   } else {
     out.push_back(gather_sequence(clip, window_indices(n, L)));
@@ -75,8 +75,8 @@ std::vector<Eigen::VectorXf> training_sequences(const FrameDescriptors& clip, co
 Eigen::VectorXf test_sequence(const FrameDescriptors& clip, const WindowParams& p) {
   const int n = int(clip.size()), L = p.length;
   if (n < L) return interpolate_sequence(clip, L);
-  if (p.train_sampling == "uniform") return gather_sequence(clip, uniform_indices(n, L));
-  if (p.train_sampling == "mixed") return gather_sequence(clip, mixed_indices(n, L, p.mixed_span));
+  if (p.train_sampling == Sampling::uniform) return gather_sequence(clip, uniform_indices(n, L));
+  if (p.train_sampling == Sampling::mixed) return gather_sequence(clip, mixed_indices(n, L, p.mixed_span));
   return gather_sequence(clip, window_indices(n, L));
 }
 

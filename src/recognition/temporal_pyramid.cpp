@@ -5,12 +5,12 @@
 namespace actiond::recognition {
 
 int pooled_size(const WindowParams& w, int frame_dim) {
-  if (w.pooling != "pyramid") return frame_dim * w.length;
+  if (w.pooling != Pooling::pyramid) return frame_dim * w.length;
   return frame_dim * ((1 << std::max(1, w.pyramid_levels)) - 1);
 }
 
 void pool_sequence(const WindowParams& w, int d, const Eigen::VectorXf& seq, Eigen::VectorXf& out) {
-  if (w.pooling != "pyramid") {
+  if (w.pooling != Pooling::pyramid) {
     out = seq;
     return;
   }

@@ -113,7 +113,7 @@ Prediction classify_clip(const ActionModel& model, const FrameDescriptors& frame
   const WindowParams& w = model.window;
   std::vector<const FrameDescriptors*> views{&frames};
   views.insert(views.end(), turned.begin(), turned.end());
-  if (w.train_sampling == "sliding" && int(frames.size()) > w.length) {
+  if (w.train_sampling == Sampling::sliding && int(frames.size()) > w.length) {
     Prediction p;
     int n = 0;
     for (const FrameDescriptors* v : views)
@@ -164,8 +164,8 @@ constexpr uint32_t kFeaturesMagic = 0x31464441;  // "ADF1"
 // The descriptor section as one string, to check a features file against the config.
 std::string descriptor_key(const DescriptorParams& d) {
   char buf[200];
-  std::snprintf(buf, sizeof buf, "%s %dx%dx%d occ %d %.3f facing %s min %d %d", d.features.c_str(), d.nx, d.ny, d.nz,
-                int(d.occupancy), d.occupancy_weight, d.facing.c_str(), d.min_points, d.min_kinematic_points);
+  std::snprintf(buf, sizeof buf, "%s %dx%dx%d occ %d %.3f facing %s min %d %d", enum_name(d.features).data(), d.nx, d.ny, d.nz,
+                int(d.occupancy), d.occupancy_weight, enum_name(d.facing).data(), d.min_points, d.min_kinematic_points);
   std::string key = buf;
   // Only when set, so that features files written before the threshold existed still load.
   if (d.motion_threshold != 0) std::snprintf(buf, sizeof buf, " thr %.4f", d.motion_threshold), key += buf;

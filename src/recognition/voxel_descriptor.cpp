@@ -107,7 +107,7 @@ void VoxelDescriptor::reserve(size_t points) {
   oct_idx_.reserve(points), oct_code_.reserve(points), scratch_.reserve(points);
   const size_t nc = size_t(params_.nx) * size_t(params_.ny) * size_t(params_.nz);
   start_.reserve(nc + 1), fill_.reserve(nc + 1);
-  if (params_.features == "dmm") maps_.reserve(points);
+  if (params_.features == Features::dmm) maps_.reserve(points);
 }
 
 bool VoxelDescriptor::compute(const flow::FlowCloud& cloud, float* out) {
@@ -138,7 +138,7 @@ bool VoxelDescriptor::compute(const flow::FlowCloud& cloud, float* out) {
 
   // Facing (see the header): horizontal principal axes, sign from the visible bulge.
   Eigen::Vector2f fwd(0.f, 1.f);
-  if (params_.facing == "cloud") {
+  if (params_.facing == Facing::cloud) {
     double sxx = 0, sxy = 0, syy = 0;
     for (const auto& q : p_) {
       double dx = q.x() - cx, dy = q.y() - cy;
@@ -177,7 +177,7 @@ bool VoxelDescriptor::compute(const flow::FlowCloud& cloud, float* out) {
     const float a = float(params_.turn_deg * M_PI / 180), c = std::cos(a), s = std::sin(a);
     fwd = Eigen::Vector2f(c * fwd.x() - s * fwd.y(), s * fwd.x() + c * fwd.y());
   }
-  if (params_.features == "dmm") return maps_.compute(cloud, fwd, out);
+  if (params_.features == Features::dmm) return maps_.compute(cloud, fwd, out);
   // Person frame: x lateral = forward x up, y forward, z up.
   const Eigen::Vector2f lat(fwd.y(), -fwd.x());
   float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin, ax = 0, ay = 0;
@@ -219,11 +219,11 @@ bool VoxelDescriptor::compute(const flow::FlowCloud& cloud, float* out) {
     float* o = out + size_t(c) * vpc;
     if (params_.occupancy) out[nc * vpc + c] = float(params_.occupancy_weight * (last - first) / n);
     if (first == last) continue;
-    if (params_.features == "kinematic") {
+    if (params_.features == Features::kinematic) {
       int iz = c / (params_.nx * params_.ny), iy = (c / params_.nx) % params_.ny, ix = c % params_.nx;
       Eigen::Vector3f clo = lo + Eigen::Vector3f(ix, iy, iz).cwiseProduct(cell_size);
       cell_kinematics(first, last, clo, cell_size, o);
-    } else if (params_.features == "median") {
+    } else if (params_.features == Features::median) {
       auto& s = scratch_;
       for (int a = 0; a < 3; ++a) {
         s.clear();

@@ -54,10 +54,10 @@ TEST_CASE("the shipped config file loads and changes nothing") {
 TEST_CASE("the MSR Action3D setting (config/msr3d.toml) loads and sets what the README measured") {
   Config c = load_config((test::source_dir() / "config/msr3d.toml").string());
   const auto& r = c.recognition;
-  CHECK(r.descriptor.features == "dmm");
-  CHECK(r.window.pooling == "hog");
-  CHECK(r.window.pyramid_split == "energy");
-  CHECK(r.classifier.type == "kelm");
+  CHECK(r.descriptor.features == recognition::Features::dmm);
+  CHECK(r.window.pooling == recognition::Pooling::hog);
+  CHECK(r.window.pyramid_split == recognition::PyramidSplit::energy);
+  CHECK(r.classifier.type == recognition::ClassifierType::kelm);
   CHECK(r.classifier.augment_turn_deg == 15.0);
   CHECK(c.perception.voxel.flow_leaf == doctest::Approx(0.01));
   CHECK(c.tracking.confirm_hits == Config{}.tracking.confirm_hits);  // the rest: defaults
@@ -65,7 +65,7 @@ TEST_CASE("the MSR Action3D setting (config/msr3d.toml) loads and sets what the 
 
 namespace {
 // The shipped model of a config fits that config.
-void check_shipped_model(const Config& c, const std::string& name, const std::string& type) {
+void check_shipped_model(const Config& c, const std::string& name, recognition::ClassifierType type) {
   const auto model_path = test::source_dir() / "models" / name;
   if (!std::filesystem::exists(model_path)) {
     MESSAGE("SKIP: " << model_path.string() << " is absent");
@@ -82,36 +82,36 @@ void check_shipped_model(const Config& c, const std::string& name, const std::st
 TEST_CASE("the defaults are the continuous DMM setting the README measured, and the default model fits them") {
   const Config c;
   const auto& r = c.recognition;
-  CHECK(r.descriptor.features == "dmm");
+  CHECK(r.descriptor.features == recognition::Features::dmm);
   CHECK(r.window.length == 12);
-  CHECK(r.window.train_sampling == "sliding");
-  CHECK(r.window.pooling == "hog");
-  CHECK(r.classifier.type == "kelm");
+  CHECK(r.window.train_sampling == recognition::Sampling::sliding);
+  CHECK(r.window.pooling == recognition::Pooling::hog);
+  CHECK(r.classifier.type == recognition::ClassifierType::kelm);
   // agree 20, release 25, speed-based locomotion since 2026-12-21 (docs/recognition.md)
   CHECK(r.segmenter.agree_frames == 20);
   CHECK(r.segmenter.release_frames == 25);
-  CHECK(r.segmenter.locomotion_cue == "speed");
-  CHECK(r.segmenter.label_time == "window");
-  CHECK(r.segmenter.start_from == "gap");
+  CHECK(r.segmenter.locomotion_cue == recognition::LocomotionCue::speed);
+  CHECK(r.segmenter.label_time == recognition::LabelTime::window);
+  CHECK(r.segmenter.start_from == recognition::StartFrom::gap);
   CHECK(c.general.model.empty());  // the default model: models/scenes-dmm.model (test_model_locator)
-  check_shipped_model(c, "scenes-dmm.model", "kelm");
+  check_shipped_model(c, "scenes-dmm.model", recognition::ClassifierType::kelm);
 }
 
 TEST_CASE("the thesis's flow setting (config/thesis6.toml) loads, and its shipped model fits it") {
   const Config c = load_config((test::source_dir() / "config/thesis6.toml").string());
   const auto& r = c.recognition;
-  CHECK(r.descriptor.features == "mean");
+  CHECK(r.descriptor.features == recognition::Features::mean);
   CHECK(r.descriptor.nx * r.descriptor.ny * r.descriptor.nz == 36);
   CHECK(r.window.length == 10);
-  CHECK(r.window.pooling == "concat");
-  CHECK(r.classifier.type == "knn");
+  CHECK(r.window.pooling == recognition::Pooling::concat);
+  CHECK(r.classifier.type == recognition::ClassifierType::knn);
   CHECK(r.segmenter.agree_frames == 16);
-  CHECK(r.segmenter.start_from == "run");
+  CHECK(r.segmenter.start_from == recognition::StartFrom::run);
   CHECK(c.perception.voxel.flow_leaf == Config{}.perception.voxel.flow_leaf);  // the rest: defaults
   CHECK(r.descriptor == test::thesis_descriptor());  // what the recognition tests call the thesis setting
   CHECK(r.window == test::thesis_window());
   CHECK(c.general.model == "thesis6.model");  // the shipped model, found by name
-  check_shipped_model(c, "thesis6.model", "knn");
+  check_shipped_model(c, "thesis6.model", recognition::ClassifierType::knn);
 }
 
 TEST_CASE("the demo (config/demo.toml) recognises with the defaults and serves on loopback") {
@@ -139,7 +139,7 @@ TEST_CASE("a command-line override SECTION.KEY=VALUE: numbers and booleans as TO
   t.load_override("recognition.classifier.type=lda");
   t.load_override("recognition.descriptor.occupancy=false");
   CHECK(c.source.fps == 15);
-  CHECK(c.recognition.classifier.type == "lda");
+  CHECK(c.recognition.classifier.type == recognition::ClassifierType::lda);
   CHECK_FALSE(c.recognition.descriptor.occupancy);
   CHECK_THROWS_WITH_AS(t.load_override("fps15"), doctest::Contains("expected SECTION.KEY=VALUE (or KEY=VALUE for a top-level key)"), InputError);
   CHECK_THROWS_WITH_AS(t.load_override("recognition.classifier.type=sneeze"), doctest::Contains("--set"), InputError);
@@ -151,6 +151,12 @@ TEST_CASE("unknown keys, wrong types and out-of-range values name file, line and
   CHECK(load_error("[source]\nfps = 1000\n").find("test.toml:2: source.fps: 1000 is out of range [1, 120]") != std::string::npos);
   CHECK(load_error("[sorce]\nfps = 1\n").find("test.toml:1: sorce: unknown") != std::string::npos);
   CHECK(load_error("log_level = \"loud\"\n").find("'loud' is not one of trace") != std::string::npos);
+  // A recognition choice is an enum in the code and its name in the file.
+  CHECK(load_error("[recognition.classifier]\ntype = \"sneeze\"\n") ==
+        "invalid configuration:\n  test.toml:2: recognition.classifier.type: 'sneeze' is not one of nn, knn, gmm, lda, "
+        "crc, svm, kelm");
+  CHECK(load_error("[recognition.window]\npooling = 3\n").find("recognition.window.pooling: expected a string, got an integer") !=
+        std::string::npos);
   CHECK(load_error("[source\n").find("test.toml:1:") != std::string::npos);
 }
 
@@ -173,7 +179,7 @@ TEST_CASE("the daemon's configuration: the file, then --set in order, then --inp
   run.input = "synth:people=3,seconds=60";
   run.log_level = "debug";
   const Config c = effective_config(run);
-  CHECK(c.recognition.descriptor.features == "mean");  // from the file
+  CHECK(c.recognition.descriptor.features == recognition::Features::mean);  // from the file
   CHECK(c.recognition.segmenter.agree_frames == 18);   // the last --set wins
   CHECK(c.service.listen == "127.0.0.1:9000");
   CHECK(c.general.input == "synth:people=3,seconds=60");

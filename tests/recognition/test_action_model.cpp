@@ -15,7 +15,7 @@ using namespace actiond::recognition;
 
 namespace {
 
-ActionModel small_model(const std::string& type, const std::string& metric = "euclidean") {
+ActionModel small_model(ClassifierType type, Metric metric = Metric::euclidean) {
   ActionModel m;
   m.descriptor = test::thesis_descriptor();
   m.window = test::thesis_window();
@@ -43,11 +43,11 @@ ActionModel small_model(const std::string& type, const std::string& metric = "eu
 
 TEST_CASE("a model file round-trips: the loaded model predicts exactly as the saved one") {
   auto dir = test::scratch_dir("action_model");
-  for (auto [type, metric] : std::vector<std::pair<std::string, std::string>>{
-           {"nn", "euclidean"}, {"knn", "mahalanobis"}, {"gmm", "euclidean"}}) {
+  for (auto [type, metric] : std::vector<std::pair<ClassifierType, Metric>>{
+           {ClassifierType::nn, Metric::euclidean}, {ClassifierType::knn, Metric::mahalanobis}, {ClassifierType::gmm, Metric::euclidean}}) {
     ActionModel m = small_model(type, metric);
     CHECK(m.sequence_size() == 48);
-    auto path = (dir / (type + ".model")).string();
+    auto path = (dir / (std::string(enum_name(type)) + ".model")).string();
     m.save(path);
     ActionModel back = ActionModel::load(path);
     CHECK(back.classes == m.classes);
@@ -104,36 +104,36 @@ TEST_CASE("every descriptor, window and classifier setting comes back from the m
   ActionModel m;
   DescriptorParams& d = m.descriptor;
   d.nx = 2, d.ny = 3, d.nz = 2;
-  d.features = "kinematic";
+  d.features = Features::kinematic;
   d.occupancy = true;
   d.occupancy_weight = 0.75;
-  d.facing = "cloud";
+  d.facing = Facing::cloud;
   d.min_points = 11;
   d.min_kinematic_points = 7;
   d.motion_threshold = 0.125;
   // turn_deg is not a model setting: a model's descriptor is the camera's view (params.hpp).
   WindowParams& w = m.window;
   w.length = 4;
-  w.train_sampling = "mixed";
+  w.train_sampling = Sampling::mixed;
   w.mixed_span = 3;
   w.sliding_stride = 5;
-  w.normalisation = "l2";
-  w.pooling = "pyramid";  // hog's settings below are saved and loaded all the same
+  w.normalisation = Normalisation::l2;
+  w.pooling = Pooling::pyramid;  // hog's settings below are saved and loaded all the same
   w.pyramid_levels = 2;
   w.hog_cells = 4;
   w.hog_bins = 5;
-  w.hog_crop = "box";
-  w.pyramid_split = "frames";
+  w.hog_crop = HogCrop::box;
+  w.pyramid_split = PyramidSplit::frames;
   w.hog_profile = true;
   ClassifierParams& c = m.classifier_params;
-  c.type = "gmm";
-  c.metric = "mahalanobis";
+  c.type = ClassifierType::gmm;
+  c.metric = Metric::mahalanobis;
   c.k = 3;
   c.pca_variance = 0.9;
   c.pca_max_components = 6;
   c.mahalanobis_shrinkage = 0.3;
   c.gmm_components = 1;
-  c.gmm_covariance = "full";
+  c.gmm_covariance = Covariance::full;
   c.gmm_regularisation = 0.05;
   c.gmm_iterations = 7;
   c.seed = 9;
@@ -142,7 +142,7 @@ TEST_CASE("every descriptor, window and classifier setting comes back from the m
   c.svm_iterations = 30;
   c.kelm_c = 10;
   c.kelm_gamma = 0.5;
-  c.kelm_kernel = "blocks";
+  c.kelm_kernel = KelmKernel::blocks;
   c.kelm_block_components = 8;
   c.augment_turn_deg = 10;
   c.test_turns = true;
@@ -180,7 +180,7 @@ TEST_CASE("every descriptor, window and classifier setting comes back from the m
 TEST_CASE("loading a broken model file gives a clear error") {
   auto dir = test::scratch_dir("action_model_errors");
   auto path = (dir / "m.model").string();
-  small_model("nn").save(path);
+  small_model(ClassifierType::nn).save(path);
   std::string bytes;
   {
     std::ifstream f(path, std::ios::binary);
@@ -209,7 +209,7 @@ TEST_CASE("loading a broken model file gives a clear error") {
 TEST_CASE("a JSON model file (the format before CBOR) still loads and predicts as the CBOR one") {
   auto dir = test::scratch_dir("action_model_json");
   const auto cbor = (dir / "m.model").string(), text = (dir / "old.model").string();
-  ActionModel m = small_model("nn");
+  ActionModel m = small_model(ClassifierType::nn);
   m.save(cbor);
   nlohmann::json j = read_model_json(cbor);
   blocks_to_arrays(j);
@@ -227,12 +227,12 @@ TEST_CASE("a JSON model file (the format before CBOR) still loads and predicts a
 }
 
 TEST_CASE("a model that does not fit the config is refused, naming each key") {
-  ActionModel m = small_model("nn");
+  ActionModel m = small_model(ClassifierType::nn);
   RecognitionParams p;
   p.descriptor = m.descriptor;
   p.window = m.window;
   CHECK_NOTHROW(m.check_fits(p, "m.model"));
-  p.window.train_sampling = "uniform";  // training-only: not compared
+  p.window.train_sampling = Sampling::uniform;  // training-only: not compared
   CHECK_NOTHROW(m.check_fits(p, "m.model"));
   p.descriptor.nx = 5;
   p.window.length = 10;
@@ -243,7 +243,7 @@ TEST_CASE("a model that does not fit the config is refused, naming each key") {
 }
 
 TEST_CASE("test_turns: the model records it, and a prediction over views is the mean of the views' scores") {
-  ActionModel m = small_model("knn");
+  ActionModel m = small_model(ClassifierType::knn);
   m.classifier_params.augment_turn_deg = 15, m.classifier_params.test_turns = true;
   auto path = (test::scratch_dir("action_model") / "turns.model").string();
   m.save(path);
@@ -271,7 +271,7 @@ TEST_CASE("test_turns: the model records it, and a prediction over views is the 
 }
 
 TEST_CASE("a batch of windows (the tracks of a frame, each from several views) predicts as each window alone") {
-  for (const std::string type : {"kelm", "knn"}) {
+  for (ClassifierType type : {ClassifierType::kelm, ClassifierType::knn}) {
     ActionModel m = small_model(type);
     SplitMix64 rng(4);
     std::vector<Eigen::VectorXf> seqs;

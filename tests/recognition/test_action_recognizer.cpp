@@ -22,7 +22,7 @@ std::shared_ptr<ActionModel> train_model(const RecognitionParams& params,
 
 TEST_CASE("two people at once: each track gets its own action, and an ended track ends its action") {
   RecognitionParams params = test::thesis_params();
-  params.segmenter.fusion = "off";
+  params.segmenter.fusion = Fusion::off;
   auto model = train_model(params);
   ActionRecognizer rec(params, model);
   std::vector<ActionEvent> events;
@@ -68,7 +68,7 @@ TEST_CASE("two people at once: each track gets its own action, and an ended trac
 
 TEST_CASE("fusion: centroid speed decides locomotion, a still centroid vetoes it") {
   RecognitionParams params = test::thesis_params();
-  params.segmenter.fusion = "locomotion";
+  params.segmenter.fusion = Fusion::locomotion;
   auto model = train_model(params);
   ActionRecognizer rec(params, model);
   std::vector<ActionEvent> events;
@@ -99,9 +99,9 @@ TEST_CASE("fusion: centroid speed decides locomotion, a still centroid vetoes it
 TEST_CASE("fusion locomotion_cue speed: a walker whose centroid bobs is walking, whatever the cues' label") {
   // The centroid moves at 4 km/h and bobs 10 cm at 1 Hz: the cues' vertical-velocity rules
   // call it crouching / standing_up, so with locomotion_cue = label the waving flow wins.
-  auto walking_frames = [](const std::string& cue) {
+  auto walking_frames = [](LocomotionCue cue) {
     RecognitionParams params = test::thesis_params();
-    params.segmenter.fusion = "locomotion";
+    params.segmenter.fusion = Fusion::locomotion;
     params.segmenter.locomotion_cue = cue;
     ActionRecognizer rec(params, train_model(params));
     std::vector<ActionEvent> events;
@@ -117,13 +117,13 @@ TEST_CASE("fusion locomotion_cue speed: a walker whose centroid bobs is walking,
     }
     return walking;
   };
-  CHECK(walking_frames("speed") == 30);
-  CHECK(walking_frames("label") < 15);
+  CHECK(walking_frames(LocomotionCue::speed) == 30);
+  CHECK(walking_frames(LocomotionCue::label) < 15);
 }
 
 TEST_CASE("fusion posture: the vertical velocity decides between sitting_down and getting_up") {
   RecognitionParams params = test::thesis_params();
-  params.segmenter.fusion = "posture";
+  params.segmenter.fusion = Fusion::posture;
   // A model whose "getting_up" class is the arm motion: the classifier says getting_up here.
   auto model = train_model(params, {"sitting_down", "getting_up", "walking"});
   for (float vz : {-0.3f, 0.3f}) {
@@ -144,7 +144,7 @@ TEST_CASE("fusion posture: the vertical velocity decides between sitting_down an
 TEST_CASE("score smoothing: the label follows a change of motion later, but it follows") {
   auto first_standing = [](double smoothing_s) {
     RecognitionParams params = test::thesis_params();
-    params.segmenter.fusion = "off";
+    params.segmenter.fusion = Fusion::off;
     params.segmenter.smoothing_s = smoothing_s;
     ActionRecognizer rec(params, train_model(params));
     std::vector<ActionEvent> events;
@@ -179,7 +179,7 @@ TEST_CASE("without a model the global cues drive the segments") {
 
 TEST_CASE("a transition class is no action: it never starts a segment and ends the current one") {
   RecognitionParams params = test::thesis_params();
-  params.segmenter.fusion = "off";
+  params.segmenter.fusion = Fusion::off;
   // The arm motion is the transition class here.
   auto model = train_model(params, {"standing", kTransitionClass, "walking"});
   ActionRecognizer rec(params, model);
@@ -201,7 +201,7 @@ TEST_CASE("a transition class is no action: it never starts a segment and ends t
 
 TEST_CASE("fusion state: a still seated person keeps the last vertical motion; one standing tall does neither") {
   RecognitionParams params = test::thesis_params();
-  params.segmenter.fusion = "state";
+  params.segmenter.fusion = Fusion::state;
   // The arm motion is "getting_up" to this model: the classifier says getting_up throughout.
   auto model = train_model(params, {"sitting_down", "getting_up", "standing"});
   auto run = [&](bool sit_first) {
@@ -228,9 +228,9 @@ TEST_CASE("fusion state: a still seated person keeps the last vertical motion; o
 
 TEST_CASE("a window's label dates its segment at the middle of the window, not at the newest frame") {
   RecognitionParams params = test::thesis_params();
-  params.segmenter.fusion = "off";
+  params.segmenter.fusion = Fusion::off;
   auto model = train_model(params);
-  auto first_start = [&](const std::string& when) {
+  auto first_start = [&](LabelTime when) {
     RecognitionParams p = params;
     p.segmenter.label_time = when;
     ActionRecognizer rec(p, model);
@@ -245,7 +245,7 @@ TEST_CASE("a window's label dates its segment at the middle of the window, not a
     CHECK(events[0].type == "action_started");
     return events[0];
   };
-  const ActionEvent window = first_start("window"), frame = first_start("frame");
+  const ActionEvent window = first_start(LabelTime::window), frame = first_start(LabelTime::frame);
   // The same labels: emitted on the same frame, but dated half a window (of frames 1/30 s apart) earlier.
   CHECK(window.t == doctest::Approx(frame.t));
   CHECK(frame.start_t - window.start_t == doctest::Approx((params.window.length - 1) / 60.0));

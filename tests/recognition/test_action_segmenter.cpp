@@ -7,7 +7,7 @@ using namespace actiond::recognition;
 TEST_CASE("segments start after N agreeing confident frames and end on a change or a lapse") {
   SegmenterParams p;
   p.agree_frames = 3, p.min_confidence = 0.5, p.release_frames = 4;
-  p.start_from = "run";  // the segment starts at its first agreeing frame (the other starts: below)
+  p.start_from = StartFrom::run;  // the segment starts at its first agreeing frame (the other starts: below)
   ActionSegmenter s(p);
   std::vector<SegmentEvent> ev;
   const double dt = 0.1;
@@ -67,7 +67,7 @@ TEST_CASE("label times: segments start and end when the labels say, events are e
 TEST_CASE("start_from: a segment may start where its label became the best class, or across the unlabelled frames before") {
   // Frames (0.1 s apart): 0-2 class 1 (a segment), 3-6 no label (between two actions), 7-8 class 0
   // unconfident, 9-11 class 0 confident: class 0 starts at frame 11.
-  auto start_of_class0 = [](const std::string& from) {
+  auto start_of_class0 = [](StartFrom from) {
     SegmenterParams p;
     p.agree_frames = 3, p.min_confidence = 0.5, p.release_frames = 2, p.start_from = from;
     ActionSegmenter s(p);
@@ -81,13 +81,13 @@ TEST_CASE("start_from: a segment may start where its label became the best class
     CHECK(ev[2].t == doctest::Approx(1.1));
     return ev[2].start_t;
   };
-  CHECK(start_of_class0("run") == doctest::Approx(0.9));     // the first agreeing frame
-  CHECK(start_of_class0("argmax") == doctest::Approx(0.7));  // the first frame it was the best class
-  CHECK(start_of_class0("gap") == doctest::Approx(0.3));     // and the unlabelled frames before it
+  CHECK(start_of_class0(StartFrom::run) == doctest::Approx(0.9));     // the first agreeing frame
+  CHECK(start_of_class0(StartFrom::argmax) == doctest::Approx(0.7));  // the first frame it was the best class
+  CHECK(start_of_class0(StartFrom::gap) == doctest::Approx(0.3));     // and the unlabelled frames before it
 
   // Never before the previous segment's end: class 0 right after class 1, across no gap.
   SegmenterParams p;
-  p.agree_frames = 2, p.min_confidence = 0.5, p.release_frames = 5, p.start_from = "gap";
+  p.agree_frames = 2, p.min_confidence = 0.5, p.release_frames = 5, p.start_from = StartFrom::gap;
   ActionSegmenter s(p);
   std::vector<SegmentEvent> ev;
   const int labels[] = {1, 1, 1, 0, 0};

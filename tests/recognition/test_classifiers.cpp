@@ -71,7 +71,7 @@ double accuracy(const Classifier& clf, const Blobs& test) {
 
 TEST_CASE("nearest neighbour, k-NN and a Gaussian mixture separate well separated classes") {
   Blobs train = blobs(4, 40, 6, 0.2f, 1.f, 1), test = blobs(4, 40, 6, 0.2f, 1.f, 2);
-  NearestNeighbourClassifier nn(1, "euclidean", 0.2), knn(5, "euclidean", 0.2), mah(1, "mahalanobis", 0.2);
+  NearestNeighbourClassifier nn(1, Metric::euclidean, 0.2), knn(5, Metric::euclidean, 0.2), mah(1, Metric::mahalanobis, 0.2);
   ClassifierParams gp;
   gp.gmm_components = 2;
   GaussianMixtureClassifier gmm(gp);
@@ -87,7 +87,7 @@ TEST_CASE("nearest neighbour, k-NN and a Gaussian mixture separate well separate
 
 TEST_CASE("Mahalanobis discounts a high-variance nuisance dimension that fools Euclidean") {
   Blobs train = blobs(3, 60, 10, 0.3f, 15.f, 3), test = blobs(3, 60, 10, 0.3f, 15.f, 4);
-  NearestNeighbourClassifier euc(1, "euclidean", 0.0), mah(1, "mahalanobis", 0.05);
+  NearestNeighbourClassifier euc(1, Metric::euclidean, 0.0), mah(1, Metric::mahalanobis, 0.05);
   euc.fit(train.X, train.y, 3);
   mah.fit(train.X, train.y, 3);
   double ae = accuracy(euc, test), am = accuracy(mah, test);
@@ -120,7 +120,7 @@ TEST_CASE("a mixture of two Gaussians per class models a two-cluster class; one 
   // One diagonal Gaussian per class cannot tell two_cluster_classes apart.
   SplitMix64 rng(7);
   Blobs train = two_cluster_classes(50, rng), test = two_cluster_classes(50, rng);
-  for (const char* cov : {"diagonal", "full"}) {
+  for (Covariance cov : {Covariance::diagonal, Covariance::full}) {
     ClassifierParams p2, p1;
     p2.gmm_components = 2, p1.gmm_components = 1;
     p2.gmm_covariance = p1.gmm_covariance = cov;
@@ -128,7 +128,7 @@ TEST_CASE("a mixture of two Gaussians per class models a two-cluster class; one 
     g2.fit(train.X, train.y, 2);
     g1.fit(train.X, train.y, 2);
     CHECK(accuracy(g2, test) >= 0.97);
-    if (std::string(cov) == "diagonal") CHECK(accuracy(g1, test) < 0.8);
+    if (cov == Covariance::diagonal) CHECK(accuracy(g1, test) < 0.8);
   }
 }
 

@@ -32,7 +32,7 @@ TEST_CASE("centroid speed rules of thesis 4.2, independent of the frame rate") {
   }
   // Backward search in frames gives the same at a fixed rate.
   GlobalCuesParams frames;
-  frames.velocity_search = "frames";
+  frames.velocity_search = VelocitySearch::frames;
   frames.back_frames = 5;
   CHECK(run(30, 2, {1.0f, 0, 0}, 1.75f, 0, frames) == "walking");
 }

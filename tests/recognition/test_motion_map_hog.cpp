@@ -27,14 +27,14 @@ namespace {
 // Front 8 x 10, side 4 x 10, top 8 x 4: 80 + 40 + 32 = 152 values per frame.
 DescriptorParams small_dmm() {
   DescriptorParams p;
-  p.features = "dmm", p.nx = 8, p.ny = 4, p.nz = 10, p.facing = "none", p.occupancy = false;
+  p.features = Features::dmm, p.nx = 8, p.ny = 4, p.nz = 10, p.facing = Facing::none, p.occupancy = false;
   return p;
 }
 
-WindowParams hog_window(int length, int cells, int bins, const std::string& crop = "motion") {
+WindowParams hog_window(int length, int cells, int bins, HogCrop crop = HogCrop::motion) {
   WindowParams w;
-  w.length = length, w.pooling = "hog", w.pyramid_levels = 1, w.hog_cells = cells, w.hog_bins = bins, w.hog_crop = crop;
-  w.pyramid_split = "frames";
+  w.length = length, w.pooling = Pooling::hog, w.pyramid_levels = 1, w.hog_cells = cells, w.hog_bins = bins, w.hog_crop = crop;
+  w.pyramid_split = PyramidSplit::frames;
   return w;
 }
 
@@ -70,7 +70,7 @@ TEST_CASE("dmm-hog: size, normalised maps, and the crop makes it invariant to wh
   CHECK(a.tail(32).norm() == 0.f);  // no motion in the side and top maps
   CHECK((a - b).norm() < 1e-5f);
   // Without the crop the cells see the patch at another place.
-  MotionMapHog box(small_dmm(), hog_window(5, 2, 4, "box"));
+  MotionMapHog box(small_dmm(), hog_window(5, 2, 4, HogCrop::box));
   box.pool(front_patch(5, 1, 2, 3, 4), a);
   box.pool(front_patch(5, 4, 5, 3, 4), b);
   CHECK((a - b).norm() > 0.1f);
@@ -78,7 +78,7 @@ TEST_CASE("dmm-hog: size, normalised maps, and the crop makes it invariant to wh
 
 TEST_CASE("dmm-hog: a vertical edge votes for the horizontal gradient; bins 0 keeps the cells' means") {
   // Motion on the left half of the front map only: the gradient at the edge is along x.
-  WindowParams w = hog_window(2, 1, 4, "box");
+  WindowParams w = hog_window(2, 1, 4, HogCrop::box);
   MotionMapHog hog(small_dmm(), w);
   Eigen::VectorXf seq = front_patch(2, 0, 0, 4, 10), out;
   hog.pool(seq, out);
@@ -162,10 +162,10 @@ TEST_CASE("dmm-hog: an energy split gives a level's parts equal shares of the mo
           if (f - first < 2 ? x < 4 : y < 5) seq(f * 152 + y * 8 + x) = 0.5f;  // left half first, then the bottom
     return seq;
   };
-  WindowParams w = hog_window(12, 2, 4, "box");
+  WindowParams w = hog_window(12, 2, 4, HogCrop::box);
   w.pyramid_levels = 2;
   MotionMapHog frames(small_dmm(), w);
-  w.pyramid_split = "energy";
+  w.pyramid_split = PyramidSplit::energy;
   MotionMapHog energy(small_dmm(), w);
   Eigen::VectorXf a, b, c, d;
   frames.pool(late(8), a), frames.pool(late(0), b);
@@ -184,7 +184,7 @@ TEST_CASE("dmm-hog: the motion profile holds each part's view shares and frame s
   Eigen::VectorXf seq = Eigen::VectorXf::Zero(12 * 152);
   for (int f = 0; f < 12; ++f)
     for (int k = 0; k < 10; ++k) seq(f * 152 + (f < 6 ? 0 : 80) + 2 * k) = 0.5f;
-  WindowParams w = hog_window(12, 2, 4, "box");
+  WindowParams w = hog_window(12, 2, 4, HogCrop::box);
   w.pyramid_levels = 2;
   MotionMapHog plain(small_dmm(), w);
   w.hog_profile = true;
@@ -261,8 +261,8 @@ TEST_CASE("a dmm-hog model with svm round-trips, checks the hog settings, and ru
   RecognitionParams params;
   params.descriptor = small_dmm();
   params.window = hog_window(16, 3, 6);
-  params.classifier.type = "svm";
-  params.segmenter.fusion = "off";
+  params.classifier.type = ClassifierType::svm;
+  params.segmenter.fusion = Fusion::off;
   const test::SyntheticModelSpec spec = still_and_wave(50);
   std::vector<Eigen::VectorXf> seqs;
   auto model = test::synthetic_model(params, spec, &seqs);
@@ -306,8 +306,8 @@ TEST_CASE("a dmm-hog model with the profile and the kelm block kernel round-trip
   params.descriptor = small_dmm();
   params.window = hog_window(16, 3, 6);
   params.window.pyramid_levels = 2, params.window.hog_profile = true;
-  params.classifier.type = "kelm", params.classifier.kelm_kernel = "blocks", params.classifier.kelm_block_components = 12;
-  params.segmenter.fusion = "off";
+  params.classifier.type = ClassifierType::kelm, params.classifier.kelm_kernel = KelmKernel::blocks, params.classifier.kelm_block_components = 12;
+  params.segmenter.fusion = Fusion::off;
   const test::SyntheticModelSpec spec = still_and_wave(40);
   std::vector<Eigen::VectorXf> seqs;
   // A PCA of the whole vector would mix the blocks: refused, naming the key.
@@ -320,7 +320,7 @@ TEST_CASE("a dmm-hog model with the profile and the kelm block kernel round-trip
   model->save(path);
   ActionModel back = ActionModel::load(path);
   CHECK(back.window.hog_profile);
-  CHECK(back.classifier_params.kelm_kernel == "blocks");
+  CHECK(back.classifier_params.kelm_kernel == KelmKernel::blocks);
   Prediction a, b;
   for (size_t i = 0; i < seqs.size(); ++i) {
     model->predict(seqs[i], a), back.predict(seqs[i], b);

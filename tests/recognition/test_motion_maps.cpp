@@ -20,7 +20,7 @@ namespace {
 
 DescriptorParams dmm_params(bool occupancy) {
   DescriptorParams p;
-  p.features = "dmm", p.nx = 12, p.ny = 8, p.nz = 16, p.facing = "none", p.occupancy = occupancy;
+  p.features = Features::dmm, p.nx = 12, p.ny = 8, p.nz = 16, p.facing = Facing::none, p.occupancy = occupancy;
   return p;
 }
 
@@ -63,7 +63,7 @@ TEST_CASE("dmm: a waving arm moves cells at arm height, not at the legs") {
 
 TEST_CASE("temporal pyramid: level means over the whole window, its halves and quarters") {
   WindowParams w;
-  w.length = 8, w.pooling = "pyramid", w.pyramid_levels = 3;
+  w.length = 8, w.pooling = Pooling::pyramid, w.pyramid_levels = 3;
   CHECK(pooled_size(w, 2) == 14);
   Eigen::VectorXf seq(16), out;
   for (int f = 0; f < 8; ++f) seq(2 * f) = float(f), seq(2 * f + 1) = 1.f;
@@ -81,7 +81,7 @@ TEST_CASE("temporal pyramid: level means over the whole window, its halves and q
   pool_sequence(w, 2, s3, out);
   CHECK(out.allFinite());
   CHECK(out(0) == doctest::Approx(3.f));
-  w.pooling = "concat";
+  w.pooling = Pooling::concat;
   CHECK(pooled_size(w, 2) == 6);
   pool_sequence(w, 2, s3, out);
   CHECK(out == s3);
@@ -137,8 +137,8 @@ TEST_CASE("a pyramid-pooled dmm model with crc round-trips and checks pooling ag
   ActionModel m;
   m.descriptor = dmm_params(false);
   m.descriptor.nx = 2, m.descriptor.ny = 2, m.descriptor.nz = 2;  // 4 + 4 + 4 = 12 per frame
-  m.window.length = 6, m.window.pooling = "pyramid", m.window.pyramid_levels = 2;
-  m.classifier_params.type = "crc";
+  m.window.length = 6, m.window.pooling = Pooling::pyramid, m.window.pyramid_levels = 2;
+  m.classifier_params.type = ClassifierType::crc;
   m.classifier_params.pca_variance = 0.99;
   m.classes = {"a", "b"};
   CHECK(m.sequence_size() == 72);
@@ -166,7 +166,7 @@ TEST_CASE("a pyramid-pooled dmm model with crc round-trips and checks pooling ag
   RecognitionParams p;
   p.descriptor = m.descriptor, p.window = m.window;
   CHECK_NOTHROW(m.check_fits(p, "dmm.model"));
-  p.window.pooling = "concat";
+  p.window.pooling = Pooling::concat;
   CHECK_THROWS_WITH_AS(m.check_fits(p, "dmm.model"), doctest::Contains("recognition.window.pooling: model pyramid, config concat"),
                        InputError);
 }
@@ -174,9 +174,9 @@ TEST_CASE("a pyramid-pooled dmm model with crc round-trips and checks pooling ag
 TEST_CASE("the recogniser runs a dmm model with pyramid pooling on its rolling window (nothing else to change)") {
   RecognitionParams params;
   params.descriptor = dmm_params(true);
-  params.window.length = 20, params.window.pooling = "pyramid";
-  params.classifier.type = "crc";
-  params.segmenter.fusion = "off";
+  params.window.length = 20, params.window.pooling = Pooling::pyramid;
+  params.classifier.type = ClassifierType::crc;
+  params.segmenter.fusion = Fusion::off;
   // 3 actors x still and wave (the shared trainer, facing and noise as PersonPose's defaults).
   test::SyntheticModelSpec spec;
   spec.classes = {"standing", "hand_waving"};

@@ -31,7 +31,7 @@ flow::FlowCloud waving(int f, uint64_t seed) {
 
 TEST_CASE("ActionRecognizer: no allocation per frame once grown, as people come and go") {
   // Both ways from scores to segments: the counters and the decoder (action_decoder.hpp).
-  for (const std::string decoder : {"counters", "hsmm"}) {
+  for (DecoderType decoder : {DecoderType::counters, DecoderType::hsmm}) {
   CAPTURE(decoder);
   RecognitionParams params;
   params.decoder.type = decoder;
@@ -77,13 +77,13 @@ TEST_CASE("ActionRecognizer: a dmm-hog model (lda; kelm with the block kernel) a
     CAPTURE(blocks);
     CAPTURE(turns);
     RecognitionParams params;
-    params.descriptor.features = "dmm", params.descriptor.facing = "none", params.descriptor.occupancy = false;
+    params.descriptor.features = Features::dmm, params.descriptor.facing = Facing::none, params.descriptor.occupancy = false;
     params.descriptor.nx = 18, params.descriptor.ny = 12, params.descriptor.nz = 24;
-    params.window.pooling = "hog", params.window.pyramid_levels = 2;
-    params.classifier.type = "lda";
+    params.window.pooling = Pooling::hog, params.window.pyramid_levels = 2;
+    params.classifier.type = ClassifierType::lda;
     if (blocks) {
       params.window.hog_profile = true;
-      params.classifier.type = "kelm", params.classifier.kelm_kernel = "blocks", params.classifier.pca_variance = 0;
+      params.classifier.type = ClassifierType::kelm, params.classifier.kelm_kernel = KelmKernel::blocks, params.classifier.pca_variance = 0;
       params.classifier.kelm_block_components = 16;
     }
     params.classifier.augment_turn_deg = turns ? 15.0 : 0.0, params.classifier.test_turns = turns;

@@ -33,14 +33,14 @@ TEST_CASE("Table 6.1 samplings of a long clip") {
   CHECK(m.front() == 20);
   CHECK(m.back() == 39);
   WindowParams p = actiond::test::thesis_window();
-  p.train_sampling = "sliding";
+  p.train_sampling = Sampling::sliding;
   p.sliding_stride = 2;
   auto seqs = training_sequences(ramp(20), p);
   CHECK(seqs.size() == 6);  // starts 0,2,...,10
   CHECK(seqs.front()(0) == 0.f);
   CHECK(seqs.back()(0) == 10.f);
   CHECK(seqs.back()(18) == 19.f);
-  p.train_sampling = "window";
+  p.train_sampling = Sampling::window;
   CHECK(test_sequence(ramp(20), p)(0) == 5.f);
 }
 
@@ -63,7 +63,7 @@ TEST_CASE("normalisation of the whole sequence") {
   Eigen::MatrixXf X(4, 3);
   X << 1, 10, 5, 2, 20, 5, 3, 30, 5, 4, 40, 5;
   SequenceNormaliser z;
-  z.kind = "zscore";
+  z.kind = Normalisation::zscore;
   z.fit(X);
   Eigen::MatrixXf Y = X;
   z.apply_rows(Y);
@@ -73,7 +73,7 @@ TEST_CASE("normalisation of the whole sequence") {
   Eigen::VectorXf v(3);
   v << 3, 4, 0;
   SequenceNormaliser l2;
-  l2.kind = "l2";
+  l2.kind = Normalisation::l2;
   l2.apply(v);
   CHECK(v(0) == doctest::Approx(0.6));
   CHECK(v(1) == doctest::Approx(0.8));

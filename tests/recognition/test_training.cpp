@@ -48,7 +48,7 @@ TEST_CASE("training mixes isolated clips and scene tracks; a clip is never class
   WindowParams w = actiond::test::thesis_window();
   w.length = 4, w.sliding_stride = 1;
   ClassifierParams cp;
-  cp.type = "nn", cp.pca_variance = 0;
+  cp.type = ClassifierType::nn, cp.pca_variance = 0;
   DescriptorParams d = actiond::test::thesis_descriptor();
   d.nx = d.ny = d.nz = 1, d.occupancy = false;  // 3 values a frame
   // Class 0 near 0, class 1 near 10; the scene's transition windows lie between.
@@ -79,7 +79,7 @@ TEST_CASE("training mixes isolated clips and scene tracks; a clip is never class
 
 TEST_CASE("training views: the descriptor turned by + and - the augmentation angle sees the person from beside the camera") {
   DescriptorParams d;
-  d.features = "dmm", d.nx = 12, d.ny = 8, d.nz = 16, d.facing = "none", d.occupancy = true;
+  d.features = Features::dmm, d.nx = 12, d.ny = 8, d.nz = 16, d.facing = Facing::none, d.occupancy = true;
   ClassifierParams c;
   CHECK(training_views(d, c).size() == 1);
   c.augment_turn_deg = 15;

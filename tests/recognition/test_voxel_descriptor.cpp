@@ -10,7 +10,7 @@ using namespace actiond;
 using namespace actiond::recognition;
 
 namespace {
-DescriptorParams grid(int nx, int ny, int nz, const std::string& features = "mean", const std::string& facing = "none") {
+DescriptorParams grid(int nx, int ny, int nz, Features features = Features::mean, Facing facing = Facing::none) {
   DescriptorParams p = test::thesis_descriptor();
   p.nx = nx, p.ny = ny, p.nz = nz, p.features = features, p.facing = facing;
   return p;
@@ -72,7 +72,7 @@ TEST_CASE("a waving arm moves only the arm's cells") {
   pose.motion = test::Motion::wave;
   pose.phase = 0.1f;
   auto cloud = test::make_person(pose);
-  VoxelDescriptor d(grid(3, 1, 4, "mean", "cloud"));
+  VoxelDescriptor d(grid(3, 1, 4, Features::mean, Facing::cloud));
   Eigen::VectorXf out;
   REQUIRE(d.compute(cloud, out));
   // Lateral x: the right arm (u > 0) is in column 2; legs in the bottom row are still.
@@ -87,7 +87,7 @@ TEST_CASE("a waving arm moves only the arm's cells") {
 }
 
 TEST_CASE("facing is estimated from the cloud and makes the descriptor view invariant") {
-  VoxelDescriptor d(grid(3, 3, 4, "mean", "cloud"));
+  VoxelDescriptor d(grid(3, 3, 4, Features::mean, Facing::cloud));
   Eigen::VectorXf ref, out;
   test::PersonPose pose;
   pose.motion = test::Motion::wave;
@@ -98,13 +98,13 @@ TEST_CASE("facing is estimated from the cloud and makes the descriptor view inva
   for (float yaw : {0.3f, 1.2f, 2.5f, -2.0f}) {
     pose.yaw = yaw;
     pose.position = {1.5f, -2.f};
-    VoxelDescriptor d2(grid(3, 3, 4, "mean", "cloud"));
+    VoxelDescriptor d2(grid(3, 3, 4, Features::mean, Facing::cloud));
     REQUIRE(d2.compute(test::make_person(pose, 5), out));
     CHECK(std::abs(std::remainder(d2.facing_yaw() - yaw, float(2 * M_PI))) < 0.2f);
     CHECK((out - ref).norm() < 0.1f * ref.norm());
   }
   // Without facing the same motions give different descriptors.
-  VoxelDescriptor fixed(grid(3, 3, 4, "mean", "none"));
+  VoxelDescriptor fixed(grid(3, 3, 4, Features::mean, Facing::none));
   Eigen::VectorXf a, b;
   pose.yaw = float(M_PI / 2);
   fixed.compute(test::make_person(pose, 5), a);
@@ -118,7 +118,7 @@ TEST_CASE("kinematic features: curl of a rotation and divergence of an expansion
   pose.solid = true;
   pose.points = 6000;
   pose.motion = test::Motion::rotate_body;  // omega = 2 rad/s about up: curl z = 4, div = 0
-  VoxelDescriptor d(grid(1, 1, 2, "kinematic"));
+  VoxelDescriptor d(grid(1, 1, 2, Features::kinematic));
   Eigen::VectorXf out;
   REQUIRE(d.compute(test::make_person(pose), out));
   CHECK(out.size() == 2 * 15 + 2);
@@ -149,7 +149,7 @@ TEST_CASE("median velocity ignores an outlier that moves the mean") {
     f.pvx.push_back(0), f.pvy.push_back(0), f.pvz.push_back(0), f.norm.push_back(v), f.defined.push_back(1);
   }
   Eigen::VectorXf med, mean;
-  VoxelDescriptor dm(grid(1, 1, 1, "median")), da(grid(1, 1, 1, "mean"));
+  VoxelDescriptor dm(grid(1, 1, 1, Features::median)), da(grid(1, 1, 1, Features::mean));
   REQUIRE(dm.compute(f, med));
   REQUIRE(da.compute(f, mean));
   CHECK(med(0) == doctest::Approx(1.0));

@@ -9,18 +9,18 @@ namespace actiond::test {
 
 inline recognition::DescriptorParams thesis_descriptor() {
   recognition::DescriptorParams d;
-  d.features = "mean";
+  d.features = recognition::Features::mean;
   d.nx = 3, d.ny = 3, d.nz = 4;
   d.occupancy = true;
-  d.facing = "cloud";
+  d.facing = recognition::Facing::cloud;
   return d;
 }
 
 inline recognition::WindowParams thesis_window() {
   recognition::WindowParams w;
   w.length = 10;
-  w.pooling = "concat";
-  w.pyramid_split = "frames";
+  w.pooling = recognition::Pooling::concat;
+  w.pyramid_split = recognition::PyramidSplit::frames;
   return w;
 }
 
@@ -28,11 +28,11 @@ inline recognition::RecognitionParams thesis_params() {
   recognition::RecognitionParams p;
   p.descriptor = thesis_descriptor();
   p.window = thesis_window();
-  p.classifier.type = "knn";
+  p.classifier.type = recognition::ClassifierType::knn;
   p.classifier.pca_max_components = 64;
   p.segmenter.agree_frames = 16;
-  p.segmenter.start_from = "run";
-  p.decoder.type = "counters";  // config/thesis6.toml: its figures were measured with the counters
+  p.segmenter.start_from = recognition::StartFrom::run;
+  p.decoder.type = recognition::DecoderType::counters;  // config/thesis6.toml: its figures were measured with the counters
   return p;
 }
 

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -88,18 +89,18 @@ int bench_recognition(const RecognitionArgs& a) {
 
   nlohmann::json report;
   report["train_sequences"] = train_n, report["points"] = points, report["frames"] = frames;
-  report["descriptor"] = dp.features + ":" + std::to_string(dp.nx) + "x" + std::to_string(dp.ny) + "x" + std::to_string(dp.nz);
-  report["facing"] = dp.facing;
-  report["window"] = wp.length, report["pooling"] = wp.pooling;
-  if (wp.pooling == "hog")
-    report["hog_cells"] = wp.hog_cells, report["hog_bins"] = wp.hog_bins, report["pyramid_split"] = wp.pyramid_split,
+  report["descriptor"] = std::string(enum_name(dp.features)) + ":" + std::to_string(dp.nx) + "x" + std::to_string(dp.ny) + "x" + std::to_string(dp.nz);
+  report["facing"] = std::string(enum_name(dp.facing));
+  report["window"] = wp.length, report["pooling"] = std::string(enum_name(wp.pooling));
+  if (wp.pooling == recognition::Pooling::hog)
+    report["hog_cells"] = wp.hog_cells, report["hog_bins"] = wp.hog_bins, report["pyramid_split"] = std::string(enum_name(wp.pyramid_split)),
     report["hog_profile"] = wp.hog_profile, report["block_components"] = block_components;
   report["pca_max_components"] = pca;
   report["occupancy"] = dp.occupancy;
   report["test_turns_deg"] = test_turns;
   std::printf("recognition: %d training sequences, %d points per cloud, %s %dx%dx%d grid (facing %s%s), %d-frame window (%s), %d frames\n",
-              train_n, points, dp.features.c_str(), dp.nx, dp.ny, dp.nz, dp.facing.c_str(),
-              dp.occupancy ? ", occupancy" : "", wp.length, wp.pooling.c_str(), frames);
+              train_n, points, enum_name(dp.features).data(), dp.nx, dp.ny, dp.nz, enum_name(dp.facing).data(),
+              dp.occupancy ? ", occupancy" : "", wp.length, enum_name(wp.pooling).data(), frames);
   struct Variant {
     const char* name;
     std::string type, metric, cov;
@@ -110,17 +111,17 @@ int bench_recognition(const RecognitionArgs& a) {
                            Variant{"gmm-full", "gmm", "", "full"},
                            Variant{"lda", "lda", "", ""}, Variant{"crc", "crc", "", ""}, Variant{"svm", "svm", "", ""},
                            Variant{"kelm", "kelm", "", ""}};
-  if (wp.pooling == "hog") variants.push_back(Variant{"kelm-blocks", "kelm", "", "", true});
+  if (wp.pooling == recognition::Pooling::hog) variants.push_back(Variant{"kelm-blocks", "kelm", "", "", true});
   for (const Variant& v : variants) {
     ActionModel m;
     m.descriptor = dp, m.window = wp;
-    m.classifier_params.type = v.type;
+    m.classifier_params.type = parse_choice<ClassifierType>(v.type, v.name);
     m.classifier_params.pca_max_components = pca;
     m.classifier_params.augment_turn_deg = test_turns, m.classifier_params.test_turns = test_turns > 0;
-    if (!v.metric.empty()) m.classifier_params.metric = v.metric;
-    if (!v.cov.empty()) m.classifier_params.gmm_covariance = v.cov;
+    if (!v.metric.empty()) m.classifier_params.metric = parse_choice<Metric>(v.metric, v.name);
+    if (!v.cov.empty()) m.classifier_params.gmm_covariance = parse_choice<Covariance>(v.cov, v.name);
     if (v.blocks)
-      m.classifier_params.kelm_kernel = "blocks", m.classifier_params.pca_variance = 0,
+      m.classifier_params.kelm_kernel = recognition::KelmKernel::blocks, m.classifier_params.pca_variance = 0,
       m.classifier_params.kelm_block_components = block_components;
     m.classes = {"still", "wave", "walk"};
     auto t0 = std::chrono::steady_clock::now();
@@ -169,6 +170,14 @@ int bench_recognition(const RecognitionArgs& a) {
   return 0;
 }
 
+// A choice (named_enum.hpp): the flag takes its name.
+template <NamedEnum E>
+void add_choice(CLI::App& sub, const std::string& flag, E& field, const std::string& help) {
+  std::map<std::string, E> by_name;
+  for (const std::string& n : enum_names<E>()) by_name[n] = *parse_enum<E>(n);
+  sub.add_option(flag, field, help)->transform(CLI::CheckedTransformer(by_name));
+}
+
 void add_recognition_options(CLI::App& sub, RecognitionArgs& a) {
   using actiond::tools::at_least;
   DescriptorParams& dp = a.dp;
@@ -179,18 +188,18 @@ void add_recognition_options(CLI::App& sub, RecognitionArgs& a) {
   sub.add_option("--train", a.train_n, "training sequences (default 500)")->check(at_least(1));
   sub.add_option("--points", a.points, "points per cloud (default 2000)")->check(at_least(1));
   sub.add_option("--frames", a.frames, "timed frames (default 600)")->check(at_least(1));
-  sub.add_option("--features", dp.features, "mean|median|kinematic|dmm");
+  add_choice(sub, "--features", dp.features, "mean|median|kinematic|dmm");
   actiond::tools::add_dims_option(sub, "--grid", {&dp.nx, &dp.ny, &dp.nz}, "NXxNYxNZ: the descriptor grid");
-  sub.add_option("--facing", dp.facing, "none|cloud");
+  add_choice(sub, "--facing", dp.facing, "none|cloud");
   sub.add_option("--window", wp.length, "frames per sequence")->check(at_least(1));
-  sub.add_option("--pooling", wp.pooling, "concat|pyramid|hog");
+  add_choice(sub, "--pooling", wp.pooling, "concat|pyramid|hog");
   actiond::tools::add_dims_option(sub, "--hog", {&wp.hog_cells, &wp.hog_bins},
                                   "CELLSxBINS: hog pooling's layout", 0);
   sub.add_flag_callback(
       "--noocc", [&dp] { dp.occupancy = false; }, "no occupancy value per cell");
   sub.add_flag_callback(
       "--occ", [&dp] { dp.occupancy = true; }, "one more value per cell: its share of the points");
-  sub.add_option("--split", wp.pyramid_split, "frames|energy: how hog's levels are cut");
+  add_choice(sub, "--split", wp.pyramid_split, "frames|energy: how hog's levels are cut");
   sub.add_option("--pca", a.pca, "at most N PCA components")->check(at_least(0));
   sub.add_option("--test-turns", a.test_turns, "DEG: classify turned copies too (augment_turn_deg)")
       ->check(at_least(0.0));

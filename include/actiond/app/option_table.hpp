@@ -3,6 +3,8 @@
 // comment, bound to a field of a params struct. Loading a TOML file writes the fields it sets and
 // rejects unknown keys, wrong types and out-of-range values with file, line and key; dumping
 // writes the whole file with comments (config/actiond.toml is exactly that dump of the defaults).
+#include "actiond/core/named_enum.hpp"
+
 #include <functional>
 #include <string>
 #include <vector>
@@ -29,6 +31,12 @@ class OptionTable {
   // A string; when `choices` is not empty the value must be one of them.
   void add(const std::string& key, std::string& field, const std::string& comment,
            std::vector<std::string> choices = {});
+  // One of an enum's names (named_enum.hpp): the file says `type = "kelm"`, the field holds
+  // ClassifierType::kelm; any other word is an error naming the key and the allowed names.
+  template <NamedEnum E>
+  void add(const std::string& key, E& field, const std::string& comment) {
+    add_choice(key, comment, enum_names<E>(), [&field](size_t i) { field = E(i); }, [&field] { return size_t(field); });
+  }
   void add(const std::string& key, std::vector<std::string>& field, const std::string& comment);
   // Anything else (e.g. an array of tables): `parse` reads the node and returns "" or an error
   // text; `dump` returns the TOML text of the current value (may be a commented example).
@@ -58,6 +66,8 @@ class OptionTable {
 
  private:
   friend struct OptionLoader;
+  void add_choice(const std::string& key, const std::string& comment, std::vector<std::string> choices,
+                  std::function<void(size_t)> set, std::function<size_t()> get);
   std::vector<Entry> entries_;
   std::vector<std::pair<std::string, std::string>> sections_;  // name, comment
   std::string current_;

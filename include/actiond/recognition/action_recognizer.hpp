@@ -118,7 +118,7 @@ class ActionRecognizer {
   void smooth(Track& tr, double t, Prediction& p) const;
   void fuse(Track& tr, Prediction& p) const;
   TimingPriors timing(int classes) const;
-  bool decoding() const { return model_ && params_.decoder.type == "hsmm"; }
+  bool decoding() const { return model_ && params_.decoder.type == DecoderType::hsmm; }
   void emit(uint32_t track, const std::vector<SegmentEvent>& seg, std::vector<ActionEvent>& events) const;
   int label_index(const std::string& name) const;
 

@@ -19,8 +19,7 @@ namespace actiond::recognition {
 
 class NearestNeighbourClassifier : public Classifier {
  public:
-  NearestNeighbourClassifier(int k, std::string metric, double shrinkage)
-      : k_(k), metric_(std::move(metric)), shrinkage_(shrinkage) {}
+  NearestNeighbourClassifier(int k, Metric metric, double shrinkage) : k_(k), metric_(metric), shrinkage_(shrinkage) {}
   NearestNeighbourClassifier() = default;
 
   std::string kind() const override { return k_ == 1 ? "nn" : "knn"; }
@@ -30,13 +29,13 @@ class NearestNeighbourClassifier : public Classifier {
   void to_json(nlohmann::json& j) const override;
   void from_json(const nlohmann::json& j) override;
 
-  const std::string& metric() const { return metric_; }
+  Metric metric() const { return metric_; }
   float tau() const { return tau_; }
   int samples() const { return int(samples_.rows()); }
 
  private:
   int k_ = 1;
-  std::string metric_ = "euclidean";
+  Metric metric_ = Metric::euclidean;
   double shrinkage_ = 0.2;
   int classes_ = 0;
   Eigen::MatrixXf whiten_;   // d x d (Mahalanobis) or empty (Euclidean)

@@ -9,18 +9,59 @@
 // against 0.51-0.55.
 // The descriptor and window sections must match the model file (ActionModel::check_fits); the
 // classifier section is what actiond-train uses; segmenter and global cues act at run time.
+#include "actiond/core/named_enum.hpp"
+
+#include <array>
 #include <string>
+#include <string_view>
 
 namespace actiond::recognition {
+
+// Each choice's names, in enumerator order, are what the config file and the model file say
+// (named_enum.hpp); the comments at the fields say what they mean.
+enum class Features { mean, median, kinematic, dmm };
+constexpr auto names(Features) { return name_list("mean", "median", "kinematic", "dmm"); }
+enum class Facing { none, cloud };
+constexpr auto names(Facing) { return name_list("none", "cloud"); }
+enum class Sampling { window, uniform, mixed, sliding };
+constexpr auto names(Sampling) { return name_list("window", "uniform", "mixed", "sliding"); }
+enum class Normalisation { none, l2, zscore };
+constexpr auto names(Normalisation) { return name_list("none", "l2", "zscore"); }
+enum class Pooling { concat, pyramid, hog };
+constexpr auto names(Pooling) { return name_list("concat", "pyramid", "hog"); }
+enum class HogCrop { motion, box };
+constexpr auto names(HogCrop) { return name_list("motion", "box"); }
+enum class PyramidSplit { frames, energy };
+constexpr auto names(PyramidSplit) { return name_list("frames", "energy"); }
+enum class ClassifierType { nn, knn, gmm, lda, crc, svm, kelm };
+constexpr auto names(ClassifierType) { return name_list("nn", "knn", "gmm", "lda", "crc", "svm", "kelm"); }
+enum class Metric { euclidean, mahalanobis };
+constexpr auto names(Metric) { return name_list("euclidean", "mahalanobis"); }
+enum class Covariance { diagonal, full };
+constexpr auto names(Covariance) { return name_list("diagonal", "full"); }
+enum class KelmKernel { gaussian, blocks };
+constexpr auto names(KelmKernel) { return name_list("gaussian", "blocks"); }
+enum class Fusion { off, locomotion, posture, state };
+constexpr auto names(Fusion) { return name_list("off", "locomotion", "posture", "state"); }
+enum class LabelTime { window, frame };
+constexpr auto names(LabelTime) { return name_list("window", "frame"); }
+enum class StartFrom { run, argmax, gap };
+constexpr auto names(StartFrom) { return name_list("run", "argmax", "gap"); }
+enum class LocomotionCue { label, speed };
+constexpr auto names(LocomotionCue) { return name_list("label", "speed"); }
+enum class DecoderType { hsmm, counters };
+constexpr auto names(DecoderType) { return name_list("hsmm", "counters"); }
+enum class VelocitySearch { seconds, frames };
+constexpr auto names(VelocitySearch) { return name_list("seconds", "frames"); }
 
 // The per-frame voxel-grid flow descriptor (thesis 6.1).
 struct DescriptorParams {
   int nx = 45, ny = 30, nz = 60;    // cells across (lateral), along (facing) and up (thesis: 3x3x4 etc.)
-  std::string features = "dmm";    // mean | median | kinematic (thesis 6.1.2, 3 or 15 values per cell)
+  Features features = Features::dmm;  // mean | median | kinematic (thesis 6.1.2, 3 or 15 values per cell)
                                     // | dmm (depth motion maps, motion_maps.hpp: nx x nz, ny x nz, nx x ny maps)
   bool occupancy = false;           // one more value per cell: the fraction of the cloud's points in it
   double occupancy_weight = 0.5;    // m/s that a cell holding all points is worth beside velocities
-  std::string facing = "none";      // none (ground axes) | cloud (turned to the estimated facing)
+  Facing facing = Facing::none;     // none (ground axes) | cloud (turned to the estimated facing)
   int min_points = 20;              // fewer valid points: the frame has no descriptor
   int min_kinematic_points = 6;     // points for a least-squares velocity gradient in a (sub)cell
   double motion_threshold = 0.0;    // dmm: a cell's |map_t - map_t-1| below this is no motion (0 = off)
@@ -33,17 +74,17 @@ struct DescriptorParams {
 // The sequence of thesis 6.2.2: `length` frame descriptors concatenated and normalised.
 struct WindowParams {
   int length = 12;                       // frames per sequence (thesis: 10)
-  std::string train_sampling = "sliding";  // window | uniform | mixed | sliding (Table 6.1 + ours)
+  Sampling train_sampling = Sampling::sliding;  // window | uniform | mixed | sliding (Table 6.1 + ours)
   int mixed_span = 2;                    // mixed: centred window of mixed_span x length frames, sampled uniformly
   int sliding_stride = 2;                // sliding: frames between successive training windows
-  std::string normalisation = "zscore";  // none | l2 (whole vector) | zscore (per dimension, from training)
-  std::string pooling = "hog";           // concat (thesis) | pyramid (temporal pyramid of means, temporal_pyramid.hpp)
+  Normalisation normalisation = Normalisation::zscore;  // none | l2 (whole vector) | zscore (per dimension, from training)
+  Pooling pooling = Pooling::hog;        // concat (thesis) | pyramid (temporal pyramid of means, temporal_pyramid.hpp)
                                          // | hog (dmm only: gradient histograms of the window's maps, motion_map_hog.hpp)
   int pyramid_levels = 3;                // pyramid, hog: levels 0 .. n-1 (1 + 2 + 4 parts for 3)
   int hog_cells = 6;                     // hog: each map's crop is cut into hog_cells x hog_cells cells
   int hog_bins = 8;                      // hog: unsigned orientations per cell; 0 = the cells' mean (a resized map)
-  std::string hog_crop = "motion";       // hog: motion (each view's bounding box of motion over the window) | box
-  std::string pyramid_split = "energy";  // hog: the parts of a level hold equal numbers of frames | equal shares of
+  HogCrop hog_crop = HogCrop::motion;    // hog: motion (each view's bounding box of motion over the window) | box
+  PyramidSplit pyramid_split = PyramidSplit::energy;  // hog: the parts of a level hold equal numbers of frames | equal shares of
                                          // the window's motion ("energy": aligns the phases of an action done at
                                          // another pace or after a pause)
   bool hog_profile = false;              // hog: also the window's motion profile (motion_map_hog.hpp): per part,
@@ -53,14 +94,14 @@ struct WindowParams {
 
 // What actiond-train fits (recorded in the model; not checked against the config).
 struct ClassifierParams {
-  std::string type = "kelm";           // nn | knn | gmm | lda | crc | svm | kelm
-  std::string metric = "euclidean";    // euclidean | mahalanobis (nn and knn)
+  ClassifierType type = ClassifierType::kelm;  // nn | knn | gmm | lda | crc | svm | kelm
+  Metric metric = Metric::euclidean;   // euclidean | mahalanobis (nn and knn)
   int k = 5;                           // knn: neighbours in the distance-weighted vote
   double pca_variance = 0.95;          // keep components up to this fraction of variance; 0 = no PCA
   int pca_max_components = 128;
   double mahalanobis_shrinkage = 0.2;  // covariance -> (1-s) S + s (tr S / d) I (mahalanobis and lda)
   int gmm_components = 2;              // Gaussians per class
-  std::string gmm_covariance = "diagonal";  // diagonal | full
+  Covariance gmm_covariance = Covariance::diagonal;  // diagonal | full
   double gmm_regularisation = 1e-2;    // added to variances, relative to the mean variance
   int gmm_iterations = 50;
   int seed = 1;                        // k-means++ initialisation
@@ -69,7 +110,7 @@ struct ClassifierParams {
   int svm_iterations = 200;            // svm: at most this many passes of dual coordinate descent
   double kelm_c = 100.0;               // kelm: cost of the regression's errors (ridge 1 / C)
   double kelm_gamma = 1.0;             // kelm: Gaussian kernel width, relative to the mean squared sample distance
-  std::string kelm_kernel = "gaussian";  // kelm: gaussian (over the whole vector) | blocks (the mean of a Gaussian
+  KelmKernel kelm_kernel = KelmKernel::gaussian;  // kelm: gaussian (over the whole vector) | blocks (the mean of a Gaussian
                                          // kernel per block of the pooling: hog's maps and parts; needs no PCA)
   int kelm_block_components = 32;      // kelm blocks: each block's distances over its first principal components
   double augment_turn_deg = 0.0;       // each training clip also seen turned by +- this about the vertical (0 = off)
@@ -84,18 +125,18 @@ struct SegmenterParams {
   double min_confidence = 0.55;  // a prediction below this counts as "no label"
   int release_frames = 25;       // frames without the current label (confidently) before it ends
   double track_timeout_s = 1.0;  // a track not seen for this long is ended
-  std::string fusion = "posture";  // off | locomotion | posture (locomotion + vertical velocity: sitting_down vs getting_up) | state (posture + seated / standing state)
+  Fusion fusion = Fusion::posture;  // off | locomotion | posture (locomotion + vertical velocity: sitting_down vs getting_up) | state (posture + seated / standing state)
   double smoothing_s = 0.3;      // time constant of the per-track class-score average (0 = off)
-  std::string label_time = "window";  // a window's label dates segments at: window (its middle) | frame (the newest frame)
+  LabelTime label_time = LabelTime::window;  // a window's label dates segments at: window (its middle) | frame (the newest frame)
   // A new segment starts at its first agreeing frame (run), or earlier: where its label became the
   // best class, confident or not (argmax), or also across the frames without a label just before
   // (gap); never before the previous segment's end.
-  std::string start_from = "gap";
+  StartFrom start_from = StartFrom::gap;
   double locomotion_min_kmh = 2.5;  // fusion: the cues' walking/jogging/running wins only at this speed or more
   // fusion: what says a person walks or stands still: the global cues' label, or the centroid
   // speed alone (>= locomotion_min_kmh: the locomotion class of that speed; below still_max_kmh:
   // still, no locomotion class).
-  std::string locomotion_cue = "speed";  // label | speed (docs/recognition.md: speed is better)
+  LocomotionCue locomotion_cue = LocomotionCue::speed;  // label | speed (docs/recognition.md: speed is better)
   double still_max_kmh = 1.0;
 };
 
@@ -106,7 +147,7 @@ struct DecoderParams {
   // counters by default: on the selection scenes and MSR continuous the decoder started actions
   // sooner (1.1 s against 1.9 s) and found more, but cut them into more false segments
   // (docs/recognition.md); it is there to be chosen, not yet the default.
-  std::string type = "counters";  // hsmm (ActionDecoder) | counters (ActionSegmenter's agree / release frames)
+  DecoderType type = DecoderType::counters;  // hsmm (ActionDecoder) | counters (ActionSegmenter's agree / release frames)
   int lag_frames = 9;            // a frame's label is final this many frames later: action_started comes this late
   double min_fraction = 0.5;     // a segment lasts at least this fraction of its class's short length (10th
                                  // percentile of the training segments) ...
@@ -117,7 +158,7 @@ struct DecoderParams {
 
 // The global cues of thesis chapter 4, with thresholds per second (not per frame, thesis 4.3).
 struct GlobalCuesParams {
-  std::string velocity_search = "seconds";  // seconds | frames (thesis 4.1.1 backward search)
+  VelocitySearch velocity_search = VelocitySearch::seconds;  // seconds | frames (thesis 4.1.1 backward search)
   double back_seconds = 0.5;
   int back_frames = 10;
   double standing_max_kmh = 0.2;   // thesis 4.2

@@ -6,6 +6,8 @@
 // - "zscore" (default): per dimension, minus the training mean, divided by the training
 //   standard deviation (floored at 1e-3 of the mean deviation so dead dimensions stay quiet);
 // - "none".
+#include "actiond/recognition/params.hpp"
+
 #include <Eigen/Core>
 
 #include <string>
@@ -14,7 +16,7 @@
 namespace actiond::recognition {
 
 struct SequenceNormaliser {
-  std::string kind = "zscore";
+  Normalisation kind = Normalisation::zscore;
   Eigen::VectorXf mean, inv_std;  // zscore only
 
   // Rows of `X` are training sequences (raw).

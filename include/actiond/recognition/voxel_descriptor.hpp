@@ -35,16 +35,16 @@ class VoxelDescriptor {
   explicit VoxelDescriptor(const DescriptorParams& params);
 
   int cells() const { return params_.nx * params_.ny * params_.nz; }
-  int values_per_cell() const { return params_.features == "kinematic" ? 15 : 3; }
+  int values_per_cell() const { return params_.features == Features::kinematic ? 15 : 3; }
   int size() const {
-    if (params_.features == "dmm") return maps_.size();
+    if (params_.features == Features::dmm) return maps_.size();
     return cells() * values_per_cell() + (params_.occupancy ? cells() : 0);
   }
   const DescriptorParams& params() const { return params_; }
   // Whether compute() reads the points' velocities (the 3D flow) or only their positions (dmm):
   // the pipeline computes the flow only for a descriptor that reads it (thesis chapter 5's flow is
   // 2.7 of the 4.3 ms of a 3-person frame).
-  static bool reads_velocities(const DescriptorParams& p) { return p.features != "dmm"; }
+  static bool reads_velocities(const DescriptorParams& p) { return p.features != Features::dmm; }
 
   // Writes size() values to `out`. Returns false (and zeros) when the cloud has fewer than
   // min_points valid points. Allocates nothing after the first clouds (buffers are reused).
