@@ -8,62 +8,66 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
+#include <string_view>
+#include <tuple>
+#include <type_traits>
 
 namespace actiond::recognition {
 
 namespace {
 
-nlohmann::json descriptor_json(const DescriptorParams& d) {
-  return {{"nx", d.nx},
-          {"ny", d.ny},
-          {"nz", d.nz},
-          {"features", json_io::name(d.features)},
-          {"occupancy", d.occupancy},
-          {"occupancy_weight", d.occupancy_weight},
-          {"facing", json_io::name(d.facing)},
-          {"min_points", d.min_points},
-          {"min_kinematic_points", d.min_kinematic_points},
-          {"motion_threshold", d.motion_threshold}};
+// The model file's descriptor, window and classifier_params sections are their structs' field
+// lists (params.hpp): every setting under its config key, a choice by its name.
+template <class P>
+nlohmann::json params_json(const P& p) {
+  nlohmann::json j = nlohmann::json::object();
+  P::fields([&](const char* key, auto member, const auto&...) {
+    if constexpr (NamedEnum<std::remove_cvref_t<decltype(p.*member)>>) j[key] = json_io::name(p.*member);
+    else j[key] = p.*member;
+  });
+  return j;
 }
 
-nlohmann::json window_json(const WindowParams& w) {
-  return {{"length", w.length},
-          {"train_sampling", json_io::name(w.train_sampling)},
-          {"mixed_span", w.mixed_span},
-          {"sliding_stride", w.sliding_stride},
-          {"normalisation", json_io::name(w.normalisation)},
-          {"pooling", json_io::name(w.pooling)},
-          {"pyramid_levels", w.pyramid_levels},
-          {"hog_cells", w.hog_cells},
-          {"hog_bins", w.hog_bins},
-          {"hog_crop", json_io::name(w.hog_crop)},
-          {"pyramid_split", json_io::name(w.pyramid_split)},
-          {"hog_profile", w.hog_profile}};
+// Reads a section into `p`, each value checked against the range the config allows. A key that
+// is absent keeps the value `p` has (what models written before that key existed did), unless
+// the file must have it (`required`: the keys of the first model files).
+template <class P>
+void read_params(const nlohmann::json& j, const std::string& where, std::initializer_list<std::string_view> required,
+                 P& p) {
+  P::fields([&](const char* key, auto member, const auto&... range_and_comment) {
+    using T = std::remove_cvref_t<decltype(p.*member)>;
+    if (!j.contains(key)) {
+      if (std::find(required.begin(), required.end(), key) != required.end())
+        throw InputError("model file: " + where + ": missing field \"" + key + "\"");
+      return;
+    }
+    const T v = json_io::get<T>(j, key, where);
+    if constexpr (sizeof...(range_and_comment) == 3) {  // a number: lo, hi, comment
+      const auto [lo, hi, comment] = std::tuple(range_and_comment...);
+      if (!(v >= lo && v <= hi)) {
+        std::ostringstream e;
+        e << "model file: " << where << "." << key << ": " << v << " is out of range [" << lo << ", " << hi << "]";
+        throw InputError(e.str());
+      }
+    }
+    p.*member = v;
+  });
 }
 
-nlohmann::json classifier_params_json(const ClassifierParams& c) {
-  return {{"type", json_io::name(c.type)},
-          {"metric", json_io::name(c.metric)},
-          {"k", c.k},
-          {"pca_variance", c.pca_variance},
-          {"pca_max_components", c.pca_max_components},
-          {"mahalanobis_shrinkage", c.mahalanobis_shrinkage},
-          {"gmm_components", c.gmm_components},
-          {"gmm_covariance", json_io::name(c.gmm_covariance)},
-          {"gmm_regularisation", c.gmm_regularisation},
-          {"gmm_iterations", c.gmm_iterations},
-          {"seed", c.seed},
-          {"crc_lambda", c.crc_lambda},
-          {"svm_c", c.svm_c},
-          {"svm_iterations", c.svm_iterations},
-          {"kelm_c", c.kelm_c},
-          {"kelm_gamma", c.kelm_gamma},
-          {"kelm_kernel", json_io::name(c.kelm_kernel)},
-          {"kelm_block_components", c.kelm_block_components},
-          {"augment_turn_deg", c.augment_turn_deg},
-          {"test_turns", c.test_turns}};
+// What a model and the config must agree on for the model's samples to be comparable: the
+// window without its training-only settings and those of a pooling not in use (set to defaults).
+WindowParams feature_window(WindowParams w) {
+  const WindowParams d;
+  w.train_sampling = d.train_sampling, w.mixed_span = d.mixed_span, w.sliding_stride = d.sliding_stride;
+  if (w.pooling == Pooling::concat) w.pyramid_levels = d.pyramid_levels;
+  if (w.pooling != Pooling::hog)
+    w.hog_cells = d.hog_cells, w.hog_bins = d.hog_bins, w.hog_crop = d.hog_crop, w.pyramid_split = d.pyramid_split,
+    w.hog_profile = d.hog_profile;
+  return w;
 }
 
 }  // namespace
@@ -186,9 +190,9 @@ void ActionModel::save(const std::string& path) const {
   j["format"] = "actiond-action-model";
   j["version"] = kVersion;
   j["classes"] = classes;
-  j["descriptor"] = descriptor_json(descriptor);
-  j["window"] = window_json(window);
-  j["classifier_params"] = classifier_params_json(classifier_params);
+  j["descriptor"] = params_json(descriptor);
+  j["window"] = params_json(window);
+  j["classifier_params"] = params_json(classifier_params);
   j["trained_on"] = trained_on;
   j["sequences"] = sequences;
   j["normaliser"] = {{"kind", json_io::name(normaliser.kind)}};
@@ -229,71 +233,25 @@ ActionModel ActionModel::load(const std::string& path) {
                        std::to_string(kVersion));
     ActionModel m;
     m.classes = get<std::vector<std::string>>(j, "classes", "model");
-    const auto& d = json_io::field(j, "descriptor", "model");
-    m.descriptor.nx = get<int>(d, "nx", "descriptor");
-    m.descriptor.ny = get<int>(d, "ny", "descriptor");
-    m.descriptor.nz = get<int>(d, "nz", "descriptor");
-    m.descriptor.features = get<Features>(d, "features", "descriptor");
-    m.descriptor.occupancy = get<bool>(d, "occupancy", "descriptor");
-    m.descriptor.occupancy_weight = get<double>(d, "occupancy_weight", "descriptor");
-    m.descriptor.facing = get<Facing>(d, "facing", "descriptor");
-    m.descriptor.min_points = get<int>(d, "min_points", "descriptor");
-    m.descriptor.min_kinematic_points = get<int>(d, "min_kinematic_points", "descriptor");
-    // Models written before the motion threshold existed had none.
-    m.descriptor.motion_threshold = d.value("motion_threshold", 0.0);
+    read_params(json_io::field(j, "descriptor", "model"), "descriptor",
+                {"nx", "ny", "nz", "features", "occupancy", "occupancy_weight", "facing", "min_points",
+                 "min_kinematic_points"},
+                m.descriptor);
     {
       // dmm has three maps of the grid's faces, not a grid of cells: its limit is on the maps.
       const auto& g = m.descriptor;
       const long cells = g.features == Features::dmm ? long(g.nx) * g.nz + long(g.ny) * g.nz + long(g.nx) * g.ny
-                                             : long(g.nx) * g.ny * g.nz;
-      if (g.nx < 1 || g.ny < 1 || g.nz < 1 || g.nx > 4096 || g.ny > 4096 || g.nz > 4096 ||
-          cells > (g.features == Features::dmm ? 16384 : 4096))
+                                                     : long(g.nx) * g.ny * g.nz;
+      if (cells > (g.features == Features::dmm ? 16384 : 4096))
         throw InputError("model file: descriptor: grid size out of range");
     }
-    const auto& w = json_io::field(j, "window", "model");
-    m.window.length = get<int>(w, "length", "window");
-    m.window.train_sampling = get<Sampling>(w, "train_sampling", "window");
-    m.window.mixed_span = get<int>(w, "mixed_span", "window");
-    m.window.sliding_stride = get<int>(w, "sliding_stride", "window");
-    m.window.normalisation = get<Normalisation>(w, "normalisation", "window");
-    // Models written before temporal pooling existed concatenate (the thesis window).
-    m.window.pooling = w.contains("pooling") ? get<Pooling>(w, "pooling", "window") : Pooling::concat;
-    m.window.pyramid_levels = w.value("pyramid_levels", m.window.pyramid_levels);
-    m.window.hog_cells = w.value("hog_cells", m.window.hog_cells);
-    m.window.hog_bins = w.value("hog_bins", m.window.hog_bins);
-    if (w.contains("hog_crop")) m.window.hog_crop = get<HogCrop>(w, "hog_crop", "window");
-    m.window.pyramid_split = w.contains("pyramid_split") ? get<PyramidSplit>(w, "pyramid_split", "window") : PyramidSplit::frames;
-    m.window.hog_profile = w.value("hog_profile", false);  // absent before the profile
+    // Models written before temporal pooling and the energy split concatenate, and split by frames.
+    m.window.pooling = Pooling::concat, m.window.pyramid_split = PyramidSplit::frames;
+    read_params(json_io::field(j, "window", "model"), "window",
+                {"length", "train_sampling", "mixed_span", "sliding_stride", "normalisation"}, m.window);
     if (m.window.pooling == Pooling::hog && m.descriptor.features != Features::dmm)
       throw InputError("model file: window.pooling hog needs descriptor.features dmm");
-    if (m.window.hog_cells < 1 || m.window.hog_cells > 64 || m.window.hog_bins < 0 || m.window.hog_bins > 36)
-      throw InputError("model file: window.hog_cells or hog_bins out of range");
-    if (m.window.pyramid_levels < 1 || m.window.pyramid_levels > 6)
-      throw InputError("model file: window.pyramid_levels out of range");
-    if (m.window.length < 1 || m.window.length > 1000) throw InputError("model file: window.length out of range");
-    if (j.contains("classifier_params")) {
-      const auto& c = j["classifier_params"];
-      if (c.contains("type")) m.classifier_params.type = get<ClassifierType>(c, "type", "classifier_params");
-      if (c.contains("metric")) m.classifier_params.metric = get<Metric>(c, "metric", "classifier_params");
-      m.classifier_params.k = c.value("k", m.classifier_params.k);
-      m.classifier_params.pca_variance = c.value("pca_variance", m.classifier_params.pca_variance);
-      m.classifier_params.pca_max_components = c.value("pca_max_components", m.classifier_params.pca_max_components);
-      m.classifier_params.mahalanobis_shrinkage = c.value("mahalanobis_shrinkage", m.classifier_params.mahalanobis_shrinkage);
-      m.classifier_params.gmm_components = c.value("gmm_components", m.classifier_params.gmm_components);
-      if (c.contains("gmm_covariance")) m.classifier_params.gmm_covariance = get<Covariance>(c, "gmm_covariance", "classifier_params");
-      m.classifier_params.gmm_regularisation = c.value("gmm_regularisation", m.classifier_params.gmm_regularisation);
-      m.classifier_params.gmm_iterations = c.value("gmm_iterations", m.classifier_params.gmm_iterations);
-      m.classifier_params.seed = c.value("seed", m.classifier_params.seed);
-      m.classifier_params.crc_lambda = c.value("crc_lambda", m.classifier_params.crc_lambda);
-      m.classifier_params.svm_c = c.value("svm_c", m.classifier_params.svm_c);
-      m.classifier_params.svm_iterations = c.value("svm_iterations", m.classifier_params.svm_iterations);
-      m.classifier_params.kelm_c = c.value("kelm_c", m.classifier_params.kelm_c);
-      m.classifier_params.kelm_gamma = c.value("kelm_gamma", m.classifier_params.kelm_gamma);
-      if (c.contains("kelm_kernel")) m.classifier_params.kelm_kernel = get<KelmKernel>(c, "kelm_kernel", "classifier_params");
-      m.classifier_params.kelm_block_components = c.value("kelm_block_components", m.classifier_params.kelm_block_components);
-      m.classifier_params.augment_turn_deg = c.value("augment_turn_deg", 0.0);
-      m.classifier_params.test_turns = c.value("test_turns", false);  // absent before test_turns
-    }
+    if (j.contains("classifier_params")) read_params(j["classifier_params"], "classifier_params", {}, m.classifier_params);
     m.trained_on = j.value("trained_on", "");
     m.sequences = j.value("sequences", 0);
     const int dim = m.feature_size();
@@ -335,36 +293,18 @@ ActionModel ActionModel::load(const std::string& path) {
 
 void ActionModel::check_fits(const RecognitionParams& params, const std::string& origin) const {
   std::ostringstream diff;
-  auto text = [](const auto& v) {
-    if constexpr (NamedEnum<std::decay_t<decltype(v)>>) return enum_name(v);
-    else return v;
+  diff << std::boolalpha;
+  auto compare = [&](const char* section, const auto& model, const auto& config) {
+    std::remove_cvref_t<decltype(model)>::fields([&](const char* key, auto member, const auto&...) {
+      const auto &a = model.*member, &b = config.*member;
+      if (a == b) return;
+      diff << "\n  recognition." << section << "." << key << ": model ";
+      if constexpr (NamedEnum<std::remove_cvref_t<decltype(a)>>) diff << enum_name(a) << ", config " << enum_name(b);
+      else diff << a << ", config " << b;
+    });
   };
-  auto cmp = [&](const std::string& key, const auto& model_value, const auto& config_value) {
-    if (!(model_value == config_value))
-      diff << "\n  recognition." << key << ": model " << text(model_value) << ", config " << text(config_value);
-  };
-  const auto& d = params.descriptor;
-  cmp("descriptor.nx", descriptor.nx, d.nx);
-  cmp("descriptor.ny", descriptor.ny, d.ny);
-  cmp("descriptor.nz", descriptor.nz, d.nz);
-  cmp("descriptor.features", descriptor.features, d.features);
-  cmp("descriptor.occupancy", descriptor.occupancy, d.occupancy);
-  cmp("descriptor.occupancy_weight", descriptor.occupancy_weight, d.occupancy_weight);
-  cmp("descriptor.facing", descriptor.facing, d.facing);
-  cmp("descriptor.min_points", descriptor.min_points, d.min_points);
-  cmp("descriptor.min_kinematic_points", descriptor.min_kinematic_points, d.min_kinematic_points);
-  cmp("descriptor.motion_threshold", descriptor.motion_threshold, d.motion_threshold);
-  cmp("window.length", window.length, params.window.length);
-  cmp("window.normalisation", window.normalisation, params.window.normalisation);
-  cmp("window.pooling", window.pooling, params.window.pooling);
-  if (window.pooling != Pooling::concat) cmp("window.pyramid_levels", window.pyramid_levels, params.window.pyramid_levels);
-  if (window.pooling == Pooling::hog) {
-    cmp("window.hog_cells", window.hog_cells, params.window.hog_cells);
-    cmp("window.hog_bins", window.hog_bins, params.window.hog_bins);
-    cmp("window.hog_crop", window.hog_crop, params.window.hog_crop);
-    cmp("window.pyramid_split", window.pyramid_split, params.window.pyramid_split);
-    cmp("window.hog_profile", window.hog_profile, params.window.hog_profile);
-  }
+  compare("descriptor", descriptor, params.descriptor);
+  compare("window", feature_window(window), feature_window(params.window));
   const std::string s = diff.str();
   if (!s.empty())
     throw InputError(origin + ": the model does not fit the config (retrain it, or set these to the model's values):" + s);

@@ -146,8 +146,17 @@ TEST_CASE("every descriptor, window and classifier setting comes back from the m
   c.kelm_block_components = 8;
   c.augment_turn_deg = 10;
   c.test_turns = true;
-  CHECK_FALSE(d == DescriptorParams{});
-  CHECK_FALSE(w == WindowParams{});
+  // Every setting in the field lists (params.hpp) is away from its default, so this test keeps up
+  // with the lists.
+  auto each_setting = [](const auto& a, const auto& b, auto check) {
+    std::remove_cvref_t<decltype(a)>::fields([&](const char* key, auto member, const auto&...) {
+      CAPTURE(key);
+      check(a.*member == b.*member);
+    });
+  };
+  each_setting(d, DescriptorParams{}, [](bool same) { CHECK_FALSE(same); });
+  each_setting(w, WindowParams{}, [](bool same) { CHECK_FALSE(same); });
+  each_setting(c, ClassifierParams{}, [](bool same) { CHECK_FALSE(same); });
   m.classes = {"a", "b"};
   SplitMix64 rng(3);
   std::vector<Eigen::VectorXf> seqs;
@@ -165,16 +174,10 @@ TEST_CASE("every descriptor, window and classifier setting comes back from the m
   CHECK(back.descriptor == m.descriptor);
   CHECK(back.window == m.window);
   CHECK(back.classifier_params == m.classifier_params);
-  // The fields one by one, for a message that names the one that is lost.
-  const ClassifierParams& b = back.classifier_params;
-  CHECK(b.mahalanobis_shrinkage == c.mahalanobis_shrinkage);
-  CHECK(b.gmm_regularisation == c.gmm_regularisation);
-  CHECK(b.gmm_iterations == c.gmm_iterations);
-  CHECK(b.kelm_kernel == c.kelm_kernel);
-  CHECK(b.augment_turn_deg == c.augment_turn_deg);
-  CHECK(back.window.hog_crop == w.hog_crop);
-  CHECK(back.window.pyramid_split == w.pyramid_split);
-  CHECK(back.descriptor.motion_threshold == d.motion_threshold);
+  // Each setting, for a message that names the one that is lost.
+  each_setting(back.descriptor, d, [](bool same) { CHECK(same); });
+  each_setting(back.window, w, [](bool same) { CHECK(same); });
+  each_setting(back.classifier_params, c, [](bool same) { CHECK(same); });
 }
 
 TEST_CASE("loading a broken model file gives a clear error") {
@@ -199,6 +202,20 @@ TEST_CASE("loading a broken model file gives a clear error") {
   nx["descriptor"]["nx"] = 3;  // the descriptor no longer matches the arrays
   write_model_json(path, nx);
   CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("normaliser"), InputError);
+  // The same ranges and names as the config (the field lists of params.hpp).
+  nlohmann::json big = j;
+  big["descriptor"]["nx"] = 200;
+  write_model_json(path, big);
+  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("descriptor.nx: 200 is out of range [1, 96]"), InputError);
+  nlohmann::json pooling = j;
+  pooling["window"]["pooling"] = "hogg";
+  write_model_json(path, pooling);
+  CHECK_THROWS_WITH_AS(ActionModel::load(path),
+                       doctest::Contains("window.pooling: 'hogg' is not one of concat, pyramid, hog"), InputError);
+  nlohmann::json gone = j;
+  gone["window"].erase("length");
+  write_model_json(path, gone);
+  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("window: missing field \"length\""), InputError);
   nlohmann::json odd = j;
   odd["pca"]["mean"]["data"].get_binary().pop_back();  // not a whole number of floats
   write_model_json(path, odd);

@@ -357,7 +357,7 @@ TEST_CASE("a dmm-hog model with the profile and the kelm block kernel round-trip
   RecognitionParams other = params;
   other.window.hog_profile = false;
   CHECK_THROWS_WITH_AS(back.check_fits(other, "blocks.model"),
-                       doctest::Contains("recognition.window.hog_profile: model 1, config 0"), InputError);
+                       doctest::Contains("recognition.window.hog_profile: model true, config false"), InputError);
 }
 
 TEST_CASE("hog pooling needs depth motion maps") {
