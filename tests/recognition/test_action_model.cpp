@@ -15,7 +15,7 @@ using namespace actiond::recognition;
 
 namespace {
 
-ActionModel small_model(const std::string& type, const std::string& metric = "euclidean") {
+ActionModel small_model(ClassifierType type, Metric metric = Metric::euclidean) {
   ActionModel m;
   m.descriptor = test::thesis_descriptor();
   m.window = test::thesis_window();
@@ -43,11 +43,11 @@ ActionModel small_model(const std::string& type, const std::string& metric = "eu
 
 TEST_CASE("a model file round-trips: the loaded model predicts exactly as the saved one") {
   auto dir = test::scratch_dir("action_model");
-  for (auto [type, metric] : std::vector<std::pair<std::string, std::string>>{
-           {"nn", "euclidean"}, {"knn", "mahalanobis"}, {"gmm", "euclidean"}}) {
+  for (auto [type, metric] : std::vector<std::pair<ClassifierType, Metric>>{
+           {ClassifierType::nn, Metric::euclidean}, {ClassifierType::knn, Metric::mahalanobis}, {ClassifierType::gmm, Metric::euclidean}}) {
     ActionModel m = small_model(type, metric);
     CHECK(m.sequence_size() == 48);
-    auto path = (dir / (type + ".model")).string();
+    auto path = (dir / (std::string(enum_name(type)) + ".model")).string();
     m.save(path);
     ActionModel back = ActionModel::load(path);
     CHECK(back.classes == m.classes);
@@ -98,10 +98,92 @@ void blocks_to_arrays(nlohmann::json& j) {
 
 }  // namespace
 
+TEST_CASE("every descriptor, window and classifier setting comes back from the model file") {
+  // Each field away from its default (and from thesis_setting), so a field the loader forgets
+  // (or reads under another name) comes back as its default and fails here.
+  ActionModel m;
+  DescriptorParams& d = m.descriptor;
+  d.nx = 2, d.ny = 3, d.nz = 2;
+  d.features = Features::kinematic;
+  d.occupancy = true;
+  d.occupancy_weight = 0.75;
+  d.facing = Facing::cloud;
+  d.min_points = 11;
+  d.min_kinematic_points = 7;
+  d.motion_threshold = 0.125;
+  // turn_deg is not a model setting: a model's descriptor is the camera's view (params.hpp).
+  WindowParams& w = m.window;
+  w.length = 4;
+  w.train_sampling = Sampling::mixed;
+  w.mixed_span = 3;
+  w.sliding_stride = 5;
+  w.normalisation = Normalisation::l2;
+  w.pooling = Pooling::pyramid;  // hog's settings below are saved and loaded all the same
+  w.pyramid_levels = 2;
+  w.hog_cells = 4;
+  w.hog_bins = 5;
+  w.hog_crop = HogCrop::box;
+  w.pyramid_split = PyramidSplit::frames;
+  w.hog_profile = true;
+  ClassifierParams& c = m.classifier_params;
+  c.type = ClassifierType::gmm;
+  c.metric = Metric::mahalanobis;
+  c.k = 3;
+  c.pca_variance = 0.9;
+  c.pca_max_components = 6;
+  c.mahalanobis_shrinkage = 0.3;
+  c.gmm_components = 1;
+  c.gmm_covariance = Covariance::full;
+  c.gmm_regularisation = 0.05;
+  c.gmm_iterations = 7;
+  c.seed = 9;
+  c.crc_lambda = 0.02;
+  c.svm_c = 2.5;
+  c.svm_iterations = 30;
+  c.kelm_c = 10;
+  c.kelm_gamma = 0.5;
+  c.kelm_kernel = KelmKernel::blocks;
+  c.kelm_block_components = 8;
+  c.augment_turn_deg = 10;
+  c.test_turns = true;
+  // Every setting in the field lists (params.hpp) is away from its default, so this test keeps up
+  // with the lists.
+  auto each_setting = [](const auto& a, const auto& b, auto check) {
+    std::remove_cvref_t<decltype(a)>::fields([&](const char* key, auto member, const auto&...) {
+      CAPTURE(key);
+      check(a.*member == b.*member);
+    });
+  };
+  each_setting(d, DescriptorParams{}, [](bool same) { CHECK_FALSE(same); });
+  each_setting(w, WindowParams{}, [](bool same) { CHECK_FALSE(same); });
+  each_setting(c, ClassifierParams{}, [](bool same) { CHECK_FALSE(same); });
+  m.classes = {"a", "b"};
+  SplitMix64 rng(3);
+  std::vector<Eigen::VectorXf> seqs;
+  std::vector<int> labels;
+  for (int i = 0; i < 40; ++i) {
+    Eigen::VectorXf s(m.sequence_size());
+    for (int k = 0; k < s.size(); ++k) s(k) = 0.1f * float(rng.normal()) + ((k % 2) == i % 2 ? 1.f : 0.f);
+    seqs.push_back(s);
+    labels.push_back(i % 2);
+  }
+  m.train(seqs, labels);
+  const auto path = (test::scratch_dir("action_model") / "every_field.model").string();
+  m.save(path);
+  const ActionModel back = ActionModel::load(path);
+  CHECK(back.descriptor == m.descriptor);
+  CHECK(back.window == m.window);
+  CHECK(back.classifier_params == m.classifier_params);
+  // Each setting, for a message that names the one that is lost.
+  each_setting(back.descriptor, d, [](bool same) { CHECK(same); });
+  each_setting(back.window, w, [](bool same) { CHECK(same); });
+  each_setting(back.classifier_params, c, [](bool same) { CHECK(same); });
+}
+
 TEST_CASE("loading a broken model file gives a clear error") {
   auto dir = test::scratch_dir("action_model_errors");
   auto path = (dir / "m.model").string();
-  small_model("nn").save(path);
+  small_model(ClassifierType::nn).save(path);
   std::string bytes;
   {
     std::ifstream f(path, std::ios::binary);
@@ -120,6 +202,20 @@ TEST_CASE("loading a broken model file gives a clear error") {
   nx["descriptor"]["nx"] = 3;  // the descriptor no longer matches the arrays
   write_model_json(path, nx);
   CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("normaliser"), InputError);
+  // The same ranges and names as the config (the field lists of params.hpp).
+  nlohmann::json big = j;
+  big["descriptor"]["nx"] = 200;
+  write_model_json(path, big);
+  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("descriptor.nx: 200 is out of range [1, 96]"), InputError);
+  nlohmann::json pooling = j;
+  pooling["window"]["pooling"] = "hogg";
+  write_model_json(path, pooling);
+  CHECK_THROWS_WITH_AS(ActionModel::load(path),
+                       doctest::Contains("window.pooling: 'hogg' is not one of concat, pyramid, hog"), InputError);
+  nlohmann::json gone = j;
+  gone["window"].erase("length");
+  write_model_json(path, gone);
+  CHECK_THROWS_WITH_AS(ActionModel::load(path), doctest::Contains("window: missing field \"length\""), InputError);
   nlohmann::json odd = j;
   odd["pca"]["mean"]["data"].get_binary().pop_back();  // not a whole number of floats
   write_model_json(path, odd);
@@ -130,7 +226,7 @@ TEST_CASE("loading a broken model file gives a clear error") {
 TEST_CASE("a JSON model file (the format before CBOR) still loads and predicts as the CBOR one") {
   auto dir = test::scratch_dir("action_model_json");
   const auto cbor = (dir / "m.model").string(), text = (dir / "old.model").string();
-  ActionModel m = small_model("nn");
+  ActionModel m = small_model(ClassifierType::nn);
   m.save(cbor);
   nlohmann::json j = read_model_json(cbor);
   blocks_to_arrays(j);
@@ -148,12 +244,12 @@ TEST_CASE("a JSON model file (the format before CBOR) still loads and predicts a
 }
 
 TEST_CASE("a model that does not fit the config is refused, naming each key") {
-  ActionModel m = small_model("nn");
+  ActionModel m = small_model(ClassifierType::nn);
   RecognitionParams p;
   p.descriptor = m.descriptor;
   p.window = m.window;
   CHECK_NOTHROW(m.check_fits(p, "m.model"));
-  p.window.train_sampling = "uniform";  // training-only: not compared
+  p.window.train_sampling = Sampling::uniform;  // training-only: not compared
   CHECK_NOTHROW(m.check_fits(p, "m.model"));
   p.descriptor.nx = 5;
   p.window.length = 10;
@@ -164,7 +260,7 @@ TEST_CASE("a model that does not fit the config is refused, naming each key") {
 }
 
 TEST_CASE("test_turns: the model records it, and a prediction over views is the mean of the views' scores") {
-  ActionModel m = small_model("knn");
+  ActionModel m = small_model(ClassifierType::knn);
   m.classifier_params.augment_turn_deg = 15, m.classifier_params.test_turns = true;
   auto path = (test::scratch_dir("action_model") / "turns.model").string();
   m.save(path);
@@ -192,7 +288,7 @@ TEST_CASE("test_turns: the model records it, and a prediction over views is the 
 }
 
 TEST_CASE("a batch of windows (the tracks of a frame, each from several views) predicts as each window alone") {
-  for (const std::string type : {"kelm", "knn"}) {
+  for (ClassifierType type : {ClassifierType::kelm, ClassifierType::knn}) {
     ActionModel m = small_model(type);
     SplitMix64 rng(4);
     std::vector<Eigen::VectorXf> seqs;
