@@ -186,7 +186,7 @@ async function showSnapshot(cell, path) {
 }
 
 const shownIds = new Set();
-function addEvent(e, atTop) {
+function addEvent(e) {
   if (shownIds.has(e.id)) return;
   shownIds.add(e.id);
   const tr = document.createElement('tr');
@@ -204,8 +204,12 @@ function addEvent(e, atTop) {
   tr.append(pic);
   if (e.snapshot) showSnapshot(pic, e.snapshot).catch(() => {});
   tr.hidden = !rowVisible(tr);
+  // Newest first, by id: an event may come from the stream before the history that holds the
+  // ones before it (or after a reconnect), so its place is found, not assumed.
   const body = $('events').tBodies[0];
-  if (atTop) body.prepend(tr); else body.append(tr);
+  let next = null;
+  for (const row of body.rows) if (Number(row.dataset.id) < e.id) { next = row; break; }
+  body.insertBefore(tr, next);
   while (body.rows.length > MAX_ROWS) body.deleteRow(-1);
   addOption($('filter-track'), seenTracks, e.track, '#' + e.track);
   addOption($('filter-action'), seenActions, e.action, e.action);
@@ -214,7 +218,7 @@ function addEvent(e, atTop) {
 async function loadEvents() {
   const r = await request('/events?limit=200&order=desc');
   const body = await r.json();
-  for (const e of body.events) addEvent(e, false);
+  for (const e of body.events) addEvent(e);
 }
 
 let socket = null;
@@ -223,8 +227,13 @@ function openStream() {
   const url = (location.protocol === 'https:' ? 'wss://' : 'ws://') + location.host + API + '/stream';
   const protocols = token ? ['actiond.v1', 'bearer.' + token] : ['actiond.v1'];
   socket = new WebSocket(url, protocols);
-  socket.onopen = () => { $('stream-state').textContent = 'stream: live'; };
-  socket.onmessage = (m) => { try { addEvent(JSON.parse(m.data), true); } catch (err) { /* not an event */ } };
+  // The history is read once the stream is open: an event committed between the two is then in
+  // one or the other (shownIds drops the copy), and a reconnect fills the gap it left.
+  socket.onopen = () => {
+    $('stream-state').textContent = 'stream: live';
+    loadEvents().catch(() => {});
+  };
+  socket.onmessage = (m) => { try { addEvent(JSON.parse(m.data)); } catch (err) { /* not an event */ } };
   socket.onclose = () => {
     $('stream-state').textContent = 'stream: closed, reconnecting';
     if (!stopped) setTimeout(() => { if (!stopped) openStream(); }, 2000);
@@ -244,7 +253,6 @@ function every(ms, fn) {
 async function start() {
   try {
     await loadModel();
-    await loadEvents();
   } catch (err) {
     if (stopped) return;
   }

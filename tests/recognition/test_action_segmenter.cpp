@@ -105,7 +105,7 @@ TEST_CASE("start_from: a segment may start where its label became the best class
 
 TEST_CASE("with agree_window, a label that flickers with another starts once it holds agree_frames of the window") {
   SegmenterParams p;
-  p.agree_frames = 4, p.min_confidence = 0.5, p.release_frames = 10, p.start_from = "run";
+  p.agree_frames = 4, p.min_confidence = 0.5, p.release_frames = 10, p.start_from = StartFrom::run;
   std::vector<SegmentEvent> consecutive, voted;
   for (int window : {0, 6}) {
     p.agree_window = window;

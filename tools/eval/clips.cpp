@@ -7,6 +7,7 @@
 #include "actiond/app/clip_runner.hpp"
 #include "actiond/app/config.hpp"
 #include "actiond/core/error.hpp"
+#include "actiond/core/named_enum.hpp"
 #include "actiond/core/log.hpp"
 #include "actiond/recognition/confusion_matrix.hpp"
 #include "actiond/recognition/manifest.hpp"
@@ -56,12 +57,10 @@ bool parse_grid(const std::string& p, DescriptorParams& d) {
 DescriptorParams parse_descriptor(const std::string& spec, DescriptorParams d) {
   auto parts = split(spec, ':');
   if (parts.empty()) throw InputError("--descriptors: empty variant");
-  d.features = parts[0];
-  if (d.features != "mean" && d.features != "median" && d.features != "kinematic" && d.features != "dmm")
-    throw InputError("--descriptors " + spec + ": features must be mean, median, kinematic or dmm");
+  d.features = parse_choice<recognition::Features>(parts[0], "--descriptors " + spec);
   for (size_t i = 1; i < parts.size(); ++i) {
     const std::string& p = parts[i];
-    if (p == "none" || p == "cloud") d.facing = p;
+    if (const auto facing = parse_enum<recognition::Facing>(p)) d.facing = *facing;
     else if (p == "noocc") d.occupancy = false;
     else if (p == "occ") d.occupancy = true;
     else if (p[0] == 't' && CLI::detail::lexical_cast(p.substr(1), d.motion_threshold)) continue;
@@ -74,30 +73,33 @@ DescriptorParams parse_descriptor(const std::string& spec, DescriptorParams d) {
 std::string descriptor_name(const DescriptorParams& d) {
   char threshold[32] = "";
   if (d.motion_threshold > 0) std::snprintf(threshold, sizeof threshold, ":t%g", d.motion_threshold);
-  return d.features + ":" + std::to_string(d.nx) + "x" + std::to_string(d.ny) + "x" + std::to_string(d.nz) +
-         (d.facing == "none" ? ":none" : "") + (d.occupancy ? "" : ":noocc") + threshold;
+  return std::string(enum_name(d.features)) + ":" + std::to_string(d.nx) + "x" + std::to_string(d.ny) + "x" +
+         std::to_string(d.nz) + (d.facing == recognition::Facing::none ? ":none" : "") + (d.occupancy ? "" : ":noocc") + threshold;
 }
 
 ClassifierParams parse_classifier(const std::string& spec, ClassifierParams c) {
   std::string s = spec;
   if (s.ends_with("-nopca")) c.pca_variance = 0, s = s.substr(0, s.size() - 6);
-  if (s == "nn" || s == "knn") c.type = s, c.metric = "euclidean";
-  else if (s == "nn-maha" || s == "knn-maha") c.type = s.substr(0, s.find('-')), c.metric = "mahalanobis";
-  else if (s == "gmm" || s == "gmm-diag") c.type = "gmm", c.gmm_covariance = "diagonal";
-  else if (s == "gmm-full") c.type = "gmm", c.gmm_covariance = "full";
-  else if (s == "lda") c.type = "lda";
-  else if (s == "crc") c.type = "crc";
-  else if (s == "svm") c.type = "svm";
-  else if (s == "kelm") c.type = "kelm";
+  using recognition::ClassifierType, recognition::Metric, recognition::Covariance;
+  if (s == "nn" || s == "knn") c.type = parse_choice<ClassifierType>(s, "--classifiers"), c.metric = Metric::euclidean;
+  else if (s == "nn-maha" || s == "knn-maha")
+    c.type = parse_choice<ClassifierType>(s.substr(0, s.find('-')), "--classifiers"), c.metric = Metric::mahalanobis;
+  else if (s == "gmm" || s == "gmm-diag") c.type = ClassifierType::gmm, c.gmm_covariance = Covariance::diagonal;
+  else if (s == "gmm-full") c.type = ClassifierType::gmm, c.gmm_covariance = Covariance::full;
+  else if (s == "lda") c.type = ClassifierType::lda;
+  else if (s == "crc") c.type = ClassifierType::crc;
+  else if (s == "svm") c.type = ClassifierType::svm;
+  else if (s == "kelm") c.type = ClassifierType::kelm;
   else throw InputError("--classifiers: unknown classifier " + spec);
   return c;
 }
 
 std::string classifier_name(const ClassifierParams& c) {
-  std::string n = c.type;
-  if (c.type != "gmm" && c.metric == "mahalanobis") n += "-maha";
-  if (c.type == "gmm" && c.gmm_covariance == "full") n += "-full";
-  if (c.type == "kelm" && c.kelm_kernel == "blocks") n += "-blocks";  // reduces each block itself
+  using recognition::ClassifierType;
+  std::string n(enum_name(c.type));
+  if (c.type != ClassifierType::gmm && c.metric == recognition::Metric::mahalanobis) n += "-maha";
+  if (c.type == ClassifierType::gmm && c.gmm_covariance == recognition::Covariance::full) n += "-full";
+  if (c.type == ClassifierType::kelm && c.kelm_kernel == recognition::KelmKernel::blocks) n += "-blocks";  // reduces each block itself
   else if (c.pca_variance <= 0) n += "-nopca";
   if (c.test_turns && c.augment_turn_deg != 0) n += "-views";  // also classifies the turned test views
   return n;
@@ -240,7 +242,9 @@ void parse_variants(const ClipsArgs& o, const app::Config& config, Experiment& e
     if (at == std::string::npos) continue;
     auto w = split(s.substr(at + 1), '/');
     if (w.size() != 3) throw InputError("--descriptors " + s + ": expected @POOLING/LENGTH/SAMPLING");
-    dwins.back().pooling = w[0], dwins.back().length = positive_int("--descriptors", w[1]), dwins.back().train_sampling = w[2];
+    dwins.back().pooling = parse_choice<recognition::Pooling>(w[0], "--descriptors " + s);
+    dwins.back().length = positive_int("--descriptors", w[1]);
+    dwins.back().train_sampling = parse_choice<recognition::Sampling>(w[2], "--descriptors " + s);
   }
   if (dvars.empty()) dvars.push_back(rp.descriptor), dwins.push_back(rp.window);
   for (const auto& s : split(o.classifiers)) e.cvars.push_back(parse_classifier(s, rp.classifier));

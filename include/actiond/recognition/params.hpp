@@ -228,7 +228,7 @@ struct SegmenterParams {
   int release_frames = 25;       // frames without the current label (confidently) before it ends
   double track_timeout_s = 1.0;  // a track not seen for this long is ended
   Fusion fusion = Fusion::posture;  // off | locomotion | posture (locomotion + vertical velocity: sitting_down vs getting_up) | state (posture + seated / standing state)
-  double smoothing_s = 0.3;      // time constant of the per-track class-score average (0 = off)
+  double smoothing_s = 0.15;     // time constant of the per-track class-score average (0 = off)
   LabelTime label_time = LabelTime::window;  // a window's label dates segments at: window (its middle) | frame (the newest frame)
   // A new segment starts at its first agreeing frame (run), or earlier: where its label became the
   // best class, confident or not (argmax), or also across the frames without a label just before
